@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+project(mbc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MBC_WERROR "Treat warnings as errors on mbc targets" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(MbcHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+find_package(Java 11 REQUIRED COMPONENTS Development)
+find_file(LCM_JAR lcm.jar PATHS /usr/share/java REQUIRED)
+find_program(LCM_GEN lcm-gen REQUIRED)
+find_package(Simbody REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+
+# Where the model and the configuration live; code reaches them only through
+# these definitions (never through paths relative to the working directory).
+add_library(mbc_paths INTERFACE)
+target_compile_definitions(mbc_paths INTERFACE
+  MBC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MBC_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  MBC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  MBC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+enable_testing()
+include(GoogleTest)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_subdirectory(lcmtypes)
+add_subdirectory(bus)
+add_subdirectory(controller)
+add_subdirectory(simulator)
+add_subdirectory(tools)
+add_subdirectory(tests)

@@ -1,0 +1,1 @@
+# LCM transport helpers (added below).

@@ -1,0 +1,23 @@
+# Warnings on our own targets, as errors unless MBC_WERROR is off.
+function(mbc_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
+    $<$<BOOL:${MBC_WERROR}>:-Werror>)
+endfunction()
+
+# mbc_test(NAME SOURCES file... LIBS lib... [NETNS])
+# Adds a GoogleTest executable and registers its tests with CTest. NETNS links
+# the main that moves the whole test process into a private loopback-only
+# network namespace before any test runs (for tests that open LCM sockets).
+function(mbc_test name)
+  cmake_parse_arguments(ARG "NETNS" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  mbc_warnings(${name})
+  if(ARG_NETNS)
+    target_link_libraries(${name} PRIVATE mbc_netns_gtest_main)
+  else()
+    target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  endif()
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock mbc_paths)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "MBC_TEST=1")
+endfunction()

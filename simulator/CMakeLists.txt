@@ -1,0 +1,1 @@
+# Simulator core and mbc-sim.

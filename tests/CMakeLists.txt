@@ -1,0 +1,5 @@
+add_subdirectory(support)
+add_subdirectory(lcmtypes)
+add_subdirectory(controller)
+add_subdirectory(simulator)
+add_subdirectory(tools)
