@@ -159,7 +159,8 @@ TEST(RobotModelLoadErrors, ZeroEffortLimit) {
 }
 
 TEST(RobotModelLoadErrors, MissingSoleFrame) {
-  const std::string text = Replace(ReadDefault(), "<link name=\"r_sole\">", "<link name=\"r_sole2\">");
+  const std::string text =
+      std::regex_replace(ReadDefault(), std::regex("\"r_sole\""), "\"r_sole_plate\"");
   const std::string err = LoadError(WriteTemp("bad_sole.urdf", text));
   EXPECT_NE(err.find("bad_sole.urdf: missing sole frame link 'r_sole'"), std::string::npos) << err;
 }
