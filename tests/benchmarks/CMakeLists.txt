@@ -1,0 +1,7 @@
+# Google Benchmarks (not part of ctest). Run: build/tests/benchmarks/<name>.
+function(mbc_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  mbc_warnings(${name})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark mbc_paths)
+endfunction()
