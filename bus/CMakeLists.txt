@@ -1,1 +1,9 @@
-# LCM transport helpers (added below).
+# LCM transport helpers shared by the processes and tools: the private
+# loopback-only network namespace, the default URL, channel names, and the
+# typed lock-free inbox that decodes and counts.
+add_library(mbc_bus
+  src/netns.cpp
+  src/lcm_url.cpp)
+target_include_directories(mbc_bus PUBLIC include)
+target_link_libraries(mbc_bus PUBLIC mbc_lcmtypes PkgConfig::LCM Threads::Threads)
+mbc_warnings(mbc_bus)
