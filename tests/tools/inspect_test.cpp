@@ -1,0 +1,85 @@
+// `mbc inspect model`: the binary's JSON output against the contract and
+// against the URDF read independently (line by line, not through urdfdom).
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Output {
+  int status;
+  std::string out;
+};
+
+Output RunCommand(const std::string& cmd) {
+  Output o{-1, ""};
+  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
+  if (p == nullptr) return o;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) o.out.append(buf, n);
+  const int st = pclose(p);
+  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+
+TEST(InspectModelTest, MatchesContractAndUrdf) {
+  const Output o = RunCommand(std::string(MBC_CLI) + " inspect model");
+  ASSERT_EQ(o.status, 0);
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_NEAR(j.at("mass").get<double>(), 52.0, 0.01);
+  EXPECT_EQ(j.at("nq").get<int>(), 19);
+  EXPECT_EQ(j.at("nv").get<int>(), 18);
+
+  // Revolute joints in file order, and the sum of <mass> values, from the raw text.
+  std::ifstream in(std::string(MBC_MODELS_DIR) + "/biped.urdf");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::vector<std::string> revolute;
+  const std::regex joint_re("<joint name=\"([^\"]+)\" type=\"revolute\"");
+  for (std::sregex_iterator it(text.begin(), text.end(), joint_re), end; it != end; ++it) {
+    revolute.push_back((*it)[1]);
+  }
+  double mass = 0;
+  const std::regex mass_re("<mass value=\"([^\"]+)\"");
+  for (std::sregex_iterator it(text.begin(), text.end(), mass_re), end; it != end; ++it) {
+    mass += std::stod((*it)[1]);
+  }
+  EXPECT_EQ(j.at("joint_names").get<std::vector<std::string>>(), revolute);
+  EXPECT_NEAR(j.at("mass").get<double>(), mass, 1e-9);
+
+  for (const char* side : {"left", "right"}) {
+    const auto& f = j.at("feet").at(side);
+    EXPECT_TRUE(f.at("ankle_frame").is_string());
+    EXPECT_TRUE(f.at("sole_frame").is_string());
+    EXPECT_EQ(f.at("sole_size").size(), 2u);
+    EXPECT_NEAR(f.at("sole_size")[0].get<double>(), 0.22, 1e-12);
+    EXPECT_NEAR(f.at("sole_size")[1].get<double>(), 0.12, 1e-12);
+  }
+}
+
+TEST(InspectModelTest, BadUrdfIsAUsageErrorWithMessage) {
+  const std::string path = ::testing::TempDir() + "broken.urdf";
+  std::ofstream(path) << "<robot name=\"x\"><link name=\"a\"></robot>";
+  FILE* p = popen((std::string(MBC_CLI) + " inspect model --urdf " + path + " 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[4096] = {};
+  const size_t n = fread(buf, 1, sizeof(buf) - 1, p);
+  const int st = pclose(p);
+  EXPECT_EQ(WEXITSTATUS(st), 2);
+  EXPECT_NE(std::string(buf, n).find(path + ":1: XML error"), std::string::npos) << buf;
+}
+
+TEST(CliTest, HelpEverywhere) {
+  for (const char* sub : {"", " inspect", " inspect model"}) {
+    const Output o = RunCommand(std::string(MBC_CLI) + sub + " --help");
+    EXPECT_EQ(o.status, 0) << sub;
+    EXPECT_NE(o.out.find("Usage:"), std::string::npos) << sub;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,56 @@
+// mbc: the one front end. Each subcommand parses its arguments and calls a
+// library; exit status 0 on success, 2 on a usage or configuration error.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "mbc/controller/robot_model.h"
+#include "mbc/inspect/inspect.h"
+
+namespace {
+
+constexpr int kUsageError = 2;
+
+int InspectModel(const std::string& urdf) {
+  const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+  std::cout << mbc::inspect::ModelReport(model).dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mbc: momentum-based balance control for a 52 kg biped (Lee & Goswami).\n"
+               "Run `mbc SUBCOMMAND --help` for each subcommand."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("mbc 0.1.0"));
+
+  CLI::App* inspect = app.add_subcommand(
+      "inspect", "Evaluate the model as JSON (DESIGN.md inspection contract)");
+  inspect->require_subcommand(1);
+  std::string urdf = mbc::RobotModel::DefaultUrdfPath();
+  CLI::App* inspect_model = inspect->add_subcommand(
+      "model", "Print mass, nq, nv, joint names in model order and the feet's frames as JSON");
+  inspect_model->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
+      CLI::ExistingFile);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kUsageError;
+  }
+
+  try {
+    if (inspect_model->parsed()) return InspectModel(urdf);
+  } catch (const mbc::ModelError& e) {
+    std::fprintf(stderr, "mbc: %s\n", e.what());
+    return kUsageError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbc: error: %s\n", e.what());
+    return 1;
+  }
+  return kUsageError;
+}
