@@ -11,7 +11,7 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
   default-jdk-headless libjchart2d-java
   libsimbody-dev
-  liburdfdom-dev
+  liburdfdom-dev libtinyxml-dev libconsole-bridge-dev
   libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
