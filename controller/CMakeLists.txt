@@ -1,10 +1,11 @@
 # The controller core: model, dynamics, balance controller. No LCM here.
 add_library(mbc_controller
+  src/balance_params.cpp
   src/robot_model.cpp)
 target_include_directories(mbc_controller PUBLIC include)
 target_include_directories(mbc_controller SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_link_libraries(mbc_controller
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
+  PRIVATE yaml-cpp urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
 target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
 mbc_warnings(mbc_controller)

@@ -1,0 +1,39 @@
+# Balance controller parameters (mbc-controller, mbc inspect tick).
+# Every value is checked at start-up; unknown keys are errors.
+# Equation numbers are those of Lee & Goswami, momentum-based balance control.
+
+control_period_s: 0.001         # controller tick period [s]
+default_friction: 0.8           # friction coefficient under a foot when none is given [-]
+
+momentum:                       # desired momentum rates, Eq. (3)-(4), world axes
+  gamma11: [40, 40, 20]         # CoM velocity gain Gamma11 [1/s]
+  gamma12: [8, 8, 3]            # CoM position gain Gamma12 [1/s^2]
+  gamma21: [20, 20, 20]         # angular momentum gain Gamma21 [1/s]
+  com_height_m: null            # desired CoM height [m]; null = the height at start
+
+forces:                         # foot forces, Eq. (9)-(11)
+  w: 0.1                        # weight of the angular term in Eq. (9) [-]
+  epsilon: 0.01                 # weight of the force magnitudes in Eq. (9) [-]
+  nnls_max_iterations: 60       # Lawson-Hanson iteration cap [-]
+
+cop:                            # foot CoP and normal moment, Eq. (12)-(13)
+  epsilon: 0.01                 # weight of eta - eta_d in Eq. (13) [-]
+  solver: ceres                 # ceres | active_set
+  margin_m: 0.0                 # keep the CoP this far inside the sole edges [m]
+
+strategy: 0.0                   # Fig. 4: 0 = linear momentum priority (paper), 1 = angular priority [-]
+
+joint_accelerations:            # Eq. (14)-(15)
+  w: 0.9                        # weight of the momentum objective against the posture objective [-]
+  foot_kp: 400                  # kp of Eq. (15) [1/s^2]
+  foot_kd: 40                   # kd of Eq. (15) [1/s]
+  posture_kp: 100               # desired joint accelerations theta_dd_d = kp (theta_d - theta) - kd theta_dot [1/s^2]
+  posture_kd: 20                # [1/s]
+
+torques:                        # Eq. (16)-(17)
+  gamma_p: 200                  # PD gain on integrated theta_a - theta [N m/rad]
+  gamma_d: 10                   # PD gain on integrated theta_dot_a - theta_dot [N m s/rad]
+
+safety:
+  stale_period_s: 0.02          # state older than this enters the damping safe mode [s]
+  damping_nms_per_rad: 5.0      # joint damping in safe mode [N m s/rad]

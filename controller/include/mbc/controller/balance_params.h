@@ -1,0 +1,65 @@
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace mbc {
+
+/// A bad parameter file or value; what() names the file, line, key and value.
+class ParamsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class CopSolver { kCeres, kActiveSet };
+
+/// Controller parameters (config/controller.yaml documents each with its unit).
+/// Parsed once at start-up, then constant.
+struct BalanceParams {
+  double control_period_s = 0.001;
+  double default_friction = 0.8;
+
+  // Eq. (3)-(4)
+  Eigen::Vector3d gamma11{40, 40, 20};
+  Eigen::Vector3d gamma12{8, 8, 3};
+  Eigen::Vector3d gamma21{20, 20, 20};
+  std::optional<double> com_height_m;
+
+  // Eq. (9)-(11)
+  double force_w = 0.1;
+  double force_epsilon = 0.01;
+  int nnls_max_iterations = 60;
+
+  // Eq. (12)-(13)
+  double cop_epsilon = 0.01;
+  CopSolver cop_solver = CopSolver::kCeres;
+  double cop_margin_m = 0.0;
+
+  double strategy = 0.0;  ///< Fig. 4: 0 linear priority, 1 angular priority
+
+  // Eq. (14)-(15)
+  double accel_w = 0.9;
+  double foot_kp = 400;
+  double foot_kd = 40;
+  double posture_kp = 100;
+  double posture_kd = 20;
+
+  // Eq. (16)-(17)
+  double gamma_p = 200;
+  double gamma_d = 10;
+
+  double stale_period_s = 0.02;
+  double safe_damping = 5.0;
+};
+
+/// Reads and checks a parameter file; keys not in the file keep their
+/// defaults. Throws ParamsError for unknown keys and bad values.
+BalanceParams LoadBalanceParams(const std::string& path);
+
+/// config/controller.yaml of this source tree.
+std::string DefaultBalanceParamsPath();
+
+}  // namespace mbc

@@ -1,0 +1,83 @@
+#include "mbc/controller/balance_params.h"
+
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace mbc {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string Error(const std::string& path) {
+  try {
+    LoadBalanceParams(path);
+  } catch (const ParamsError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(BalanceParamsTest, ShippedFileHasThePaperValues) {
+  const BalanceParams p = LoadBalanceParams(DefaultBalanceParamsPath());
+  // DESIGN.md: the paper's gains in our z-up world.
+  EXPECT_EQ(p.gamma11, Eigen::Vector3d(40, 40, 20));
+  EXPECT_EQ(p.gamma12, Eigen::Vector3d(8, 8, 3));
+  EXPECT_EQ(p.gamma21, Eigen::Vector3d(20, 20, 20));
+  EXPECT_EQ(p.force_w, 0.1);
+  EXPECT_EQ(p.force_epsilon, 0.01);
+  EXPECT_EQ(p.cop_epsilon, 0.01);
+  EXPECT_EQ(p.strategy, 0.0);
+  EXPECT_EQ(p.cop_solver, CopSolver::kCeres);
+  EXPECT_FALSE(p.com_height_m.has_value());
+  EXPECT_EQ(p.stale_period_s, 0.02);
+}
+
+TEST(BalanceParamsTest, PartialFileKeepsDefaults) {
+  const BalanceParams p = LoadBalanceParams(Write("partial.yaml", "strategy: 0.5\ncop: {solver: active_set}\n"));
+  EXPECT_EQ(p.strategy, 0.5);
+  EXPECT_EQ(p.cop_solver, CopSolver::kActiveSet);
+  EXPECT_EQ(p.force_w, BalanceParams{}.force_w);
+}
+
+TEST(BalanceParamsTest, UnknownKeyNamesFileLineAndKey) {
+  const std::string path = Write("unknown.yaml", "strategy: 0\nforces:\n  w: 0.1\n  wieght: 3\n");
+  EXPECT_EQ(Error(path), path + ":4: forces.wieght: unknown key");
+}
+
+TEST(BalanceParamsTest, OutOfRangeValueNamesValue) {
+  const std::string path = Write("range.yaml", "strategy: 1.5\n");
+  EXPECT_EQ(Error(path), path + ":1: strategy: 1.5: must be in [0, 1]");
+}
+
+TEST(BalanceParamsTest, NotANumber) {
+  const std::string path = Write("nan.yaml", "momentum:\n  gamma11: [40, .nan, 20]\n");
+  EXPECT_EQ(Error(path), path + ":2: momentum.gamma11: .nan: expected a finite number");
+  const std::string path2 = Write("word.yaml", "cop:\n  epsilon: small\n");
+  EXPECT_EQ(Error(path2), path2 + ":2: cop.epsilon: small: expected a finite number");
+}
+
+TEST(BalanceParamsTest, WrongShape) {
+  const std::string path = Write("shape.yaml", "momentum:\n  gamma21: [1, 2]\n");
+  EXPECT_EQ(Error(path), path + ":2: momentum.gamma21: expected a list of 3 numbers");
+}
+
+TEST(BalanceParamsTest, UnknownSolver) {
+  const std::string path = Write("solver.yaml", "cop:\n  solver: lbfgs\n");
+  EXPECT_EQ(Error(path), path + ":2: cop.solver: lbfgs: expected ceres or active_set");
+}
+
+TEST(BalanceParamsTest, MalformedYaml) {
+  const std::string path = Write("malformed.yaml", "forces: {w: 0.1\n");
+  EXPECT_NE(Error(path).find(path + ":"), std::string::npos);
+  EXPECT_NE(Error(path).find("YAML error"), std::string::npos);
+  EXPECT_EQ(Error("/nonexistent.yaml"), "/nonexistent.yaml: cannot open parameter file");
+}
+
+}  // namespace
+}  // namespace mbc
