@@ -1,6 +1,7 @@
 # The controller core: model, dynamics, balance controller. No LCM here.
 add_library(mbc_controller
   src/balance_params.cpp
+  src/momentum.cpp
   src/robot_model.cpp
   src/se3.cpp)
 target_include_directories(mbc_controller PUBLIC include)

@@ -3,3 +3,4 @@ mbc_test(alloc_counter_test SOURCES alloc_counter_test.cpp LIBS mbc_test_support
 mbc_test(balance_params_test SOURCES balance_params_test.cpp LIBS mbc_controller)
 mbc_test(constrained_lsq_test SOURCES constrained_lsq_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(se3_test SOURCES se3_test.cpp LIBS mbc_controller)
+mbc_test(momentum_test SOURCES momentum_test.cpp LIBS mbc_controller)
