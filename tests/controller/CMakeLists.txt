@@ -4,3 +4,5 @@ mbc_test(balance_params_test SOURCES balance_params_test.cpp LIBS mbc_controller
 mbc_test(constrained_lsq_test SOURCES constrained_lsq_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(se3_test SOURCES se3_test.cpp LIBS mbc_controller)
 mbc_test(momentum_test SOURCES momentum_test.cpp LIBS mbc_controller)
+mbc_test(nnls_test SOURCES nnls_test.cpp LIBS mbc_controller mbc_test_support)
+mbc_test(bounded_lsq_test SOURCES bounded_lsq_test.cpp LIBS mbc_controller mbc_test_support)
