@@ -1,6 +1,7 @@
 # The controller core: model, dynamics, balance controller. No LCM here.
 add_library(mbc_controller
-  src/robot_model.cpp)
+  src/robot_model.cpp
+  src/dynamics.cpp)
 target_include_directories(mbc_controller PUBLIC include)
 target_include_directories(mbc_controller SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_link_libraries(mbc_controller
