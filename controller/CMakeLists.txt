@@ -2,6 +2,7 @@
 add_library(mbc_controller
   src/balance_params.cpp
   src/bounded_lsq.cpp
+  src/dynamics.cpp
   src/momentum.cpp
   src/nnls.cpp
   src/robot_model.cpp
