@@ -19,6 +19,13 @@ int InspectModel(const std::string& urdf) {
   return 0;
 }
 
+int InspectDynamics(const std::string& urdf, const std::string& state_file) {
+  const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+  const mbc::inspect::InspectState state = mbc::inspect::LoadInspectState(state_file);
+  std::cout << mbc::inspect::DynamicsReport(model, state).dump(2) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -28,12 +35,22 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("mbc 0.1.0"));
 
   CLI::App* inspect = app.add_subcommand(
-      "inspect", "Evaluate the model as JSON (DESIGN.md inspection contract)");
+      "inspect", "Evaluate the model and its dynamics as JSON (DESIGN.md inspection contract)");
   inspect->require_subcommand(1);
   std::string urdf = mbc::RobotModel::DefaultUrdfPath();
   CLI::App* inspect_model = inspect->add_subcommand(
       "model", "Print mass, nq, nv, joint names in model order and the feet's frames as JSON");
   inspect_model->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
+      CLI::ExistingFile);
+  std::string state_file;
+  CLI::App* inspect_dynamics = inspect->add_subcommand(
+      "dynamics",
+      "Print mass, CoM, h, A, Adot_v, the feet's poses, J and Jdot_v (and tau when the state "
+      "has qdd) as JSON");
+  inspect_dynamics->add_option("--state", state_file, "State file (JSON, DESIGN.md contract)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  inspect_dynamics->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
       CLI::ExistingFile);
 
   try {
@@ -45,6 +62,10 @@ int main(int argc, char** argv) {
 
   try {
     if (inspect_model->parsed()) return InspectModel(urdf);
+    if (inspect_dynamics->parsed()) return InspectDynamics(urdf, state_file);
+  } catch (const mbc::inspect::StateFileError& e) {
+    std::fprintf(stderr, "mbc: %s\n", e.what());
+    return kUsageError;
   } catch (const mbc::ModelError& e) {
     std::fprintf(stderr, "mbc: %s\n", e.what());
     return kUsageError;
