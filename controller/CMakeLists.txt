@@ -2,11 +2,12 @@
 add_library(mbc_controller
   src/robot_model.cpp
   src/nnls.cpp
-  src/bounded_lsq.cpp)
+  src/bounded_lsq.cpp
+  src/cop_fit.cpp)
 target_include_directories(mbc_controller PUBLIC include)
 target_include_directories(mbc_controller SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_link_libraries(mbc_controller
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
+  PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths Ceres::ceres)
 target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
 mbc_warnings(mbc_controller)

@@ -211,7 +211,10 @@ BoundedLsqResult BoundedLsq::Run(const Eigen::Ref<const Eigen::MatrixXd>& C,
       }
     }
     for (int j = 0; j < n; ++j) g_(j) = C.col(j).dot(rhs_.head(m));
-    const double g_tolerance = 100.0 * std::max(m, n) * kEps * c_norm * scale;
+    // Kept near the rounding level: with a weak regularisation (eps^2 = 1e-4 in
+    // the CoP problem) a looser test leaves x visibly short of the optimum. A
+    // release caused by rounding is caught by the rejection rule below.
+    const double g_tolerance = 10.0 * kEps * c_norm * scale;
 
     // The held variable that most violates its KKT sign.
     int t = -1;

@@ -77,8 +77,9 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
   }
 
   constexpr double kEps = std::numeric_limits<double>::epsilon();
-  // Rounding level of w = Phi^T (xi - Phi rho); ||xi - Phi rho|| <= ||xi|| throughout.
-  const double w_tolerance = 100.0 * std::max(m, n) * kEps * Phi.norm() * xi.norm();
+  // Rounding level of w = Phi^T (xi - Phi rho) (||xi - Phi rho|| <= ||xi||
+  // throughout); a release caused by rounding is caught by the rejection rule.
+  const double w_tolerance = 10.0 * kEps * Phi.norm() * xi.norm();
 
   qr_.Reset(m);
   num_passive_ = 0;

@@ -1,0 +1,236 @@
+#include "mbc/controller/cop_fit.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/ceres.h>
+
+namespace mbc {
+
+namespace {
+
+// Bounds handed to Ceres for an unloaded foot's variables: its columns of C are
+// zero, so the point never moves; Ceres rejects lower == upper.
+constexpr double kPinnedCeresBound = 1.0;
+// A variable this close to a bound counts as on it (Ceres projects exactly).
+constexpr double kBoundTolerance = 1e-10;
+
+}  // namespace
+
+CopFitParams CopFitParams::FromModel(const RobotModel& model) {
+  CopFitParams params;
+  for (Foot f : kFeet) {
+    const ModelFoot& foot = model.foot(f);
+    CopFootGeometry& g = params.feet[index(f)];
+    g.p_AS_A = foot.X_AS.translation();
+    g.sole_length = foot.sole_length;
+    g.sole_width = foot.sole_width;
+  }
+  return params;
+}
+
+// The residual r(eta) = C eta - d of Eq. (13), reading C and d in place from
+// the CopFit that owns it, so the problem is built once.
+class CopCostFunction final : public ceres::SizedCostFunction<CopFit::kRows, CopFit::kCols> {
+ public:
+  CopCostFunction(const CopFit::Matrix* C, const CopFit::RowVector* d) : C_(C), d_(d) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Map<const CopFit::Eta> eta(parameters[0]);
+    Eigen::Map<CopFit::RowVector> r(residuals);
+    r.noalias() = *C_ * eta;
+    r -= *d_;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, CopFit::kRows, CopFit::kCols, Eigen::RowMajor>> J(
+          jacobians[0]);
+      J = *C_;
+    }
+    return true;
+  }
+
+ private:
+  const CopFit::Matrix* C_;
+  const CopFit::RowVector* d_;
+};
+
+struct CopFit::CeresBackend {
+  CeresBackend(const Matrix* C, const RowVector* d) : cost(C, d), problem(ProblemOptions()) {
+    std::fill(std::begin(x), std::end(x), 0.0);
+    problem.AddResidualBlock(&cost, nullptr, static_cast<double*>(x));
+  }
+
+  static ceres::Problem::Options ProblemOptions() {
+    ceres::Problem::Options o;
+    o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return o;
+  }
+
+  void SetOptions(const CopCeresOptions& o) {
+    options = ceres::Solver::Options();
+    options.minimizer_type = ceres::TRUST_REGION;
+    options.linear_solver_type = o.linear_solver == CopCeresOptions::LinearSolver::kDenseQr
+                                     ? ceres::DENSE_QR
+                                     : ceres::DENSE_NORMAL_CHOLESKY;
+    options.trust_region_strategy_type =
+        o.trust_region == CopCeresOptions::TrustRegion::kLevenbergMarquardt
+            ? ceres::LEVENBERG_MARQUARDT
+            : ceres::DOGLEG;
+    options.dense_linear_algebra_library_type = ceres::EIGEN;
+    options.max_num_iterations = o.max_iterations;
+    options.function_tolerance = o.function_tolerance;
+    options.gradient_tolerance = o.gradient_tolerance;
+    options.parameter_tolerance = o.parameter_tolerance;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    options.minimizer_progress_to_stdout = false;
+    polish = o.polish;
+  }
+
+  CopCostFunction cost;
+  ceres::Problem problem;
+  double x[kCols];
+  ceres::Solver::Options options;
+  ceres::Solver::Summary summary;
+  bool polish = true;
+};
+
+CopFit::CopFit(const CopFitParams& params)
+    : params_(params),
+      active_set_(BoundedLsq::Options{params.max_active_set_iterations}),
+      ceres_(std::make_unique<CeresBackend>(&C_, &d_)) {
+  for (auto& c : c_W_) c.setZero();
+  x_.setZero(kCols);
+  ceres_->SetOptions(params_.ceres);
+}
+
+CopFit::~CopFit() = default;
+
+void CopFit::SetCeresOptions(const CopCeresOptions& options) {
+  params_.ceres = options;
+  ceres_->SetOptions(options);
+}
+
+// Eq. (12) for each foot i (axes of the sole frame S = axes of the ankle frame A):
+//   tau_i = (R_i p_AC) x f_i + R_i z tau_n,i,  p_AC = p_AS + (d_x, d_y, 0),
+// which is linear in eta_i = (d_x, d_y, tau_n):
+//   tau_i = Psi_i eta_i + c_i,  Psi_i = [(R_i x) x f_i, (R_i y) x f_i, R_i z],
+//   c_i = (R_i p_AS) x f_i.
+// Eq. (13) is then min ||Psi eta + c - k̇m,d||^2 + eps^2 ||eta - eta_d||^2.
+bool CopFit::Build(const CopFitInput& input) {
+  if (!input.kdot_m_desired.allFinite()) return false;
+  for (const CopFootInput& foot : input.feet) {
+    if (!foot.f_W.allFinite() || !foot.R_WS.allFinite() || !std::isfinite(foot.mu) ||
+        foot.mu < 0) {
+      return false;
+    }
+  }
+  const double eps = params_.epsilon;
+  C_.setZero();
+  d_.setZero();
+  Eigen::Vector3d target = input.kdot_m_desired;
+  for (int i = 0; i < kNumFeet; ++i) {
+    const CopFootInput& foot = input.feet[i];
+    const CopFootGeometry& geom = params_.feet[i];
+    const int k = 3 * i;
+    const Eigen::Vector3d f_S = foot.R_WS.transpose() * foot.f_W;
+    loaded_[i] = foot.in_contact && f_S.z() > params_.min_normal_force;
+    if (!loaded_[i]) {
+      c_W_[i].setZero();
+      lo_.segment<3>(k).setZero();
+      hi_.segment<3>(k).setZero();
+      eta_d_.segment<3>(k).setZero();
+      continue;
+    }
+    const Eigen::Vector3d& f = foot.f_W;
+    C_.block<3, 1>(0, k) = foot.R_WS.col(0).cross(f);
+    C_.block<3, 1>(0, k + 1) = foot.R_WS.col(1).cross(f);
+    C_.block<3, 1>(0, k + 2) = foot.R_WS.col(2);
+    c_W_[i] = (foot.R_WS * geom.p_AS_A).cross(f);
+    target -= c_W_[i];
+
+    const double half_l = 0.5 * geom.sole_length;
+    const double half_w = 0.5 * geom.sole_width;
+    const double tau_n_max = foot.mu * f_S.z();
+    lo_.segment<3>(k) << -half_l, -half_w, -tau_n_max;
+    hi_.segment<3>(k) << half_l, half_w, tau_n_max;
+    // eta_d: the sole point on the line through the ankle along f (tau_i = 0
+    // there with tau_n = 0). The ankle is at -p_AS in the sole frame; the line
+    // -p_AS + s f_S meets the sole plane z = 0 at s = p_AS,z / f_S,z.
+    const double s = geom.p_AS_A.z() / f_S.z();
+    const Eigen::Vector2d d_zero = -geom.p_AS_A.head<2>() + s * f_S.head<2>();
+    eta_d_(k) = std::clamp(d_zero.x(), -half_l, half_l);
+    eta_d_(k + 1) = std::clamp(d_zero.y(), -half_w, half_w);
+    eta_d_(k + 2) = 0;
+    for (int j = k; j < k + 3; ++j) {
+      C_(3 + j, j) = eps;
+      d_(3 + j) = eps * eta_d_(j);
+    }
+  }
+  d_.head<3>() = target;
+  return true;
+}
+
+void CopFit::Fit(const CopFitInput& input, CopFitResult* result) {
+  Fit(input, params_.solver, result);
+}
+
+void CopFit::Fit(const CopFitInput& input, CopSolver solver, CopFitResult* result) {
+  *result = CopFitResult();
+  if (!Build(input)) {
+    result->status = CopFitStatus::kInvalidInput;
+    return;
+  }
+  bool solver_ok = true;
+  if (solver == CopSolver::kActiveSet) {
+    const BoundedLsqResult r = active_set_.Solve(C_, d_, lo_, hi_, &x_);
+    result->active_set_iterations = r.iterations;
+    solver_ok = r.status == BoundedLsqStatus::kConverged;
+  } else {
+    CeresBackend& cb = *ceres_;
+    for (int j = 0; j < kCols; ++j) {
+      cb.x[j] = eta_d_(j);
+      const bool pinned = lo_(j) == hi_(j);
+      cb.problem.SetParameterLowerBound(cb.x, j, pinned ? -kPinnedCeresBound : lo_(j));
+      cb.problem.SetParameterUpperBound(cb.x, j, pinned ? kPinnedCeresBound : hi_(j));
+    }
+    ceres::Solve(cb.options, &cb.problem, &cb.summary);
+    result->ceres_iterations = cb.summary.num_successful_steps + cb.summary.num_unsuccessful_steps;
+    solver_ok = cb.summary.IsSolutionUsable();
+    for (int j = 0; j < kCols; ++j) {
+      x_(j) = lo_(j) == hi_(j) ? lo_(j) : std::clamp(cb.x[j], lo_(j), hi_(j));
+    }
+    if (cb.polish) {
+      const BoundedLsqResult r = active_set_.SolveFrom(C_, d_, lo_, hi_, kBoundTolerance, &x_);
+      result->active_set_iterations = r.iterations;
+      solver_ok = r.status == BoundedLsqStatus::kConverged;
+    }
+  }
+  result->eta = x_;
+  result->kkt_violation = BoxKktViolation(C_, d_, lo_, hi_, result->eta, kBoundTolerance);
+  result->kkt_ok = result->kkt_violation <= params_.kkt_tolerance;
+  result->status = solver_ok && result->kkt_ok ? CopFitStatus::kConverged
+                                               : CopFitStatus::kNotConverged;
+  Finish(input, result);
+}
+
+void CopFit::Finish(const CopFitInput& input, CopFitResult* result) const {
+  result->cost = (C_ * result->eta - d_).squaredNorm();
+  result->kdot_m.setZero();
+  for (int i = 0; i < kNumFeet; ++i) {
+    CopFootResult& out = result->feet[i];
+    out.loaded = loaded_[i];
+    if (!loaded_[i]) continue;
+    const CopFootInput& foot = input.feet[i];
+    out.cop_S = result->eta.segment<2>(3 * i);
+    out.normal_moment = result->eta(3 * i + 2);
+    out.p_AC_A = params_.feet[i].p_AS_A + Eigen::Vector3d(out.cop_S.x(), out.cop_S.y(), 0);
+    // Eq. (12)
+    out.ankle_torque_W =
+        (foot.R_WS * out.p_AC_A).cross(foot.f_W) + foot.R_WS.col(2) * out.normal_moment;
+    result->kdot_m += out.ankle_torque_W;  // Eq. (8)
+  }
+}
+
+}  // namespace mbc
