@@ -1,19 +1,18 @@
 # The controller core: model, dynamics, balance controller. No LCM here.
 add_library(mbc_controller
+  src/balance_controller.cpp
   src/balance_params.cpp
   src/bounded_lsq.cpp
+  src/cop_fit.cpp
   src/dynamics.cpp
   src/momentum.cpp
   src/nnls.cpp
-  src/bounded_lsq.cpp
-  src/cop_fit.cpp
   src/robot_model.cpp
   src/se3.cpp)
 target_include_directories(mbc_controller PUBLIC include)
 target_include_directories(mbc_controller SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_link_libraries(mbc_controller
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths Ceres::ceres
-  PRIVATE yaml-cpp urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
+  PRIVATE Ceres::ceres yaml-cpp urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
 target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
 mbc_warnings(mbc_controller)

@@ -19,6 +19,15 @@ int InspectModel(const std::string& urdf) {
   return 0;
 }
 
+int InspectTick(const std::string& urdf, const std::string& state_file,
+                const std::string& params_file) {
+  const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+  const mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
+  const mbc::inspect::InspectState state = mbc::inspect::LoadInspectState(state_file);
+  std::cout << mbc::inspect::TickReport(model, params, state).dump(2) << "\n";
+  return 0;
+}
+
 int InspectDynamics(const std::string& urdf, const std::string& state_file) {
   const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
   const mbc::inspect::InspectState state = mbc::inspect::LoadInspectState(state_file);
@@ -35,7 +44,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("mbc 0.1.0"));
 
   CLI::App* inspect = app.add_subcommand(
-      "inspect", "Evaluate the model and its dynamics as JSON (DESIGN.md inspection contract)");
+      "inspect", "Evaluate the model, its dynamics and one controller tick as JSON (DESIGN.md contract)");
   inspect->require_subcommand(1);
   std::string urdf = mbc::RobotModel::DefaultUrdfPath();
   CLI::App* inspect_model = inspect->add_subcommand(
@@ -53,6 +62,18 @@ int main(int argc, char** argv) {
   inspect_dynamics->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
       CLI::ExistingFile);
 
+  std::string params_file = mbc::DefaultBalanceParamsPath();
+  CLI::App* inspect_tick = inspect->add_subcommand(
+      "tick", "Run one controller tick on the state and print every intermediate as JSON");
+  inspect_tick->add_option("--state", state_file, "State file (JSON, DESIGN.md contract)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  inspect_tick->add_option("--params", params_file, "Controller parameters (YAML)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  inspect_tick->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
+      CLI::ExistingFile);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,6 +84,10 @@ int main(int argc, char** argv) {
   try {
     if (inspect_model->parsed()) return InspectModel(urdf);
     if (inspect_dynamics->parsed()) return InspectDynamics(urdf, state_file);
+    if (inspect_tick->parsed()) return InspectTick(urdf, state_file, params_file);
+  } catch (const mbc::ParamsError& e) {
+    std::fprintf(stderr, "mbc: %s\n", e.what());
+    return kUsageError;
   } catch (const mbc::inspect::StateFileError& e) {
     std::fprintf(stderr, "mbc: %s\n", e.what());
     return kUsageError;

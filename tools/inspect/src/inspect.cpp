@@ -4,6 +4,7 @@
 #include <fstream>
 #include <set>
 
+#include "mbc/controller/balance_controller.h"
 #include "mbc/controller/dynamics.h"
 
 namespace mbc::inspect {
@@ -158,6 +159,49 @@ nlohmann::json DynamicsReport(const RobotModel& model, const InspectState& state
     InverseDynamics(model, *state.qdd, state.wrenches, &ws, &tau);
     out["tau"] = Vec(tau);
   }
+  return out;
+}
+
+nlohmann::json TickReport(const RobotModel& model, const BalanceParams& params,
+                          const InspectState& state) {
+  BalanceWorkspace ws(model, params);
+  BalanceInput input;
+  input.q = state.q;
+  input.v = state.v;
+  input.contact = {state.stance != "right", state.stance != "left"};
+  input.friction = state.friction;
+  JointVector tau;
+  ComputeBalanceTorques(model, params, input, &ws, &tau);
+  static const char* kStatus[] = {"ok", "solver_fallback", "invalid_input"};
+  static const char* kSupport[] = {"double", "left", "right", "none"};
+  nlohmann::json feet = nlohmann::json::object();
+  for (Foot f : kFeet) {
+    const FootOutput& fo = ws.feet[index(f)];
+    feet[name(f)] = {{"loaded", fo.loaded},
+                     {"force", Vec(fo.force_W)},
+                     {"cop", Vec(fo.cop_W)},
+                     {"cop_sole", Vec(fo.cop_S)},
+                     {"normal_moment", fo.normal_moment},
+                     {"ankle_torque", Vec(fo.ankle_torque_W)}};
+  }
+  nlohmann::json out = {{"status", kStatus[static_cast<int>(ws.status)]},
+                        {"support", kSupport[static_cast<int>(ws.support)]},
+                        {"fault_flags", ws.fault_flags},
+                        {"com", Vec(ws.dynamics.p_WCom)},
+                        {"com_desired", Vec(ws.p_WCom_desired)},
+                        {"ldot_desired", Vec(ws.ldot_desired)},
+                        {"kdot_desired", Vec(ws.kdot_desired)},
+                        {"Phi", Rows(ws.Phi)},
+                        {"xi", Vec(ws.xi)},
+                        {"rho", Vec(ws.rho)},
+                        {"nnls_iterations", ws.nnls_result.iterations},
+                        {"cop_kkt_violation", ws.cop_result.kkt_violation},
+                        {"feet", feet},
+                        {"ldot_admissible", Vec(ws.ldot_admissible)},
+                        {"kdot_admissible", Vec(ws.kdot_admissible)},
+                        {"qdd", Vec(ws.qdd)},
+                        {"tau_ff", Vec(ws.tau_ff)},
+                        {"tau", Vec(tau)}};
   return out;
 }
 

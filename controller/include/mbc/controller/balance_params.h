@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "mbc/controller/cop_fit.h"
+
 namespace mbc {
 
 /// A bad parameter file or value; what() names the file, line, key and value.
@@ -14,7 +16,6 @@ class ParamsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class CopSolver { kCeres, kActiveSet };
 
 /// Controller parameters (config/controller.yaml documents each with its unit).
 /// Parsed once at start-up, then constant.

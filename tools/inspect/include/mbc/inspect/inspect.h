@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "mbc/controller/balance_params.h"
 #include "mbc/controller/robot_model.h"
 
 namespace mbc::inspect {
@@ -40,5 +41,10 @@ nlohmann::json ModelReport(const RobotModel& model);
 /// h, A, Adot_v, per foot the ankle pose, J and Jdot_v, and tau when the
 /// state has qdd.
 nlohmann::json DynamicsReport(const RobotModel& model, const InspectState& state);
+
+/// `mbc inspect tick` (DESIGN.md contract): every intermediate of one
+/// controller tick on the state, with the state itself as the reference.
+nlohmann::json TickReport(const RobotModel& model, const BalanceParams& params,
+                          const InspectState& state);
 
 }  // namespace mbc::inspect

@@ -1,0 +1,428 @@
+#include "mbc/controller/balance_controller.h"
+
+#include <cmath>
+
+#include "mbc/controller/momentum.h"
+#include "mbc/controller/se3.h"
+
+namespace mbc {
+namespace {
+
+CopFitParams MakeCopFitParams(const RobotModel& model, const BalanceParams& params) {
+  CopFitParams p = CopFitParams::FromModel(model);
+  for (CopFootGeometry& g : p.feet) {
+    g.sole_length -= 2 * params.cop_margin_m;
+    g.sole_width -= 2 * params.cop_margin_m;
+  }
+  p.epsilon = params.cop_epsilon;
+  p.solver = params.cop_solver;
+  return p;
+}
+
+Support SupportOf(const BalanceInput& input) {
+  const bool l = input.contact[index(Foot::kLeft)], r = input.contact[index(Foot::kRight)];
+  if (l && r) return Support::kDouble;
+  if (l) return Support::kLeft;
+  if (r) return Support::kRight;
+  return Support::kNone;
+}
+
+bool Loaded(Support s, Foot f) {
+  if (s == Support::kDouble) return true;
+  if (s == Support::kLeft) return f == Foot::kLeft;
+  if (s == Support::kRight) return f == Foot::kRight;
+  return false;
+}
+
+/// Sole-origin velocity of a foot, world [m/s].
+Eigen::Vector3d SoleVelocity(const FootKinematics& fk) {
+  return fk.V_WA.tail<3>() +
+         fk.V_WA.head<3>().cross(fk.X_WS.translation() - fk.X_WA.translation());
+}
+
+/// Mid-point and mean velocity of the loaded soles.
+void SupportCentre(const DynamicsWorkspace& dyn, Support s, Eigen::Vector3d* p,
+                   Eigen::Vector3d* v) {
+  p->setZero();
+  v->setZero();
+  int n = 0;
+  for (Foot f : kFeet) {
+    if (!Loaded(s, f)) continue;
+    *p += dyn.feet[index(f)].X_WS.translation();
+    *v += SoleVelocity(dyn.feet[index(f)]);
+    ++n;
+  }
+  if (n > 0) {
+    *p /= n;
+    *v /= n;
+  }
+}
+
+JointVector Joints(const VelocityVector& x) { return x.tail<kNumJoints>(); }
+
+void ClampTorques(const RobotModel& model, JointVector* tau, std::int32_t* flags) {
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double lim = model.joint(i).effort_limit;
+    if (!std::isfinite((*tau)(i))) (*tau)(i) = 0;
+    if ((*tau)(i) > lim || (*tau)(i) < -lim) {
+      (*tau)(i) = std::clamp((*tau)(i), -lim, lim);
+      *flags |= kFaultTorqueClamped;
+    }
+  }
+}
+
+/// Strict linear-momentum priority: within the pyramid edges the NNLS
+/// solution uses, moves rho by the smallest step (minimum-norm least squares,
+/// so rank deficiency is fine) that makes the linear rows of Eq. (11) exact,
+/// as far as rho >= 0 allows. Eq. (9) weighs the angular term by w rather
+/// than ordering the two, so without this step the realised ldot differs from
+/// an admissible desired one by about 0.05 N on the standing robot (the ankle
+/// torques of Eq. (12) take up the angular residual either way).
+void PolishLinearRows(int cols, BalanceWorkspace* ws) {
+  Eigen::Matrix<double, 3, kForceCols> P = Eigen::Matrix<double, 3, kForceCols>::Zero();
+  for (int j = 0; j < cols; ++j) {
+    if (ws->rho(j) > 0) P.col(j) = ws->Phi.block<3, 1>(0, j);
+  }
+  const Eigen::Vector3d r = ws->xi.head<3>() - ws->Phi.topLeftCorner(3, cols) * ws->rho;
+  ws->polish.compute(P);
+  const Eigen::Matrix<double, kForceCols, 1> delta = ws->polish.solve(r);
+  if (!delta.allFinite()) return;
+  double t = 1.0;
+  for (int j = 0; j < cols; ++j) {
+    if (delta(j) < 0) t = std::min(t, -ws->rho(j) / delta(j));
+  }
+  for (int j = 0; j < cols; ++j) ws->rho(j) = std::max(0.0, ws->rho(j) + t * delta(j));
+}
+
+/// Solves Eq. (11) for the loaded feet's pyramid magnitudes; writes ws->Phi,
+/// ws->xi, ws->rho and each loaded foot's force. angular_weight 0 leaves out
+/// the angular rows' influence (single support, stage A). p_W_moment is the
+/// point about which each foot's force acts in the angular rows (the ankle in
+/// double support, Eq. (7)), and kdot_target the angular target.
+bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d& gravity,
+                 const Eigen::Vector3d& p_WCom, const std::array<Eigen::Vector3d, kNumFeet>& p_Wact,
+                 const std::array<Eigen::Matrix<double, 3, 4>, kNumFeet>& beta,
+                 const std::array<bool, kNumFeet>& loaded, const Eigen::Vector3d& kdot_target,
+                 double w_linear, double w_angular, bool linear_priority,
+                 BalanceWorkspace* ws) {
+  int cols = 0;
+  for (Foot f : kFeet) cols += loaded[index(f)] ? 4 : 0;
+  const int rows = 6 + cols;
+  ws->Phi.setZero(rows, cols);
+  ws->xi.setZero(rows);
+  int c = 0;
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    if (!loaded[i]) continue;
+    ws->Phi.block<3, 4>(0, c) = w_linear * beta[i];
+    for (int j = 0; j < 4; ++j) {
+      ws->Phi.block<3, 1>(3, c + j) = w_angular * (p_Wact[i] - p_WCom).cross(beta[i].col(j));
+    }
+    c += 4;
+  }
+  ws->Phi.bottomRightCorner(cols, cols).diagonal().setConstant(params.force_epsilon);
+  // Footnote 1: xi = [(ldot_d - m g); w kdot_d; 0].
+  ws->xi.head<3>() = w_linear * (ws->ldot_desired - mass * gravity);
+  ws->xi.segment<3>(3) = w_angular * kdot_target;
+  ws->nnls_result = ws->nnls.Solve(ws->Phi, ws->xi, &ws->rho);
+  if (ws->nnls_result.status == NnlsStatus::kIterationLimit) ws->fault_flags |= kFaultNnlsIterations;
+  if (ws->nnls_result.status != NnlsStatus::kConverged) return false;
+  if (linear_priority) PolishLinearRows(cols, ws);
+  c = 0;
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    ws->feet[i].force_W.setZero();
+    if (!loaded[i]) continue;
+    ws->feet[i].force_W.noalias() = beta[i] * ws->rho.segment<4>(c);  // Eq. (10)
+    c += 4;
+  }
+  return true;
+}
+
+/// Eq. (12)-(13) for the current foot forces; writes ws->cop_input/cop_result
+/// and each foot's CoP, normal moment and ankle torque.
+bool FitCops(const BalanceInput& input, const std::array<bool, kNumFeet>& loaded,
+             const Eigen::Vector3d& p_WCom, BalanceWorkspace* ws) {
+  Eigen::Vector3d kdot_f = Eigen::Vector3d::Zero();
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const FootKinematics& fk = ws->dynamics.feet[i];
+    CopFootInput& in = ws->cop_input.feet[i];
+    in.in_contact = loaded[i];
+    in.f_W = ws->feet[i].force_W;
+    in.R_WS = fk.X_WS.linear();
+    in.mu = input.friction[i];
+    if (loaded[i]) kdot_f += (fk.X_WA.translation() - p_WCom).cross(ws->feet[i].force_W);  // Eq. (7)
+  }
+  ws->cop_input.kdot_m_desired = ws->kdot_desired - kdot_f;  // k_m,d = k_d - k_f
+  ws->cop_fit.Fit(ws->cop_input, &ws->cop_result);
+  if (ws->cop_result.status != CopFitStatus::kConverged || !ws->cop_result.kkt_ok) {
+    ws->fault_flags |= kFaultCopSolver;
+    return false;
+  }
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const FootKinematics& fk = ws->dynamics.feet[i];
+    const CopFootResult& r = ws->cop_result.feet[i];
+    FootOutput& out = ws->feet[i];
+    out.loaded = loaded[i];
+    out.cop_S = r.cop_S;
+    out.normal_moment = r.normal_moment;
+    out.ankle_torque_W = r.ankle_torque_W;
+    out.cop_W = loaded[i] ? Eigen::Vector3d(fk.X_WA * r.p_AC_A) : Eigen::Vector3d::Zero();
+  }
+  return true;
+}
+
+/// Single support, angular part of the strategy blend (Fig. 4 right): with
+/// the CoP held where the linear-priority fit put it, re-solve the force so
+/// that (p - r_G) x f + n tau_n approaches kdot_d. strategy 0 reproduces the
+/// linear-priority force.
+bool BlendSingleSupport(const BalanceParams& params, double mass, const Eigen::Vector3d& gravity,
+                        const Eigen::Vector3d& p_WCom,
+                        const std::array<Eigen::Matrix<double, 3, 4>, kNumFeet>& beta,
+                        const std::array<bool, kNumFeet>& loaded, int i, BalanceWorkspace* ws) {
+  const FootKinematics& fk = ws->dynamics.feet[i];
+  const Eigen::Vector3d n = fk.X_WS.linear().col(2);
+  const Eigen::Vector3d p = ws->feet[i].cop_W;
+  const double tau_n = ws->feet[i].normal_moment;
+  std::array<Eigen::Vector3d, kNumFeet> p_act;
+  p_act[i] = p;
+  p_act[1 - i] = p;
+  const double s = params.strategy;
+  if (!SolveForces(params, mass, gravity, p_WCom, p_act, beta, loaded, ws->kdot_desired - n * tau_n,
+                   (1 - s) + s * params.force_w, s, false, ws)) {
+    return false;
+  }
+  FootOutput& out = ws->feet[i];
+  const Eigen::Vector3d f = out.force_W;
+  const double fz = f.dot(n);
+  const double tau_n_max = ws->cop_input.feet[i].mu * std::max(fz, 0.0);
+  out.normal_moment = std::clamp(tau_n, -tau_n_max, tau_n_max);
+  out.ankle_torque_W = (p - fk.X_WA.translation()).cross(f) + n * out.normal_moment;  // Eq. (12)
+  return true;
+}
+
+/// Eq. (15) for a loaded foot: orientation feedback towards the reference,
+/// no translational feedback (the support may move; the controller is not
+/// told how), damping of the foot's rotation.
+Vector6d FootAccelerationDesired(const BalanceParams& params, const FootKinematics& fk,
+                                 const Eigen::Matrix3d& R_WA_desired) {
+  const Eigen::Matrix3d& R = fk.X_WA.linear();
+  Vector6d a;
+  a.head<3>() = params.foot_kp * (R * LogSO3(R.transpose() * R_WA_desired)) -
+                params.foot_kd * fk.V_WA.head<3>();
+  a.tail<3>().setZero();
+  return a;
+}
+
+/// Eq. (14): min w ||hdot_a - A qdd - Adot v||^2 + (1 - w) ||theta_dd_d - theta_dd||^2
+/// subject to J qdd + Jdot v = a_d for the loaded feet.
+bool SolveJointAccelerations(const BalanceParams& params, const std::array<bool, kNumFeet>& loaded,
+                             BalanceWorkspace* ws) {
+  const DynamicsWorkspace& dyn = ws->dynamics;
+  const double sw = std::sqrt(params.accel_w), sp = std::sqrt(1 - params.accel_w);
+  ws->accel_C.setZero();
+  ws->accel_C.topRows<6>() = sw * dyn.A;
+  ws->accel_C.bottomRightCorner<kNumJoints, kNumJoints>().diagonal().setConstant(sp);
+  ws->accel_d.head<3>() = sw * (ws->kdot_admissible - dyn.Adot_v.head<3>());
+  ws->accel_d.segment<3>(3) = sw * (ws->ldot_admissible - dyn.Adot_v.tail<3>());
+  ws->accel_d.tail<kNumJoints>() = sp * ws->theta_ddot_desired;
+  const int n_loaded = (loaded[0] ? 1 : 0) + (loaded[1] ? 1 : 0);
+  if (n_loaded == 2) {
+    for (Foot f : kFeet) {
+      const int i = index(f);
+      ws->accel_E.middleRows<6>(6 * i) = dyn.feet[i].J;
+      ws->accel_f.segment<6>(6 * i) = ws->foot_accel_desired[i] - dyn.feet[i].Jdot_v;
+    }
+    return ws->accel_double.Solve(ws->accel_C, ws->accel_d, ws->accel_E, ws->accel_f, &ws->qdd);
+  }
+  const int i = loaded[0] ? 0 : 1;
+  ws->accel_E6 = dyn.feet[i].J;
+  ws->accel_f6 = ws->foot_accel_desired[i] - dyn.feet[i].Jdot_v;
+  return ws->accel_single.Solve(ws->accel_C, ws->accel_d, ws->accel_E6, ws->accel_f6, &ws->qdd);
+}
+
+void Fallback(const RobotModel& model, const BalanceParams& params, const BalanceInput& input,
+              BalanceWorkspace* ws) {
+  ws->status = TickStatus::kSolverFallback;
+  ++ws->solver_fallbacks;
+  if (ws->last_good_valid) {
+    ws->tau = ws->last_good_tau;
+  } else {
+    ws->tau = -params.safe_damping * Joints(input.v);
+  }
+  ClampTorques(model, &ws->tau, &ws->fault_flags);
+}
+
+}  // namespace
+
+BalanceWorkspace::BalanceWorkspace(const RobotModel& model, const BalanceParams& params)
+    : dynamics(model),
+      nnls(Nnls::Options{params.nnls_max_iterations}),
+      cop_fit(MakeCopFitParams(model, params)) {
+  for (auto& a : foot_accel_desired) a.setZero();
+}
+
+bool IsValidBalanceInput(const BalanceInput& input) {
+  if (!input.q.allFinite() || !input.v.allFinite()) return false;
+  const double qn = input.q.segment<4>(3).norm();
+  if (qn < 0.9 || qn > 1.1) return false;
+  for (double mu : input.friction) {
+    if (!std::isfinite(mu) || mu < 0) return false;
+  }
+  return true;
+}
+
+void ResetBalanceReference(const RobotModel& model, const BalanceParams& params,
+                           const BalanceInput& input, BalanceWorkspace* ws) {
+  UpdateKinematics(model, input.q, input.v, &ws->dynamics);
+  BalanceReference& ref = ws->reference;
+  ref.theta_desired = input.q.tail<kNumJoints>();
+  Eigen::Vector3d p_mid, v_mid;
+  const Support s = SupportOf(input);
+  SupportCentre(ws->dynamics, s == Support::kNone ? Support::kDouble : s, &p_mid, &v_mid);
+  ref.com_height =
+      params.com_height_m ? *params.com_height_m : ws->dynamics.p_WCom.z() - p_mid.z();
+  for (Foot f : kFeet) ref.R_WA_desired[index(f)] = ws->dynamics.feet[index(f)].X_WA.linear();
+  ref.valid = true;
+  ws->integrator_valid = false;
+}
+
+void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
+                           const BalanceInput& input, BalanceWorkspace* ws, JointVector* tau) {
+  ws->fault_flags = 0;
+  ++ws->ticks;
+  if (!IsValidBalanceInput(input)) {
+    ws->status = TickStatus::kInvalidInput;
+    ws->tau.setZero();
+    *tau = ws->tau;
+    return;
+  }
+  if (!ws->reference.valid) ResetBalanceReference(model, params, input, ws);
+  DynamicsWorkspace& dyn = ws->dynamics;
+  UpdateKinematics(model, input.q, input.v, &dyn);
+  const double mass = dyn.mass;
+  const Eigen::Vector3d& g = model.gravity();
+  const JointVector theta = input.q.tail<kNumJoints>();
+  const JointVector theta_dot = input.v.tail<kNumJoints>();
+  if (!ws->integrator_valid || !ws->theta_a.allFinite() || !ws->theta_dot_a.allFinite()) {
+    ws->theta_a = theta;
+    ws->theta_dot_a = theta_dot;
+    ws->integrator_valid = true;
+  }
+
+  ws->support = SupportOf(input);
+  std::array<bool, kNumFeet> loaded{};
+  for (Foot f : kFeet) loaded[index(f)] = Loaded(ws->support, f);
+  for (FootOutput& fo : ws->feet) fo = FootOutput{};
+  ws->rho.setZero(0);
+  ws->Phi.resize(0, 0);
+  ws->xi.resize(0);
+  ws->cop_result = CopFitResult{};
+
+  if (ws->support == Support::kNone) {
+    // In the air: hold the posture by joint PD only.
+    ws->ldot_desired.setZero();
+    ws->kdot_desired.setZero();
+    ws->ldot_admissible = mass * g;
+    ws->kdot_admissible.setZero();
+    ws->qdd.setZero();
+    ws->tau_ff.setZero();
+    ws->tau_fb = params.gamma_p * (ws->reference.theta_desired - theta) - params.gamma_d * theta_dot;
+    ws->tau = ws->tau_fb;
+    ClampTorques(model, &ws->tau, &ws->fault_flags);
+    ws->status = TickStatus::kOk;
+    ws->integrator_valid = false;
+    *tau = ws->tau;
+    return;
+  }
+
+  // Desired CoM: over the mid-point of the loaded soles, moving with them.
+  Eigen::Vector3d p_mid, v_mid;
+  SupportCentre(dyn, ws->support, &p_mid, &v_mid);
+  ws->p_WCom_desired = p_mid + Eigen::Vector3d(0, 0, ws->reference.com_height);
+  ws->v_WCom_desired = v_mid;
+  DesiredMomentumRates(params, mass, dyn.p_WCom, dyn.v_WCom, dyn.h.head<3>(), ws->p_WCom_desired,
+                       ws->v_WCom_desired, &ws->ldot_desired, &ws->kdot_desired);
+
+  std::array<Eigen::Matrix<double, 3, 4>, kNumFeet> beta;
+  std::array<Eigen::Vector3d, kNumFeet> p_WA;
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    beta[i] = FrictionPyramid(dyn.feet[i].X_WS.linear(), input.friction[i]);
+    p_WA[i] = dyn.feet[i].X_WA.translation();
+  }
+
+  bool ok = true;
+  if (ws->support == Support::kDouble) {
+    // Eq. (9)-(11), then Eq. (12)-(13).
+    const Eigen::Vector2d w = StrategyWeights(params.strategy, params.force_w);
+    ok = SolveForces(params, mass, g, dyn.p_WCom, p_WA, beta, loaded, ws->kdot_desired, w(0), w(1),
+                     params.strategy == 0, ws) &&
+         FitCops(input, loaded, dyn.p_WCom, ws);
+  } else {
+    // Eq. (1)-(2) when admissible; otherwise keep the force and move the CoP
+    // into the sole (Fig. 4 left), then blend towards Fig. 4 right.
+    const int i = ws->support == Support::kLeft ? 0 : 1;
+    ok = SolveForces(params, mass, g, dyn.p_WCom, p_WA, beta, loaded, ws->kdot_desired, 1.0, 0.0,
+                     true, ws) &&
+         FitCops(input, loaded, dyn.p_WCom, ws);
+    if (ok && params.strategy > 0) {
+      ok = BlendSingleSupport(params, mass, g, dyn.p_WCom, beta, loaded, i, ws);
+    }
+  }
+  if (!ok) {
+    Fallback(model, params, input, ws);
+    *tau = ws->tau;
+    return;
+  }
+
+  // Eq. (5)-(8) from the realised forces and ankle torques.
+  std::array<FootContact, kNumFeet> contacts;
+  std::array<Vector6d, kNumFeet> wrenches;
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    contacts[i] = {loaded[i], p_WA[i], ws->feet[i].force_W, ws->feet[i].ankle_torque_W};
+    wrenches[i].head<3>() = ws->feet[i].ankle_torque_W;
+    wrenches[i].tail<3>() = ws->feet[i].force_W;
+    ws->foot_accel_desired[i] = loaded[i]
+                                    ? FootAccelerationDesired(params, dyn.feet[i],
+                                                              ws->reference.R_WA_desired[i])
+                                    : Vector6d::Zero();
+  }
+  AdmissibleMomentumRates(mass, g, dyn.p_WCom, contacts, &ws->ldot_admissible,
+                          &ws->kdot_admissible);
+
+  // Eq. (14)-(15).
+  ws->theta_ddot_desired =
+      params.posture_kp * (ws->reference.theta_desired - theta) - params.posture_kd * theta_dot;
+  if (!SolveJointAccelerations(params, loaded, ws)) {
+    ws->fault_flags |= kFaultJointAccelerations;
+    Fallback(model, params, input, ws);
+    *tau = ws->tau;
+    return;
+  }
+
+  // Eq. (16)-(17): hybrid inverse dynamics with the realised foot wrenches,
+  // plus PD on the integrated joint trajectory.
+  HybridInverseDynamics(model, Joints(ws->qdd), wrenches, &dyn, &ws->base_qdd_hybrid, &ws->tau_ff);
+  const double dt = params.control_period_s;
+  ws->theta_dot_a += dt * Joints(ws->qdd);
+  ws->theta_a += dt * ws->theta_dot_a;
+  ws->tau_fb = params.gamma_p * (ws->theta_a - theta) + params.gamma_d * (ws->theta_dot_a - theta_dot);
+  ws->tau = ws->tau_ff + ws->tau_fb;
+  if (!ws->tau.allFinite()) {
+    ws->integrator_valid = false;
+    Fallback(model, params, input, ws);
+    *tau = ws->tau;
+    return;
+  }
+  ClampTorques(model, &ws->tau, &ws->fault_flags);
+  ws->status = TickStatus::kOk;
+  ws->last_good_tau = ws->tau;
+  ws->last_good_valid = true;
+  *tau = ws->tau;
+}
+
+}  // namespace mbc
