@@ -33,6 +33,7 @@ joint_accelerations:            # Eq. (14)-(15)
 torques:                        # Eq. (16)-(17)
   gamma_p: 200                  # PD gain on integrated theta_a - theta [N m/rad]
   gamma_d: 10                   # PD gain on integrated theta_dot_a - theta_dot [N m s/rad]
+  tracking_limit_rad: 0.1       # the integrated theta_a stays within this of theta (anti-windup) [rad]
 
 safety:
   stale_period_s: 0.02          # state older than this enters the damping safe mode [s]

@@ -410,6 +410,10 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   const double dt = params.control_period_s;
   ws->theta_dot_a += dt * Joints(ws->qdd);
   ws->theta_a += dt * ws->theta_dot_a;
+  // Anti-windup: the integrated trajectory may not run away from the robot.
+  ws->theta_a = theta + (ws->theta_a - theta)
+                            .cwiseMax(-params.tracking_limit_rad)
+                            .cwiseMin(params.tracking_limit_rad);
   ws->tau_fb = params.gamma_p * (ws->theta_a - theta) + params.gamma_d * (ws->theta_dot_a - theta_dot);
   ws->tau = ws->tau_ff + ws->tau_fb;
   if (!ws->tau.allFinite()) {

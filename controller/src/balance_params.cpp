@@ -153,6 +153,8 @@ BalanceParams LoadBalanceParams(const std::string& path) {
          r.Visit({
              {"gamma_p", [&](const YAML::Node& m) { p.gamma_p = r.Number(m, 0, kInf); }},
              {"gamma_d", [&](const YAML::Node& m) { p.gamma_d = r.Number(m, 0, kInf); }},
+             {"tracking_limit_rad",
+              [&](const YAML::Node& m) { p.tracking_limit_rad = r.Number(m, 0, 3.2); }},
          });
        }},
       {"safety",

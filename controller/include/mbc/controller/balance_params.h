@@ -51,6 +51,7 @@ struct BalanceParams {
   // Eq. (16)-(17)
   double gamma_p = 200;
   double gamma_d = 10;
+  double tracking_limit_rad = 0.1;  ///< |theta_a - theta| is kept below this (anti-windup)
 
   double stale_period_s = 0.02;
   double safe_damping = 5.0;

@@ -1,0 +1,410 @@
+// The balance tick, Eq. (3)-(17), checked against properties that do not
+// depend on how it is computed: friction pyramids, sole rectangles, the
+// Newton-Euler sums of the realised wrenches, the constraint and momentum
+// equations of Eq. (14), torque limits, allocation and finiteness.
+#include "mbc/controller/balance_controller.h"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.h"
+
+namespace mbc {
+namespace {
+
+const RobotModel& Model() {
+  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  return model;
+}
+
+BalanceParams Params(CopSolver solver = CopSolver::kActiveSet) {
+  BalanceParams p = LoadBalanceParams(DefaultBalanceParamsPath());
+  p.cop_solver = solver;
+  return p;
+}
+
+/// Standing with bent knees, feet flat under the hips (the reference posture).
+BalanceInput Standing() {
+  BalanceInput in;
+  in.q << 0, 0, 0.85, 1, 0, 0, 0, 0, 0, -0.3, 0.6, -0.3, 0, 0, 0, -0.3, 0.6, -0.3, 0;
+  in.v.setZero();
+  return in;
+}
+
+/// Standing on one foot: the support leg's hip and ankle roll set (by a
+/// secant search on the model) so that the CoM is over the support sole.
+BalanceInput SingleSupport(Foot support) {
+  BalanceInput in = Standing();
+  in.contact = {support == Foot::kLeft, support == Foot::kRight};
+  const int hip_roll = (support == Foot::kLeft ? 0 : 6) + 1, ankle_roll = hip_roll + 4;
+  DynamicsWorkspace dyn(Model());
+  auto offset = [&](double roll) {
+    in.q(7 + hip_roll) = roll;
+    in.q(7 + ankle_roll) = -roll;
+    UpdateKinematics(Model(), in.q, in.v, &dyn);
+    return dyn.p_WCom.y() - dyn.feet[index(support)].X_WS.translation().y();
+  };
+  double a = 0, b = support == Foot::kLeft ? -0.1 : 0.1, fa = offset(a), fb = offset(b);
+  for (int i = 0; i < 20 && std::abs(fb) > 1e-12; ++i) {
+    const double c = b - fb * (b - a) / (fb - fa);
+    a = b;
+    fa = fb;
+    b = c;
+    fb = offset(b);
+  }
+  EXPECT_LT(std::abs(offset(b)), 1e-9);
+  return in;
+}
+
+/// Sets the loaded legs' joint rates so that those feet stand still while
+/// the base moves with in->v's base part (what a push does to a robot whose
+/// feet stay on the ground).
+void StationaryFeet(BalanceInput* in) {
+  DynamicsWorkspace dyn(Model());
+  UpdateKinematics(Model(), in->q, in->v, &dyn);
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    if (!in->contact[i]) continue;
+    const Eigen::Matrix<double, 6, 6> J_leg = dyn.feet[i].J.block<6, 6>(0, 6 + 6 * i);
+    const Eigen::Matrix<double, 6, 6> J_base = dyn.feet[i].J.leftCols<6>();
+    in->v.segment<6>(6 + 6 * i) = -J_leg.fullPivLu().solve(J_base * in->v.head<6>());
+  }
+  UpdateKinematics(Model(), in->q, in->v, &dyn);
+  for (Foot f : kFeet) {
+    if (in->contact[index(f)]) {
+      EXPECT_LT(dyn.feet[index(f)].V_WA.norm(), 1e-9);
+    }
+  }
+}
+
+/// A random state around the standing posture: base tilted, joints moved,
+/// velocities large enough to ask for inadmissible momentum rates.
+BalanceInput RandomState(std::mt19937* rng, double speed) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  BalanceInput in = Standing();
+  const Eigen::Quaterniond qb =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * u(*rng), Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized()));
+  in.q.segment<4>(3) << qb.w(), qb.x(), qb.y(), qb.z();
+  for (int i = 0; i < kNumJoints; ++i) {
+    const ModelJoint& j = Model().joint(i);
+    in.q(7 + i) = std::clamp(in.q(7 + i) + 0.3 * u(*rng), j.lower, j.upper);
+  }
+  for (int i = 0; i < kNv; ++i) in.v(i) = speed * u(*rng);
+  in.friction = {0.2 + 0.5 * (1 + u(*rng)), 0.2 + 0.5 * (1 + u(*rng))};
+  const int stance = static_cast<int>((*rng)() % 3);
+  in.contact = {stance != 2, stance != 1};
+  return in;
+}
+
+struct Tick {
+  BalanceWorkspace ws;
+  JointVector tau;
+  explicit Tick(const BalanceParams& p) : ws(Model(), p) {}
+};
+
+/// The CoP of a foot wrench (ankle torque tau_A, force f) on the sole plane,
+/// computed from scratch: the point p of the plane about which the moment is
+/// along the normal.
+Eigen::Vector3d CopOfWrench(const FootKinematics& fk, const Eigen::Vector3d& tau_A,
+                            const Eigen::Vector3d& f) {
+  const Eigen::Vector3d n = fk.X_WS.linear().col(2);
+  const Eigen::Vector3d a = fk.X_WA.translation(), s = fk.X_WS.translation();
+  // Moment about p: tau_A + (a - p) x f. With p = s + x tx + y ty, solve the
+  // two tangential components for (x, y).
+  const Eigen::Vector3d tx = fk.X_WS.linear().col(0), ty = fk.X_WS.linear().col(1);
+  Eigen::Matrix2d M;
+  Eigen::Vector2d rhs;
+  const Eigen::Vector3d m0 = tau_A + (a - s).cross(f);
+  const Eigen::Vector3d cx = -tx.cross(f), cy = -ty.cross(f);
+  M << cx.dot(tx), cy.dot(tx), cx.dot(ty), cy.dot(ty);
+  rhs << -m0.dot(tx), -m0.dot(ty);
+  const Eigen::Vector2d xy = M.fullPivLu().solve(rhs);
+  (void)n;
+  return s + xy.x() * tx + xy.y() * ty;
+}
+
+TEST(BalanceControllerTest, EveryRealisedContactIsAdmissible) {
+  std::mt19937 rng(42);
+  int tested = 0, inadmissible_requests = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const double speed = (trial % 3 == 0) ? 3.0 : 0.5;
+    const BalanceInput in = RandomState(&rng, speed);
+    Tick t(Params());
+    ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+    ASSERT_NE(t.ws.status, TickStatus::kInvalidInput) << trial;
+    if (t.ws.status != TickStatus::kOk) continue;
+    ++tested;
+    if ((t.ws.ldot_admissible - t.ws.ldot_desired).norm() > 1e-3 ||
+        (t.ws.kdot_admissible - t.ws.kdot_desired).norm() > 1e-3) {
+      ++inadmissible_requests;
+    }
+    for (Foot f : kFeet) {
+      const int i = index(f);
+      const FootOutput& fo = t.ws.feet[i];
+      const FootKinematics& fk = t.ws.dynamics.feet[i];
+      if (!fo.loaded) {
+        EXPECT_EQ(fo.force_W.norm(), 0.0);
+        continue;
+      }
+      const Eigen::Vector3d f_S = fk.X_WS.linear().transpose() * fo.force_W;
+      const double mu = in.friction[i];
+      const double tol = 1e-9 * (1 + fo.force_W.norm());
+      // Inside the 4-edge pyramid (a diamond section), hence inside the cone.
+      EXPECT_GE(f_S.z(), -tol) << trial;
+      EXPECT_LE(std::abs(f_S.x()) + std::abs(f_S.y()), mu * f_S.z() + tol) << trial;
+      // CoP inside the sole rectangle and |tau_n| <= mu f_z.
+      const ModelFoot& mf = Model().foot(f);
+      EXPECT_LE(std::abs(fo.cop_S.x()), mf.sole_length / 2 + 1e-9) << trial;
+      EXPECT_LE(std::abs(fo.cop_S.y()), mf.sole_width / 2 + 1e-9) << trial;
+      EXPECT_LE(std::abs(fo.normal_moment), mu * f_S.z() + tol) << trial;
+      // The reported CoP is where the wrench's tangential moment vanishes.
+      if (f_S.z() > 1.0) {
+        EXPECT_LT((CopOfWrench(fk, fo.ankle_torque_W, fo.force_W) - fo.cop_W).norm(), 1e-7) << trial;
+      }
+    }
+    // Eq. (5)-(8) by hand from the realised wrenches.
+    Eigen::Vector3d l = Model().mass() * Model().gravity(), k = Eigen::Vector3d::Zero();
+    for (Foot f : kFeet) {
+      const FootOutput& fo = t.ws.feet[index(f)];
+      l += fo.force_W;
+      k += (t.ws.dynamics.feet[index(f)].X_WA.translation() - t.ws.dynamics.p_WCom).cross(fo.force_W) +
+           fo.ankle_torque_W;
+    }
+    EXPECT_LT((l - t.ws.ldot_admissible).norm(), 1e-9 * (1 + l.norm()));
+    EXPECT_LT((k - t.ws.kdot_admissible).norm(), 1e-9 * (1 + k.norm()));
+    for (int j = 0; j < kNumJoints; ++j) {
+      EXPECT_LE(std::abs(t.tau(j)), Model().joint(j).effort_limit) << trial;
+    }
+  }
+  EXPECT_GT(tested, 950);
+  EXPECT_GT(inadmissible_requests, 100) << "the sample must include inadmissible requests";
+}
+
+TEST(BalanceControllerTest, AdmissibleDesiredRatesAreMetExactly) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const BalanceInput reference = trial % 3 == 0   ? Standing()
+                                   : trial % 3 == 1 ? SingleSupport(Foot::kLeft)
+                                                    : SingleSupport(Foot::kRight);
+    BalanceInput in = reference;
+    // Small CoM errors and momentum: admissible requests.
+    for (int i = 0; i < 6; ++i) in.v(i) = 0.01 * u(rng);
+    in.q(0) += 0.005 * u(rng);
+    in.q(1) += 0.005 * u(rng);
+    in.friction = {0.6 + 0.3 * u(rng), 0.6 + 0.3 * u(rng)};
+    Tick t(Params());
+    // The reference comes from the unperturbed posture.
+    ResetBalanceReference(Model(), Params(), reference, &t.ws);
+    ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+    ASSERT_EQ(t.ws.status, TickStatus::kOk) << trial;
+    const double weight = Model().mass() * 9.81;
+    EXPECT_LT((t.ws.ldot_admissible - t.ws.ldot_desired).norm(), 1e-6 * weight) << trial;
+    // Eq. (13)'s regularisation eps ||eta - eta_d|| moves the normal moment
+    // by about eps^2 |tau_n|: allow that on top of 1e-6.
+    double tau_n = 0;
+    for (const FootOutput& fo : t.ws.feet) tau_n += std::abs(fo.normal_moment);
+    const double eps2 = Params().cop_epsilon * Params().cop_epsilon;
+    EXPECT_LT((t.ws.kdot_admissible - t.ws.kdot_desired).norm(), 1e-6 + 2 * eps2 * tau_n) << trial;
+  }
+}
+
+TEST(BalanceControllerTest, LinearPriorityKeepsLinearMomentumAngularGivesWay) {
+  // Single support, the CoM moving forward at 0.1 m/s: keeping k = 0 would
+  // need the CoP 0.3 m ahead of the foot, far outside the sole.
+  const BalanceInput reference = SingleSupport(Foot::kLeft);
+  BalanceInput in = reference;
+  in.v(0) = 0.1;
+  StationaryFeet(&in);
+  BalanceParams lin = Params();
+  BalanceParams ang = Params();
+  ang.strategy = 1.0;
+  Tick tl(lin), ta(ang);
+  ResetBalanceReference(Model(), lin, reference, &tl.ws);
+  ResetBalanceReference(Model(), ang, reference, &ta.ws);
+  ComputeBalanceTorques(Model(), lin, in, &tl.ws, &tl.tau);
+  ComputeBalanceTorques(Model(), ang, in, &ta.ws, &ta.tau);
+  ASSERT_EQ(tl.ws.status, TickStatus::kOk);
+  ASSERT_EQ(ta.ws.status, TickStatus::kOk);
+  const double l_err_lin = (tl.ws.ldot_admissible - tl.ws.ldot_desired).norm();
+  const double k_err_lin = (tl.ws.kdot_admissible - tl.ws.kdot_desired).norm();
+  const double l_err_ang = (ta.ws.ldot_admissible - ta.ws.ldot_desired).norm();
+  const double k_err_ang = (ta.ws.kdot_admissible - ta.ws.kdot_desired).norm();
+  EXPECT_LT(l_err_lin, 1e-6 * Model().mass() * 9.81) << "linear priority keeps ldot";
+  EXPECT_GT(k_err_lin, 10.0) << "and angular momentum gives way";
+  // The CoP sits on the front edge of the sole (Fig. 4 left).
+  EXPECT_NEAR(tl.ws.feet[0].cop_S.x(), Model().foot(Foot::kLeft).sole_length / 2, 1e-9);
+  // Angular priority does the opposite.
+  EXPECT_LT(k_err_ang, 0.2 * k_err_lin);
+  EXPECT_GT(l_err_ang, 10.0);
+}
+
+TEST(BalanceControllerTest, DoubleSupportPushLinearPriority) {
+  // A forward push has left the CoM moving at 0.15 m/s: the two feet cannot
+  // keep k = 0 and the desired force; linear momentum wins.
+  BalanceInput in = Standing();
+  in.v(0) = 0.15;
+  StationaryFeet(&in);
+  Tick t(Params());
+  ResetBalanceReference(Model(), Params(), Standing(), &t.ws);
+  ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+  ASSERT_EQ(t.ws.status, TickStatus::kOk);
+  EXPECT_LT((t.ws.ldot_admissible - t.ws.ldot_desired).norm(), 1e-6 * Model().mass() * 9.81);
+  EXPECT_GT((t.ws.kdot_admissible - t.ws.kdot_desired).norm(), 1.0);
+}
+
+TEST(BalanceControllerTest, JointAccelerationsMeetFootConstraintsAndMomentum) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    BalanceInput in = RandomState(&rng, 0.3);
+    BalanceParams p = Params();
+    const bool full_momentum = trial % 2 == 0;
+    in.contact = {true, full_momentum || trial % 4 != 1};
+    if (full_momentum) p.accel_w = 1.0;
+    Tick t(p);
+    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    if (t.ws.status != TickStatus::kOk) continue;
+    const DynamicsWorkspace& dyn = t.ws.dynamics;
+    for (Foot f : kFeet) {
+      const int i = index(f);
+      if (!t.ws.feet[i].loaded) continue;
+      const Vector6d lhs = dyn.feet[i].J * t.ws.qdd + dyn.feet[i].Jdot_v;
+      EXPECT_LT((lhs - t.ws.foot_accel_desired[i]).norm(), 1e-8 * (1 + lhs.norm())) << trial;
+    }
+    if (full_momentum) {
+      // w = 1 in double support: 6 free accelerations meet the 6 momentum rows.
+      Vector6d hdot_a;
+      hdot_a << t.ws.kdot_admissible, t.ws.ldot_admissible;
+      const Vector6d hdot = dyn.A * t.ws.qdd + dyn.Adot_v;
+      EXPECT_LT((hdot - hdot_a).norm(), 1e-6 * (1 + hdot_a.norm())) << trial;
+    }
+  }
+}
+
+TEST(BalanceControllerTest, HybridDynamicsTorquesRealiseTheWrenches) {
+  // tau_ff with the realised wrenches: plain inverse dynamics at the hybrid
+  // base acceleration and the chosen joint accelerations gives zero base
+  // force and the same joint torques.
+  BalanceInput in = Standing();
+  in.v(0) = 0.05;
+  Tick t(Params());
+  ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+  ASSERT_EQ(t.ws.status, TickStatus::kOk);
+  VelocityVector qdd;
+  qdd << t.ws.base_qdd_hybrid, t.ws.qdd.tail<kNumJoints>();
+  std::array<Vector6d, kNumFeet> w;
+  for (Foot f : kFeet) w[index(f)] << t.ws.feet[index(f)].ankle_torque_W, t.ws.feet[index(f)].force_W;
+  DynamicsWorkspace dyn(Model());
+  UpdateKinematics(Model(), in.q, in.v, &dyn);
+  VelocityVector tau;
+  InverseDynamics(Model(), qdd, w, &dyn, &tau);
+  EXPECT_LT(tau.head<6>().norm(), 1e-8);
+  EXPECT_LT((tau.tail<kNumJoints>() - t.ws.tau_ff).norm(), 1e-8);
+}
+
+TEST(BalanceControllerTest, InvalidInputRejectedWithZeroTorque) {
+  Tick t(Params());
+  BalanceInput in = Standing();
+  in.q(9) = std::numeric_limits<double>::quiet_NaN();
+  ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+  EXPECT_EQ(t.ws.status, TickStatus::kInvalidInput);
+  EXPECT_EQ(t.tau, JointVector::Zero());
+  in = Standing();
+  in.q.segment<4>(3) << 0, 0, 0, 0;
+  ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+  EXPECT_EQ(t.ws.status, TickStatus::kInvalidInput);
+  in = Standing();
+  in.friction[1] = -0.5;
+  ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+  EXPECT_EQ(t.ws.status, TickStatus::kInvalidInput);
+  // A good state afterwards is handled normally.
+  ComputeBalanceTorques(Model(), Params(), Standing(), &t.ws, &t.tau);
+  EXPECT_EQ(t.ws.status, TickStatus::kOk);
+}
+
+TEST(BalanceControllerTest, NanWorkspaceGivesFiniteOutputs) {
+  for (CopSolver solver : {CopSolver::kActiveSet, CopSolver::kCeres}) {
+    Tick t(Params(solver));
+    ResetBalanceReference(Model(), Params(solver), Standing(), &t.ws);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    t.ws.qdd.setConstant(nan);
+    t.ws.tau_ff.setConstant(nan);
+    t.ws.tau_fb.setConstant(nan);
+    t.ws.tau.setConstant(nan);
+    t.ws.theta_a.setConstant(nan);
+    t.ws.theta_dot_a.setConstant(nan);
+    t.ws.ldot_desired.setConstant(nan);
+    t.ws.kdot_admissible.setConstant(nan);
+    for (FootOutput& fo : t.ws.feet) {
+      fo.force_W.setConstant(nan);
+      fo.cop_W.setConstant(nan);
+      fo.ankle_torque_W.setConstant(nan);
+    }
+    for (auto& a : t.ws.foot_accel_desired) a.setConstant(nan);
+    BalanceInput in = Standing();
+    in.v(0) = 0.1;
+    ComputeBalanceTorques(Model(), Params(solver), in, &t.ws, &t.tau);
+    ASSERT_EQ(t.ws.status, TickStatus::kOk);
+    EXPECT_TRUE(t.tau.allFinite());
+    EXPECT_TRUE(t.ws.qdd.allFinite());
+    EXPECT_TRUE(t.ws.tau_ff.allFinite());
+    EXPECT_TRUE(t.ws.ldot_desired.allFinite());
+    EXPECT_TRUE(t.ws.kdot_admissible.allFinite());
+    for (const FootOutput& fo : t.ws.feet) {
+      EXPECT_TRUE(fo.force_W.allFinite());
+      EXPECT_TRUE(fo.cop_W.allFinite());
+      EXPECT_TRUE(fo.ankle_torque_W.allFinite());
+    }
+  }
+}
+
+TEST(BalanceControllerTest, TickAllocatesNothingWithActiveSetCopSolver) {
+  const BalanceParams p = Params(CopSolver::kActiveSet);
+  Tick t(p);
+  BalanceInput in = Standing();
+  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);  // warm
+  for (int stance = 0; stance < 3; ++stance) {
+    in.contact = {stance != 2, stance != 1};
+    in.v(0) = 0.2;
+    mbc::testing::AllocationCounter counter;
+    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    EXPECT_EQ(counter.count(), 0) << "stance " << stance;
+    EXPECT_EQ(t.ws.status, TickStatus::kOk);
+  }
+}
+
+TEST(BalanceControllerTest, CeresTickAllocationsAreCountedAndBounded) {
+  // Ceres allocates inside Solve (the one known exception); count it so that
+  // a change is seen.
+  const BalanceParams p = Params(CopSolver::kCeres);
+  Tick t(p);
+  BalanceInput in = Standing();
+  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+  in.v(0) = 0.2;
+  mbc::testing::AllocationCounter counter;
+  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+  EXPECT_EQ(t.ws.status, TickStatus::kOk);
+  RecordProperty("ceres_tick_allocations", static_cast<int>(counter.count()));
+  std::printf("allocations in one Ceres tick: %lld\n", static_cast<long long>(counter.count()));
+  EXPECT_GT(counter.count(), 0);
+  EXPECT_LT(counter.count(), 500);
+}
+
+TEST(BalanceControllerTest, CeresAndActiveSetTicksAgree) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 100; ++trial) {
+    const BalanceInput in = RandomState(&rng, 0.5);
+    Tick a(Params(CopSolver::kActiveSet)), c(Params(CopSolver::kCeres));
+    ComputeBalanceTorques(Model(), Params(CopSolver::kActiveSet), in, &a.ws, &a.tau);
+    ComputeBalanceTorques(Model(), Params(CopSolver::kCeres), in, &c.ws, &c.tau);
+    if (a.ws.status != TickStatus::kOk || c.ws.status != TickStatus::kOk) continue;
+    EXPECT_LT((a.ws.kdot_admissible - c.ws.kdot_admissible).norm(), 1e-5 * (1 + a.ws.kdot_admissible.norm()))
+        << trial;
+  }
+}
+
+}  // namespace
+}  // namespace mbc
