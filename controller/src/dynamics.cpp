@@ -85,10 +85,12 @@ DynamicsWorkspace::DynamicsWorkspace(const RobotModel& model) {
     f[i].setZero();
   }
   A_O.setZero();
+  h_O.setZero();
+  hdot_O.setZero();
 }
 
-void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
-                      DynamicsWorkspace* ws) {
+void UpdateBodyKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
+                          DynamicsWorkspace* ws) {
   // Base: pose, ground velocity and velocity-product acceleration.
   const Eigen::Vector3d p_WB0 = q.head<3>();
   const Eigen::Quaterniond quat_WB0 = Eigen::Quaterniond(q(3), q(4), q(5), q(6)).normalized();
@@ -123,10 +125,12 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
     ws->V_WB[i].noalias() = ws->V_WB[b.parent] + ws->S[i] * vi;
     ws->a_bias[i].noalias() = ws->a_bias[b.parent] + CrossMotion(ws->V_WB[i], ws->S[i]) * vi;
   }
+}
 
+void UpdateInertias(const RobotModel& model, DynamicsWorkspace* ws) {
   // Body inertias, momenta and velocity-product forces f = I a + V x* I V.
-  Vector6d h_O = Vector6d::Zero();
-  Vector6d hdot_O = Vector6d::Zero();
+  ws->h_O.setZero();
+  ws->hdot_O.setZero();
   for (int i = 0; i < kNumBodies; ++i) {
     const ModelBody& b = model.body(i);
     const Eigen::Isometry3d& X = ws->X_WB[i];
@@ -136,8 +140,8 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
     ws->I_B[i] = SpatialInertia::FromMassCom(b.mass, p_WCm, I_Cm_W);
     const Vector6d h_i = ws->I_B[i] * ws->V_WB[i];
     ws->f_bias[i].noalias() = ws->I_B[i] * ws->a_bias[i] + CrossForce(ws->V_WB[i], h_i);
-    h_O += h_i;
-    hdot_O += ws->f_bias[i];
+    ws->h_O += h_i;
+    ws->hdot_O += ws->f_bias[i];
     ws->I_C[i] = ws->I_B[i];
   }
   // Composite inertias, leaves to root (Featherstone 2008, §6.2).
@@ -146,9 +150,13 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
   const SpatialInertia& I_tot = ws->I_C[0];
   ws->mass = I_tot.m;
   ws->p_WCom = I_tot.h / I_tot.m;
-  ws->v_WCom = h_O.tail<3>() / I_tot.m;
-  ws->h = ShiftToPoint(ws->p_WCom, h_O);
+  ws->v_WCom = ws->h_O.tail<3>() / I_tot.m;
+  ws->h = ShiftToPoint(ws->p_WCom, ws->h_O);
+}
 
+void UpdateCentroidalMomentumMatrix(const RobotModel& model, DynamicsWorkspace* ws) {
+  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
+  const SpatialInertia& I_tot = ws->I_C[0];
   // Centroidal momentum matrix (Orin, Goswami, Lee 2013): in ground
   // coordinates column j of A_O is I^C_j S_j, the momentum of the subtree
   // that joint j moves; the base's columns use the whole robot. Then every
@@ -167,9 +175,11 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
   // hdot = A qdd + Adot_v; at qdd = 0 the rate of the ground momentum is the
   // sum of the velocity-product forces, and d/dt(k_G) = d/dt(k_O) - c x ldot
   // because cdot x l = 0.
-  ws->Adot_v = ShiftToPoint(ws->p_WCom, hdot_O);
+  ws->Adot_v = ShiftToPoint(ws->p_WCom, ws->hdot_O);
+}
 
-  // Feet.
+void UpdateFeet(const RobotModel& model, DynamicsWorkspace* ws) {
+  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
   for (Foot ft : kFeet) {
     const ModelFoot& mf = model.foot(ft);
     FootKinematics& fk = ws->feet[index(ft)];
@@ -198,6 +208,14 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
     fk.Jdot_v.tail<3>() =
         ab.tail<3>() + ab.head<3>().cross(p_WA) + V.head<3>().cross(fk.V_WA.tail<3>());
   }
+}
+
+void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
+                      DynamicsWorkspace* ws) {
+  UpdateBodyKinematics(model, q, v, ws);
+  UpdateInertias(model, ws);
+  UpdateCentroidalMomentumMatrix(model, ws);
+  UpdateFeet(model, ws);
 }
 
 void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,

@@ -49,6 +49,8 @@ struct DynamicsWorkspace {
   std::array<SpatialInertia, kNumBodies> I_B;  ///< body spatial inertias (ground)
   std::array<SpatialInertia, kNumBodies> I_C;  ///< composite (subtree) inertias (ground)
   Matrix6xNv A_O;  ///< momentum matrix about the world origin: h_O = A_O v
+  Vector6d h_O;    ///< momentum about the world origin (ground)
+  Vector6d hdot_O;  ///< its rate at qdd = 0 without gravity: sum of f_bias
 
   double mass = 0;                                        ///< total mass [kg]
   Eigen::Vector3d p_WCom = Eigen::Vector3d::Zero();        ///< CoM in world [m]
@@ -70,6 +72,18 @@ struct DynamicsWorkspace {
 /// normalized here. Writes every "UpdateKinematics" field of ws.
 void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
                       DynamicsWorkspace* ws);
+
+/// The four stages of UpdateKinematics, in this order (exposed for timing
+/// and for callers that need only the first ones).
+/// 1. Body poses X_WB, ground velocities V_WB, joint axes S, a_bias.
+void UpdateBodyKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
+                          DynamicsWorkspace* ws);
+/// 2. Body and composite inertias I_B, I_C, f_bias, h_O, hdot_O, mass, CoM, v_WCom, h.
+void UpdateInertias(const RobotModel& model, DynamicsWorkspace* ws);
+/// 3. Centroidal momentum matrix: A_O, A and Adot_v.
+void UpdateCentroidalMomentumMatrix(const RobotModel& model, DynamicsWorkspace* ws);
+/// 4. Both feet: poses, J, Jdot_v, V_WA.
+void UpdateFeet(const RobotModel& model, DynamicsWorkspace* ws);
 
 /// Floating-base inverse dynamics (RNEA): tau = M(q) qdd + C(q, v) - sum_f J_f^T w_f
 /// (18, layout of v: force on the base in world axes, torque about the base
