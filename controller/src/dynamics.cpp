@@ -104,7 +104,7 @@ void UpdateBodyKinematics(const RobotModel& model, const ConfigVector& q, const 
   ws->a_bias[0].head<3>().setZero();  // d/dt(v_Bo + p x w) at qdd = 0 is v_Bo x w
   ws->a_bias[0].tail<3>() = v_WB0.cross(w_WB0);
 
-  // Featherstone (2008) Table 5.1, first pass, in ground coordinates:
+  // Featherstone (2008) ch. 5, RNEA first pass, in ground coordinates:
   // V_i = V_p + S_i qd_i, a_i = a_p + S_i qdd_i + V_i x S_i qd_i.
   for (int i = 1; i < kNumBodies; ++i) {
     const ModelBody& b = model.body(i);
@@ -144,7 +144,7 @@ void UpdateInertias(const RobotModel& model, DynamicsWorkspace* ws) {
     ws->hdot_O += ws->f_bias[i];
     ws->I_C[i] = ws->I_B[i];
   }
-  // Composite inertias, leaves to root (Featherstone 2008, §6.2).
+  // Composite inertias, leaves to root (Featherstone 2008, ch. 6).
   for (int i = kNumBodies - 1; i > 0; --i) ws->I_C[model.body(i).parent] += ws->I_C[i];
 
   const SpatialInertia& I_tot = ws->I_C[0];
@@ -157,10 +157,10 @@ void UpdateInertias(const RobotModel& model, DynamicsWorkspace* ws) {
 void UpdateCentroidalMomentumMatrix(const RobotModel& model, DynamicsWorkspace* ws) {
   const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
   const SpatialInertia& I_tot = ws->I_C[0];
-  // Centroidal momentum matrix (Orin, Goswami, Lee 2013): in ground
-  // coordinates column j of A_O is I^C_j S_j, the momentum of the subtree
-  // that joint j moves; the base's columns use the whole robot. Then every
-  // column is shifted from the world origin to the CoM.
+  // Centroidal momentum matrix, h = A qdot of Eq. (14) (Orin, Goswami, Lee
+  // 2013): in ground coordinates column j of A_O is I^C_j S_j, the momentum
+  // of the subtree that joint j moves; the base's columns use the whole
+  // robot. Then every column is shifted from the world origin to the CoM.
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d e = Eigen::Vector3d::Unit(j);
     ws->A_O.col(j) = I_tot * BaseMotion(p_WB0, e, Eigen::Vector3d::Zero());
@@ -224,7 +224,7 @@ void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,
   const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
   // Base ground acceleration from qdd's base rows (the v_Bo x w part is in
   // a_bias), minus gravity so that gravity acts on every body (Featherstone
-  // 2008, §5.3).
+  // 2008, ch. 5).
   ws->a[0] = BaseMotion(p_WB0, qdd.head<3>(), qdd.segment<3>(3));
   ws->a[0].tail<3>() -= model.gravity();
   ForwardForces(model, qdd.tail<kNumJoints>(), foot_wrenches, ws);
@@ -240,7 +240,7 @@ void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,
 void HybridInverseDynamics(const RobotModel& model, const JointVector& joint_qdd,
                            const std::array<Vector6d, kNumFeet>& foot_wrenches,
                            DynamicsWorkspace* ws, Vector6d* base_qdd, JointVector* joint_tau) {
-  // Featherstone (2008) §9.5: run RNEA with the base's (gravity-shifted)
+  // tau_ff of Eq. (16). Featherstone (2008) ch. 9: run RNEA with the base's (gravity-shifted)
   // ground acceleration at zero, then find the base acceleration delta that
   // cancels the net force on the whole robot, I^C_0 delta = -f_0. In ground
   // coordinates delta adds to every body's acceleration, so each subtree force
@@ -271,7 +271,7 @@ void HybridInverseDynamics(const RobotModel& model, const JointVector& joint_qdd
 }
 
 void ComputeMassMatrix(const RobotModel& model, const DynamicsWorkspace& ws, MassMatrix* M) {
-  // CRBA (Featherstone 2008, Table 6.2) in ground coordinates: the column
+  // CRBA (Featherstone 2008, ch. 6) in ground coordinates: the column
   // F_j = I^C_j S_j is A_O's column j; M_ij = S_i^T F_j for i on j's path to the root.
   const Eigen::Vector3d p_WB0 = ws.X_WB[0].translation();
   M->setZero();  // joints on different branches do not couple

@@ -68,7 +68,8 @@ struct DynamicsWorkspace {
 /// Forward kinematics of every body, their velocities and velocity-product
 /// accelerations, body and composite inertias, total mass and CoM, the
 /// centroidal momentum h, matrix A and bias Adot_v (Orin, Goswami, Lee 2013),
-/// and both feet's poses, Jacobians J and Jdot_v. The base quaternion in q is
+/// and both feet's poses, Jacobians J and Jdot_v (the A, Adot qdot, J and
+/// Jdot qdot of Eq. (14)). The base quaternion in q is
 /// normalized here. Writes every "UpdateKinematics" field of ws.
 void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
                       DynamicsWorkspace* ws);
@@ -94,7 +95,8 @@ void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,
                      const std::array<Vector6d, kNumFeet>& foot_wrenches, DynamicsWorkspace* ws,
                      VelocityVector* tau);
 
-/// Hybrid dynamics of the floating base (Featherstone 2008, §9.5): joint
+/// Hybrid dynamics of the floating base (Featherstone 2008, ch. 9), the
+/// feedforward torque tau_ff of Eq. (16): joint
 /// accelerations given, zero generalized force on the base. Returns the base
 /// acceleration (6, layout of v's first 6: classical acceleration of the base
 /// origin, angular acceleration, world axes) and the 12 joint torques. Uses ws
