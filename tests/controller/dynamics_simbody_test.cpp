@@ -1,5 +1,6 @@
 // The controller's Eigen dynamics against Simbody on the same URDF, built into
 // a Simbody system independently of RobotModel (simbody_reference.h).
+#include <cmath>
 #include <map>
 #include <random>
 #include <string>
@@ -68,6 +69,23 @@ class DynamicsSimbodyTest : public ::testing::Test {
   ConfigVector q_;
   VelocityVector v_;
 };
+
+TEST_F(DynamicsSimbodyTest, ReferenceStateMappingRoundTrips) {
+  // The reference's own check: (q, v) in our layout survives the trip through
+  // Simbody's Free and Pin coordinates, and Simbody's torso velocity is v's
+  // base rows (base-origin velocity and angular velocity, world axes).
+  for (int s = 0; s < 10; ++s) {
+    NextState();
+    Eigen::VectorXd q, v;
+    sb_.GetState(&q, &v);
+    const Eigen::Vector4d quat = q.segment<4>(3);
+    const Eigen::Vector4d quat_in = q_.segment<4>(3);
+    EXPECT_NEAR(std::abs(quat.dot(quat_in)), 1.0, 1e-14);  // same rotation, either sign
+    MBC_EXPECT_REL(q.head<3>(), q_.head<3>(), 1e-14);
+    MBC_EXPECT_REL(q.tail<kNumJoints>(), q_.tail<kNumJoints>(), 1e-14);
+    MBC_EXPECT_REL(v, v_, 1e-14);
+  }
+}
 
 TEST_F(DynamicsSimbodyTest, MassCenterOfMassAndCentroidalMomentum) {
   for (int s = 0; s < kNumStates; ++s) {

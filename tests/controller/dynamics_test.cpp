@@ -288,6 +288,22 @@ TEST(DynamicsTest, NaNWorkspaceGivesFiniteOutputs) {
   EXPECT_TRUE(C.allFinite());
 }
 
+TEST(DynamicsTest, NaNInputPropagatesWithoutCrashing) {
+  // Input checks belong to the caller; a NaN state must not crash and must
+  // show up in the outputs so that a finiteness check downstream sees it.
+  DynamicsWorkspace ws(Model());
+  std::mt19937 rng(21);
+  ConfigVector q;
+  VelocityVector v;
+  RandomState(Model(), &rng, &q, &v);
+  v(9) = std::numeric_limits<double>::quiet_NaN();
+  UpdateKinematics(Model(), q, v, &ws);
+  EXPECT_FALSE(ws.h.allFinite());
+  VelocityVector tau;
+  InverseDynamics(Model(), RandomQdd(&rng), RandomWrenches(&rng), &ws, &tau);
+  EXPECT_FALSE(tau.allFinite());
+}
+
 TEST(DynamicsTest, FullUpdateAllocatesNothing) {
   DynamicsWorkspace ws(Model());
   std::mt19937 rng(20);
