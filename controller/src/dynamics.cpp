@@ -85,10 +85,12 @@ DynamicsWorkspace::DynamicsWorkspace(const RobotModel& model) {
     f[i].setZero();
   }
   A_O.setZero();
+  h_O.setZero();
+  hdot_O.setZero();
 }
 
-void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
-                      DynamicsWorkspace* ws) {
+void UpdateBodyKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
+                          DynamicsWorkspace* ws) {
   // Base: pose, ground velocity and velocity-product acceleration.
   const Eigen::Vector3d p_WB0 = q.head<3>();
   const Eigen::Quaterniond quat_WB0 = Eigen::Quaterniond(q(3), q(4), q(5), q(6)).normalized();
@@ -102,7 +104,7 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
   ws->a_bias[0].head<3>().setZero();  // d/dt(v_Bo + p x w) at qdd = 0 is v_Bo x w
   ws->a_bias[0].tail<3>() = v_WB0.cross(w_WB0);
 
-  // Featherstone (2008) Table 5.1, first pass, in ground coordinates:
+  // Featherstone (2008) ch. 5, RNEA first pass, in ground coordinates:
   // V_i = V_p + S_i qd_i, a_i = a_p + S_i qdd_i + V_i x S_i qd_i.
   for (int i = 1; i < kNumBodies; ++i) {
     const ModelBody& b = model.body(i);
@@ -123,10 +125,12 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
     ws->V_WB[i].noalias() = ws->V_WB[b.parent] + ws->S[i] * vi;
     ws->a_bias[i].noalias() = ws->a_bias[b.parent] + CrossMotion(ws->V_WB[i], ws->S[i]) * vi;
   }
+}
 
+void UpdateInertias(const RobotModel& model, DynamicsWorkspace* ws) {
   // Body inertias, momenta and velocity-product forces f = I a + V x* I V.
-  Vector6d h_O = Vector6d::Zero();
-  Vector6d hdot_O = Vector6d::Zero();
+  ws->h_O.setZero();
+  ws->hdot_O.setZero();
   for (int i = 0; i < kNumBodies; ++i) {
     const ModelBody& b = model.body(i);
     const Eigen::Isometry3d& X = ws->X_WB[i];
@@ -136,23 +140,27 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
     ws->I_B[i] = SpatialInertia::FromMassCom(b.mass, p_WCm, I_Cm_W);
     const Vector6d h_i = ws->I_B[i] * ws->V_WB[i];
     ws->f_bias[i].noalias() = ws->I_B[i] * ws->a_bias[i] + CrossForce(ws->V_WB[i], h_i);
-    h_O += h_i;
-    hdot_O += ws->f_bias[i];
+    ws->h_O += h_i;
+    ws->hdot_O += ws->f_bias[i];
     ws->I_C[i] = ws->I_B[i];
   }
-  // Composite inertias, leaves to root (Featherstone 2008, §6.2).
+  // Composite inertias, leaves to root (Featherstone 2008, ch. 6).
   for (int i = kNumBodies - 1; i > 0; --i) ws->I_C[model.body(i).parent] += ws->I_C[i];
 
   const SpatialInertia& I_tot = ws->I_C[0];
   ws->mass = I_tot.m;
   ws->p_WCom = I_tot.h / I_tot.m;
-  ws->v_WCom = h_O.tail<3>() / I_tot.m;
-  ws->h = ShiftToPoint(ws->p_WCom, h_O);
+  ws->v_WCom = ws->h_O.tail<3>() / I_tot.m;
+  ws->h = ShiftToPoint(ws->p_WCom, ws->h_O);
+}
 
-  // Centroidal momentum matrix (Orin, Goswami, Lee 2013): in ground
-  // coordinates column j of A_O is I^C_j S_j, the momentum of the subtree
-  // that joint j moves; the base's columns use the whole robot. Then every
-  // column is shifted from the world origin to the CoM.
+void UpdateCentroidalMomentumMatrix(const RobotModel& model, DynamicsWorkspace* ws) {
+  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
+  const SpatialInertia& I_tot = ws->I_C[0];
+  // Centroidal momentum matrix, h = A qdot of Eq. (14) (Orin, Goswami, Lee
+  // 2013): in ground coordinates column j of A_O is I^C_j S_j, the momentum
+  // of the subtree that joint j moves; the base's columns use the whole
+  // robot. Then every column is shifted from the world origin to the CoM.
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d e = Eigen::Vector3d::Unit(j);
     ws->A_O.col(j) = I_tot * BaseMotion(p_WB0, e, Eigen::Vector3d::Zero());
@@ -167,9 +175,11 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
   // hdot = A qdd + Adot_v; at qdd = 0 the rate of the ground momentum is the
   // sum of the velocity-product forces, and d/dt(k_G) = d/dt(k_O) - c x ldot
   // because cdot x l = 0.
-  ws->Adot_v = ShiftToPoint(ws->p_WCom, hdot_O);
+  ws->Adot_v = ShiftToPoint(ws->p_WCom, ws->hdot_O);
+}
 
-  // Feet.
+void UpdateFeet(const RobotModel& model, DynamicsWorkspace* ws) {
+  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
   for (Foot ft : kFeet) {
     const ModelFoot& mf = model.foot(ft);
     FootKinematics& fk = ws->feet[index(ft)];
@@ -200,13 +210,21 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
   }
 }
 
+void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
+                      DynamicsWorkspace* ws) {
+  UpdateBodyKinematics(model, q, v, ws);
+  UpdateInertias(model, ws);
+  UpdateCentroidalMomentumMatrix(model, ws);
+  UpdateFeet(model, ws);
+}
+
 void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,
                      const std::array<Vector6d, kNumFeet>& foot_wrenches, DynamicsWorkspace* ws,
                      VelocityVector* tau) {
   const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
   // Base ground acceleration from qdd's base rows (the v_Bo x w part is in
   // a_bias), minus gravity so that gravity acts on every body (Featherstone
-  // 2008, §5.3).
+  // 2008, ch. 5).
   ws->a[0] = BaseMotion(p_WB0, qdd.head<3>(), qdd.segment<3>(3));
   ws->a[0].tail<3>() -= model.gravity();
   ForwardForces(model, qdd.tail<kNumJoints>(), foot_wrenches, ws);
@@ -222,7 +240,7 @@ void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,
 void HybridInverseDynamics(const RobotModel& model, const JointVector& joint_qdd,
                            const std::array<Vector6d, kNumFeet>& foot_wrenches,
                            DynamicsWorkspace* ws, Vector6d* base_qdd, JointVector* joint_tau) {
-  // Featherstone (2008) §9.5: run RNEA with the base's (gravity-shifted)
+  // tau_ff of Eq. (16). Featherstone (2008) ch. 9: run RNEA with the base's (gravity-shifted)
   // ground acceleration at zero, then find the base acceleration delta that
   // cancels the net force on the whole robot, I^C_0 delta = -f_0. In ground
   // coordinates delta adds to every body's acceleration, so each subtree force
@@ -253,7 +271,7 @@ void HybridInverseDynamics(const RobotModel& model, const JointVector& joint_qdd
 }
 
 void ComputeMassMatrix(const RobotModel& model, const DynamicsWorkspace& ws, MassMatrix* M) {
-  // CRBA (Featherstone 2008, Table 6.2) in ground coordinates: the column
+  // CRBA (Featherstone 2008, ch. 6) in ground coordinates: the column
   // F_j = I^C_j S_j is A_O's column j; M_ij = S_i^T F_j for i on j's path to the root.
   const Eigen::Vector3d p_WB0 = ws.X_WB[0].translation();
   M->setZero();  // joints on different branches do not couple
