@@ -16,3 +16,13 @@ target_link_libraries(mbc_controller
   PRIVATE Ceres::ceres yaml-cpp urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
 target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
 mbc_warnings(mbc_controller)
+
+# The LCM service around the core: mbc_controller_service and mbc-controller.
+add_library(mbc_controller_service service/src/controller_service.cpp)
+target_include_directories(mbc_controller_service PUBLIC service/include)
+target_link_libraries(mbc_controller_service PUBLIC mbc_controller mbc_bus Threads::Threads)
+mbc_warnings(mbc_controller_service)
+
+add_executable(mbc-controller service/src/main.cpp)
+target_link_libraries(mbc-controller PRIVATE mbc_controller_service CLI11::CLI11)
+mbc_warnings(mbc-controller)

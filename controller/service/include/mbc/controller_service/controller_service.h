@@ -1,0 +1,121 @@
+#pragma once
+
+#include <semaphore.h>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/latest.h"
+#include "mbc/controller/balance_controller.h"
+#include "mbc/controller_service/tick_stats.h"
+#include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+
+namespace mbc {
+
+enum class ControllerClock { kSim, kWall };
+
+struct ControllerServiceOptions {
+  ControllerClock clock = ControllerClock::kSim;
+  double rate_hz = 1000;                  ///< wall clock: tick rate [Hz]
+  std::array<double, kNumFeet> friction{0.8, 0.8};
+  bool zero_torque = false;               ///< answer every state with zero torque
+  std::int64_t run_id = 0;                ///< accept only this run id; 0 = the first one seen
+  double state_timeout_s = 10;            ///< exit when no state arrives for this long [s]
+  double duration_s = 0;                  ///< stop after this long; 0 = until stopped [s]
+  bool realtime = false;                  ///< ask for SCHED_FIFO and mlockall
+  int cpu = -1;                           ///< pin the control thread to this CPU; -1 = no
+  bool quiet = false;                     ///< no progress lines on stderr
+};
+
+/// What the service counted; readable from any thread.
+struct ControllerServiceCounters {
+  std::atomic<std::int64_t> states_received{0};
+  std::atomic<std::int64_t> states_rejected{0};   ///< invalid, stale, out of order, other run
+  std::atomic<std::int64_t> decode_errors{0};
+  std::atomic<std::int64_t> commands_sent{0};
+  std::atomic<std::int64_t> deadline_misses{0};
+  std::atomic<std::int64_t> safe_mode_entries{0};
+  std::atomic<bool> in_safe_mode{false};
+};
+
+/// mbc-controller: subscribes MBC_STATE, runs the balance tick, publishes
+/// MBC_COMMAND and MBC_CONTROLLER_STATUS (and events on MBC_CONTROLLER_EVENTS).
+/// An I/O thread runs LCM and only decodes and hands states over (lock-free);
+/// the control thread (the caller of Run) does all the math.
+class ControllerService {
+ public:
+  ControllerService(const RobotModel& model, const BalanceParams& params,
+                    const ControllerServiceOptions& options, lcm::LCM* lcm);
+  ~ControllerService();
+  ControllerService(const ControllerService&) = delete;
+  ControllerService& operator=(const ControllerService&) = delete;
+
+  /// Runs until *stop becomes true, the duration ends or the state stream
+  /// times out. Returns 0 on a normal stop, 3 on a state timeout.
+  int Run(const std::atomic<bool>* stop);
+
+  const ControllerServiceCounters& counters() const { return counters_; }
+  const TickStats& tick_stats() const { return stats_; }
+  /// One line with the counters and tick times, for the end of a run.
+  std::string SummaryLine() const;
+
+ private:
+  struct StampedState {
+    lcmt_robot_state msg;
+    std::int64_t received_ns;
+  };
+
+  void IoLoop();
+  void HandleState(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  int RunSimClock(const std::atomic<bool>* stop);
+  int RunWallClock(const std::atomic<bool>* stop);
+  /// Validates a state; on success fills input_ and returns true.
+  bool Accept(const lcmt_robot_state& s);
+  /// Runs the tick on input_ and publishes the command and the status.
+  void Control(const lcmt_robot_state& s, std::int64_t tick_start_ns);
+  void SendDamping(const lcmt_robot_state& s);
+  void PublishCommand(const lcmt_robot_state& s, std::int8_t mode);
+  void PublishStatus(const lcmt_robot_state& s, double tick_us);
+  void Event(std::int8_t level, std::int32_t code, const char* text);
+
+  const RobotModel& model_;
+  const BalanceParams params_;
+  const ControllerServiceOptions options_;
+  lcm::LCM* lcm_;
+
+  std::thread io_thread_;
+  std::atomic<bool> io_stop_{false};
+  bus::LatestValue<StampedState> latest_;
+  sem_t state_ready_;
+  StampedState scratch_{};
+
+  BalanceWorkspace ws_;
+  BalanceInput input_;
+  JointVector tau_ = JointVector::Zero();
+  lcmt_joint_command command_{};
+  lcmt_controller_status status_{};
+  std::vector<std::uint8_t> buffer_;
+  std::int64_t run_id_ = 0;
+  std::int64_t last_seq_ = -1;
+  std::int64_t last_utime_ = INT64_MIN;
+  bool have_state_ = false;
+  lcmt_robot_state last_state_{};
+  std::int64_t last_state_ns_ = 0;
+  std::int32_t last_fault_flags_ = 0;
+  ControllerServiceCounters counters_;
+  TickStats stats_;
+};
+
+/// Asks for SCHED_FIFO (priority 80) and mlockall, and pins the calling
+/// thread when cpu >= 0. Returns a line saying what was granted and what not.
+std::string RequestRealtime(int cpu);
+
+}  // namespace mbc

@@ -1,0 +1,108 @@
+// mbc-controller: the balance controller as a real-time LCM service.
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/lcm_url.h"
+#include "mbc/bus/netns.h"
+#include "mbc/controller_service/controller_service.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mbc-controller: momentum-based balance controller (Lee & Goswami) as an LCM service.\n"
+      "Subscribes MBC_STATE, publishes MBC_COMMAND, MBC_CONTROLLER_STATUS and "
+      "MBC_CONTROLLER_EVENTS."};
+  std::string url = mbc::bus::DefaultLcmUrl();
+  std::string urdf = mbc::RobotModel::DefaultUrdfPath();
+  std::string params_file = mbc::DefaultBalanceParamsPath();
+  std::string clock = "sim";
+  std::string mode = "balance";
+  std::vector<double> friction;
+  mbc::ControllerServiceOptions opt;
+  app.add_option("--lcm-url", url, "LCM URL (default $LCM_DEFAULT_URL or the mbc default)")
+      ->capture_default_str();
+  app.add_option("--clock", clock,
+                 "sim: one tick per state (lockstep); wall: own fixed-rate loop on the latest state")
+      ->check(CLI::IsMember({"sim", "wall"}))
+      ->capture_default_str();
+  app.add_option("--rate", opt.rate_hz, "Wall-clock tick rate [Hz]")
+      ->check(CLI::Range(1.0, 20000.0))
+      ->capture_default_str();
+  app.add_option("--params", params_file, "Controller parameters (YAML)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  app.add_option("--urdf", urdf, "Robot model")->check(CLI::ExistingFile)->capture_default_str();
+  app.add_option("--friction", friction,
+                 "Friction coefficient under the left and right foot, e.g. 0.8,0.6 "
+                 "(default: default_friction of the parameters)")
+      ->delimiter(',')
+      ->expected(2);
+  app.add_option("--mode", mode, "balance, or zero_torque (no control, for fall tests)")
+      ->check(CLI::IsMember({"balance", "zero_torque"}))
+      ->capture_default_str();
+  app.add_option("--run-id", opt.run_id, "Accept states of this run only (0: the first seen)")
+      ->capture_default_str();
+  app.add_option("--timeout", opt.state_timeout_s, "Exit when no state arrives for this long [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--duration", opt.duration_s, "Stop after this long, 0 = until stopped [s]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--realtime", opt.realtime, "Ask for SCHED_FIFO and mlockall (says what was granted)");
+  app.add_option("--cpu", opt.cpu, "Pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
+  app.add_flag("--quiet", opt.quiet, "No event lines on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  if (mbc::bus::IsMulticastUrl(url) && !mbc::bus::IsLoopbackOnlyNetwork() &&
+      std::getenv("MBC_ALLOW_HOST_NETWORK") == nullptr) {
+    std::fprintf(stderr,
+                 "mbc-controller: refusing to open multicast sockets in a network namespace with "
+                 "non-loopback interfaces (IGMP reports would leave the host). Run it through "
+                 "`mbc run`, inside `unshare -rn`, or set MBC_ALLOW_HOST_NETWORK=1 on a network of "
+                 "your own.\n");
+    return 2;
+  }
+  try {
+    const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+    const mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
+    opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
+    opt.zero_torque = mode == "zero_torque";
+    opt.friction = {params.default_friction, params.default_friction};
+    if (friction.size() == 2) {
+      for (double mu : friction) {
+        if (!(mu >= 0 && mu < 10)) {
+          std::fprintf(stderr, "mbc-controller: --friction %g: must be in [0, 10)\n", mu);
+          return 2;
+        }
+      }
+      opt.friction = {friction[0], friction[1]};
+    }
+    lcm::LCM lcm(url);
+    if (!lcm.good()) {
+      std::fprintf(stderr, "mbc-controller: cannot open LCM at %s\n", url.c_str());
+      return 2;
+    }
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    if (opt.realtime || opt.cpu >= 0) {
+      std::fprintf(stderr, "mbc-controller: %s\n", mbc::RequestRealtime(opt.cpu).c_str());
+    }
+    mbc::ControllerService service(model, params, opt, &lcm);
+    const int rc = service.Run(&g_stop);
+    std::fprintf(stderr, "mbc-controller: %s\n", service.SummaryLine().c_str());
+    return rc;
+  } catch (const mbc::ModelError& e) {
+    std::fprintf(stderr, "mbc-controller: %s\n", e.what());
+  } catch (const mbc::ParamsError& e) {
+    std::fprintf(stderr, "mbc-controller: %s\n", e.what());
+  }
+  return 2;
+}
