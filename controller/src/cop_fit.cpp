@@ -9,9 +9,6 @@ namespace mbc {
 
 namespace {
 
-// Bounds handed to Ceres for an unloaded foot's variables: its columns of C are
-// zero, so the point never moves; Ceres rejects lower == upper.
-constexpr double kPinnedCeresBound = 1.0;
 // A variable this close to a bound counts as on it (Ceres projects exactly).
 constexpr double kBoundTolerance = 1e-10;
 
@@ -30,32 +27,37 @@ CopFitParams CopFitParams::FromModel(const RobotModel& model) {
 }
 
 // The residual r(eta) = C eta - d of Eq. (13), reading C and d in place from
-// the CopFit that owns it, so the problem is built once.
-class CopCostFunction final : public ceres::SizedCostFunction<CopFit::kRows, CopFit::kCols> {
+// the CopFit that owns them, so the problem is built once.
+template <int kR, int kC>
+class CopCostFunction final : public ceres::SizedCostFunction<kR, kC> {
  public:
-  CopCostFunction(const CopFit::Matrix* C, const CopFit::RowVector* d) : C_(C), d_(d) {}
+  using MatrixType = Eigen::Matrix<double, kR, kC>;
+  using ResidualType = Eigen::Matrix<double, kR, 1>;
+  CopCostFunction(const MatrixType* C, const ResidualType* d) : C_(C), d_(d) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const Eigen::Map<const CopFit::Eta> eta(parameters[0]);
-    Eigen::Map<CopFit::RowVector> r(residuals);
+    const Eigen::Map<const Eigen::Matrix<double, kC, 1>> eta(parameters[0]);
+    Eigen::Map<ResidualType> r(residuals);
     r.noalias() = *C_ * eta;
     r -= *d_;
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, CopFit::kRows, CopFit::kCols, Eigen::RowMajor>> J(
-          jacobians[0]);
+      Eigen::Map<Eigen::Matrix<double, kR, kC, Eigen::RowMajor>> J(jacobians[0]);
       J = *C_;
     }
     return true;
   }
 
  private:
-  const CopFit::Matrix* C_;
-  const CopFit::RowVector* d_;
+  const MatrixType* C_;
+  const ResidualType* d_;
 };
 
-struct CopFit::CeresBackend {
-  CeresBackend(const Matrix* C, const RowVector* d) : cost(C, d), problem(ProblemOptions()) {
+// One Ceres problem with one parameter block of kC values, built once.
+template <int kR, int kC>
+struct CeresBlockProblem {
+  CeresBlockProblem(const Eigen::Matrix<double, kR, kC>* C, const Eigen::Matrix<double, kR, 1>* d)
+      : cost(C, d), problem(ProblemOptions()) {
     std::fill(std::begin(x), std::end(x), 0.0);
     problem.AddResidualBlock(&cost, nullptr, static_cast<double*>(x));
   }
@@ -66,6 +68,30 @@ struct CopFit::CeresBackend {
     o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     return o;
   }
+
+  // Starts at x0, with the bounds given (lo < hi), and returns the steps taken.
+  template <typename Vec>
+  int Solve(const ceres::Solver::Options& options, const Vec& x0, const Vec& lo, const Vec& hi,
+            ceres::Solver::Summary* summary, Vec* x_out) {
+    for (int j = 0; j < kC; ++j) {
+      x[j] = x0(j);
+      problem.SetParameterLowerBound(x, j, lo(j));
+      problem.SetParameterUpperBound(x, j, hi(j));
+    }
+    ceres::Solve(options, &problem, summary);
+    for (int j = 0; j < kC; ++j) (*x_out)(j) = std::clamp(x[j], lo(j), hi(j));
+    return summary->num_successful_steps + summary->num_unsuccessful_steps;
+  }
+
+  CopCostFunction<kR, kC> cost;
+  ceres::Problem problem;
+  double x[kC];
+};
+
+struct CopFit::CeresBackend {
+  CeresBackend(const Matrix* C, const RowVector* d, const SingleMatrix* C1,
+               const SingleRowVector* d1)
+      : both(C, d), single(C1, d1) {}
 
   void SetOptions(const CopCeresOptions& o) {
     options = ceres::Solver::Options();
@@ -82,15 +108,15 @@ struct CopFit::CeresBackend {
     options.function_tolerance = o.function_tolerance;
     options.gradient_tolerance = o.gradient_tolerance;
     options.parameter_tolerance = o.parameter_tolerance;
+    options.max_num_line_search_step_size_iterations = o.projected_line_search ? 20 : 0;
     options.num_threads = 1;
     options.logging_type = ceres::SILENT;
     options.minimizer_progress_to_stdout = false;
     polish = o.polish;
   }
 
-  CopCostFunction cost;
-  ceres::Problem problem;
-  double x[kCols];
+  CeresBlockProblem<kRows, kCols> both;   // double support, eta (6)
+  CeresBlockProblem<6, 3> single;         // single support, the loaded foot's (d_x, d_y, tau_n)
   ceres::Solver::Options options;
   ceres::Solver::Summary summary;
   bool polish = true;
@@ -99,7 +125,7 @@ struct CopFit::CeresBackend {
 CopFit::CopFit(const CopFitParams& params)
     : params_(params),
       active_set_(BoundedLsq::Options{params.max_active_set_iterations}),
-      ceres_(std::make_unique<CeresBackend>(&C_, &d_)) {
+      ceres_(std::make_unique<CeresBackend>(&C_, &d_, &C1_, &d1_)) {
   for (auto& c : c_W_) c.setZero();
   x_.setZero(kCols);
   ceres_->SetOptions(params_.ceres);
@@ -182,30 +208,22 @@ void CopFit::Fit(const CopFitInput& input, CopSolver solver, CopFitResult* resul
     result->status = CopFitStatus::kInvalidInput;
     return;
   }
+  const int num_loaded = static_cast<int>(loaded_[0]) + static_cast<int>(loaded_[1]);
   bool solver_ok = true;
-  if (solver == CopSolver::kActiveSet) {
-    const BoundedLsqResult r = active_set_.Solve(C_, d_, lo_, hi_, &x_);
-    result->active_set_iterations = r.iterations;
-    solver_ok = r.status == BoundedLsqStatus::kConverged;
-  } else {
-    CeresBackend& cb = *ceres_;
-    for (int j = 0; j < kCols; ++j) {
-      cb.x[j] = eta_d_(j);
-      const bool pinned = lo_(j) == hi_(j);
-      cb.problem.SetParameterLowerBound(cb.x, j, pinned ? -kPinnedCeresBound : lo_(j));
-      cb.problem.SetParameterUpperBound(cb.x, j, pinned ? kPinnedCeresBound : hi_(j));
-    }
-    ceres::Solve(cb.options, &cb.problem, &cb.summary);
-    result->ceres_iterations = cb.summary.num_successful_steps + cb.summary.num_unsuccessful_steps;
-    solver_ok = cb.summary.IsSolutionUsable();
-    for (int j = 0; j < kCols; ++j) {
-      x_(j) = lo_(j) == hi_(j) ? lo_(j) : std::clamp(cb.x[j], lo_(j), hi_(j));
-    }
-    if (cb.polish) {
-      const BoundedLsqResult r = active_set_.SolveFrom(C_, d_, lo_, hi_, kBoundTolerance, &x_);
-      result->active_set_iterations = r.iterations;
-      solver_ok = r.status == BoundedLsqStatus::kConverged;
-    }
+  x_.setZero(kCols);
+  if (num_loaded == 2) {
+    solver_ok = SolveBox(solver, &ceres_->both, C_, d_, lo_, hi_, eta_d_, result, &x_);
+  } else if (num_loaded == 1) {
+    // Single support: the 6 x 3 problem of the loaded foot (its Psi over eps I).
+    const int k = loaded_[0] ? 0 : 3;
+    C1_.topRows<3>() = C_.block<3, 3>(0, k);
+    C1_.bottomRows<3>() = C_.block<3, 3>(3 + k, k);
+    d1_.head<3>() = d_.head<3>();
+    d1_.tail<3>() = d_.segment<3>(3 + k);
+    const SingleEta lo1 = lo_.segment<3>(k), hi1 = hi_.segment<3>(k), eta_d1 = eta_d_.segment<3>(k);
+    x1_.setZero(3);
+    solver_ok = SolveBox(solver, &ceres_->single, C1_, d1_, lo1, hi1, eta_d1, result, &x1_);
+    x_.segment<3>(k) = x1_;
   }
   result->eta = x_;
   result->kkt_violation = BoxKktViolation(C_, d_, lo_, hi_, result->eta, kBoundTolerance);
@@ -213,6 +231,24 @@ void CopFit::Fit(const CopFitInput& input, CopSolver solver, CopFitResult* resul
   result->status = solver_ok && result->kkt_ok ? CopFitStatus::kConverged
                                                : CopFitStatus::kNotConverged;
   Finish(input, result);
+}
+
+template <typename Problem, typename Mat, typename Vec, typename EtaType>
+bool CopFit::SolveBox(CopSolver solver, Problem* problem, const Mat& C, const Vec& d,
+                      const EtaType& lo, const EtaType& hi, const EtaType& start, CopFitResult* result,
+                      BoundedLsq::Vector* x) {
+  if (solver == CopSolver::kActiveSet) {
+    const BoundedLsqResult r = active_set_.Solve(C, d, lo, hi, x);
+    result->active_set_iterations = r.iterations;
+    return r.status == BoundedLsqStatus::kConverged;
+  }
+  EtaType x_ceres;
+  result->ceres_iterations = problem->Solve(ceres_->options, start, lo, hi, &ceres_->summary, &x_ceres);
+  *x = x_ceres;
+  if (!ceres_->polish) return ceres_->summary.IsSolutionUsable();
+  const BoundedLsqResult r = active_set_.SolveFrom(C, d, lo, hi, kBoundTolerance, x);
+  result->active_set_iterations = r.iterations;
+  return r.status == BoundedLsqStatus::kConverged;
 }
 
 void CopFit::Finish(const CopFitInput& input, CopFitResult* result) const {

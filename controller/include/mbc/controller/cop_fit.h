@@ -27,8 +27,13 @@ struct CopCeresOptions {
   double function_tolerance = 1e-6;   ///< Ceres' defaults
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
+  /// Ceres' line search along the projected path after a bounded trust-region
+  /// step (max_num_line_search_step_size_iterations = 20 when on, 0 when off).
+  /// Measured: same iterates and results, three times the time; off by default.
+  bool projected_line_search = false;
   /// Finish Ceres' point with BoundedLsq::SolveFrom (active-set polish). Without
-  /// it Ceres' projected steps may stop short of the constrained optimum.
+  /// it Ceres' projected steps stop short of the constrained optimum whenever a
+  /// bound is active (docs/solvers.md).
   bool polish = true;
 };
 
@@ -107,6 +112,9 @@ class CopFit {
   using Matrix = Eigen::Matrix<double, kRows, kCols>;
   using RowVector = Eigen::Matrix<double, kRows, 1>;
   using Eta = Eigen::Matrix<double, kCols, 1>;
+  using SingleMatrix = Eigen::Matrix<double, 6, 3>;  ///< single support: Psi_i over eps I
+  using SingleRowVector = Eigen::Matrix<double, 6, 1>;
+  using SingleEta = Eigen::Matrix<double, 3, 1>;
 
   explicit CopFit(const CopFitParams& params);
   ~CopFit();
@@ -134,6 +142,10 @@ class CopFit {
   struct CeresBackend;
 
   bool Build(const CopFitInput& input);
+  template <typename Problem, typename Mat, typename Vec, typename EtaType>
+  bool SolveBox(CopSolver solver, Problem* problem, const Mat& C, const Vec& d, const EtaType& lo,
+                const EtaType& hi, const EtaType& start, CopFitResult* result,
+                BoundedLsq::Vector* x);
   void Finish(const CopFitInput& input, CopFitResult* result) const;
 
   CopFitParams params_;
@@ -144,8 +156,11 @@ class CopFit {
   Eta eta_d_ = Eta::Zero();
   std::array<bool, kNumFeet> loaded_{};
   std::array<Eigen::Vector3d, kNumFeet> c_W_;  // ankle torque at d = 0, tau_n = 0
+  SingleMatrix C1_ = SingleMatrix::Zero();
+  SingleRowVector d1_ = SingleRowVector::Zero();
   BoundedLsq active_set_;
   BoundedLsq::Vector x_;
+  BoundedLsq::Vector x1_;
   std::unique_ptr<CeresBackend> ceres_;
 };
 
