@@ -80,7 +80,7 @@ struct CeresBlockProblem {
     }
     ceres::Solve(options, &problem, summary);
     for (int j = 0; j < kC; ++j) (*x_out)(j) = std::clamp(x[j], lo(j), hi(j));
-    return summary->num_successful_steps + summary->num_unsuccessful_steps;
+    return static_cast<int>(summary->iterations.size()) - 1;  // entry 0 is the start point
   }
 
   CopCostFunction<kR, kC> cost;

@@ -9,6 +9,32 @@ namespace mbc {
 void SubsetQr::Reset(int rows) {
   rows_ = rows;
   cols_ = 0;
+  keep_rhs_ = false;
+}
+
+// y <- H_i y, H_i = I - beta_i u u^T with u = (0.., 1, qr_(i+1.., i)).
+void SubsetQr::ApplyReflector(int i, double* y) const {
+  double s = y[i];
+  for (int r = i + 1; r < rows_; ++r) s += qr_(r, i) * y[r];
+  s *= beta_[i];
+  y[i] -= s;
+  for (int r = i + 1; r < rows_; ++r) y[r] -= s * qr_(r, i);
+}
+
+void SubsetQr::KeepRhs(const Eigen::Ref<const Eigen::VectorXd>& b) {
+  qtb_.head(rows_) = b;
+  for (int i = 0; i < cols_; ++i) ApplyReflector(i, qtb_.data());
+  keep_rhs_ = true;
+}
+
+void SubsetQr::SolveKept(Vector* z) const {
+  const int k = cols_;
+  z->resize(k);
+  for (int i = k - 1; i >= 0; --i) {
+    double s = qtb_(i);
+    for (int c = i + 1; c < k; ++c) s -= qr_(i, c) * (*z)(c);
+    (*z)(i) = s / qr_(i, i);
+  }
 }
 
 bool SubsetQr::Append(const Eigen::Ref<const Eigen::VectorXd>& a) {
@@ -18,14 +44,7 @@ bool SubsetQr::Append(const Eigen::Ref<const Eigen::VectorXd>& a) {
   auto v = work_.head(m);
   v = a;
   const double a_norm = v.norm();
-  // Apply the reflectors H_0 .. H_{k-1} already held: H = I - beta u u^T, u_i = 1.
-  for (int i = 0; i < k; ++i) {
-    double s = v(i);
-    for (int r = i + 1; r < m; ++r) s += qr_(r, i) * v(r);
-    s *= beta_[i];
-    v(i) -= s;
-    for (int r = i + 1; r < m; ++r) v(r) -= s * qr_(r, i);
-  }
+  for (int i = 0; i < k; ++i) ApplyReflector(i, v.data());
   const double tail_norm = v.tail(m - k).norm();
   if (!(tail_norm > kDependenceTolerance * a_norm)) return false;
   const double x0 = v(k);
@@ -36,23 +55,25 @@ bool SubsetQr::Append(const Eigen::Ref<const Eigen::VectorXd>& a) {
   for (int r = k + 1; r < m; ++r) qr_(r, k) = v(r) / u0;
   beta_[k] = (alpha - x0) / alpha;
   cols_ = k + 1;
+  if (keep_rhs_) ApplyReflector(k, qtb_.data());
   return true;
 }
 
-void SubsetQr::Truncate(int count) { cols_ = std::clamp(count, 0, cols_); }
+void SubsetQr::Truncate(int count) {
+  count = std::clamp(count, 0, cols_);
+  // Each H_i is its own inverse: undo the dropped ones, last first.
+  if (keep_rhs_) {
+    for (int i = cols_ - 1; i >= count; --i) ApplyReflector(i, qtb_.data());
+  }
+  cols_ = count;
+}
 
 void SubsetQr::Solve(const Eigen::Ref<const Eigen::VectorXd>& b, Vector* z) {
   const int m = rows_;
   const int k = cols_;
   auto y = work_.head(m);
   y = b;
-  for (int i = 0; i < k; ++i) {  // y = Q^T b
-    double s = y(i);
-    for (int r = i + 1; r < m; ++r) s += qr_(r, i) * y(r);
-    s *= beta_[i];
-    y(i) -= s;
-    for (int r = i + 1; r < m; ++r) y(r) -= s * qr_(r, i);
-  }
+  for (int i = 0; i < k; ++i) ApplyReflector(i, y.data());  // y = Q^T b
   z->resize(k);
   for (int i = k - 1; i >= 0; --i) {  // R z = (Q^T b)_{0..k-1}
     double s = y(i);
@@ -82,6 +103,7 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
   const double w_tolerance = 10.0 * kEps * Phi.norm() * xi.norm();
 
   qr_.Reset(m);
+  qr_.KeepRhs(xi);
   num_passive_ = 0;
   in_passive_.fill(false);
   rejected_.fill(false);
@@ -90,7 +112,7 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
   auto update_dual = [&]() {
     residual_.head(m) = xi;
     for (int p = 0; p < num_passive_; ++p) residual_.head(m) -= x(passive_[p]) * Phi.col(passive_[p]);
-    for (int j = 0; j < n; ++j) w_(j) = Phi.col(j).dot(residual_.head(m));
+    for (int j = 0; j < n; ++j) w_(j) = in_passive_[j] ? 0.0 : Phi.col(j).dot(residual_.head(m));
   };
   update_dual();
 
@@ -120,7 +142,7 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
       rejected_[t] = true;
       continue;
     }
-    qr_.Solve(xi, &z_);
+    qr_.SolveKept(&z_);
     if (!(z_(num_passive_) > 0)) {
       qr_.Truncate(num_passive_);
       rejected_[t] = true;
@@ -188,7 +210,7 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
         }
       }
       num_passive_ = kept;
-      qr_.Solve(xi, &z_);
+      qr_.SolveKept(&z_);
     }
     for (int p = 0; p < num_passive_; ++p) x(passive_[p]) = z_(p);
     rejected_.fill(false);

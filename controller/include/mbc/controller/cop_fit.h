@@ -23,7 +23,7 @@ struct CopCeresOptions {
   enum class TrustRegion : std::uint8_t { kLevenbergMarquardt, kDogleg };
   LinearSolver linear_solver = LinearSolver::kDenseQr;
   TrustRegion trust_region = TrustRegion::kLevenbergMarquardt;
-  int max_iterations = 50;
+  int max_iterations = 10;  ///< Ceres' default is 50; with the polish 10 is as exact and faster
   double function_tolerance = 1e-6;   ///< Ceres' defaults
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;

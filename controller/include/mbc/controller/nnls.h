@@ -38,6 +38,11 @@ class SubsetQr {
   void Truncate(int count);
   /// Least-squares solution z (length cols()) of min ||C_S z - b||; b has length rows().
   void Solve(const Eigen::Ref<const Eigen::VectorXd>& b, Vector* z);
+  /// Keeps Q^T b for a fixed b up to date through Append and Truncate, so that
+  /// SolveKept costs one back substitution. Reset forgets b.
+  void KeepRhs(const Eigen::Ref<const Eigen::VectorXd>& b);
+  /// Solve for the b given to KeepRhs.
+  void SolveKept(Vector* z) const;
 
   int rows() const { return rows_; }
   int cols() const { return cols_; }
@@ -47,7 +52,11 @@ class SubsetQr {
   int cols_ = 0;
   Eigen::Matrix<double, kSolverMaxRows, kSolverMaxCols> qr_;  // R above, reflectors below the diagonal
   std::array<double, kSolverMaxCols> beta_{};                 // reflector scales
+  void ApplyReflector(int i, double* y) const;
+
   Eigen::Matrix<double, kSolverMaxRows, 1> work_;
+  Eigen::Matrix<double, kSolverMaxRows, 1> qtb_;  // Q^T b for the kept b
+  bool keep_rhs_ = false;
 };
 
 /// Outcome of Nnls::Solve.
