@@ -226,6 +226,42 @@ TEST(CopFitTest, CeresAgreesWithActiveSetAndMeetsKkt) {
             << "; mean polish steps " << double(polish_steps) / kTrials << "\n";
 }
 
+// Without the active-set finish, Ceres' bounded trust region stops short of
+// the optimum when bounds are active; the KKT check must say so, and agree with
+// an independent evaluation of the conditions.
+TEST(CopFitTest, KktCheckFlagsCeresWithoutPolish) {
+  const CopFitParams params = BipedParams();
+  CopFit fit(params);
+  CopCeresOptions options;
+  options.polish = false;
+  options.max_iterations = 50;
+  fit.SetCeresOptions(options);
+  std::mt19937 rng(58);
+  int flagged = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const CopFitInput in = RandomInput(&rng, 2, 15.0);
+    CopFitResult r;
+    fit.Fit(in, CopSolver::kCeres, &r);
+    EXPECT_EQ(r.active_set_iterations, 0);
+    EXPECT_GT(r.ceres_iterations, 0);
+    // Independent: largest KKT violation from the hand-built gradient.
+    const HandProblem h = Hand(in, params, fit.eta_desired(), r.eta);
+    double violation = 0;
+    for (int j = 0; j < 6; ++j) {
+      const double lo = fit.lo()(j), hi = fit.hi()(j), g = h.grad_half(j);
+      ASSERT_GE(r.eta(j), lo);
+      ASSERT_LE(r.eta(j), hi);
+      const double v = r.eta(j) - lo <= 1e-10 ? -g : hi - r.eta(j) <= 1e-10 ? g : std::abs(g);
+      violation = std::max(violation, v);
+    }
+    EXPECT_NEAR(r.kkt_violation, violation, 1e-9 * (1 + violation));
+    EXPECT_EQ(r.kkt_ok, violation <= 1e-6);
+    EXPECT_EQ(r.status == CopFitStatus::kConverged, r.kkt_ok);
+    flagged += !r.kkt_ok;
+  }
+  EXPECT_GT(flagged, 20);
+}
+
 TEST(CopFitTest, InteriorOptimumIsTheUnconstrainedSolution) {
   const CopFitParams params = BipedParams();
   CopFit fit(params);
