@@ -238,7 +238,8 @@ bool CopFit::SolveBox(CopSolver solver, Problem* problem, const Mat& C, const Ve
                       const EtaType& lo, const EtaType& hi, const EtaType& start, CopFitResult* result,
                       BoundedLsq::Vector* x) {
   if (solver == CopSolver::kActiveSet) {
-    const BoundedLsqResult r = active_set_.Solve(C, d, lo, hi, x);
+    *x = start;
+    const BoundedLsqResult r = active_set_.SolveFrom(C, d, lo, hi, kBoundTolerance, x);
     result->active_set_iterations = r.iterations;
     return r.status == BoundedLsqStatus::kConverged;
   }

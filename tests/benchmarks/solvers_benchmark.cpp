@@ -192,7 +192,7 @@ std::vector<CeresSetting> CeresSettings() {
   add("QR/LM/tol1/50/LS", LS::kDenseQr, lm, 50, 1, true, false);
   add("QR/LM/tol1/50/LS+polish", LS::kDenseQr, lm, 50, 1, true, true);
   add("QR/LM/tol1/50", LS::kDenseQr, lm, 50, 1, false, false);
-  add("QR/LM/tol1/50+polish(default)", LS::kDenseQr, lm, 50, 1, false, true);
+  add("QR/LM/tol1/50+polish", LS::kDenseQr, lm, 50, 1, false, true);
   add("Chol/LM/tol1/50", LS::kDenseNormalCholesky, lm, 50, 1, false, false);
   add("Chol/LM/tol1/50+polish", LS::kDenseNormalCholesky, lm, 50, 1, false, true);
   add("QR/Dogleg/tol1/50", LS::kDenseQr, TR::kDogleg, 50, 1, false, false);
@@ -200,7 +200,7 @@ std::vector<CeresSetting> CeresSettings() {
   add("QR/LM/tol1e-7/500", LS::kDenseQr, lm, 500, 1e-7, false, false);
   add("Chol/LM/tol1e-7/500", LS::kDenseNormalCholesky, lm, 500, 1e-7, false, false);
   add("QR/LM/tol1e3/50+polish", LS::kDenseQr, lm, 50, 1e3, false, true);
-  add("QR/LM/tol1/10+polish", LS::kDenseQr, lm, 10, 1, false, true);
+  add("QR/LM/tol1/10+polish(default)", LS::kDenseQr, lm, 10, 1, false, true);
   add("QR/LM/tol1/3+polish", LS::kDenseQr, lm, 3, 1, false, true);
   add("QR/LM/tol1/1+polish", LS::kDenseQr, lm, 1, 1, false, true);
   return s;

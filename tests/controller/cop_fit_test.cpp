@@ -216,6 +216,12 @@ TEST(CopFitTest, CeresAgreesWithActiveSetAndMeetsKkt) {
         << "\nhi " << hi.transpose() << "\n kkt " << rc.kkt_violation << " " << ra.kkt_violation << " it "
         << rc.ceres_iterations << " " << rc.active_set_iterations << " " << ra.active_set_iterations;
     EXPECT_NEAR(rc.cost, ra.cost, 1e-9 * (1 + ra.cost));
+    // Both backends start near eta_d; a cold-started BVLS on the full 9 x 6
+    // problem is a third path to the same optimum.
+    BoundedLsq cold;
+    BoundedLsq::Vector x_cold;
+    ASSERT_EQ(cold.Solve(fit.C(), fit.d(), lo, hi, &x_cold).status, BoundedLsqStatus::kConverged);
+    EXPECT_LE(((x_cold - ra.eta).array() / (hi - lo).array().max(1e-300)).abs().maxCoeff(), 1e-7);
     for (int j = 0; j < 6; ++j) on_bound += ra.eta(j) == lo(j) || ra.eta(j) == hi(j);
     ceres_iterations += rc.ceres_iterations;
     polish_steps += rc.active_set_iterations;
