@@ -235,8 +235,8 @@ void CopFit::Fit(const CopFitInput& input, CopSolver solver, CopFitResult* resul
 
 template <typename Problem, typename Mat, typename Vec, typename EtaType>
 bool CopFit::SolveBox(CopSolver solver, Problem* problem, const Mat& C, const Vec& d,
-                      const EtaType& lo, const EtaType& hi, const EtaType& start, CopFitResult* result,
-                      BoundedLsq::Vector* x) {
+                      const EtaType& lo, const EtaType& hi, const EtaType& start,
+                      CopFitResult* result, BoundedLsq::Vector* x) {
   if (solver == CopSolver::kActiveSet) {
     *x = start;
     const BoundedLsqResult r = active_set_.SolveFrom(C, d, lo, hi, kBoundTolerance, x);
@@ -244,7 +244,8 @@ bool CopFit::SolveBox(CopSolver solver, Problem* problem, const Mat& C, const Ve
     return r.status == BoundedLsqStatus::kConverged;
   }
   EtaType x_ceres;
-  result->ceres_iterations = problem->Solve(ceres_->options, start, lo, hi, &ceres_->summary, &x_ceres);
+  result->ceres_iterations =
+      problem->Solve(ceres_->options, start, lo, hi, &ceres_->summary, &x_ceres);
   *x = x_ceres;
   if (!ceres_->polish) return ceres_->summary.IsSolutionUsable();
   const BoundedLsqResult r = active_set_.SolveFrom(C, d, lo, hi, kBoundTolerance, x);

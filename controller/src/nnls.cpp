@@ -111,7 +111,9 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
 
   auto update_dual = [&]() {
     residual_.head(m) = xi;
-    for (int p = 0; p < num_passive_; ++p) residual_.head(m) -= x(passive_[p]) * Phi.col(passive_[p]);
+    for (int p = 0; p < num_passive_; ++p) {
+      residual_.head(m) -= x(passive_[p]) * Phi.col(passive_[p]);
+    }
     for (int j = 0; j < n; ++j) w_(j) = in_passive_[j] ? 0.0 : Phi.col(j).dot(residual_.head(m));
   };
   update_dual();

@@ -31,7 +31,9 @@ class Samples {
  public:
   Samples() { us_.reserve(1 << 21); }
   void Add(Clock::duration d) {
-    if (us_.size() < us_.capacity()) us_.push_back(std::chrono::duration<double, std::micro>(d).count());
+    if (us_.size() < us_.capacity()) {
+      us_.push_back(std::chrono::duration<double, std::micro>(d).count());
+    }
   }
   void Report(benchmark::State* state) {
     if (us_.empty()) return;
@@ -157,7 +159,8 @@ std::vector<CopFitInput> CopPool(int num_feet) {
                    Eigen::AngleAxisd(0.4 * uni(rng), Vector3d::UnitY()))
                       .toRotationMatrix();
       const double fz = 220 + 200 * uni(rng);
-      foot.f_W = foot.R_WS * Vector3d(0.6 * foot.mu * fz * uni(rng), 0.6 * foot.mu * fz * uni(rng), fz);
+      const double ft = 0.6 * foot.mu * fz;
+      foot.f_W = foot.R_WS * Vector3d(ft * uni(rng), ft * uni(rng), fz);
     }
     if (num_feet == 1) in.feet[1].in_contact = false;
     in.kdot_m_desired = Vector3d(normal(rng), normal(rng), 0.3 * normal(rng));
@@ -211,7 +214,8 @@ void BM_CopFit(benchmark::State& state) {
   const int num_feet = static_cast<int>(state.range(0));
   const int setting = static_cast<int>(state.range(1));
   const auto pool = CopPool(num_feet);
-  const CopFitParams params = CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath()));
+  const CopFitParams params =
+      CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath()));
   CopFit fit(params);
   // Exact optimum of every problem, for the distance of each Ceres setting from it.
   std::vector<double> optimum(kPool);

@@ -121,7 +121,9 @@ double EnumerateCost(const MatrixXd& C, const VectorXd& d, const VectorXd& lo,
       for (size_t k = 0; k < free.size(); ++k) x(free[k]) = z(k);
     }
     bool feasible = true;
-    for (int j = 0; j < n; ++j) feasible = feasible && x(j) >= lo(j) - 1e-12 && x(j) <= hi(j) + 1e-12;
+    for (int j = 0; j < n; ++j) {
+      feasible = feasible && x(j) >= lo(j) - 1e-12 && x(j) <= hi(j) + 1e-12;
+    }
     if (!feasible) continue;
     const double cost = (C * x - d).squaredNorm();
     if (cost < best_cost) {

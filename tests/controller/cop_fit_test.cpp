@@ -19,7 +19,9 @@ using Eta = CopFit::Eta;
 
 // The biped's feet (models/biped.urdf): sole centre 0.08 m below and 0.02 m
 // ahead of the ankle, sole 0.22 x 0.12 m.
-CopFitParams BipedParams() { return CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath())); }
+CopFitParams BipedParams() {
+  return CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath()));
+}
 
 // Hand formula for the moment about the ankle of the ground pressure of one
 // foot: the force f acts at the CoP point C = sole centre + (d_x, d_y, 0) in
@@ -84,7 +86,9 @@ HandProblem Hand(const CopFitInput& in, const CopFitParams& p, const Eta& eta_d,
   auto k_of = [&](const Eta& e) {
     Vector3d k = Vector3d::Zero();
     for (int i = 0; i < kNumFeet; ++i)
-      if (in.feet[i].in_contact) k += AnkleTorque(in.feet[i], p.feet[i], e(3 * i), e(3 * i + 1), e(3 * i + 2));
+      if (in.feet[i].in_contact) {
+        k += AnkleTorque(in.feet[i], p.feet[i], e(3 * i), e(3 * i + 1), e(3 * i + 2));
+      }
     return k;
   };
   h.k0 = k_of(Eta::Zero());
@@ -212,9 +216,9 @@ TEST(CopFitTest, CeresAgreesWithActiveSetAndMeetsKkt) {
     ExpectKkt(in, fit, rc.eta, 1e-6);
     ExpectKkt(in, fit, ra.eta, 1e-6);
     EXPECT_LE(((rc.eta - ra.eta).array() / (hi - lo).array().max(1e-300)).abs().maxCoeff(), 1e-7)
-        << trial << "\n" << rc.eta.transpose() << "\n" << ra.eta.transpose() << "\nlo " << lo.transpose()
-        << "\nhi " << hi.transpose() << "\n kkt " << rc.kkt_violation << " " << ra.kkt_violation << " it "
-        << rc.ceres_iterations << " " << rc.active_set_iterations << " " << ra.active_set_iterations;
+        << "trial " << trial << "\nceres  " << rc.eta.transpose()
+        << "\nactive " << ra.eta.transpose() << "\nKKT " << rc.kkt_violation << " "
+        << ra.kkt_violation;
     EXPECT_NEAR(rc.cost, ra.cost, 1e-9 * (1 + ra.cost));
     // Both backends start near eta_d; a cold-started BVLS on the full 9 x 6
     // problem is a third path to the same optimum.
@@ -287,7 +291,9 @@ TEST(CopFitTest, InteriorOptimumIsTheUnconstrainedSolution) {
     Eigen::Matrix<double, 9, 1> b;
     b << in.kdot_m_desired - h.k0, eps * fit.eta_desired();
     const Eta eta_free = A.colPivHouseholderQr().solve(b);
-    if (((eta_free - fit.lo()).array() <= 0).any() || ((fit.hi() - eta_free).array() <= 0).any()) continue;
+    if (((eta_free - fit.lo()).array() <= 0).any() || ((fit.hi() - eta_free).array() <= 0).any()) {
+      continue;
+    }
     ++checked;
     for (CopSolver solver : {CopSolver::kCeres, CopSolver::kActiveSet}) {
       CopFitResult r;

@@ -50,7 +50,8 @@ class SubsetQr {
  private:
   int rows_ = 0;
   int cols_ = 0;
-  Eigen::Matrix<double, kSolverMaxRows, kSolverMaxCols> qr_;  // R above, reflectors below the diagonal
+  // R on and above the diagonal, the reflectors below it.
+  Eigen::Matrix<double, kSolverMaxRows, kSolverMaxCols> qr_;
   std::array<double, kSolverMaxCols> beta_{};                 // reflector scales
   void ApplyReflector(int i, double* y) const;
 
