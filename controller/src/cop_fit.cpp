@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <ceres/ceres.h>
 
@@ -94,6 +96,12 @@ struct CopFit::CeresBackend {
       : both(C, d), single(C1, d1) {}
 
   void SetOptions(const CopCeresOptions& o) {
+    if (!(o.max_iterations >= 1) || !(o.function_tolerance >= 0) || !(o.gradient_tolerance >= 0) ||
+        !(o.parameter_tolerance >= 0)) {
+      throw std::invalid_argument(
+          "CopCeresOptions: max_iterations must be >= 1 and the tolerances >= 0 (max_iterations " +
+          std::to_string(o.max_iterations) + ")");
+    }
     options = ceres::Solver::Options();
     options.minimizer_type = ceres::TRUST_REGION;
     options.linear_solver_type = o.linear_solver == CopCeresOptions::LinearSolver::kDenseQr
@@ -112,6 +120,10 @@ struct CopFit::CeresBackend {
     options.num_threads = 1;
     options.logging_type = ceres::SILENT;
     options.minimizer_progress_to_stdout = false;
+    std::string message;
+    if (!options.IsValid(&message)) {
+      throw std::invalid_argument("CopCeresOptions rejected by Ceres: " + message);
+    }
     polish = o.polish;
   }
 
@@ -122,8 +134,35 @@ struct CopFit::CeresBackend {
   bool polish = true;
 };
 
+namespace {
+
+const CopFitParams& Checked(const CopFitParams& p) {
+  auto fail = [](const std::string& what, double value) {
+    throw std::invalid_argument("CopFitParams: " + what + " = " + std::to_string(value));
+  };
+  for (int i = 0; i < kNumFeet; ++i) {
+    const CopFootGeometry& g = p.feet[i];
+    const std::string foot = std::string("feet[") + name(static_cast<Foot>(i)) + "].";
+    if (!(g.sole_length > 0) || !std::isfinite(g.sole_length)) {
+      fail(foot + "sole_length", g.sole_length);
+    }
+    if (!(g.sole_width > 0) || !std::isfinite(g.sole_width)) fail(foot + "sole_width", g.sole_width);
+    // The ankle must be above the sole plane for eta_d (and Eq. 12's h) to make sense.
+    if (!(g.p_AS_A.z() < 0) || !g.p_AS_A.allFinite()) fail(foot + "p_AS_A.z", g.p_AS_A.z());
+  }
+  if (!(p.epsilon > 0) || !std::isfinite(p.epsilon)) fail("epsilon", p.epsilon);
+  if (!(p.min_normal_force >= 0)) fail("min_normal_force", p.min_normal_force);
+  if (!(p.kkt_tolerance > 0)) fail("kkt_tolerance", p.kkt_tolerance);
+  if (!(p.max_active_set_iterations >= 1)) {
+    fail("max_active_set_iterations", p.max_active_set_iterations);
+  }
+  return p;
+}
+
+}  // namespace
+
 CopFit::CopFit(const CopFitParams& params)
-    : params_(params),
+    : params_(Checked(params)),
       active_set_(BoundedLsq::Options{params.max_active_set_iterations}),
       ceres_(std::make_unique<CeresBackend>(&C_, &d_, &C1_, &d1_)) {
   for (auto& c : c_W_) c.setZero();

@@ -365,6 +365,50 @@ TEST(CopFitTest, SingleSupportAndUnloadedFoot) {
   }
 }
 
+TEST(CopFitTest, NoFootLoaded) {
+  CopFit fit(BipedParams());
+  std::mt19937 rng(59);
+  CopFitInput in = RandomInput(&rng, 2, 5.0);
+  in.feet[0].in_contact = false;
+  in.feet[1].f_W = in.feet[1].R_WS * Vector3d(0, 0, -10);  // pulling: unloaded
+  for (CopSolver solver : {CopSolver::kCeres, CopSolver::kActiveSet}) {
+    CopFitResult r;
+    fit.Fit(in, solver, &r);
+    EXPECT_EQ(r.status, CopFitStatus::kConverged);
+    EXPECT_EQ(r.eta.norm(), 0.0);
+    EXPECT_EQ(r.kdot_m.norm(), 0.0);
+    EXPECT_EQ(r.ceres_iterations, 0);
+    EXPECT_NEAR(r.cost, in.kdot_m_desired.squaredNorm(), 1e-12);
+  }
+}
+
+TEST(CopFitTest, BadParametersAreRejected) {
+  CopFitParams p = BipedParams();
+  p.feet[1].sole_width = 0;
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  p = BipedParams();
+  p.epsilon = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  p = BipedParams();
+  p.feet[0].p_AS_A.z() = 0.01;  // ankle below the sole
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  p = BipedParams();
+  p.ceres.max_iterations = 0;
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  CopFit fit(BipedParams());
+  CopCeresOptions o;
+  o.function_tolerance = -1;
+  EXPECT_THROW(fit.SetCeresOptions(o), std::invalid_argument);
+  try {
+    p = BipedParams();
+    p.feet[1].sole_length = -0.2;
+    CopFit bad(p);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("feet[right].sole_length"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CopFitTest, InvalidInput) {
   CopFit fit(BipedParams());
   std::mt19937 rng(56);

@@ -116,6 +116,8 @@ class CopFit {
   using SingleRowVector = Eigen::Matrix<double, 6, 1>;
   using SingleEta = Eigen::Matrix<double, 3, 1>;
 
+  /// Throws std::invalid_argument naming a bad parameter (non-positive sole
+  /// size, epsilon or KKT tolerance, an ankle not above its sole, bad Ceres options).
   explicit CopFit(const CopFitParams& params);
   ~CopFit();
   CopFit(const CopFit&) = delete;
@@ -127,6 +129,7 @@ class CopFit {
   void Fit(const CopFitInput& input, CopSolver solver, CopFitResult* result);
 
   /// Replaces the Ceres settings (not allocation free; call outside the tick).
+  /// Throws std::invalid_argument for settings Ceres rejects.
   void SetCeresOptions(const CopCeresOptions& options);
 
   /// The box-constrained problem of the last Fit: min ||C eta - d||^2,
