@@ -19,7 +19,9 @@ using Eta = CopFit::Eta;
 
 // The biped's feet (models/biped.urdf): sole centre 0.08 m below and 0.02 m
 // ahead of the ankle, sole 0.22 x 0.12 m.
-CopFitParams BipedParams() { return CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath())); }
+CopFitParams BipedParams() {
+  return CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath()));
+}
 
 // Hand formula for the moment about the ankle of the ground pressure of one
 // foot: the force f acts at the CoP point C = sole centre + (d_x, d_y, 0) in
@@ -84,7 +86,9 @@ HandProblem Hand(const CopFitInput& in, const CopFitParams& p, const Eta& eta_d,
   auto k_of = [&](const Eta& e) {
     Vector3d k = Vector3d::Zero();
     for (int i = 0; i < kNumFeet; ++i)
-      if (in.feet[i].in_contact) k += AnkleTorque(in.feet[i], p.feet[i], e(3 * i), e(3 * i + 1), e(3 * i + 2));
+      if (in.feet[i].in_contact) {
+        k += AnkleTorque(in.feet[i], p.feet[i], e(3 * i), e(3 * i + 1), e(3 * i + 2));
+      }
     return k;
   };
   h.k0 = k_of(Eta::Zero());
@@ -212,10 +216,16 @@ TEST(CopFitTest, CeresAgreesWithActiveSetAndMeetsKkt) {
     ExpectKkt(in, fit, rc.eta, 1e-6);
     ExpectKkt(in, fit, ra.eta, 1e-6);
     EXPECT_LE(((rc.eta - ra.eta).array() / (hi - lo).array().max(1e-300)).abs().maxCoeff(), 1e-7)
-        << trial << "\n" << rc.eta.transpose() << "\n" << ra.eta.transpose() << "\nlo " << lo.transpose()
-        << "\nhi " << hi.transpose() << "\n kkt " << rc.kkt_violation << " " << ra.kkt_violation << " it "
-        << rc.ceres_iterations << " " << rc.active_set_iterations << " " << ra.active_set_iterations;
+        << "trial " << trial << "\nceres  " << rc.eta.transpose()
+        << "\nactive " << ra.eta.transpose() << "\nKKT " << rc.kkt_violation << " "
+        << ra.kkt_violation;
     EXPECT_NEAR(rc.cost, ra.cost, 1e-9 * (1 + ra.cost));
+    // Both backends start near eta_d; a cold-started BVLS on the full 9 x 6
+    // problem is a third path to the same optimum.
+    BoundedLsq cold;
+    BoundedLsq::Vector x_cold;
+    ASSERT_EQ(cold.Solve(fit.C(), fit.d(), lo, hi, &x_cold).status, BoundedLsqStatus::kConverged);
+    EXPECT_LE(((x_cold - ra.eta).array() / (hi - lo).array().max(1e-300)).abs().maxCoeff(), 1e-7);
     for (int j = 0; j < 6; ++j) on_bound += ra.eta(j) == lo(j) || ra.eta(j) == hi(j);
     ceres_iterations += rc.ceres_iterations;
     polish_steps += rc.active_set_iterations;
@@ -224,6 +234,42 @@ TEST(CopFitTest, CeresAgreesWithActiveSetAndMeetsKkt) {
   std::cout << "bound-active variables " << on_bound << " of " << 6 * kTrials
             << "; mean Ceres iterations " << double(ceres_iterations) / kTrials
             << "; mean polish steps " << double(polish_steps) / kTrials << "\n";
+}
+
+// Without the active-set finish, Ceres' bounded trust region stops short of
+// the optimum when bounds are active; the KKT check must say so, and agree with
+// an independent evaluation of the conditions.
+TEST(CopFitTest, KktCheckFlagsCeresWithoutPolish) {
+  const CopFitParams params = BipedParams();
+  CopFit fit(params);
+  CopCeresOptions options;
+  options.polish = false;
+  options.max_iterations = 50;
+  fit.SetCeresOptions(options);
+  std::mt19937 rng(58);
+  int flagged = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const CopFitInput in = RandomInput(&rng, 2, 15.0);
+    CopFitResult r;
+    fit.Fit(in, CopSolver::kCeres, &r);
+    EXPECT_EQ(r.active_set_iterations, 0);
+    EXPECT_GT(r.ceres_iterations, 0);
+    // Independent: largest KKT violation from the hand-built gradient.
+    const HandProblem h = Hand(in, params, fit.eta_desired(), r.eta);
+    double violation = 0;
+    for (int j = 0; j < 6; ++j) {
+      const double lo = fit.lo()(j), hi = fit.hi()(j), g = h.grad_half(j);
+      ASSERT_GE(r.eta(j), lo);
+      ASSERT_LE(r.eta(j), hi);
+      const double v = r.eta(j) - lo <= 1e-10 ? -g : hi - r.eta(j) <= 1e-10 ? g : std::abs(g);
+      violation = std::max(violation, v);
+    }
+    EXPECT_NEAR(r.kkt_violation, violation, 1e-9 * (1 + violation));
+    EXPECT_EQ(r.kkt_ok, violation <= 1e-6);
+    EXPECT_EQ(r.status == CopFitStatus::kConverged, r.kkt_ok);
+    flagged += !r.kkt_ok;
+  }
+  EXPECT_GT(flagged, 20);
 }
 
 TEST(CopFitTest, InteriorOptimumIsTheUnconstrainedSolution) {
@@ -245,7 +291,9 @@ TEST(CopFitTest, InteriorOptimumIsTheUnconstrainedSolution) {
     Eigen::Matrix<double, 9, 1> b;
     b << in.kdot_m_desired - h.k0, eps * fit.eta_desired();
     const Eta eta_free = A.colPivHouseholderQr().solve(b);
-    if (((eta_free - fit.lo()).array() <= 0).any() || ((fit.hi() - eta_free).array() <= 0).any()) continue;
+    if (((eta_free - fit.lo()).array() <= 0).any() || ((fit.hi() - eta_free).array() <= 0).any()) {
+      continue;
+    }
     ++checked;
     for (CopSolver solver : {CopSolver::kCeres, CopSolver::kActiveSet}) {
       CopFitResult r;
@@ -314,6 +362,50 @@ TEST(CopFitTest, SingleSupportAndUnloadedFoot) {
     in.feet[lifted].in_contact = false;  // the hand problem ignores it
     ExpectKkt(in, fit, rc.eta, 1e-6);
     EXPECT_LE((rc.eta - ra.eta).cwiseAbs().maxCoeff(), 1e-8);
+  }
+}
+
+TEST(CopFitTest, NoFootLoaded) {
+  CopFit fit(BipedParams());
+  std::mt19937 rng(59);
+  CopFitInput in = RandomInput(&rng, 2, 5.0);
+  in.feet[0].in_contact = false;
+  in.feet[1].f_W = in.feet[1].R_WS * Vector3d(0, 0, -10);  // pulling: unloaded
+  for (CopSolver solver : {CopSolver::kCeres, CopSolver::kActiveSet}) {
+    CopFitResult r;
+    fit.Fit(in, solver, &r);
+    EXPECT_EQ(r.status, CopFitStatus::kConverged);
+    EXPECT_EQ(r.eta.norm(), 0.0);
+    EXPECT_EQ(r.kdot_m.norm(), 0.0);
+    EXPECT_EQ(r.ceres_iterations, 0);
+    EXPECT_NEAR(r.cost, in.kdot_m_desired.squaredNorm(), 1e-12);
+  }
+}
+
+TEST(CopFitTest, BadParametersAreRejected) {
+  CopFitParams p = BipedParams();
+  p.feet[1].sole_width = 0;
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  p = BipedParams();
+  p.epsilon = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  p = BipedParams();
+  p.feet[0].p_AS_A.z() = 0.01;  // ankle below the sole
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  p = BipedParams();
+  p.ceres.max_iterations = 0;
+  EXPECT_THROW(CopFit{p}, std::invalid_argument);
+  CopFit fit(BipedParams());
+  CopCeresOptions o;
+  o.function_tolerance = -1;
+  EXPECT_THROW(fit.SetCeresOptions(o), std::invalid_argument);
+  try {
+    p = BipedParams();
+    p.feet[1].sole_length = -0.2;
+    CopFit bad(p);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("feet[right].sole_length"), std::string::npos) << e.what();
   }
 }
 
