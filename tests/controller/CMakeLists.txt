@@ -9,6 +9,5 @@ mbc_test(bounded_lsq_test SOURCES bounded_lsq_test.cpp LIBS mbc_controller mbc_t
 mbc_test(dynamics_test SOURCES dynamics_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(dynamics_simbody_test SOURCES dynamics_simbody_test.cpp simbody_reference.cpp
   LIBS mbc_controller urdfdom::urdfdom_model SimTKsimbody SimTKmath SimTKcommon)
-mbc_test(cop_fit_test SOURCES cop_fit_test.cpp LIBS mbc_controller mbc_test_support Ceres::ceres)
 mbc_test(balance_controller_test SOURCES balance_controller_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(cop_fit_test SOURCES cop_fit_test.cpp LIBS mbc_controller mbc_test_support)
