@@ -1,0 +1,213 @@
+// mbc-controller as a process on a private loopback-only bus (this test
+// binary lives in its own network namespace): it answers each state with a
+// command, rejects bad and out-of-order states and counts them, enters its
+// damping safe mode when states stop and leaves it when they return, and
+// exits cleanly on SIGTERM.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/bus/lcm_url.h"
+#include "mbc/controller/robot_model.h"
+#include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_text_status.hpp"
+
+namespace mbc {
+namespace {
+
+class ControllerProcess {
+ public:
+  explicit ControllerProcess(const std::vector<std::string>& args) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::vector<char*> argv;
+      std::string exe = MBC_CONTROLLER;
+      argv.push_back(exe.data());
+      std::vector<std::string> copy = args;
+      for (std::string& a : copy) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(exe.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  ~ControllerProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  /// Sends SIGTERM and returns the exit status (-1 when killed by a signal).
+  int Terminate() {
+    kill(pid_, SIGTERM);
+    return Wait();
+  }
+  int Wait() {
+    int st = 0;
+    waitpid(pid_, &st, 0);
+    pid_ = -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+/// The test's side of the bus: publishes states, collects what comes back.
+struct Peer {
+  lcm::LCM lcm{bus::kDefaultLcmUrl};
+  std::vector<lcmt_joint_command> commands;
+  std::vector<lcmt_controller_status> statuses;
+  std::vector<std::string> events;
+  Peer() {
+    lcm.subscribe(bus::kCommandChannel, &Peer::OnCommand, this);
+    lcm.subscribe(bus::kControllerStatusChannel, &Peer::OnStatus, this);
+    lcm.subscribe(bus::kControllerEventsChannel, &Peer::OnEvent, this);
+  }
+  void OnCommand(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_joint_command c;
+    if (bus::DecodeExact(r->data, r->data_size, &c)) commands.push_back(c);
+  }
+  void OnStatus(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_controller_status s;
+    if (bus::DecodeExact(r->data, r->data_size, &s)) statuses.push_back(s);
+  }
+  void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_text_status e;
+    if (bus::DecodeExact(r->data, r->data_size, &e)) events.push_back(e.text);
+  }
+  /// Handles messages until pred() or the timeout.
+  template <class Pred>
+  bool WaitFor(Pred pred, int timeout_ms) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (!pred()) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      lcm.handleTimeout(5);
+    }
+    return true;
+  }
+  bool HasEvent(const std::string& part) const {
+    for (const std::string& e : events) {
+      if (e.find(part) != std::string::npos) return true;
+    }
+    return false;
+  }
+};
+
+lcmt_robot_state Standing(std::int64_t seq) {
+  lcmt_robot_state s{};
+  const double q[kNq] = {0, 0, 0.85, 1, 0, 0, 0, 0, 0, -0.3, 0.6, -0.3, 0, 0, 0, -0.3, 0.6, -0.3, 0};
+  for (int i = 0; i < kNq; ++i) s.q[i] = q[i];
+  s.seq = seq;
+  s.utime = 1000 * (seq + 1);
+  s.run_id = 77;
+  s.foot_contact[0] = s.foot_contact[1] = 1;
+  return s;
+}
+
+/// Publishes state seq and waits for the command answering it.
+bool Exchange(Peer* peer, const lcmt_robot_state& s) {
+  const size_t before = peer->commands.size();
+  peer->lcm.publish(bus::kStateChannel, &s);
+  return peer->WaitFor(
+      [&] {
+        for (size_t i = before; i < peer->commands.size(); ++i) {
+          if (peer->commands[i].seq == s.seq) return true;
+        }
+        return false;
+      },
+      3000);
+}
+
+void ExpectFiniteWithinLimits(const lcmt_joint_command& c) {
+  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_TRUE(std::isfinite(c.tau[i]));
+    EXPECT_LE(std::abs(c.tau[i]), model.joint(i).effort_limit);
+  }
+}
+
+TEST(ControllerServiceTest, SimClockAnswersRejectsAndRecovers) {
+  Peer peer;
+  ControllerProcess proc({"--clock", "sim", "--quiet", "--timeout", "20"});
+  // Wait for the controller to be listening: it announces its start.
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(Exchange(&peer, Standing(k))) << k;
+  for (const lcmt_joint_command& c : peer.commands) {
+    EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
+    EXPECT_EQ(c.run_id, 77);
+    ExpectFiniteWithinLimits(c);
+  }
+  // The standing robot needs knee torque against gravity.
+  EXPECT_GT(std::abs(peer.commands.back().tau[3]), 5.0);
+
+  // An out-of-order state and a NaN state: answered with damping, counted.
+  ASSERT_TRUE(Exchange(&peer, Standing(10)));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  lcmt_robot_state bad = Standing(50);
+  bad.q[9] = std::nan("");
+  ASSERT_TRUE(Exchange(&peer, bad));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  ExpectFiniteWithinLimits(peer.commands.back());
+  // Bytes of another type on MBC_STATE are counted and do not crash it.
+  lcmt_joint_command wrong{};
+  peer.lcm.publish(bus::kStateChannel, &wrong);
+
+  // Silence longer than the stale period: safe mode is announced.
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("safe mode"); }, 2000));
+  // Fresh state again: balancing, and the rejections show in the status.
+  ASSERT_TRUE(Exchange(&peer, Standing(51)));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("balancing"); }, 2000));
+  ASSERT_TRUE(peer.WaitFor(
+      [&] { return !peer.statuses.empty() && peer.statuses.back().seq == 51; }, 2000));
+  EXPECT_EQ(peer.statuses.back().states_rejected, 3);
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
+TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
+  Peer peer;
+  ControllerProcess proc({"--clock", "wall", "--rate", "500", "--quiet", "--timeout", "20"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  for (int k = 0; k < 100; ++k) {
+    const lcmt_robot_state s = Standing(k);
+    peer.lcm.publish(bus::kStateChannel, &s);
+    peer.lcm.handleTimeout(2);
+  }
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("safe mode"); }, 2000));
+  ASSERT_TRUE(peer.WaitFor(
+      [&] {
+        return !peer.commands.empty() && peer.commands.back().mode == lcmt_joint_command::MODE_DAMPING;
+      },
+      2000));
+  int balance = 0;
+  for (const lcmt_joint_command& c : peer.commands) {
+    balance += c.mode == lcmt_joint_command::MODE_BALANCE;
+    ExpectFiniteWithinLimits(c);
+  }
+  EXPECT_GT(balance, 10);
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
+TEST(ControllerServiceTest, SilentSimulatorTimesOutWithMessage) {
+  Peer peer;
+  ControllerProcess proc({"--clock", "sim", "--quiet", "--timeout", "0.3"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("timed out"); }, 5000));
+  EXPECT_EQ(proc.Wait(), 3);
+}
+
+}  // namespace
+}  // namespace mbc
