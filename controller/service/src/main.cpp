@@ -1,5 +1,6 @@
 // mbc-controller: the balance controller as a real-time LCM service.
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 
@@ -45,6 +46,10 @@ int main(int argc, char** argv) {
                  "(default: default_friction of the parameters)")
       ->delimiter(',')
       ->expected(2);
+  std::string strategy;
+  app.add_option("--strategy", strategy,
+                 "Fig. 4 strategy: linear_priority (0), angular_priority (1) or a number in "
+                 "[0, 1]; overrides the parameter file");
   app.add_option("--mode", mode, "balance, or zero_torque (no control, for fall tests)")
       ->check(CLI::IsMember({"balance", "zero_torque"}))
       ->capture_default_str();
@@ -61,18 +66,27 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", opt.quiet, "No event lines on stderr");
   CLI11_PARSE(app, argc, argv);
 
-  if (mbc::bus::IsMulticastUrl(url) && !mbc::bus::IsLoopbackOnlyNetwork() &&
-      std::getenv("MBC_ALLOW_HOST_NETWORK") == nullptr) {
-    std::fprintf(stderr,
-                 "mbc-controller: refusing to open multicast sockets in a network namespace with "
-                 "non-loopback interfaces (IGMP reports would leave the host). Run it through "
-                 "`mbc run`, inside `unshare -rn`, or set MBC_ALLOW_HOST_NETWORK=1 on a network of "
-                 "your own.\n");
-    return 2;
-  }
   try {
     const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
-    const mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
+    mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
+    if (!strategy.empty()) {
+      if (strategy == "linear_priority") {
+        params.strategy = 0;
+      } else if (strategy == "angular_priority") {
+        params.strategy = 1;
+      } else {
+        char* end = nullptr;
+        const double s = std::strtod(strategy.c_str(), &end);
+        if (end == strategy.c_str() || *end != '\0' || !(s >= 0 && s <= 1)) {
+          std::fprintf(stderr,
+                       "mbc-controller: --strategy %s: expected linear_priority, angular_priority "
+                       "or a number in [0, 1]\n",
+                       strategy.c_str());
+          return 2;
+        }
+        params.strategy = s;
+      }
+    }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
     opt.zero_torque = mode == "zero_torque";
     opt.friction = {params.default_friction, params.default_friction};
@@ -84,6 +98,15 @@ int main(int argc, char** argv) {
         }
       }
       opt.friction = {friction[0], friction[1]};
+    }
+    if (mbc::bus::IsMulticastUrl(url) && !mbc::bus::IsLoopbackOnlyNetwork() &&
+        std::getenv("MBC_ALLOW_HOST_NETWORK") == nullptr) {
+      std::fprintf(stderr,
+                   "mbc-controller: refusing to open multicast sockets in a network namespace with "
+                   "non-loopback interfaces (IGMP reports would leave the host). Run it through "
+                   "`mbc run`, inside `unshare -rn`, or set MBC_ALLOW_HOST_NETWORK=1 on a network of "
+                   "your own.\n");
+      return 2;
     }
     lcm::LCM lcm(url);
     if (!lcm.good()) {
