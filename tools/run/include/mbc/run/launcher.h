@@ -1,0 +1,32 @@
+#pragma once
+
+#include <atomic>
+#include <string>
+
+namespace mbc::run {
+
+struct LaunchOptions {
+  std::string scenario_path;
+  std::string out_dir;            ///< where summary.json and log.lcm go
+  std::string bus = "private";    ///< private (a new namespace) or host
+  bool realtime = false;          ///< force the realtime clock
+  std::string lcm_url;            ///< empty: the mbc default
+  bool quiet = false;             ///< no progress line
+  bool print_commands_only = false;  ///< print the command lines and exit
+  std::string sim_exe;            ///< paths of the processes to start
+  std::string controller_exe;
+  std::string logger_exe = "lcm-logger";
+};
+
+/// Exit statuses of `mbc run` (DESIGN.md): survived, fell, usage or configuration error.
+constexpr int kRunSurvived = 0;
+constexpr int kRunFell = 1;
+constexpr int kRunConfigError = 2;
+
+/// Runs one scenario end to end: a private bus, mbc-sim, mbc-controller and
+/// lcm-logger, progress on stderr, everything stopped at the end (or when
+/// *interrupt becomes true, or when a process dies), then DIR/summary.json
+/// from DIR/log.lcm. Returns one of the statuses above.
+int RunScenario(const LaunchOptions& options, const std::atomic<bool>* interrupt);
+
+}  // namespace mbc::run

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <string>
+
+namespace mbc::run {
+
+/// A private LCM bus: a network namespace whose only interface is loopback,
+/// with a route for 224.0.0.0/4 on it (DESIGN.md). As root it is a named
+/// namespace (`ip netns`, /run/netns/NAME) that other tools can join with
+/// `--bus NAME`; without root it is an unprivileged user+network namespace of
+/// this process, joined by `--bus pid:PID`.
+class PrivateBus {
+ public:
+  /// Creates the bus and moves the calling process (call it before any
+  /// thread starts) into it. Throws std::runtime_error with the reason.
+  explicit PrivateBus(const std::string& name);
+  ~PrivateBus();
+  PrivateBus(const PrivateBus&) = delete;
+  PrivateBus& operator=(const PrivateBus&) = delete;
+
+  /// What to pass to `--bus` to attach another tool.
+  const std::string& id() const { return id_; }
+  /// One line telling a user how to attach other tools.
+  std::string AttachHint() const;
+
+ private:
+  std::string id_;
+  std::string netns_name_;  // empty when not a named namespace
+};
+
+/// Moves the calling process into the bus `id` ("NAME" or "pid:PID"), before
+/// any thread starts. "host" leaves it where it is. Throws std::runtime_error.
+void AttachToBus(const std::string& id);
+
+}  // namespace mbc::run

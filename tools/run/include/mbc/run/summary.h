@@ -1,0 +1,32 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mbc/controller/robot_model.h"
+
+namespace mbc::run {
+
+/// What the launcher knows about a run besides its log.
+struct RunFacts {
+  std::string scenario;              ///< scenario name
+  double duration_s = 0;             ///< scenario duration [s]
+  double control_period_s = 0.001;   ///< [s]
+  double wall_time_s = 0;            ///< [s]
+  std::vector<std::pair<double, double>> pushes;  ///< (start, end) of each push [s]
+  nlohmann::json sim_summary = nlohmann::json::object();  ///< mbc-sim's --summary file
+  std::string process_failure;       ///< set when a process died: the reason
+};
+
+/// The summary.json contract (DESIGN.md) computed from an LCM log of a run:
+/// survival (no link but the soles touched anything, trunk above 70 % of its
+/// initial height, ran to the end), CoM error, CoP margin, foot slip, tick
+/// times, deadline misses, late commands, and per push the time the CoM error
+/// took to return below 1 cm for good. Throws std::runtime_error when the log
+/// cannot be read.
+nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path,
+                            const RunFacts& facts);
+
+}  // namespace mbc::run

@@ -1,0 +1,329 @@
+#include "mbc/run/launcher.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/bus/lcm_url.h"
+#include "mbc/controller/balance_params.h"
+#include "mbc/controller/robot_model.h"
+#include "mbc/lcmt_sim_truth.hpp"
+#include "mbc/lcmt_text_status.hpp"
+#include "mbc/run/private_bus.h"
+#include "mbc/run/summary.h"
+#include "mbc/simulator/scenario.h"
+
+namespace mbc::run {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Quote(const std::string& s) {
+  if (s.find_first_of(" \t'\"$&;|<>*?()") == std::string::npos && !s.empty()) return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string CommandLine(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const std::string& a : argv) out += (out.empty() ? "" : " ") + Quote(a);
+  return out;
+}
+
+/// One child process: its own process group (Ctrl-C reaches only the
+/// launcher, which stops the children in order), killed if the launcher dies,
+/// output to a log file.
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool exited = false;
+  int status = 0;
+
+  bool Start(const std::vector<std::string>& argv, const std::string& log_file) {
+    const pid_t parent = getpid();
+    pid = fork();
+    if (pid < 0) return false;
+    if (pid == 0) {
+      setpgid(0, 0);
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) _exit(1);
+      const int fd = open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (fd >= 0) {
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+      }
+      const int devnull = open("/dev/null", O_RDONLY);
+      if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+      std::vector<char*> args;
+      for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execvp(args[0], args.data());
+      std::fprintf(stderr, "cannot start %s: %s\n", args[0], std::strerror(errno));
+      _exit(127);
+    }
+    return true;
+  }
+  /// True once the process has exited (reaps it).
+  bool Poll() {
+    if (pid <= 0 || exited) return exited;
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) exited = true;
+    return exited;
+  }
+  /// Sends sig, waits up to timeout, then SIGKILL.
+  void Stop(int sig, double timeout_s) {
+    if (pid <= 0 || Poll()) return;
+    kill(pid, sig);
+    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!Poll() && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (!Poll()) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      exited = true;
+    }
+  }
+  std::string Describe() const {
+    if (WIFSIGNALED(status)) return name + " was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+    return name + " exited with status " + std::to_string(WEXITSTATUS(status));
+  }
+  bool Succeeded() const { return exited && WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+};
+
+/// What the launcher hears on the bus.
+struct Listener {
+  double sim_time = 0;
+  bool controller_started = false;
+  std::vector<std::string> sim_messages;
+  void OnTruth(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_sim_truth t;
+    if (bus::DecodeExact(r->data, r->data_size, &t)) sim_time = static_cast<double>(t.utime) * 1e-6;
+  }
+  void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_text_status e;
+    if (!bus::DecodeExact(r->data, r->data_size, &e)) return;
+    if (e.source == "mbc-controller" && e.text.rfind("started", 0) == 0) controller_started = true;
+    if (e.level >= lcmt_text_status::LEVEL_WARNING) sim_messages.push_back(e.source + ": " + e.text);
+  }
+};
+
+std::string ResolveParams(const std::string& path, const std::string& scenario_path) {
+  namespace fs = std::filesystem;
+  if (fs::path(path).is_absolute()) return path;
+  const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / path;
+  if (fs::exists(in_tree)) return in_tree.string();
+  return (fs::path(scenario_path).parent_path() / path).string();
+}
+
+}  // namespace
+
+int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
+  Scenario sc;
+  BalanceParams params;
+  std::string params_path;
+  try {
+    sc = LoadScenario(opt.scenario_path);
+    params_path = ResolveParams(sc.controller.params, opt.scenario_path);
+    params = LoadBalanceParams(params_path);
+  } catch (const ScenarioError& e) {
+    std::fprintf(stderr, "mbc run: %s\n", e.what());
+    return kRunConfigError;
+  } catch (const ParamsError& e) {
+    std::fprintf(stderr, "mbc run: %s\n", e.what());
+    return kRunConfigError;
+  }
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const bool realtime = opt.realtime || sc.clock == ClockMode::kRealtime;
+  std::random_device rd;
+  const std::int64_t run_id =
+      static_cast<std::int64_t>((static_cast<std::uint64_t>(rd()) << 31) ^ rd()) & 0x7fffffffffffLL;
+  char id_hex[32];
+  std::snprintf(id_hex, sizeof(id_hex), "%llx", static_cast<unsigned long long>(run_id));
+
+  namespace fs = std::filesystem;
+  const fs::path out = opt.out_dir.empty() ? fs::path("runs") / sc.name : fs::path(opt.out_dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "mbc run: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    return kRunConfigError;
+  }
+  const std::string url = opt.lcm_url.empty() ? bus::kDefaultLcmUrl : opt.lcm_url;
+  const std::string log_path = (out / "log.lcm").string();
+  const std::string sim_summary_path = (out / "sim_summary.json").string();
+
+  std::vector<std::string> logger_cmd = {opt.logger_exe, "-q", "-f", "--lcm-url=" + url, log_path};
+  std::vector<std::string> controller_cmd = {
+      opt.controller_exe, "--clock", realtime ? "wall" : "sim", "--lcm-url", url, "--params",
+      params_path, "--strategy", sc.controller.strategy, "--friction",
+      std::to_string(sc.plates[0].friction) + "," + std::to_string(sc.plates[1].friction),
+      "--run-id", std::to_string(run_id), "--timeout", "10"};
+  if (sc.controller.mode == ControllerMode::kZeroTorque) {
+    controller_cmd.insert(controller_cmd.end(), {"--mode", "zero_torque"});
+  }
+  std::vector<std::string> sim_cmd = {opt.sim_exe, opt.scenario_path, "--clock",
+                                      realtime ? "realtime" : "lockstep", "--lcm-url", url,
+                                      "--run-id", std::to_string(run_id), "--summary",
+                                      sim_summary_path};
+
+  const std::string bus_name = std::string("mbc-") + id_hex;
+  if (opt.print_commands_only) {
+    const std::string prefix = opt.bus == "host" ? "" : "ip netns exec " + bus_name + " ";
+    std::printf("# a private bus: ip netns add %s && ip -n %s link set lo up && "
+                "ip -n %s route add 224.0.0.0/4 dev lo\n",
+                bus_name.c_str(), bus_name.c_str(), bus_name.c_str());
+    std::printf("%s%s\n%s%s\n%s%s\n", prefix.c_str(), CommandLine(logger_cmd).c_str(), prefix.c_str(),
+                CommandLine(controller_cmd).c_str(), prefix.c_str(), CommandLine(sim_cmd).c_str());
+    return 0;
+  }
+
+  std::unique_ptr<PrivateBus> bus;
+  if (opt.bus == "host") {
+    setenv("MBC_ALLOW_HOST_NETWORK", "1", 1);
+  } else {
+    try {
+      bus = std::make_unique<PrivateBus>(bus_name);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mbc run: %s\n", e.what());
+      return kRunConfigError;
+    }
+  }
+  std::fprintf(stderr, "mbc run: scenario %s, %s clock, run id %s, output in %s\n", sc.name.c_str(),
+               realtime ? "realtime" : "lockstep", id_hex, out.c_str());
+  if (bus) std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(), bus->AttachHint().c_str());
+  std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n  %s\n  %s\n  %s\n", out.c_str(),
+               CommandLine(logger_cmd).c_str(), CommandLine(controller_cmd).c_str(),
+               CommandLine(sim_cmd).c_str());
+
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "mbc run: cannot open LCM at %s\n", url.c_str());
+    return kRunConfigError;
+  }
+  Listener heard;
+  lcm.subscribe(bus::kSimTruthChannel, &Listener::OnTruth, &heard);
+  lcm.subscribe(bus::kControllerEventsChannel, &Listener::OnEvent, &heard);
+  lcm.subscribe(bus::kSimStatusChannel, &Listener::OnEvent, &heard);
+
+  Child logger{"lcm-logger"}, controller{"mbc-controller"}, sim{"mbc-sim"};
+  std::string failure;
+  const auto t_start = Clock::now();
+  auto pump = [&](double seconds) {
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < end) lcm.handleTimeout(10);
+  };
+  if (!logger.Start(logger_cmd, (out / "lcm-logger.log").string())) failure = "cannot start lcm-logger";
+  pump(0.3);
+  if (failure.empty() && logger.Poll()) failure = logger.Describe() + " at start (see lcm-logger.log)";
+  if (failure.empty() && !controller.Start(controller_cmd, (out / "mbc-controller.log").string())) {
+    failure = "cannot start mbc-controller";
+  }
+  const auto wait_end = Clock::now() + std::chrono::seconds(10);
+  while (failure.empty() && !heard.controller_started && Clock::now() < wait_end) {
+    lcm.handleTimeout(10);
+    if (controller.Poll()) failure = controller.Describe() + " at start (see mbc-controller.log)";
+  }
+  if (failure.empty() && !heard.controller_started) failure = "mbc-controller did not start within 10 s";
+  if (failure.empty() && !sim.Start(sim_cmd, (out / "mbc-sim.log").string())) failure = "cannot start mbc-sim";
+
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  auto last_progress = Clock::now();
+  bool interrupted = false;
+  while (failure.empty()) {
+    lcm.handleTimeout(20);
+    if (interrupt != nullptr && interrupt->load()) {
+      interrupted = true;
+      failure = "interrupted";
+      break;
+    }
+    if (sim.Poll()) {
+      if (!sim.Succeeded()) failure = sim.Describe() + " (see mbc-sim.log)";
+      break;
+    }
+    if (controller.Poll()) {
+      failure = controller.Describe() + " during the run (see mbc-controller.log)";
+      break;
+    }
+    if (logger.Poll()) {
+      failure = logger.Describe() + " during the run (see lcm-logger.log)";
+      break;
+    }
+    const auto now = Clock::now();
+    if (!opt.quiet && now - last_progress > std::chrono::milliseconds(tty ? 250 : 2000)) {
+      last_progress = now;
+      const double wall = std::chrono::duration<double>(now - t_start).count();
+      std::fprintf(stderr, "%ssim %6.2f / %.2f s   real-time factor %5.2f%s", tty ? "\r" : "",
+                   heard.sim_time, sc.duration_s, wall > 0 ? heard.sim_time / wall : 0.0,
+                   tty ? "   " : "\n");
+    }
+  }
+  if (!opt.quiet && tty) std::fprintf(stderr, "\n");
+  const double wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  // Stop in order: the simulator, then the controller, then the logger
+  // (SIGINT makes lcm-logger flush and close the file).
+  sim.Stop(SIGTERM, 3.0);
+  controller.Stop(SIGTERM, 3.0);
+  pump(0.2);
+  logger.Stop(SIGINT, 5.0);
+  if (!failure.empty()) std::fprintf(stderr, "mbc run: stopped: %s\n", failure.c_str());
+  for (const std::string& m : heard.sim_messages) std::fprintf(stderr, "mbc run: heard %s\n", m.c_str());
+
+  RunFacts facts;
+  facts.scenario = sc.name;
+  facts.duration_s = sc.duration_s;
+  facts.control_period_s = sc.control_period_s;
+  facts.wall_time_s = wall_time;
+  facts.process_failure = failure;
+  for (const PushSpec& p : sc.pushes) facts.pushes.emplace_back(p.start_s, p.start_s + p.duration_s);
+  std::ifstream sim_summary(sim_summary_path);
+  if (sim_summary) {
+    try {
+      facts.sim_summary = nlohmann::json::parse(sim_summary);
+    } catch (const nlohmann::json::exception&) {
+      std::fprintf(stderr, "mbc run: %s is not valid JSON\n", sim_summary_path.c_str());
+    }
+  }
+  nlohmann::json summary;
+  try {
+    summary = SummarizeLog(model, log_path, facts);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbc run: %s\n", e.what());
+    return kRunFell;
+  }
+  std::ofstream((out / "summary.json").string()) << summary.dump(2) << "\n";
+  std::printf("%s: %s%s\n", sc.name.c_str(), summary["survived"].get<bool>() ? "survived" : "FELL",
+              summary["fall_reason"].is_null() ? "" : (" (" + summary["fall_reason"].get<std::string>() + ")").c_str());
+  std::printf("  sim %.2f s in %.2f s wall (real-time factor %.1f), %lld ticks\n",
+              summary["sim_time_s"].get<double>(), wall_time,
+              summary["real_time_factor"].get<double>(), static_cast<long long>(summary["ticks"].get<std::int64_t>()));
+  std::printf("  CoM error max %.4f m, final %.4f m; min CoP margin %.4f m; max foot slip %.4f m\n",
+              summary["max_com_error_m"].get<double>(), summary["final_com_error_m"].get<double>(),
+              summary["min_cop_margin_m"].get<double>(), summary["max_foot_slip_m"].get<double>());
+  std::printf("  tick p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %lld, late commands %lld\n",
+              summary["tick_us"]["p50"].get<double>(), summary["tick_us"]["p99"].get<double>(),
+              summary["tick_us"]["max"].get<double>(),
+              static_cast<long long>(summary["deadline_misses"].get<std::int64_t>()),
+              static_cast<long long>(summary["commands_late"].get<std::int64_t>()));
+  std::printf("  summary: %s\n", (out / "summary.json").c_str());
+  return summary["survived"].get<bool>() ? kRunSurvived : kRunFell;
+}
+
+}  // namespace mbc::run

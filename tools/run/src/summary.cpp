@@ -1,0 +1,180 @@
+#include "mbc/run/summary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/controller/dynamics.h"
+#include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sim_truth.hpp"
+
+namespace mbc::run {
+namespace {
+
+constexpr double kSettleThreshold_m = 0.01;
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+}  // namespace
+
+nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path,
+                            const RunFacts& facts) {
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) throw std::runtime_error(log_path + ": cannot read the LCM log");
+
+  DynamicsWorkspace dyn(model);
+  std::map<std::string, std::int64_t> per_channel;
+  std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0;
+  std::int64_t last_state_seq = -1;
+  bool have_q = false;
+  ConfigVector q = ConfigVector::Zero();
+  std::int64_t q_seq = -1;
+
+  double first_trunk = std::numeric_limits<double>::quiet_NaN(), min_trunk_ratio = 1e9;
+  double sim_time = 0, other_contact_time = -1;
+  double min_cop_margin = std::numeric_limits<double>::infinity();
+  double max_slip = 0;
+  std::vector<double> tick_us;
+  std::int64_t deadline_misses = 0, solver_fallbacks = 0, states_rejected = 0;
+  std::vector<std::pair<double, double>> com_error;  // (t, horizontal error)
+
+  for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+    ++per_channel[ev->channel];
+    if (ev->channel == bus::kStateChannel) {
+      lcmt_robot_state s;
+      if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &s)) {
+        ++decode_errors;
+        continue;
+      }
+      ++states;
+      if (last_state_seq >= 0 && s.seq != last_state_seq + 1) state_gaps += std::abs(s.seq - last_state_seq - 1);
+      last_state_seq = s.seq;
+      for (int i = 0; i < kNq; ++i) q(i) = s.q[i];
+      have_q = q.allFinite();
+      q_seq = s.seq;
+    } else if (ev->channel == bus::kCommandChannel) {
+      lcmt_joint_command c;
+      if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &c)) {
+        ++decode_errors;
+        continue;
+      }
+      ++commands;
+    } else if (ev->channel == bus::kControllerStatusChannel) {
+      lcmt_controller_status st;
+      if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &st)) {
+        ++decode_errors;
+        continue;
+      }
+      if (st.tick_compute_us > 0) tick_us.push_back(st.tick_compute_us);
+      deadline_misses = std::max<std::int64_t>(deadline_misses, st.deadline_misses);
+      solver_fallbacks = std::max<std::int64_t>(solver_fallbacks, st.solver_fallbacks);
+      states_rejected = std::max<std::int64_t>(states_rejected, st.states_rejected);
+      const double ex = st.com[0] - st.com_desired[0], ey = st.com[1] - st.com_desired[1];
+      com_error.emplace_back(static_cast<double>(st.utime) * 1e-6, std::hypot(ex, ey));
+    } else if (ev->channel == bus::kSimTruthChannel) {
+      lcmt_sim_truth t;
+      if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &t)) {
+        ++decode_errors;
+        continue;
+      }
+      sim_time = std::max(sim_time, static_cast<double>(t.utime) * 1e-6);
+      if (std::isnan(first_trunk)) first_trunk = t.trunk_height;
+      if (first_trunk > 0) min_trunk_ratio = std::min(min_trunk_ratio, t.trunk_height / first_trunk);
+      if (t.other_contact && other_contact_time < 0) other_contact_time = static_cast<double>(t.utime) * 1e-6;
+      // CoP margin of each loaded sole, in its own frame, from the state of the same step.
+      if (have_q && q_seq == t.seq) {
+        UpdateKinematics(model, q, VelocityVector::Zero(), &dyn);
+        for (Foot f : kFeet) {
+          const int i = index(f);
+          if (!t.foot_loaded[i]) continue;
+          max_slip = std::max(max_slip, std::abs(t.foot_slip[i]));
+          const Eigen::Vector3d p_W(t.foot_cop[i][0], t.foot_cop[i][1], t.foot_cop[i][2]);
+          const Eigen::Vector3d p_S = dyn.feet[i].X_WS.inverse() * p_W;
+          const ModelFoot& mf = model.foot(f);
+          const double margin = std::min(mf.sole_length / 2 - std::abs(p_S.x()),
+                                         mf.sole_width / 2 - std::abs(p_S.y()));
+          min_cop_margin = std::min(min_cop_margin, margin);
+        }
+      }
+    }
+  }
+
+  // Survival, DESIGN.md: no link but the soles touched anything, the trunk
+  // stayed above 70 % of its initial height, and the scenario ran to its end.
+  const bool ran_to_end = sim_time >= facts.duration_s - 1.5 * facts.control_period_s;
+  std::string fall_reason;
+  if (!facts.process_failure.empty()) {
+    fall_reason = facts.process_failure;
+  } else if (other_contact_time >= 0) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "a link other than the soles touched at t = %.3f s", other_contact_time);
+    fall_reason = buf;
+  } else if (min_trunk_ratio < 0.7) {
+    fall_reason = "the trunk sank below 70 % of its initial height";
+  } else if (!ran_to_end) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "the run ended at t = %.3f s of %.3f s", sim_time, facts.duration_s);
+    fall_reason = buf;
+  }
+
+  double max_err = 0, final_err = 0;
+  for (const auto& [t, e] : com_error) max_err = std::max(max_err, e);
+  if (!com_error.empty()) final_err = com_error.back().second;
+  nlohmann::json pushes = nlohmann::json::array();
+  for (const auto& [start, end] : facts.pushes) {
+    // The last time after the push start at which the error was >= 1 cm.
+    double last_above = -1;
+    double peak = 0;
+    for (const auto& [t, e] : com_error) {
+      if (t < start) continue;
+      peak = std::max(peak, e);
+      if (e >= kSettleThreshold_m) last_above = t;
+    }
+    nlohmann::json p = {{"start_s", start}, {"end_s", end}, {"peak_com_error_m", peak}};
+    p["settle_time_s"] = last_above < 0 ? 0.0 : last_above - start;
+    p["settled"] = last_above < 0 || (!com_error.empty() && com_error.back().second < kSettleThreshold_m);
+    pushes.push_back(p);
+  }
+
+  nlohmann::json channels = nlohmann::json::object();
+  for (const auto& [name, n] : per_channel) channels[name] = n;
+  nlohmann::json out = {
+      {"scenario", facts.scenario},
+      {"survived", fall_reason.empty()},
+      {"fall_reason", fall_reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(fall_reason)},
+      {"sim_time_s", sim_time},
+      {"wall_time_s", facts.wall_time_s},
+      {"real_time_factor", facts.wall_time_s > 0 ? sim_time / facts.wall_time_s : 0.0},
+      {"ticks", commands},
+      {"max_com_error_m", max_err},
+      {"final_com_error_m", final_err},
+      {"min_cop_margin_m", std::isfinite(min_cop_margin) ? min_cop_margin : 0.0},
+      {"max_foot_slip_m", max_slip},
+      {"tick_us", {{"p50", Quantile(tick_us, 0.5)}, {"p99", Quantile(tick_us, 0.99)},
+                   {"max", tick_us.empty() ? 0.0 : *std::max_element(tick_us.begin(), tick_us.end())}}},
+      {"deadline_misses", deadline_misses},
+      {"commands_late", facts.sim_summary.value("commands_late", 0)},
+      {"commands_rejected", facts.sim_summary.value("commands_rejected", 0)},
+      {"solver_fallbacks", solver_fallbacks},
+      {"states_rejected", states_rejected},
+      {"min_trunk_height_ratio", min_trunk_ratio > 1e8 ? 1.0 : min_trunk_ratio},
+      {"pushes", pushes},
+      {"log", {{"messages", channels}, {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors}}},
+  };
+  return out;
+}
+
+}  // namespace mbc::run
