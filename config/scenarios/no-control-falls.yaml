@@ -1,0 +1,10 @@
+# As forward-push, but the controller sends zero torque: the robot must fall
+# (a link other than the soles touches the ground) and the run must say so.
+name: no-control-falls
+duration_s: 6.0
+clock: lockstep
+stance: double
+control_period_s: 0.001
+pushes:
+  - {start_s: 1.0, duration_s: 0.1, force_n: [120, 0, 0], body: torso}
+controller: {params: config/controller.yaml, strategy: linear_priority, mode: zero_torque}

@@ -1,0 +1,79 @@
+#pragma once
+// A scenario: the world, the pushes and the controller choice of one run
+// (docs/scenarios.md). Parsed once at start-up, then constant.
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mbc {
+
+enum class ClockMode { kLockstep, kRealtime };
+enum class Stance { kDouble, kLeft, kRight };
+/// What the controller is asked to do; kZeroTorque = no control (the robot falls).
+enum class ControllerMode { kBalance, kZeroTorque };
+
+/// Prescribed plate translation amplitude * sin(2 pi t / period + phase) along
+/// `axis` (unit vector after parsing), expressed in the plate's own frame.
+struct PlateMotion {
+  std::array<double, 3> axis{1.0, 0.0, 0.0};
+  double amplitude_m = 0.0;
+  double period_s = 1.0;
+  double phase_deg = 0.0;
+};
+
+/// One support plate. Orientation R_WP = Ry(pitch) * Rx(roll) (URDF rpy order).
+struct PlateSpec {
+  double roll_deg = 0.0;
+  double pitch_deg = 0.0;
+  double friction = 0.8;
+  bool moving = false;  ///< false: the plate is still and `motion` is unused
+  PlateMotion motion;
+};
+
+/// A force on a body at a body-fixed point, world axes, for [start_s, start_s + duration_s).
+struct PushSpec {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  std::array<double, 3> force_n{0.0, 0.0, 0.0};
+  std::string body;
+  bool point_is_com = true;  ///< point_m omitted: the body's (lumped) centre of mass
+  std::array<double, 3> point_m{0.0, 0.0, 0.0};
+};
+
+struct ControllerSpec {
+  std::string params = "config/controller.yaml";  ///< relative to the source tree
+  std::string strategy = "linear_priority";
+  ControllerMode mode = ControllerMode::kBalance;
+};
+
+struct Scenario {
+  std::string name;
+  std::string file;  ///< path it was loaded from ("" when parsed from text)
+  double duration_s = 0.0;
+  ClockMode clock = ClockMode::kLockstep;
+  Stance stance = Stance::kDouble;
+  double control_period_s = 0.001;
+  std::array<PlateSpec, 2> plates;  ///< index 0 = left, 1 = right
+  std::vector<PushSpec> pushes;
+  ControllerSpec controller;
+};
+
+/// Thrown for any unreadable file, unknown key or bad value. what() reads
+/// "FILE:LINE: KEY: VALUE: reason".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses scenario YAML text; `file_label` names the source in messages.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file_label);
+/// Reads and parses a scenario file.
+Scenario LoadScenario(const std::string& path);
+
+const char* ToString(ClockMode clock);
+const char* ToString(Stance stance);
+const char* ToString(ControllerMode mode);
+
+}  // namespace mbc

@@ -1,0 +1,111 @@
+#pragma once
+// Building blocks of the simulated world, usable on their own (tests build a
+// box on a plate with them): support plates with prescribed motion and the
+// compliant point-contact force.
+
+#include <Simbody.h>
+
+#include <vector>
+
+#include "mbc/simulator/scenario.h"
+#include "mbc/simulator/simulator.h"
+
+namespace mbc {
+namespace sim {
+
+/// Plate orientation R_WP = Ry(pitch) Rx(roll).
+SimTK::Rotation PlateRotation(const PlateSpec& plate);
+
+/// Adds a plate body whose frame P has origin `p_W0` (at motion zero) and
+/// orientation PlateRotation(plate); z of P is the surface normal. A moving
+/// plate is a Slider along motion.axis (plate frame) driven by
+/// Motion::Sinusoid, so it does not react to the robot; a still one is welded.
+SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter,
+                                     const PlateSpec& plate, const SimTK::Vec3& p_W0,
+                                     const ContactParams& params);
+
+/// A contact surface: the plane z = 0 of a body frame, the top face of a
+/// rectangle when `finite` (plates) or unbounded (the ground).
+struct ContactPlane {
+  SimTK::MobilizedBodyIndex body;
+  bool finite = false;
+  double half_length = 0.0;
+  double half_width = 0.0;
+  double friction = 0.8;
+};
+
+/// A body-fixed contact point. own_plane >= 0 (a sole corner): touches that
+/// plane where it lies over it, the ground plane elsewhere. own_plane < 0 (any
+/// other link): touches every plane.
+struct ContactPoint {
+  SimTK::MobilizedBodyIndex body;
+  SimTK::Vec3 station;
+  int own_plane = -1;
+  int link = -1;   ///< URDF link order index (reporting only)
+  int foot = -1;   ///< 0 left sole, 1 right sole, -1 other
+};
+
+/// One active point contact, world frame.
+struct ContactSample {
+  int point = -1;
+  int plane = -1;
+  SimTK::Vec3 p_W;       ///< contact point on the plane
+  SimTK::Vec3 f_W;       ///< force on the point's body
+  double normal_force = 0.0;
+};
+
+/// Hunt-Crossley point contact with spring-damper Coulomb friction (see
+/// ContactParams). Plane 0 must be the ground. The friction anchors are
+/// inputs held outside the State; UpdateAnchors() advances them.
+class PointContactForce : public SimTK::Force::Custom::Implementation {
+ public:
+  PointContactForce(const SimTK::SimbodyMatterSubsystem& matter, const ContactParams& params,
+                    std::vector<ContactPlane> planes, std::vector<ContactPoint> points);
+
+  /// Evaluates every point at `state` (Stage::Velocity). When `samples` is not
+  /// null it receives the active contacts (capacity points().size(), never
+  /// reallocated); returns their number.
+  int Evaluate(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>* body_forces,
+               std::vector<ContactSample>* samples) const;
+
+  void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                 SimTK::Vector_<SimTK::Vec3>& particle_forces,
+                 SimTK::Vector& mobility_forces) const override;
+  SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override;
+
+  /// Sets, drags or drops each point's friction anchor from `state`
+  /// (Stage::Velocity); called once per control period. Allocation-free.
+  void UpdateAnchors(const SimTK::State& state);
+  /// Forgets all anchors (after the state was replaced).
+  void ResetAnchors();
+
+  const std::vector<ContactPoint>& points() const { return points_; }
+  const std::vector<ContactPlane>& planes() const { return planes_; }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  ContactParams params_;
+  std::vector<ContactPlane> planes_;
+  std::vector<ContactPoint> points_;
+  std::vector<SimTK::Vec3> anchor_P_;   // per (point, plane), plate frame
+  std::vector<char> has_anchor_;
+
+  // Geometry of one point against one plane; false when not in contact.
+  struct Pair {
+    SimTK::Vec3 p_W, p_P, p_contact_W, v_rel_W, n_W;
+    double depth = 0.0, fn = 0.0;
+  };
+  bool Touch(const SimTK::State& state, int point, int plane, Pair* pair) const;
+};
+
+/// Makes an integrator of the given kind for `system` with the accuracy set
+/// and interpolation off (each stepTo lands exactly on its target time).
+std::unique_ptr<SimTK::Integrator> MakeIntegrator(IntegratorKind kind, double accuracy,
+                                                  const SimTK::MultibodySystem& system);
+
+/// Advances `integ` to exactly `t_final`: repeats stepTo until reached
+/// (stepTo may return without advancing right after a reinitialisation).
+void StepExactlyTo(SimTK::Integrator* integ, double t_final);
+
+}  // namespace sim
+}  // namespace mbc

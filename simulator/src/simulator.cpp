@@ -1,0 +1,829 @@
+#include "mbc/simulator/simulator.h"
+
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "mbc/simulator/world.h"
+
+namespace mbc {
+namespace sim {
+
+using SimTK::MobilizedBody;
+using SimTK::Rotation;
+using SimTK::SpatialVec;
+using SimTK::State;
+using SimTK::Transform;
+using SimTK::Vec3;
+
+namespace {
+
+constexpr double kGravity = 9.81;
+constexpr double kContactFlagForce = 1.0;  // [N] normal force above which a foot "touches"
+constexpr double kTimeEps = 1e-12;
+
+Transform ToTransform(const urdf::Pose& pose) {
+  const SimTK::Quaternion quat(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
+  return Transform(Rotation(quat), Vec3(pose.position.x, pose.position.y, pose.position.z));
+}
+
+Vec3 RotationVector(const Rotation& R) {
+  const SimTK::Vec4 aa = R.convertRotationToAngleAxis();
+  return aa[0] * Vec3(aa[1], aa[2], aa[3]);
+}
+
+// Link data gathered from the URDF.
+struct LinkInfo {
+  std::string name;
+  int body = -1;        // lumped Simbody body index
+  Transform X_BL;       // link frame in its body's frame
+};
+
+// A movable body: the floating base or the child of a revolute joint.
+struct BodyInfo {
+  std::string name;
+  int parent = -1;
+  Transform X_PJ;       // joint frame in the parent body's frame
+  Vec3 axis_J{0, 0, 1};
+  double damping = 0.0;
+  double effort = 0.0;
+  double mass = 0.0;
+  Vec3 first_moment{0};            // sum m c, body frame
+  SimTK::Mat33 inertia_origin{0};  // about the body origin, body frame
+};
+
+// Joint torques and pushes held constant over one integration interval.
+class ActuationForce : public SimTK::Force::Custom::Implementation {
+ public:
+  struct ActivePush {
+    SimTK::MobilizedBodyIndex body;
+    Vec3 station;
+    Vec3 force;
+  };
+
+  explicit ActuationForce(const SimTK::SimbodyMatterSubsystem& matter) : matter_(matter) {}
+
+  void calcForce(const State& state, SimTK::Vector_<SpatialVec>& body_forces,
+                 SimTK::Vector_<Vec3>&, SimTK::Vector& mobility_forces) const override {
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (!joints_[i].isValid()) continue;
+      matter_.getMobilizedBody(joints_[i]).applyOneMobilityForce(state, 0, tau_[i],
+                                                                mobility_forces);
+    }
+    for (int i = 0; i < num_active_; ++i) {
+      matter_.getMobilizedBody(active_[i].body)
+          .applyForceToBodyPoint(state, active_[i].station, active_[i].force, body_forces);
+    }
+  }
+  SimTK::Real calcPotentialEnergy(const State&) const override { return 0.0; }
+
+  std::array<SimTK::MobilizedBodyIndex, kNumJoints> joints_;
+  std::array<double, kNumJoints> tau_{};
+  std::array<ActivePush, kMaxActivePushes> active_;
+  int num_active_ = 0;
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+};
+
+}  // namespace
+
+bool ParseIntegratorKind(const std::string& text, IntegratorKind* kind) {
+  if (text == "cpodes") {
+    *kind = IntegratorKind::kCPodes;
+  } else if (text == "semi-explicit-euler2") {
+    *kind = IntegratorKind::kSemiExplicitEuler2;
+  } else if (text == "rk-merson") {
+    *kind = IntegratorKind::kRungeKuttaMerson;
+  } else if (text == "rk3") {
+    *kind = IntegratorKind::kRungeKutta3;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* ToString(IntegratorKind kind) {
+  switch (kind) {
+    case IntegratorKind::kCPodes: return "cpodes";
+    case IntegratorKind::kSemiExplicitEuler2: return "semi-explicit-euler2";
+    case IntegratorKind::kRungeKuttaMerson: return "rk-merson";
+    case IntegratorKind::kRungeKutta3: return "rk3";
+  }
+  return "cpodes";
+}
+
+SimConfig ConfigFromScenario(const Scenario& scenario) {
+  SimConfig config;
+  config.control_period_s = scenario.control_period_s;
+  config.stance = scenario.stance;
+  config.plates = scenario.plates;
+  return config;
+}
+
+struct Simulator::Impl {
+  SimConfig config;
+  std::vector<LinkInfo> links;        // URDF document order
+  std::vector<BodyInfo> bodies;       // 0 = base, then one per joint in model order
+  std::vector<std::string> body_names;
+  std::vector<std::string> link_names;
+  std::vector<std::string> joint_names;
+  std::array<double, kNumJoints> effort{};
+  std::array<int, 2> sole_link{{-1, -1}};
+  std::array<Transform, 2> X_BS;      // sole frame in its body frame
+  std::array<int, 2> sole_body{{-1, -1}};
+
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter{system};
+  SimTK::GeneralForceSubsystem forces{system};
+  std::vector<MobilizedBody> mobods;  // per body
+  std::array<MobilizedBody, 2> plates;
+  PointContactForce* contact = nullptr;   // owned by the Force::Custom handle
+  ActuationForce* actuation = nullptr;    // owned by the Force::Custom handle
+  std::unique_ptr<SimTK::Integrator> integ;
+  std::unique_ptr<SimTK::Visualizer> viz;
+  mutable std::vector<ContactSample> samples;
+
+  std::array<Push, kMaxActivePushes> pending;
+  int num_pending = 0;
+  long steps = 0;
+  double t0 = 0.0;
+  double trunk_height0 = 0.0;
+  std::array<Vec3, 2> sole_p_P0;      // sole origin in its plate frame at start
+  double next_viz_time = 0.0;
+
+  void LoadUrdf(const std::string& path);
+  void SolveInitialPosture(State* state) const;
+  Vec3 RobotCom(const State& s, Vec3* v_com) const;
+  void RobotMomentum(const State& s, double h[6], double* energy) const;
+  const State& S() const { return integ->getState(); }
+  void ApplyInputs(double t);
+};
+
+void Simulator::Impl::LoadUrdf(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open URDF");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string xml = text.str();
+
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) throw std::runtime_error(path + ": XML error: " + doc.ErrorDesc());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) throw std::runtime_error(path + ": no <robot> element");
+  std::vector<std::string> joint_order;
+  for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const char* n = e->Attribute("name");
+    if (n == nullptr) continue;
+    if (std::strcmp(e->Value(), "link") == 0) link_names.push_back(n);
+    if (std::strcmp(e->Value(), "joint") == 0) joint_order.push_back(n);
+  }
+
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) throw std::runtime_error(path + ": urdfdom could not parse the URDF");
+  const std::string root = model->getRoot()->name;
+
+  // Bodies: the root, then the child of each movable joint in file order.
+  std::map<std::string, int> body_of_link;
+  BodyInfo base;
+  base.name = root;
+  bodies.push_back(base);
+  body_of_link[root] = 0;
+  for (const std::string& jn : joint_order) {
+    const urdf::JointConstSharedPtr j = model->getJoint(jn);
+    if (j->type == urdf::Joint::FIXED) continue;
+    if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS) {
+      throw std::runtime_error(path + ": joint " + jn + ": only revolute and fixed joints");
+    }
+    BodyInfo b;
+    b.name = j->child_link_name;
+    b.X_PJ = ToTransform(j->parent_to_joint_origin_transform);
+    b.axis_J = Vec3(j->axis.x, j->axis.y, j->axis.z).normalize();
+    b.damping = j->dynamics ? j->dynamics->damping : 0.0;
+    b.effort = j->limits ? j->limits->effort : 0.0;
+    body_of_link[b.name] = static_cast<int>(bodies.size());
+    joint_names.push_back(jn);
+    bodies.push_back(b);
+  }
+  if (static_cast<int>(joint_names.size()) != kNumJoints) {
+    throw std::runtime_error(path + ": expected 12 movable joints");
+  }
+  for (int i = 0; i < kNumJoints; ++i) effort[i] = bodies[i + 1].effort;
+
+  // Every link: its body and its pose in that body, walking up fixed joints.
+  for (const std::string& ln : link_names) {
+    LinkInfo li;
+    li.name = ln;
+    Transform X_BL;
+    std::string cur = ln;
+    while (body_of_link.count(cur) == 0) {
+      const urdf::LinkConstSharedPtr l = model->getLink(cur);
+      const urdf::JointSharedPtr pj = l->parent_joint;
+      if (!pj) throw std::runtime_error(path + ": link " + cur + " has no parent joint");
+      X_BL = ToTransform(pj->parent_to_joint_origin_transform) * X_BL;
+      cur = pj->parent_link_name;
+    }
+    li.body = body_of_link[cur];
+    li.X_BL = X_BL;
+    links.push_back(li);
+  }
+  // Parents of the movable bodies, joint frames expressed in the parent body.
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    const urdf::JointConstSharedPtr j = model->getJoint(joint_names[b - 1]);
+    int pl = -1;
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      if (links[i].name == j->parent_link_name) pl = static_cast<int>(i);
+    }
+    bodies[b].parent = links[pl].body;
+    bodies[b].X_PJ = links[pl].X_BL * bodies[b].X_PJ;
+    if (bodies[b].parent >= static_cast<int>(b)) {
+      throw std::runtime_error(path + ": joints are not in topological order");
+    }
+  }
+  // Lumped mass properties.
+  for (const LinkInfo& li : links) {
+    const urdf::LinkConstSharedPtr l = model->getLink(li.name);
+    if (!l->inertial) continue;
+    const urdf::Inertial& in_l = *l->inertial;
+    const Transform X_BI = li.X_BL * ToTransform(in_l.origin);
+    SimTK::Mat33 I_c(in_l.ixx, in_l.ixy, in_l.ixz, in_l.ixy, in_l.iyy, in_l.iyz, in_l.ixz,
+                     in_l.iyz, in_l.izz);
+    const SimTK::Mat33 R = X_BI.R().asMat33();
+    const Vec3 c = X_BI.p();
+    const SimTK::Mat33 shift = in_l.mass * (SimTK::dot(c, c) * SimTK::Mat33(1) -
+                                            SimTK::Mat33(c[0] * c[0], c[0] * c[1], c[0] * c[2],
+                                                         c[1] * c[0], c[1] * c[1], c[1] * c[2],
+                                                         c[2] * c[0], c[2] * c[1], c[2] * c[2]));
+    BodyInfo& b = bodies[li.body];
+    b.mass += in_l.mass;
+    b.first_moment += in_l.mass * c;
+    b.inertia_origin += R * I_c * ~R + shift;
+  }
+  for (const BodyInfo& b : bodies) {
+    if (!(b.mass > 0.0)) throw std::runtime_error(path + ": body " + b.name + " has no mass");
+    body_names.push_back(b.name);
+  }
+  const char* sole_names[2] = {"l_sole", "r_sole"};
+  for (int f = 0; f < 2; ++f) {
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      if (links[i].name == sole_names[f]) sole_link[f] = static_cast<int>(i);
+    }
+    if (sole_link[f] < 0) throw std::runtime_error(path + ": no link " + sole_names[f]);
+    sole_body[f] = links[sole_link[f]].body;
+    X_BS[f] = links[sole_link[f]].X_BL;
+  }
+
+  // Contact points: the sole rectangle's corners; the corners of every other
+  // collision shape (boxes; cylinders as 8 points on their end circles).
+  std::vector<ContactPoint> points;
+  std::vector<std::vector<std::pair<Transform, SimTK::DecorativeGeometry>>> decorations(
+      bodies.size());
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const urdf::LinkConstSharedPtr l = model->getLink(links[i].name);
+    const int foot = (static_cast<int>(i) == sole_link[0]) ? 0
+                     : (static_cast<int>(i) == sole_link[1]) ? 1
+                                                             : -1;
+    for (const urdf::CollisionSharedPtr& col : l->collision_array) {
+      const Transform X_BG = links[i].X_BL * ToTransform(col->origin);
+      std::vector<Vec3> corners_G;
+      if (col->geometry->type == urdf::Geometry::BOX) {
+        const auto box = std::dynamic_pointer_cast<urdf::Box>(col->geometry);
+        const Vec3 h(0.5 * box->dim.x, 0.5 * box->dim.y, 0.5 * box->dim.z);
+        decorations[links[i].body].push_back({X_BG, SimTK::DecorativeBrick(h)});
+        for (int sz = -1; sz <= (foot >= 0 ? -1 : 1); sz += 2) {  // a sole: bottom face only
+          for (int sx = -1; sx <= 1; sx += 2)
+            for (int sy = -1; sy <= 1; sy += 2) corners_G.push_back(Vec3(sx * h[0], sy * h[1], sz * h[2]));
+        }
+      } else if (col->geometry->type == urdf::Geometry::CYLINDER) {
+        const auto cyl = std::dynamic_pointer_cast<urdf::Cylinder>(col->geometry);
+        const double r = cyl->radius;
+        const double hl = 0.5 * cyl->length;
+        // DecorativeCylinder's axis is y; the URDF cylinder's is z.
+        decorations[links[i].body].push_back(
+            {X_BG * Transform(Rotation(SimTK::Pi / 2, SimTK::XAxis)),
+             SimTK::DecorativeCylinder(r, hl)});
+        for (int sz = -1; sz <= 1; sz += 2) {
+          corners_G.push_back(Vec3(r, 0, sz * hl));
+          corners_G.push_back(Vec3(-r, 0, sz * hl));
+          corners_G.push_back(Vec3(0, r, sz * hl));
+          corners_G.push_back(Vec3(0, -r, sz * hl));
+        }
+      } else {
+        throw std::runtime_error(path + ": link " + links[i].name +
+                                 ": only box and cylinder collision shapes");
+      }
+      for (const Vec3& c : corners_G) {
+        ContactPoint p;
+        p.body = SimTK::MobilizedBodyIndex(links[i].body);  // fixed up in Build()
+        p.station = X_BG * c;
+        p.own_plane = foot >= 0 ? foot + 1 : -1;
+        p.link = static_cast<int>(i);
+        p.foot = foot;
+        points.push_back(p);
+      }
+    }
+  }
+
+  // Build the multibody tree.
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const BodyInfo& bi = bodies[b];
+    const Vec3 com = bi.first_moment / bi.mass;
+    SimTK::Body::Rigid body(
+        SimTK::MassProperties(bi.mass, com, SimTK::Inertia(bi.inertia_origin)));
+    for (auto& d : decorations[b]) {
+      body.addDecoration(d.first, d.second.setColor(b == 0 ? Vec3(0.8, 0.7, 0.5)
+                                                           : Vec3(0.6, 0.6, 0.6)));
+    }
+    if (b == 0) {
+      mobods.push_back(MobilizedBody::Free(matter.updGround(), Transform(), body, Transform()));
+    } else {
+      // Pin rotates about z of its frames: align z with the URDF axis.
+      const Rotation R_JF(SimTK::UnitVec3(bi.axis_J), SimTK::ZAxis);
+      MobilizedBody& parent = mobods[bi.parent];
+      mobods.push_back(MobilizedBody::Pin(parent, bi.X_PJ * Transform(R_JF), body,
+                                          Transform(R_JF)));
+    }
+  }
+  for (ContactPoint& p : points) p.body = mobods[p.body].getMobilizedBodyIndex();
+
+  // Plates: frame origin at each sole's nominal position (zero configuration).
+  std::vector<ContactPlane> planes;
+  ContactPlane ground;
+  ground.body = SimTK::GroundIndex;
+  ground.friction = config.contact_params.ground_friction;
+  planes.push_back(ground);
+  {
+    // Nominal sole positions from the zero configuration.
+    Transform X_W_body[32];
+    for (std::size_t b = 0; b < bodies.size() && b < 32; ++b) {
+      const BodyInfo& bi = bodies[b];
+      X_W_body[b] = (b == 0) ? Transform() : X_W_body[bi.parent] * bi.X_PJ;
+    }
+    for (int f = 0; f < 2; ++f) {
+      const Vec3 p_nominal = (X_W_body[sole_body[f]] * X_BS[f]).p();
+      const Vec3 p_W0(p_nominal[0], p_nominal[1], 0.0);
+      plates[f] = AddSupportPlate(&matter, config.plates[f], p_W0, config.contact_params);
+      ContactPlane plane;
+      plane.body = plates[f].getMobilizedBodyIndex();
+      plane.finite = true;
+      plane.half_length = config.contact_params.plate_half_length;
+      plane.half_width = config.contact_params.plate_half_width;
+      plane.friction = config.plates[f].friction;
+      planes.push_back(plane);
+    }
+  }
+  if (config.gravity) SimTK::Force::UniformGravity(forces, matter, Vec3(0, 0, -kGravity));
+  if (config.joint_damping) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (bodies[i + 1].damping > 0.0) {
+        SimTK::Force::MobilityLinearDamper(forces, mobods[i + 1], 0, bodies[i + 1].damping);
+      }
+    }
+  }
+  actuation = new ActuationForce(matter);
+  for (int i = 0; i < kNumJoints; ++i) actuation->joints_[i] = mobods[i + 1].getMobilizedBodyIndex();
+  SimTK::Force::Custom(forces, actuation);
+  if (config.contact) {
+    contact = new PointContactForce(matter, config.contact_params, planes, points);
+    SimTK::Force::Custom(forces, contact);
+    samples.resize(points.size() * 3);
+  }
+  matter.setShowDefaultGeometry(false);
+}
+
+Vec3 Simulator::Impl::RobotCom(const State& s, Vec3* v_com) const {
+  double m = 0.0;
+  Vec3 c(0), v(0);
+  for (std::size_t b = 0; b < mobods.size(); ++b) {
+    const double mb = bodies[b].mass;
+    const Vec3 com_B = bodies[b].first_moment / mb;
+    c += mb * mobods[b].findStationLocationInGround(s, com_B);
+    if (v_com != nullptr) v += mb * mobods[b].findStationVelocityInGround(s, com_B);
+    m += mb;
+  }
+  if (v_com != nullptr) *v_com = v / m;
+  return c / m;
+}
+
+void Simulator::Impl::RobotMomentum(const State& s, double h[6], double* energy) const {
+  Vec3 v_com;
+  const Vec3 com = RobotCom(s, &v_com);
+  Vec3 k(0), l(0);
+  double kinetic = 0.0, potential = 0.0;
+  const double g = config.gravity ? kGravity : 0.0;
+  for (std::size_t b = 0; b < mobods.size(); ++b) {
+    const MobilizedBody& mb = mobods[b];
+    const SimTK::MassProperties& mp = mb.getBodyMassProperties(s);
+    const Vec3 p = mb.findStationLocationInGround(s, mp.getMassCenter());
+    const Vec3 v = mb.findStationVelocityInGround(s, mp.getMassCenter());
+    const Vec3 w = mb.getBodyAngularVelocity(s);
+    const Rotation& R = mb.getBodyRotation(s);
+    const SimTK::Inertia I_c_B = mp.calcCentralInertia();
+    const SimTK::Mat33 I_W = R.asMat33() * I_c_B.toMat33() * ~R.asMat33();
+    const Vec3 Iw = I_W * w;
+    k += Iw + mp.getMass() * SimTK::cross(p - com, v);
+    l += mp.getMass() * v;
+    kinetic += 0.5 * mp.getMass() * v.normSqr() + 0.5 * SimTK::dot(w, Iw);
+    potential += mp.getMass() * g * p[2];
+  }
+  for (int i = 0; i < 3; ++i) {
+    h[i] = k[i];
+    h[3 + i] = l[i];
+  }
+  if (energy != nullptr) *energy = kinetic + potential;
+}
+
+// Damped least squares on the Simbody model: loaded soles flat on their
+// plates, the lifted sole `clearance` above its plate, CoM over the support,
+// trunk upright, loaded knees at the nominal bend.
+void Simulator::Impl::SolveInitialPosture(State* state) const {
+  system.realize(*state, SimTK::Stage::Position);
+  std::array<Transform, 2> X_WS_target;
+  std::array<bool, 2> loaded{{config.stance != Stance::kRight, config.stance != Stance::kLeft}};
+  for (int f = 0; f < 2; ++f) {
+    const Transform& X_WP = plates[f].getBodyTransform(*state);
+    const Vec3 n = X_WP.z();
+    // Nominal (x, y) of the sole: the plate origin at motion zero.
+    const Vec3 o0 = plates[f].getDefaultInboardFrame().p();
+    const Vec3 o = X_WP.p();
+    const double z = o[2] - (n[0] * (o0[0] - o[0]) + n[1] * (o0[1] - o[1])) / n[2];
+    Vec3 p(o0[0], o0[1], z);
+    if (!loaded[f]) p += config.lifted_foot_clearance_m * n;
+    X_WS_target[f] = Transform(X_WP.R(), p);
+  }
+  Vec3 support(0);
+  int nloaded = 0;
+  for (int f = 0; f < 2; ++f) {
+    if (loaded[f]) {
+      support += X_WS_target[f].p();
+      ++nloaded;
+    }
+  }
+  support /= nloaded;
+  const int knees[2] = {4, 10};  // body index of l_knee / r_knee children
+
+  auto residual = [&](const State& s, Eigen::Matrix<double, 18, 1>* r) {
+    system.realize(s, SimTK::Stage::Position);
+    int row = 0;
+    for (int f = 0; f < 2; ++f) {
+      const Transform X_WS = mobods[sole_body[f]].getBodyTransform(s) * X_BS[f];
+      const Vec3 dp = X_WS_target[f].p() - X_WS.p();
+      const Vec3 dr = RotationVector(X_WS_target[f].R() * ~X_WS.R());
+      for (int i = 0; i < 3; ++i) (*r)[row++] = dp[i];
+      for (int i = 0; i < 3; ++i) (*r)[row++] = dr[i];
+    }
+    const Vec3 com = RobotCom(s, nullptr);
+    (*r)[row++] = support[0] - com[0];
+    (*r)[row++] = support[1] - com[1];
+    const Vec3 dr = RotationVector(~mobods[0].getBodyRotation(s));
+    for (int i = 0; i < 3; ++i) (*r)[row++] = dr[i];
+    double knee = 0.0;
+    for (int f = 0; f < 2; ++f) {
+      if (loaded[f]) knee += mobods[knees[f]].getOneQ(s, 0) / nloaded;
+    }
+    (*r)[row++] = config.initial_knee_rad - knee;
+  };
+  auto apply = [&](const Eigen::Matrix<double, 18, 1>& dx, State* s) {
+    system.realize(*s, SimTK::Stage::Position);
+    const Transform X = mobods[0].getMobilizerTransform(*s);
+    const Vec3 dth(dx[3], dx[4], dx[5]);
+    const double angle = dth.norm();
+    const Rotation dR = angle > 0 ? Rotation(angle, SimTK::UnitVec3(dth)) : Rotation();
+    mobods[0].setQToFitTransform(*s, Transform(dR * X.R(), X.p() + Vec3(dx[0], dx[1], dx[2])));
+    for (int i = 0; i < kNumJoints; ++i) {
+      mobods[i + 1].setOneQ(*s, 0, mobods[i + 1].getOneQ(*s, 0) + dx[6 + i]);
+    }
+  };
+
+  // Initial guess: legs bent, trunk above the support.
+  for (int f = 0; f < 2; ++f) {
+    mobods[3 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);   // hip pitch
+    mobods[4 + 6 * f].setOneQ(*state, 0, config.initial_knee_rad);          // knee
+    mobods[5 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);   // ankle pitch
+  }
+  mobods[0].setQToFitTransform(*state, Transform(Vec3(0, 0, support[2] + 0.9)));
+
+  Eigen::Matrix<double, 18, 1> r, r2, dx;
+  Eigen::Matrix<double, 18, 18> J;
+  double norm = 0.0;
+  for (int iter = 0; iter < 100; ++iter) {
+    residual(*state, &r);
+    norm = r.norm();
+    if (norm < 1e-12) break;
+    const double h = 1e-7;
+    for (int c = 0; c < 18; ++c) {
+      State probe = *state;
+      Eigen::Matrix<double, 18, 1> e = Eigen::Matrix<double, 18, 1>::Zero();
+      e[c] = h;
+      apply(e, &probe);
+      residual(probe, &r2);
+      J.col(c) = (r2 - r) / h;
+    }
+    // r(x + dx) ~ r + J dx = 0, damped.
+    const double lambda = 1e-8;
+    dx = -(J.transpose() * J + lambda * Eigen::Matrix<double, 18, 18>::Identity())
+              .ldlt()
+              .solve(J.transpose() * r);
+    const double step_max = 0.2;
+    if (dx.norm() > step_max) dx *= step_max / dx.norm();
+    apply(dx, state);
+  }
+  residual(*state, &r);
+  if (!(r.norm() < 1e-8)) {
+    std::ostringstream os;
+    os << "initial posture: inverse kinematics did not converge (residual " << r.norm() << ")";
+    throw std::runtime_error(os.str());
+  }
+}
+
+Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
+  Impl& m = *impl_;
+  m.config = config;
+  if (!(config.control_period_s > 0.0)) throw std::runtime_error("control period must be > 0");
+  const std::string path =
+      config.urdf_path.empty() ? std::string(MBC_MODELS_DIR) + "/biped.urdf" : config.urdf_path;
+  m.LoadUrdf(path);
+  if (config.visualize) {
+    m.system.setUseUniformBackground(true);
+    m.viz = std::make_unique<SimTK::Visualizer>(m.system);
+  }
+  State state = m.system.realizeTopology();
+  m.system.realizeModel(state);
+  m.SolveInitialPosture(&state);
+  m.system.realize(state, SimTK::Stage::Velocity);
+  m.integ = MakeIntegrator(config.integrator, config.accuracy, m.system);
+  m.integ->initialize(state);
+  const State& s = m.integ->getState();
+  m.trunk_height0 = m.mobods[0].getBodyOriginLocation(s)[2];
+  for (int f = 0; f < 2; ++f) {
+    const Transform X_WS = m.mobods[m.sole_body[f]].getBodyTransform(s) * m.X_BS[f];
+    m.sole_p_P0[f] = ~m.plates[f].getBodyTransform(s) * X_WS.p();
+  }
+  if (m.viz) m.viz->report(s);
+}
+
+Simulator::~Simulator() = default;
+
+bool Simulator::SetJointTorques(const double* tau, int size) {
+  if (tau == nullptr || size != kNumJoints) return false;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!std::isfinite(tau[i])) return false;
+  }
+  for (int i = 0; i < kNumJoints; ++i) impl_->actuation->tau_[i] = tau[i];
+  return true;
+}
+
+// Selects the pushes acting on [t, next breakpoint).
+void Simulator::Impl::ApplyInputs(double t) {
+  actuation->num_active_ = 0;
+  for (int i = 0; i < num_pending; ++i) {
+    const Push& p = pending[i];
+    if (p.start_s <= t + kTimeEps && t + kTimeEps < p.start_s + p.duration_s) {
+      ActuationForce::ActivePush& a = actuation->active_[actuation->num_active_++];
+      a.body = mobods[p.body].getMobilizedBodyIndex();
+      a.station = Vec3(p.point_B[0], p.point_B[1], p.point_B[2]);
+      a.force = Vec3(p.force_W[0], p.force_W[1], p.force_W[2]);
+    }
+  }
+  integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  integ->reinitialize(SimTK::Stage::Dynamics, false);
+}
+
+void Simulator::Step() {
+  Impl& m = *impl_;
+  const double t_end = m.t0 + static_cast<double>(m.steps + 1) * m.config.control_period_s;
+  double t = m.integ->getTime();
+  while (t < t_end - kTimeEps) {
+    // Next breakpoint: the end of the period or a push start or end.
+    double t_next = t_end;
+    for (int i = 0; i < m.num_pending; ++i) {
+      const double a = m.pending[i].start_s;
+      const double b = a + m.pending[i].duration_s;
+      if (a > t + kTimeEps && a < t_next) t_next = a;
+      if (b > t + kTimeEps && b < t_next) t_next = b;
+    }
+    m.ApplyInputs(t);
+    StepExactlyTo(m.integ.get(), t_next);
+    t = m.integ->getTime();
+  }
+  // Drop finished pushes.
+  int kept = 0;
+  for (int i = 0; i < m.num_pending; ++i) {
+    if (m.pending[i].start_s + m.pending[i].duration_s > t + kTimeEps) m.pending[kept++] = m.pending[i];
+  }
+  m.num_pending = kept;
+  if (m.contact != nullptr) {
+    m.system.realize(m.integ->getState(), SimTK::Stage::Velocity);
+    m.contact->UpdateAnchors(m.integ->getState());
+  }
+  // The pushes acting from now on, for the truth output.
+  m.ApplyInputs(t);
+  ++m.steps;
+  if (m.viz && t >= m.next_viz_time) {
+    m.viz->report(m.integ->getState());
+    m.next_viz_time = t + 1.0 / 30.0;
+  }
+}
+
+bool Simulator::SchedulePush(const Push& push, std::string* why) {
+  Impl& m = *impl_;
+  auto fail = [why](const std::string& text) {
+    if (why != nullptr) *why = text;
+    return false;
+  };
+  if (push.body < 0 || push.body >= static_cast<int>(m.mobods.size())) return fail("unknown body");
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(push.force_W[i])) return fail("force is not finite");
+    if (!std::isfinite(push.point_B[i])) return fail("point is not finite");
+  }
+  if (!std::isfinite(push.start_s) || !std::isfinite(push.duration_s) || !(push.duration_s > 0.0)) {
+    return fail("duration must be finite and > 0");
+  }
+  if (m.num_pending >= kMaxActivePushes) return fail("too many pending pushes");
+  Push p = push;
+  p.start_s = std::max(p.start_s, m.integ->getTime());
+  m.pending[m.num_pending++] = p;
+  m.ApplyInputs(m.integ->getTime());
+  return true;
+}
+
+int Simulator::FindBody(const std::string& link_name) const {
+  for (const LinkInfo& l : impl_->links) {
+    if (l.name == link_name) return l.body;
+  }
+  return -1;
+}
+
+std::array<double, 3> Simulator::BodyCom(int body) const {
+  const BodyInfo& b = impl_->bodies.at(body);
+  const Vec3 c = b.first_moment / b.mass;
+  return {c[0], c[1], c[2]};
+}
+
+void Simulator::SetRobotState(const std::array<double, kNq>& q, const std::array<double, kNv>& v) {
+  Impl& m = *impl_;
+  State s = m.integ->getState();
+  const SimTK::Quaternion quat(SimTK::Vec4(q[3], q[4], q[5], q[6]));
+  m.mobods[0].setQToFitTransform(s, Transform(Rotation(quat), Vec3(q[0], q[1], q[2])));
+  for (int i = 0; i < kNumJoints; ++i) m.mobods[i + 1].setOneQ(s, 0, q[7 + i]);
+  m.system.realize(s, SimTK::Stage::Position);
+  m.mobods[0].setUToFitVelocity(s, SpatialVec(Vec3(v[3], v[4], v[5]), Vec3(v[0], v[1], v[2])));
+  for (int i = 0; i < kNumJoints; ++i) m.mobods[i + 1].setOneU(s, 0, v[6 + i]);
+  m.system.realize(s, SimTK::Stage::Velocity);
+  m.integ->initialize(s);
+  if (m.contact != nullptr) m.contact->ResetAnchors();
+}
+
+void Simulator::GetRobotState(RobotState* out) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  m.system.realize(s, SimTK::Stage::Velocity);
+  out->time_s = s.getTime();
+  const Transform& X = m.mobods[0].getBodyTransform(s);
+  const SimTK::Quaternion quat = X.R().convertRotationToQuaternion();
+  for (int i = 0; i < 3; ++i) out->q[i] = X.p()[i];
+  for (int i = 0; i < 4; ++i) out->q[3 + i] = quat[i];
+  const SpatialVec& V = m.mobods[0].getBodyVelocity(s);
+  for (int i = 0; i < 3; ++i) {
+    out->v[i] = V[1][i];
+    out->v[3 + i] = V[0][i];
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    out->q[7 + i] = m.mobods[i + 1].getOneQ(s, 0);
+    out->v[6 + i] = m.mobods[i + 1].getOneU(s, 0);
+  }
+  double fn[2] = {0.0, 0.0};
+  if (m.contact != nullptr) {
+    const int n = m.contact->Evaluate(s, nullptr, &m.samples);
+    for (int i = 0; i < n && i < static_cast<int>(m.samples.size()); ++i) {
+      const int foot = m.contact->points()[m.samples[i].point].foot;
+      if (foot >= 0) fn[foot] += m.samples[i].normal_force;
+    }
+  }
+  for (int f = 0; f < 2; ++f) out->foot_contact[f] = fn[f] > kContactFlagForce;
+}
+
+void Simulator::GetTruth(SimTruth* out) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  m.system.realize(s, SimTK::Stage::Velocity);
+  *out = SimTruth();
+  out->time_s = s.getTime();
+  std::array<Vec3, 2> p_S;
+  for (int f = 0; f < 2; ++f) {
+    const Transform X_WS = m.mobods[m.sole_body[f]].getBodyTransform(s) * m.X_BS[f];
+    p_S[f] = X_WS.p();
+    const Transform& X_WP = m.plates[f].getBodyTransform(s);
+    const Vec3 d = ~X_WP * p_S[f] - m.sole_p_P0[f];
+    out->foot_slip[f] = std::sqrt(d[0] * d[0] + d[1] * d[1]);
+    const SimTK::Quaternion quat = X_WP.R().convertRotationToQuaternion();
+    const Vec3 v_P = m.plates[f].getBodyOriginVelocity(s);
+    for (int i = 0; i < 3; ++i) {
+      out->plate_position[f][i] = X_WP.p()[i];
+      out->plate_velocity[f][i] = v_P[i];
+    }
+    for (int i = 0; i < 4; ++i) out->plate_quaternion[f][i] = quat[i];
+  }
+  if (m.contact != nullptr) {
+    const int n = m.contact->Evaluate(s, nullptr, &m.samples);
+    double fn[2] = {0.0, 0.0};
+    Vec3 cop_sum[2] = {Vec3(0), Vec3(0)};
+    for (int i = 0; i < n && i < static_cast<int>(m.samples.size()); ++i) {
+      const ContactSample& c = m.samples[i];
+      const ContactPoint& pt = m.contact->points()[c.point];
+      if (pt.foot < 0) {
+        if (!out->other_contact) out->other_contact_link = pt.link;
+        out->other_contact = true;
+        continue;
+      }
+      const int f = pt.foot;
+      const Vec3 torque = SimTK::cross(c.p_W - p_S[f], c.f_W);
+      for (int k = 0; k < 3; ++k) {
+        out->foot_wrench[f][k] += torque[k];
+        out->foot_wrench[f][3 + k] += c.f_W[k];
+      }
+      fn[f] += c.normal_force;
+      cop_sum[f] += c.normal_force * c.p_W;
+    }
+    for (int f = 0; f < 2; ++f) {
+      out->foot_loaded[f] = fn[f] > 0.0;
+      if (fn[f] > 0.0) {
+        for (int k = 0; k < 3; ++k) out->foot_cop[f][k] = cop_sum[f][k] / fn[f];
+      }
+    }
+  }
+  Vec3 v_com;
+  const Vec3 com = m.RobotCom(s, &v_com);
+  for (int i = 0; i < 3; ++i) {
+    out->com[i] = com[i];
+    out->com_velocity[i] = v_com[i];
+  }
+  out->trunk_height = m.mobods[0].getBodyOriginLocation(s)[2];
+  for (int i = 0; i < m.actuation->num_active_; ++i) {
+    const auto& a = m.actuation->active_[i];
+    for (int k = 0; k < 3; ++k) out->push_force[k] += a.force[k];
+    if (i == 0) {
+      const Vec3 p = m.matter.getMobilizedBody(a.body).findStationLocationInGround(s, a.station);
+      for (int k = 0; k < 3; ++k) out->push_point[k] = p[k];
+    }
+  }
+  m.RobotMomentum(s, out->momentum, &out->energy);
+}
+
+double Simulator::time() const { return impl_->integ->getTime(); }
+long Simulator::steps() const { return impl_->steps; }
+double Simulator::control_period() const { return impl_->config.control_period_s; }
+double Simulator::initial_trunk_height() const { return impl_->trunk_height0; }
+const std::vector<std::string>& Simulator::joint_names() const { return impl_->joint_names; }
+const std::vector<std::string>& Simulator::body_names() const { return impl_->body_names; }
+const std::vector<std::string>& Simulator::link_names() const { return impl_->link_names; }
+const std::array<double, kNumJoints>& Simulator::effort_limits() const { return impl_->effort; }
+std::string Simulator::integrator_name() const { return impl_->integ->getMethodName(); }
+
+void Simulator::SolePose(int foot, double p_W[3], double R_WS[9]) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  m.system.realize(s, SimTK::Stage::Position);
+  const Transform X = m.mobods[m.sole_body[foot]].getBodyTransform(s) * m.X_BS[foot];
+  for (int i = 0; i < 3; ++i) {
+    p_W[i] = X.p()[i];
+    for (int j = 0; j < 3; ++j) R_WS[3 * i + j] = X.R()[i][j];
+  }
+}
+
+void Simulator::PlatePose(int foot, double p_W[3], double R_WP[9]) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  m.system.realize(s, SimTK::Stage::Position);
+  const Transform& X = m.plates[foot].getBodyTransform(s);
+  for (int i = 0; i < 3; ++i) {
+    p_W[i] = X.p()[i];
+    for (int j = 0; j < 3; ++j) R_WP[3 * i + j] = X.R()[i][j];
+  }
+}
+
+double Simulator::SolePenetration(int foot) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  m.system.realize(s, SimTK::Stage::Position);
+  const Transform& X_WP = m.plates[foot].getBodyTransform(s);
+  double worst = -1e9;
+  for (const ContactPoint& p : m.contact ? m.contact->points() : std::vector<ContactPoint>()) {
+    if (p.foot != foot) continue;
+    const Vec3 p_W = m.matter.getMobilizedBody(p.body).findStationLocationInGround(s, p.station);
+    worst = std::max(worst, -(~X_WP * p_W)[2]);
+  }
+  return worst;
+}
+
+}  // namespace sim
+}  // namespace mbc

@@ -1,0 +1,212 @@
+#include "mbc/simulator/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mbc {
+namespace sim {
+
+using SimTK::MobilizedBody;
+using SimTK::Rotation;
+using SimTK::SpatialVec;
+using SimTK::Transform;
+using SimTK::Vec3;
+
+namespace {
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+}
+
+SimTK::Rotation PlateRotation(const PlateSpec& plate) {
+  const Rotation R_pitch(plate.pitch_deg * kDegToRad, SimTK::YAxis);
+  const Rotation R_roll(plate.roll_deg * kDegToRad, SimTK::XAxis);
+  return R_pitch * R_roll;
+}
+
+SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter,
+                                     const PlateSpec& plate, const SimTK::Vec3& p_W0,
+                                     const ContactParams& params) {
+  // The plate is prescribed: its mass only matters for bookkeeping.
+  SimTK::Body::Rigid body(SimTK::MassProperties(1.0, Vec3(0), SimTK::UnitInertia(1.0)));
+  body.addDecoration(Transform(Vec3(0, 0, -0.5 * params.plate_thickness)),
+                     SimTK::DecorativeBrick(Vec3(params.plate_half_length, params.plate_half_width,
+                                                 0.5 * params.plate_thickness))
+                         .setColor(SimTK::Vec3(0.55, 0.6, 0.7)));
+  const Rotation R_WP = PlateRotation(plate);
+  MobilizedBody& ground = matter->updGround();
+  if (!plate.moving) {
+    return MobilizedBody::Weld(ground, Transform(R_WP, p_W0), body, Transform());
+  }
+  // Slider translates along x of its frames: align x with the motion axis.
+  const Vec3 axis_P(plate.motion.axis[0], plate.motion.axis[1], plate.motion.axis[2]);
+  const Rotation R_PF(SimTK::UnitVec3(axis_P), SimTK::XAxis);
+  MobilizedBody::Slider slider(ground, Transform(R_WP * R_PF, p_W0), body, Transform(R_PF));
+  SimTK::Motion::Sinusoid(slider, SimTK::Motion::Position, plate.motion.amplitude_m,
+                          2.0 * SimTK::Pi / plate.motion.period_s,
+                          plate.motion.phase_deg * kDegToRad);
+  return slider;
+}
+
+PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter,
+                                     const ContactParams& params,
+                                     std::vector<ContactPlane> planes,
+                                     std::vector<ContactPoint> points)
+    : matter_(matter), params_(params), planes_(std::move(planes)), points_(std::move(points)) {
+  if (planes_.empty() || planes_[0].finite) {
+    throw std::invalid_argument("PointContactForce: plane 0 must be the unbounded ground");
+  }
+  anchor_P_.assign(points_.size() * planes_.size(), Vec3(0));
+  has_anchor_.assign(points_.size() * planes_.size(), 0);
+}
+
+bool PointContactForce::Touch(const SimTK::State& state, int i, int j, Pair* pair) const {
+  const ContactPoint& pt = points_[i];
+  const ContactPlane& plane = planes_[j];
+  if (pt.own_plane >= 0 && j != pt.own_plane && j != 0) return false;
+  const MobilizedBody& body = matter_.getMobilizedBody(pt.body);
+  const MobilizedBody& pb = matter_.getMobilizedBody(plane.body);
+  const Vec3 p_W = body.findStationLocationInGround(state, pt.station);
+  const Transform& X_WP = pb.getBodyTransform(state);
+  const Vec3 p_P = ~X_WP * p_W;
+  const bool over = !plane.finite ||
+                    (std::abs(p_P[0]) <= plane.half_length && std::abs(p_P[1]) <= plane.half_width);
+  if (pt.own_plane >= 0) {
+    // A sole corner: its own plate where above it, else the ground.
+    if (j == pt.own_plane && !over) return false;
+    if (j == 0 && pt.own_plane != 0) {
+      const ContactPlane& own = planes_[pt.own_plane];
+      const Vec3 p_O = ~matter_.getMobilizedBody(own.body).getBodyTransform(state) * p_W;
+      if (std::abs(p_O[0]) <= own.half_length && std::abs(p_O[1]) <= own.half_width) return false;
+    }
+  } else if (!over) {
+    return false;
+  }
+  const double depth = -p_P[2];
+  if (depth <= 0.0) return false;
+  const Vec3 n_W = X_WP.z();
+  const Vec3 p_contact_W = p_W + depth * n_W;
+  const Vec3 v_W = body.findStationVelocityInGround(state, pt.station);
+  const Vec3 v_rel = v_W - pb.findStationVelocityInGround(state, ~X_WP * p_contact_W);
+  const double depth_rate = -SimTK::dot(v_rel, n_W);
+  const double fn = params_.stiffness * depth * std::sqrt(depth) *
+                    (1.0 + 1.5 * params_.dissipation * depth_rate);  // Hunt-Crossley
+  if (fn <= 0.0) return false;
+  pair->p_W = p_W;
+  pair->p_P = p_P;
+  pair->p_contact_W = p_contact_W;
+  pair->v_rel_W = v_rel;
+  pair->n_W = n_W;
+  pair->depth = depth;
+  pair->fn = fn;
+  return true;
+}
+
+int PointContactForce::Evaluate(const SimTK::State& state,
+                                SimTK::Vector_<SimTK::SpatialVec>* body_forces,
+                                std::vector<ContactSample>* samples) const {
+  int count = 0;
+  const int num_planes = static_cast<int>(planes_.size());
+  Pair pair;
+  for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+    for (int j = 0; j < num_planes; ++j) {
+      if (!Touch(state, i, j, &pair)) continue;
+      const int k = i * num_planes + j;
+      const Transform& X_WP = matter_.getMobilizedBody(planes_[j].body).getBodyTransform(state);
+      const Vec3 v_t = pair.v_rel_W - SimTK::dot(pair.v_rel_W, pair.n_W) * pair.n_W;
+      Vec3 f_t = -params_.tangential_damping * v_t;
+      if (has_anchor_[k]) {
+        Vec3 d_P = pair.p_P - anchor_P_[k];
+        d_P[2] = 0.0;
+        f_t -= params_.tangential_stiffness * (X_WP.R() * d_P);
+      }
+      const double cap = planes_[j].friction * pair.fn;
+      const double ft = f_t.norm();
+      if (ft > cap) f_t *= cap / ft;
+      const Vec3 f_W = pair.fn * pair.n_W + f_t;
+      if (body_forces != nullptr) {
+        matter_.getMobilizedBody(points_[i].body)
+            .applyForceToBodyPoint(state, points_[i].station, f_W, *body_forces);
+      }
+      if (samples != nullptr && count < static_cast<int>(samples->size())) {
+        ContactSample& s = (*samples)[count];
+        s.point = i;
+        s.plane = j;
+        s.p_W = pair.p_contact_W;
+        s.f_W = f_W;
+        s.normal_force = pair.fn;
+      }
+      ++count;
+    }
+  }
+  return count;
+}
+
+void PointContactForce::UpdateAnchors(const SimTK::State& state) {
+  const int num_planes = static_cast<int>(planes_.size());
+  Pair pair;
+  for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+    for (int j = 0; j < num_planes; ++j) {
+      const int k = i * num_planes + j;
+      if (!Touch(state, i, j, &pair)) {
+        has_anchor_[k] = 0;
+        continue;
+      }
+      Vec3 p = pair.p_P;
+      p[2] = 0.0;
+      if (!has_anchor_[k]) {
+        anchor_P_[k] = p;
+        has_anchor_[k] = 1;
+        continue;
+      }
+      // Drag the anchor so that the spring force does not exceed mu fn.
+      const Vec3 d = p - anchor_P_[k];
+      const double spring = params_.tangential_stiffness * d.norm();
+      const double cap = planes_[j].friction * pair.fn;
+      if (spring > cap) anchor_P_[k] = p - d * (cap / spring);
+    }
+  }
+}
+
+void PointContactForce::ResetAnchors() { std::fill(has_anchor_.begin(), has_anchor_.end(), 0); }
+
+void PointContactForce::calcForce(const SimTK::State& state,
+                                  SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const {
+  Evaluate(state, &body_forces, nullptr);
+}
+
+SimTK::Real PointContactForce::calcPotentialEnergy(const SimTK::State&) const { return 0.0; }
+
+std::unique_ptr<SimTK::Integrator> MakeIntegrator(IntegratorKind kind, double accuracy,
+                                                  const SimTK::MultibodySystem& system) {
+  std::unique_ptr<SimTK::Integrator> integ;
+  switch (kind) {
+    case IntegratorKind::kCPodes:
+      integ = std::make_unique<SimTK::CPodesIntegrator>(system, SimTK::CPodes::BDF,
+                                                        SimTK::CPodes::Newton);
+      break;
+    case IntegratorKind::kSemiExplicitEuler2:
+      integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+      break;
+    case IntegratorKind::kRungeKuttaMerson:
+      integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+      break;
+    case IntegratorKind::kRungeKutta3:
+      integ = std::make_unique<SimTK::RungeKutta3Integrator>(system);
+      break;
+  }
+  integ->setAccuracy(accuracy);
+  integ->setAllowInterpolation(false);
+  integ->setProjectEveryStep(false);
+  return integ;
+}
+
+void StepExactlyTo(SimTK::Integrator* integ, double t_final) {
+  // Right after (re)initialisation stepTo can return at the start time.
+  for (int attempt = 0; attempt < 1000 && integ->getTime() < t_final; ++attempt) {
+    integ->stepTo(t_final);
+  }
+}
+
+}  // namespace sim
+}  // namespace mbc
