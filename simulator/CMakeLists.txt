@@ -16,3 +16,18 @@ target_link_libraries(mbc_sim_core
 mbc_warnings(mbc_sim_core)
 # GCC 12 at -O3 reports false -Warray-bounds inside Simbody's Vec/Mat templates.
 target_compile_options(mbc_sim_core PUBLIC -Wno-array-bounds)
+
+# The process: LCM adapter and main.
+add_executable(mbc-sim src/mbc_sim_main.cpp)
+target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_lcmtypes CLI11::CLI11
+  nlohmann_json::nlohmann_json Threads::Threads)
+mbc_warnings(mbc-sim)
+# Debian's Simbody looks for the visualizer as simbody-visualizer_d next to
+# the executable first.
+set(MBC_SIMBODY_VISUALIZER /usr/lib/x86_64-linux-gnu/simbody/libexec/simbody-visualizer)
+if(EXISTS ${MBC_SIMBODY_VISUALIZER})
+  add_custom_command(TARGET mbc-sim POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E create_symlink ${MBC_SIMBODY_VISUALIZER}
+            $<TARGET_FILE_DIR:mbc-sim>/simbody-visualizer_d
+    COMMENT "simbody-visualizer_d symlink next to mbc-sim")
+endif()

@@ -155,6 +155,7 @@ struct Simulator::Impl {
   std::array<Push, kMaxActivePushes> pending;
   int num_pending = 0;
   long steps = 0;
+  bool failed = false;
   double t0 = 0.0;
   double trunk_height0 = 0.0;
   std::array<Vec3, 2> sole_p_P0;      // sole origin in its plate frame at start
@@ -165,6 +166,15 @@ struct Simulator::Impl {
   Vec3 RobotCom(const State& s, Vec3* v_com) const;
   void RobotMomentum(const State& s, double h[6], double* energy) const;
   const State& S() const { return integ->getState(); }
+  // realize() that reports failure (a diverged state) instead of throwing.
+  bool Realize(const State& s, SimTK::Stage stage) const {
+    try {
+      system.realize(s, stage);
+      return true;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
   void ApplyInputs(double t);
 };
 
@@ -598,8 +608,11 @@ void Simulator::Impl::ApplyInputs(double t) {
   integ->reinitialize(SimTK::Stage::Dynamics, false);
 }
 
-void Simulator::Step() {
+bool Simulator::failed() const { return impl_->failed; }
+
+bool Simulator::Step() {
   Impl& m = *impl_;
+  if (m.failed) return false;
   const double t_end = m.t0 + static_cast<double>(m.steps + 1) * m.config.control_period_s;
   double t = m.integ->getTime();
   while (t < t_end - kTimeEps) {
@@ -612,7 +625,10 @@ void Simulator::Step() {
       if (b > t + kTimeEps && b < t_next) t_next = b;
     }
     m.ApplyInputs(t);
-    StepExactlyTo(m.integ.get(), t_next);
+    if (!StepExactlyTo(m.integ.get(), t_next)) {
+      m.failed = true;
+      return false;
+    }
     t = m.integ->getTime();
   }
   // Drop finished pushes.
@@ -621,9 +637,16 @@ void Simulator::Step() {
     if (m.pending[i].start_s + m.pending[i].duration_s > t + kTimeEps) m.pending[kept++] = m.pending[i];
   }
   m.num_pending = kept;
-  if (m.contact != nullptr) {
-    m.system.realize(m.integ->getState(), SimTK::Stage::Velocity);
-    m.contact->UpdateAnchors(m.integ->getState());
+  try {
+    const State& s = m.integ->getState();
+    for (int i = 0; i < s.getNY(); ++i) {
+      if (!std::isfinite(s.getY()[i])) throw std::runtime_error("non-finite state");
+    }
+    m.system.realize(s, SimTK::Stage::Velocity);
+    if (m.contact != nullptr) m.contact->UpdateAnchors(s);
+  } catch (const std::exception&) {
+    m.failed = true;
+    return false;
   }
   // The pushes acting from now on, for the truth output.
   m.ApplyInputs(t);
@@ -632,6 +655,7 @@ void Simulator::Step() {
     m.viz->report(m.integ->getState());
     m.next_viz_time = t + 1.0 / 30.0;
   }
+  return true;
 }
 
 bool Simulator::SchedulePush(const Push& push, std::string* why) {
@@ -654,6 +678,39 @@ bool Simulator::SchedulePush(const Push& push, std::string* why) {
   m.pending[m.num_pending++] = p;
   m.ApplyInputs(m.integ->getTime());
   return true;
+}
+
+LinkPush LinkPushFromSpec(const PushSpec& spec) {
+  LinkPush p;
+  p.link = spec.body;
+  p.at_com = spec.point_is_com;
+  p.point_L = spec.point_m;
+  p.force_W = spec.force_n;
+  p.start_s = spec.start_s;
+  p.duration_s = spec.duration_s;
+  return p;
+}
+
+bool Simulator::SchedulePushOnLink(const LinkPush& push, std::string* why) {
+  const Impl& m = *impl_;
+  const LinkInfo* link = nullptr;
+  for (const LinkInfo& l : m.links) {
+    if (l.name == push.link) link = &l;
+  }
+  if (link == nullptr) {
+    if (why != nullptr) *why = "unknown body '" + push.link + "' (not a URDF link)";
+    return false;
+  }
+  Push p;
+  p.body = link->body;
+  const Vec3 point_B = push.at_com ? m.bodies[link->body].first_moment / m.bodies[link->body].mass
+                                   : link->X_BL * Vec3(push.point_L[0], push.point_L[1],
+                                                       push.point_L[2]);
+  for (int i = 0; i < 3; ++i) p.point_B[i] = point_B[i];
+  p.force_W = push.force_W;
+  p.start_s = push.start_s;
+  p.duration_s = push.duration_s;
+  return SchedulePush(p, why);
 }
 
 int Simulator::FindBody(const std::string& link_name) const {
@@ -686,7 +743,7 @@ void Simulator::SetRobotState(const std::array<double, kNq>& q, const std::array
 void Simulator::GetRobotState(RobotState* out) const {
   const Impl& m = *impl_;
   const State& s = m.S();
-  m.system.realize(s, SimTK::Stage::Velocity);
+  if (!m.Realize(s, SimTK::Stage::Velocity)) return;
   out->time_s = s.getTime();
   const Transform& X = m.mobods[0].getBodyTransform(s);
   const SimTK::Quaternion quat = X.R().convertRotationToQuaternion();
@@ -715,7 +772,7 @@ void Simulator::GetRobotState(RobotState* out) const {
 void Simulator::GetTruth(SimTruth* out) const {
   const Impl& m = *impl_;
   const State& s = m.S();
-  m.system.realize(s, SimTK::Stage::Velocity);
+  if (!m.Realize(s, SimTK::Stage::Velocity)) return;
   *out = SimTruth();
   out->time_s = s.getTime();
   std::array<Vec3, 2> p_S;
@@ -792,7 +849,7 @@ std::string Simulator::integrator_name() const { return impl_->integ->getMethodN
 void Simulator::SolePose(int foot, double p_W[3], double R_WS[9]) const {
   const Impl& m = *impl_;
   const State& s = m.S();
-  m.system.realize(s, SimTK::Stage::Position);
+  if (!m.Realize(s, SimTK::Stage::Position)) return;
   const Transform X = m.mobods[m.sole_body[foot]].getBodyTransform(s) * m.X_BS[foot];
   for (int i = 0; i < 3; ++i) {
     p_W[i] = X.p()[i];
@@ -803,7 +860,7 @@ void Simulator::SolePose(int foot, double p_W[3], double R_WS[9]) const {
 void Simulator::PlatePose(int foot, double p_W[3], double R_WP[9]) const {
   const Impl& m = *impl_;
   const State& s = m.S();
-  m.system.realize(s, SimTK::Stage::Position);
+  if (!m.Realize(s, SimTK::Stage::Position)) return;
   const Transform& X = m.plates[foot].getBodyTransform(s);
   for (int i = 0; i < 3; ++i) {
     p_W[i] = X.p()[i];
@@ -814,7 +871,7 @@ void Simulator::PlatePose(int foot, double p_W[3], double R_WP[9]) const {
 double Simulator::SolePenetration(int foot) const {
   const Impl& m = *impl_;
   const State& s = m.S();
-  m.system.realize(s, SimTK::Stage::Position);
+  if (!m.Realize(s, SimTK::Stage::Position)) return std::nan("");
   const Transform& X_WP = m.plates[foot].getBodyTransform(s);
   double worst = -1e9;
   for (const ContactPoint& p : m.contact ? m.contact->points() : std::vector<ContactPoint>()) {

@@ -198,14 +198,21 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(IntegratorKind kind, double ac
   integ->setAccuracy(accuracy);
   integ->setAllowInterpolation(false);
   integ->setProjectEveryStep(false);
+  // A diverging run (e.g. an unstable controller) fails instead of crawling.
+  integ->setMinimumStepSize(1e-7);
   return integ;
 }
 
-void StepExactlyTo(SimTK::Integrator* integ, double t_final) {
+bool StepExactlyTo(SimTK::Integrator* integ, double t_final) {
   // Right after (re)initialisation stepTo can return at the start time.
-  for (int attempt = 0; attempt < 1000 && integ->getTime() < t_final; ++attempt) {
-    integ->stepTo(t_final);
+  try {
+    for (int attempt = 0; attempt < 1000 && integ->getTime() < t_final; ++attempt) {
+      integ->stepTo(t_final);
+    }
+  } catch (const std::exception&) {
+    return false;
   }
+  return integ->getTime() >= t_final;
 }
 
 }  // namespace sim

@@ -1,1 +1,5 @@
-
+add_executable(sim_probe sim_probe.cpp)
+target_link_libraries(sim_probe PRIVATE mbc_sim_core)
+add_executable(lcm_responder lcm_responder.cpp)
+target_link_libraries(lcm_responder PRIVATE mbc_lcmtypes)
+mbc_warnings(lcm_responder)

@@ -72,6 +72,17 @@ struct Push {
   double duration_s = 0.0;
 };
 
+/// A push named by URDF link (scenario files, MBC_PUSH).
+struct LinkPush {
+  std::string link;
+  bool at_com = false;                 ///< true: at the lumped CoM of the link's body
+  std::array<double, 3> point_L{0, 0, 0};  ///< in the link frame, when !at_com
+  std::array<double, 3> force_W{0, 0, 0};
+  double start_s = 0.0;                ///< < now means now
+  double duration_s = 0.0;
+};
+LinkPush LinkPushFromSpec(const PushSpec& spec);
+
 /// What a robot would measure; the message MBC_STATE.
 struct RobotState {
   double time_s = 0.0;
@@ -115,12 +126,17 @@ class Simulator {
   bool SetJointTorques(const double* tau, int size);
   /// Integrates one control period; pushes act exactly over their intervals.
   /// Allocation-free apart from what Simbody's integrator does internally.
-  void Step();
+  /// False (and failed() from then on) when the integration failed, e.g. a
+  /// diverging closed loop; the state then stays where it failed.
+  bool Step();
+  bool failed() const;
 
   /// Validates and schedules a push (start_s < now means now). Returns false
   /// and writes a reason when the body is unknown, the force non-finite or
   /// the duration not positive, or too many pushes are pending.
   bool SchedulePush(const Push& push, std::string* why);
+  /// As SchedulePush, for a push named by link; an unknown link is rejected.
+  bool SchedulePushOnLink(const LinkPush& push, std::string* why);
   /// Body index of a URDF link name (a welded link maps to its body), -1 if none.
   int FindBody(const std::string& link_name) const;
   /// Lumped centre of mass of body `body` in its frame.

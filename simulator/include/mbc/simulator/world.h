@@ -105,7 +105,8 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(IntegratorKind kind, double ac
 
 /// Advances `integ` to exactly `t_final`: repeats stepTo until reached
 /// (stepTo may return without advancing right after a reinitialisation).
-void StepExactlyTo(SimTK::Integrator* integ, double t_final);
+/// False when the integrator failed (step size below its minimum).
+bool StepExactlyTo(SimTK::Integrator* integ, double t_final);
 
 }  // namespace sim
 }  // namespace mbc
