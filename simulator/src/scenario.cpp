@@ -26,6 +26,12 @@ class Parser {
     throw ScenarioError(os.str());
   }
 
+  [[noreturn]] void Missing(const YAML::Node& parent, const std::string& key) const {
+    std::ostringstream os;
+    os << file_ << ":" << (parent.Mark().line + 1) << ": " << key << ": (missing): missing required key";
+    throw ScenarioError(os.str());
+  }
+
   static std::string Text(const YAML::Node& node) {
     if (!node.IsDefined() || node.IsNull()) return "(empty)";
     if (node.IsScalar()) return node.Scalar();
@@ -91,7 +97,7 @@ class Parser {
     CheckKeys(node, prefix, {"axis", "amplitude_m", "period_s", "phase_deg"});
     PlateMotion m;
     for (const char* required : {"axis", "amplitude_m", "period_s"}) {
-      if (!node[required]) Fail(node, Join(prefix, required), "missing required key");
+      if (!node[required]) Missing(node, Join(prefix, required));
     }
     const std::string axis_key = Join(prefix, "axis");
     m.axis = Vec3(node["axis"], axis_key);
@@ -140,7 +146,7 @@ class Parser {
     RequireMap(node, prefix);
     CheckKeys(node, prefix, {"start_s", "duration_s", "force_n", "body", "point_m"});
     for (const char* required : {"start_s", "duration_s", "force_n", "body"}) {
-      if (!node[required]) Fail(node, Join(prefix, required), "missing required key");
+      if (!node[required]) Missing(node, Join(prefix, required));
     }
     PushSpec p;
     p.start_s = Number(node["start_s"], Join(prefix, "start_s"));
@@ -186,7 +192,7 @@ class Parser {
     CheckKeys(root, "", {"name", "duration_s", "clock", "stance", "control_period_s", "plates",
                          "pushes", "controller"});
     for (const char* required : {"name", "duration_s"}) {
-      if (!root[required]) Fail(root, required, "missing required key");
+      if (!root[required]) Missing(root, required);
     }
     Scenario s;
     s.name = String(root["name"], "name");

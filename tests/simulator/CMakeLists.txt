@@ -1,5 +1,11 @@
-add_executable(sim_probe sim_probe.cpp)
-target_link_libraries(sim_probe PRIVATE mbc_sim_core)
+# Simulator tests: scenario parser, contact physics, the biped system, and one
+# multi-process LCM run inside a private network namespace.
+mbc_test(scenario_test SOURCES scenario_test.cpp LIBS mbc_scenario)
+
 add_executable(lcm_responder lcm_responder.cpp)
 target_link_libraries(lcm_responder PRIVATE mbc_lcmtypes)
 mbc_warnings(lcm_responder)
+
+add_executable(sim_probe sim_probe.cpp)
+target_link_libraries(sim_probe PRIVATE mbc_sim_core)
+mbc_test(contact_test SOURCES contact_test.cpp LIBS mbc_sim_core)

@@ -1,0 +1,164 @@
+// Contact and plate physics on a rigid box, checked against hand formulas.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mbc/simulator/world.h"
+
+namespace mbc {
+namespace sim {
+namespace {
+
+using SimTK::Transform;
+using SimTK::Vec3;
+
+constexpr double kG = 9.81;
+constexpr double kPeriod = 0.001;
+
+// A 1 kg box 0.2 x 0.1 x 0.1 m resting on one plate, its bottom corners the
+// contact points; stepped like the simulator (anchors once per period).
+class BoxOnPlate {
+ public:
+  explicit BoxOnPlate(const PlateSpec& plate) {
+    ContactParams params;
+    plate_ = AddSupportPlate(&matter_, plate, Vec3(0), params);
+    SimTK::Force::UniformGravity(forces_, matter_, Vec3(0, 0, -kG));
+    const Vec3 half(0.1, 0.05, 0.05);
+    SimTK::Body::Rigid body(SimTK::MassProperties(
+        1.0, Vec3(0), SimTK::UnitInertia::brick(half[0], half[1], half[2])));
+    box_ = SimTK::MobilizedBody::Free(matter_.updGround(), Transform(), body, Transform());
+    std::vector<ContactPlane> planes(2);
+    planes[0].body = SimTK::GroundIndex;
+    planes[1].body = plate_.getMobilizedBodyIndex();
+    planes[1].finite = true;
+    planes[1].half_length = 10.0;
+    planes[1].half_width = 10.0;
+    planes[1].friction = plate.friction;
+    std::vector<ContactPoint> points;
+    for (int sx = -1; sx <= 1; sx += 2) {
+      for (int sy = -1; sy <= 1; sy += 2) {
+        ContactPoint p;
+        p.body = box_.getMobilizedBodyIndex();
+        p.station = Vec3(sx * half[0], sy * half[1], -half[2]);
+        p.own_plane = 1;
+        p.foot = 0;
+        points.push_back(p);
+      }
+    }
+    contact_ = new PointContactForce(matter_, params, planes, points);
+    SimTK::Force::Custom(forces_, contact_);
+    SimTK::State state = system_.realizeTopology();
+    system_.realize(state, SimTK::Stage::Position);
+    // Resting on the plate, bottom face on its surface.
+    const Transform& X_WP = plate_.getBodyTransform(state);
+    box_.setQToFitTransform(state, X_WP * Transform(Vec3(0, 0, half[2])));
+    system_.realize(state, SimTK::Stage::Velocity);
+    box_.setUToFitVelocity(state, SimTK::SpatialVec(Vec3(0), plate_.getBodyOriginVelocity(state)));
+    integ_ = MakeIntegrator(IntegratorKind::kRungeKutta3, 1e-4, system_);
+    integ_->initialize(state);
+  }
+
+  void Run(double duration) {
+    const long n = std::lround(duration / kPeriod);
+    for (long i = 0; i < n; ++i) {
+      ++steps_;
+      ASSERT_TRUE(StepExactlyTo(integ_.get(), steps_ * kPeriod));
+      system_.realize(integ_->getState(), SimTK::Stage::Velocity);
+      contact_->UpdateAnchors(integ_->getState());
+      integ_->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+      integ_->reinitialize(SimTK::Stage::Dynamics, false);
+    }
+  }
+
+  const SimTK::State& state() const { return integ_->getState(); }
+  // Box origin in the plate frame.
+  Vec3 p_P() const { return ~plate_.getBodyTransform(state()) * box_.getBodyOriginLocation(state()); }
+  // Box velocity relative to the plate, plate axes.
+  Vec3 v_P() const {
+    return ~plate_.getBodyRotation(state()) *
+           (box_.getBodyOriginVelocity(state()) - plate_.getBodyOriginVelocity(state()));
+  }
+  const SimTK::MobilizedBody& plate() const { return plate_; }
+
+ private:
+  SimTK::MultibodySystem system_;
+  SimTK::SimbodyMatterSubsystem matter_{system_};
+  SimTK::GeneralForceSubsystem forces_{system_};
+  SimTK::MobilizedBody plate_;
+  SimTK::MobilizedBody box_;
+  PointContactForce* contact_ = nullptr;
+  std::unique_ptr<SimTK::Integrator> integ_;
+  long steps_ = 0;
+};
+
+TEST(Contact, BoxStaysPutOnTenDegreeInclineAtMu08) {
+  PlateSpec plate;
+  plate.pitch_deg = 10.0;
+  plate.friction = 0.8;
+  BoxOnPlate box(plate);
+  box.Run(0.5);  // settle into the contact
+  const Vec3 p0 = box.p_P();
+  // Resting: penetration k d^1.5 = m g cos(theta) / 4 per corner.
+  const double d = std::pow(kG * std::cos(10.0 * SimTK::Pi / 180) / 4 / 5e6, 2.0 / 3.0);
+  EXPECT_NEAR(p0[2], 0.05 - d, 2e-6);
+  box.Run(5.0);
+  const Vec3 p1 = box.p_P();
+  const double creep = std::hypot(p1[0] - p0[0], p1[1] - p0[1]);
+  EXPECT_LT(creep, 1e-3);
+  RecordProperty("creep_m", std::to_string(creep));
+  EXPECT_LT(creep, 1e-6) << "the spring friction holds without creep";
+}
+
+TEST(Contact, BoxSlidesAtMu01WithCoulombAcceleration) {
+  PlateSpec plate;
+  plate.pitch_deg = 10.0;
+  plate.friction = 0.1;
+  BoxOnPlate box(plate);
+  box.Run(0.2);
+  const double v0 = box.v_P()[0];
+  box.Run(0.5);
+  const double v1 = box.v_P()[0];
+  const double theta = 10.0 * SimTK::Pi / 180;
+  // Pitch +10 deg about y: the plate's x axis points down the slope.
+  const double expected = kG * (std::sin(theta) - 0.1 * std::cos(theta));
+  const double a = (v1 - v0) / 0.5;
+  EXPECT_NEAR(a, expected, 0.05 * expected);
+  RecordProperty("acceleration", std::to_string(a));
+  EXPECT_GT(v1, 0.0);
+}
+
+TEST(Contact, MovingPlateFollowsItsSinusoid) {
+  PlateSpec plate;
+  plate.roll_deg = 5.0;
+  plate.pitch_deg = -10.0;
+  plate.moving = true;
+  plate.motion.axis = {0.6, 0.8, 0.0};
+  plate.motion.amplitude_m = 0.05;
+  plate.motion.period_s = 2.0;
+  plate.motion.phase_deg = 30.0;
+  plate.friction = 0.8;
+  BoxOnPlate box(plate);
+  const SimTK::Rotation R_WP = PlateRotation(plate);
+  const Vec3 axis_W = R_WP * Vec3(0.6, 0.8, 0.0);
+  const double omega = 2 * SimTK::Pi / 2.0;
+  const double phase = 30.0 * SimTK::Pi / 180;
+  Vec3 p_box0(0);
+  for (int k = 0; k <= 8; ++k) {
+    box.Run(k == 0 ? 0.3 : 0.5);
+    const double t = box.state().getTime();
+    const Vec3 expected = 0.05 * std::sin(omega * t + phase) * axis_W;
+    const Vec3 p = box.plate().getBodyOriginLocation(box.state());
+    EXPECT_LT((p - expected).norm(), 1e-9) << "t = " << t;
+    const Vec3 expected_v = 0.05 * omega * std::cos(omega * t + phase) * axis_W;
+    EXPECT_LT((box.plate().getBodyOriginVelocity(box.state()) - expected_v).norm(), 1e-9);
+    EXPECT_LT((box.plate().getBodyRotation(box.state()).asMat33() - R_WP.asMat33()).norm(), 1e-12);
+    // The box rides along without slipping.
+    const Vec3 p_box = box.p_P();
+    if (k == 0) p_box0 = p_box;
+    EXPECT_LT(std::hypot(p_box[0] - p_box0[0], p_box[1] - p_box0[1]), 1e-4) << "t = " << t;
+  }
+}
+
+}  // namespace
+}  // namespace sim
+}  // namespace mbc

@@ -1,0 +1,152 @@
+#include "mbc/simulator/scenario.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace mbc {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string Error(const std::string& text) {
+  try {
+    ParseScenario(text, "scenario.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const char* kMinimal = "name: t\nduration_s: 1.0\n";
+
+TEST(Scenario, DefaultsForOmittedKeys) {
+  const Scenario s = ParseScenario(kMinimal, "scenario.yaml");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_DOUBLE_EQ(s.duration_s, 1.0);
+  EXPECT_EQ(s.clock, ClockMode::kLockstep);
+  EXPECT_EQ(s.stance, Stance::kDouble);
+  EXPECT_DOUBLE_EQ(s.control_period_s, 0.001);
+  for (const PlateSpec& p : s.plates) {
+    EXPECT_DOUBLE_EQ(p.roll_deg, 0.0);
+    EXPECT_DOUBLE_EQ(p.pitch_deg, 0.0);
+    EXPECT_DOUBLE_EQ(p.friction, 0.8);
+    EXPECT_FALSE(p.moving);
+  }
+  EXPECT_TRUE(s.pushes.empty());
+  EXPECT_EQ(s.controller.mode, ControllerMode::kBalance);
+}
+
+TEST(Scenario, DesignExampleParses) {
+  const Scenario s = ParseScenario(R"(name: forward-push
+duration_s: 6.0
+clock: realtime
+stance: right
+plates:
+  left:  {roll_deg: 0, pitch_deg: 10,  friction: 0.8,
+          motion: {axis: [3, 0, 4], amplitude_m: 0.5, period_s: 5.0, phase_deg: 30}}
+  right: {roll_deg: 5, pitch_deg: -10, friction: 0.6}
+pushes:
+  - {start_s: 1.0, duration_s: 0.1, force_n: [120, 0, 0], body: torso, point_m: [0, 0, 0.2]}
+  - {start_s: 2.0, duration_s: 0.2, force_n: [0, 50, 0], body: head}
+controller: {params: config/controller.yaml, strategy: linear_priority, mode: zero_torque}
+)",
+                                   "x.yaml");
+  EXPECT_EQ(s.clock, ClockMode::kRealtime);
+  EXPECT_EQ(s.stance, Stance::kRight);
+  EXPECT_TRUE(s.plates[0].moving);
+  EXPECT_NEAR(s.plates[0].motion.axis[0], 0.6, 1e-15);  // normalised
+  EXPECT_NEAR(s.plates[0].motion.axis[2], 0.8, 1e-15);
+  EXPECT_DOUBLE_EQ(s.plates[0].motion.phase_deg, 30.0);
+  EXPECT_FALSE(s.plates[1].moving);
+  EXPECT_DOUBLE_EQ(s.plates[1].roll_deg, 5.0);
+  EXPECT_DOUBLE_EQ(s.plates[1].friction, 0.6);
+  ASSERT_EQ(s.pushes.size(), 2u);
+  EXPECT_FALSE(s.pushes[0].point_is_com);
+  EXPECT_DOUBLE_EQ(s.pushes[0].point_m[2], 0.2);
+  EXPECT_TRUE(s.pushes[1].point_is_com);
+  EXPECT_EQ(s.pushes[1].body, "head");
+  EXPECT_EQ(s.controller.mode, ControllerMode::kZeroTorque);
+}
+
+TEST(Scenario, ShippedScenariosLoad) {
+  for (const char* name : {"forward-push", "lateral-push-single-support", "moving-plates",
+                           "no-control-falls"}) {
+    const std::string path = std::string(MBC_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
+    const Scenario s = LoadScenario(path);
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.file, path);
+  }
+  const Scenario lateral =
+      LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/lateral-push-single-support.yaml");
+  EXPECT_EQ(lateral.stance, Stance::kLeft);
+  EXPECT_DOUBLE_EQ(lateral.pushes.at(0).force_n[1], 100.0);
+  const Scenario moving = LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/moving-plates.yaml");
+  EXPECT_DOUBLE_EQ(moving.plates[0].pitch_deg, 10.0);
+  EXPECT_DOUBLE_EQ(moving.plates[1].pitch_deg, -10.0);
+  EXPECT_DOUBLE_EQ(moving.plates[1].friction, 0.6);
+  EXPECT_TRUE(moving.plates[0].moving && moving.plates[1].moving);
+  const Scenario falls = LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml");
+  EXPECT_EQ(falls.controller.mode, ControllerMode::kZeroTorque);
+}
+
+TEST(Scenario, NegativeFrictionNamesFileLineKeyValue) {
+  const std::string text =
+      "name: t\nduration_s: 1.0\nplates:\n  right: {}\n  left:\n    pitch_deg: 3\n"
+      "    friction: -0.2\n";
+  EXPECT_EQ(Error(text), "scenario.yaml:7: plates.left.friction: -0.2: must be >= 0");
+}
+
+TEST(Scenario, UnknownKeysAreErrors) {
+  EXPECT_THAT(Error("name: t\nduration_s: 1.0\ngravity: 3\n"),
+              HasSubstr("scenario.yaml:3: gravity: 3: unknown key"));
+  EXPECT_THAT(Error("name: t\nduration_s: 1.0\nplates: {left: {frictoin: 0.5}}\n"),
+              HasSubstr("scenario.yaml:3: plates.left.frictoin: 0.5: unknown key"));
+  EXPECT_THAT(Error("name: t\nduration_s: 1.0\nplates: {middle: {}}\n"),
+              HasSubstr("plates.middle"));
+  EXPECT_THAT(Error("name: t\nduration_s: 1.0\npushes:\n  - {start_s: 1, duration_s: 0.1, "
+                    "force_n: [1, 0, 0], body: torso, pont_m: [0, 0, 0]}\n"),
+              HasSubstr("scenario.yaml:4: pushes[0].pont_m"));
+  EXPECT_THAT(Error("name: t\nduration_s: 1.0\ncontroller: {gains: 3}\n"),
+              HasSubstr("controller.gains: 3: unknown key"));
+}
+
+TEST(Scenario, BadValuesAreErrors) {
+  const std::string base = kMinimal;
+  EXPECT_THAT(Error(base + "plates: {left: {pitch_deg: 46}}\n"),
+              HasSubstr("scenario.yaml:3: plates.left.pitch_deg: 46: incline must be within"));
+  EXPECT_THAT(Error(base + "plates: {right: {roll_deg: -50}}\n"),
+              HasSubstr("plates.right.roll_deg: -50"));
+  // Each angle within 45 deg but the plate normal tilted by more.
+  EXPECT_THAT(Error(base + "plates: {left: {roll_deg: 40, pitch_deg: 40}}\n"),
+              HasSubstr("combined incline"));
+  EXPECT_THAT(Error("name: t\nduration_s: 0\n"), HasSubstr("scenario.yaml:2: duration_s: 0: must be > 0"));
+  EXPECT_THAT(Error("name: t\nduration_s: -1\n"), HasSubstr("duration_s: -1: must be > 0"));
+  EXPECT_THAT(Error("name: t\nduration_s: abc\n"), HasSubstr("duration_s: abc: must be a number"));
+  EXPECT_THAT(Error(base + "clock: fast\n"), HasSubstr("scenario.yaml:3: clock: fast: must be lockstep or realtime"));
+  EXPECT_THAT(Error(base + "stance: both\n"), HasSubstr("stance: both: must be double, left or right"));
+  EXPECT_THAT(Error(base + "control_period_s: 0\n"), HasSubstr("control_period_s: 0"));
+  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [0, 0, 0], amplitude_m: 1, period_s: 1}}}\n"),
+              HasSubstr("plates.left.motion.axis: [0, 0, 0]: must not be the zero vector"));
+  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [1, 0, 0], amplitude_m: 1, period_s: 0}}}\n"),
+              HasSubstr("plates.left.motion.period_s: 0: must be > 0"));
+  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [1, 0], amplitude_m: 1, period_s: 1}}}\n"),
+              HasSubstr("must be a list of 3 numbers"));
+  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [1, 0, 0], period_s: 1}}}\n"),
+              HasSubstr("plates.left.motion.amplitude_m"));
+  EXPECT_THAT(Error(base + "pushes:\n  - {start_s: 1, duration_s: 0, force_n: [1, 0, 0], body: torso}\n"),
+              HasSubstr("pushes[0].duration_s: 0: must be > 0"));
+  EXPECT_THAT(Error(base + "pushes:\n  - {start_s: 1, duration_s: 1, force_n: [.nan, 0, 0], body: torso}\n"),
+              HasSubstr("pushes[0].force_n: .nan: must be finite"));
+  EXPECT_THAT(Error(base + "controller: {mode: off}\n"), HasSubstr("controller.mode: off"));
+  EXPECT_THAT(Error("duration_s: 1\n"), HasSubstr("scenario.yaml:1: name: (missing): missing required key"));
+  EXPECT_THAT(Error("name: [\n"), HasSubstr("invalid YAML"));
+}
+
+TEST(Scenario, MissingFileIsAnError) {
+  EXPECT_THROW(LoadScenario("/nonexistent/scenario.yaml"), ScenarioError);
+}
+
+}  // namespace
+}  // namespace mbc
