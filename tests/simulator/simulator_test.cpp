@@ -1,0 +1,326 @@
+// The biped system: conservation laws, push impulses, falling, determinism,
+// initial posture, input checks.
+#include "mbc/simulator/simulator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+namespace mbc {
+namespace sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+double Norm3(const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// Joint PD holding `q_ref` (the responder used in benchmarks and the LCM test).
+void HoldPosture(const RobotState& ref, const RobotState& s, double tau[kNumJoints]) {
+  for (int i = 0; i < kNumJoints; ++i) {
+    tau[i] = 500.0 * (ref.q[7 + i] - s.q[7 + i]) - 5.0 * s.v[6 + i];
+  }
+}
+
+TEST(Simulator, ModelFromUrdf) {
+  Simulator sim(SimConfig{});
+  ASSERT_EQ(sim.joint_names().size(), 12u);
+  EXPECT_EQ(sim.joint_names()[0], "l_hip_yaw");
+  EXPECT_EQ(sim.joint_names()[3], "l_knee");
+  EXPECT_EQ(sim.joint_names()[6], "r_hip_yaw");
+  EXPECT_EQ(sim.joint_names()[11], "r_ankle_roll");
+  EXPECT_EQ(sim.body_names()[0], "torso");
+  EXPECT_EQ(sim.FindBody("head"), 0);
+  EXPECT_EQ(sim.FindBody("l_sole"), sim.FindBody("l_foot"));
+  EXPECT_EQ(sim.FindBody("nothing"), -1);
+  // Torso, head and arms lumped: (24 * 0.2 + 4 * 0.57 + 2 * 3 * 0.15) / 34.
+  EXPECT_NEAR(sim.BodyCom(0)[2], 7.98 / 34.0, 1e-12);
+  EXPECT_DOUBLE_EQ(sim.effort_limits()[3], 200.0);
+  // Total mass from the momentum of a uniform translation.
+  RobotState s;
+  sim.GetRobotState(&s);
+  std::array<double, kNv> v{};
+  v[0] = 1.0;
+  sim.SetRobotState(s.q, v);
+  SimTruth t;
+  sim.GetTruth(&t);
+  EXPECT_NEAR(t.momentum[3], 52.0, 1e-9);
+}
+
+TEST(Simulator, FreeFlightConservesEnergyAndMomentum) {
+  SimConfig c;
+  c.gravity = false;
+  c.contact = false;
+  c.joint_damping = false;
+  c.integrator = IntegratorKind::kRungeKuttaMerson;
+  c.accuracy = 1e-9;
+  Simulator sim(c);
+  RobotState s;
+  sim.GetRobotState(&s);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::array<double, kNv> v{};
+  for (int i = 0; i < kNv; ++i) v[i] = (i < 6 ? 0.5 : 2.0) * u(rng);
+  sim.SetRobotState(s.q, v);
+  SimTruth t0, t1;
+  sim.GetTruth(&t0);
+  const double zero[kNumJoints] = {};
+  ASSERT_TRUE(sim.SetJointTorques(zero, kNumJoints));
+  while (sim.time() < 1.0 - 1e-9) ASSERT_TRUE(sim.Step());
+  sim.GetTruth(&t1);
+  EXPECT_NEAR(t1.energy, t0.energy, 1e-6 * std::abs(t0.energy));
+  const double h0 = std::sqrt(Norm3(t0.momentum) * Norm3(t0.momentum) +
+                              Norm3(t0.momentum + 3) * Norm3(t0.momentum + 3));
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(t1.momentum[i], t0.momentum[i], 1e-6 * h0) << i;
+  // The joints moved: this was not a trivial rigid motion.
+  RobotState s1;
+  sim.GetRobotState(&s1);
+  EXPECT_GT(std::abs(s1.q[10] - s.q[10]), 0.1);
+}
+
+// A push on the floating robot changes its linear momentum by F dt, and its
+// angular momentum about the CoM by the integral of (p - com) x F.
+void CheckPushImpulse(double period) {
+  SimConfig c;
+  c.gravity = false;
+  c.contact = false;
+  c.control_period_s = period;
+  Simulator sim(c);
+  LinkPush push;
+  push.link = "torso";
+  push.at_com = true;
+  push.force_W = {120.0, -30.0, 45.0};
+  push.start_s = 0.0105;
+  push.duration_s = 0.0503;
+  std::string why;
+  ASSERT_TRUE(sim.SchedulePushOnLink(push, &why)) << why;
+  const double zero[kNumJoints] = {};
+  sim.SetJointTorques(zero, kNumJoints);
+  bool seen = false;
+  while (sim.time() < 0.1) {
+    sim.Step();
+    SimTruth t;
+    sim.GetTruth(&t);
+    if (t.push_force[0] != 0.0) {
+      seen = true;
+      EXPECT_DOUBLE_EQ(t.push_force[0], 120.0);
+    }
+  }
+  ASSERT_TRUE(seen);
+  SimTruth t;
+  sim.GetTruth(&t);
+  for (int i = 0; i < 3; ++i) {
+    const double expected = push.force_W[i] * push.duration_s;
+    EXPECT_NEAR(t.momentum[3 + i], expected, 0.01 * std::abs(expected)) << "axis " << i;
+  }
+  // Pushed at the CoM of the trunk (not of the robot): some angular momentum.
+  EXPECT_GT(Norm3(t.momentum), 1e-3);
+}
+
+TEST(Simulator, PushImpulseIndependentOfControlPeriod1ms) { CheckPushImpulse(0.001); }
+TEST(Simulator, PushImpulseIndependentOfControlPeriod3ms) { CheckPushImpulse(0.003); }
+
+TEST(Simulator, ZeroTorqueFallsAndReportsNonSoleContact) {
+  Simulator sim(SimConfig{});
+  const double zero[kNumJoints] = {};
+  sim.SetJointTorques(zero, kNumJoints);
+  bool other = false;
+  std::string link;
+  double min_height = 1e9;
+  for (int k = 0; k < 3000 && !other; ++k) {
+    ASSERT_TRUE(sim.Step());
+    SimTruth t;
+    sim.GetTruth(&t);
+    if (k == 20) {
+      RobotState s;
+      sim.GetRobotState(&s);
+      EXPECT_TRUE(s.foot_contact[0] && s.foot_contact[1]);
+      EXPECT_TRUE(t.foot_loaded[0] && t.foot_loaded[1]);
+    }
+    min_height = std::min(min_height, t.trunk_height);
+    if (t.other_contact) {
+      other = true;
+      ASSERT_GE(t.other_contact_link, 0);
+      link = sim.link_names().at(t.other_contact_link);
+    }
+  }
+  EXPECT_TRUE(other);
+  EXPECT_NE(link, "l_sole");
+  EXPECT_NE(link, "r_sole");
+  EXPECT_LT(min_height, 0.7 * sim.initial_trunk_height());
+}
+
+TEST(Simulator, LockstepRunsAreBitIdentical) {
+  SimConfig c;
+  c.plates[0].pitch_deg = 10.0;
+  c.plates[1].moving = true;
+  c.plates[1].motion.amplitude_m = 0.05;
+  c.plates[1].motion.period_s = 1.0;
+  auto run = [&](std::vector<double>* stream) {
+    Simulator sim(c);
+    LinkPush push;
+    push.link = "torso";
+    push.at_com = true;
+    push.force_W = {60.0, 20.0, 0.0};
+    push.start_s = 0.1003;
+    push.duration_s = 0.05;
+    sim.SchedulePushOnLink(push, nullptr);
+    RobotState ref, s;
+    sim.GetRobotState(&ref);
+    for (int k = 0; k < 300; ++k) {
+      sim.GetRobotState(&s);
+      double tau[kNumJoints];
+      HoldPosture(ref, s, tau);
+      sim.SetJointTorques(tau, kNumJoints);
+      sim.Step();
+      stream->insert(stream->end(), s.q.begin(), s.q.end());
+      stream->insert(stream->end(), s.v.begin(), s.v.end());
+    }
+  };
+  std::vector<double> a, b;
+  run(&a);
+  run(&b);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+}
+
+struct PostureCase {
+  const char* name;
+  Stance stance;
+  double roll[2];
+  double pitch[2];
+};
+
+class InitialPosture : public ::testing::TestWithParam<PostureCase> {};
+
+TEST_P(InitialPosture, SolesFlatOnPlatesAndComOverSupport) {
+  const PostureCase& pc = GetParam();
+  SimConfig c;
+  c.stance = pc.stance;
+  for (int f = 0; f < 2; ++f) {
+    c.plates[f].roll_deg = pc.roll[f];
+    c.plates[f].pitch_deg = pc.pitch[f];
+  }
+  Simulator sim(c);
+  RobotState s;
+  sim.GetRobotState(&s);
+  for (int i = 0; i < kNv; ++i) EXPECT_EQ(s.v[i], 0.0);  // at rest
+  const bool loaded[2] = {pc.stance != Stance::kRight, pc.stance != Stance::kLeft};
+  double support[2] = {0, 0};
+  int n = 0;
+  for (int f = 0; f < 2; ++f) {
+    double p_S[3], R_S[9], p_P[3], R_P[9];
+    sim.SolePose(f, p_S, R_S);
+    sim.PlatePose(f, p_P, R_P);
+    // Sole normal (z column) against plate normal.
+    const double dot = R_S[2] * R_P[2] + R_S[5] * R_P[5] + R_S[8] * R_P[8];
+    EXPECT_GT(dot, std::cos(1e-6)) << "foot " << f;
+    // Height of the sole origin above the plate plane.
+    const double h = (p_S[0] - p_P[0]) * R_P[2] + (p_S[1] - p_P[1]) * R_P[5] +
+                     (p_S[2] - p_P[2]) * R_P[8];
+    if (loaded[f]) {
+      EXPECT_NEAR(h, 0.0, 1e-9) << "foot " << f;
+      EXPECT_LT(std::abs(sim.SolePenetration(f)), 1e-9);
+      support[0] += p_S[0];
+      support[1] += p_S[1];
+      ++n;
+    } else {
+      EXPECT_NEAR(h, 0.04, 1e-9) << "lifted foot " << f;
+    }
+  }
+  SimTruth t;
+  sim.GetTruth(&t);
+  EXPECT_NEAR(t.com[0], support[0] / n, 1e-9);
+  EXPECT_NEAR(t.com[1], support[1] / n, 1e-9);
+  // Legs bent, trunk upright.
+  EXPECT_GT(s.q[7 + 3], 0.2);
+  EXPECT_GT(s.q[7 + 9], 0.2);
+  EXPECT_NEAR(std::abs(s.q[3]), 1.0, 1e-9);
+  // Held by joint PD, the robot stands: the soles sink < 2 mm, no other contact.
+  RobotState ref = s;
+  for (int k = 0; k < 500; ++k) {
+    sim.GetRobotState(&s);
+    double tau[kNumJoints];
+    HoldPosture(ref, s, tau);
+    sim.SetJointTorques(tau, kNumJoints);
+    ASSERT_TRUE(sim.Step());
+    if (k == 50) {
+      // Settled into the contact; the lifted foot is still in the air.
+      sim.GetTruth(&t);
+      for (int f = 0; f < 2; ++f) EXPECT_EQ(t.foot_loaded[f], loaded[f]) << "foot " << f;
+    }
+  }
+  sim.GetTruth(&t);
+  EXPECT_FALSE(t.other_contact);
+  for (int f = 0; f < 2; ++f) {
+    if (loaded[f]) {
+      EXPECT_LT(sim.SolePenetration(f), 2e-3) << "foot " << f;
+      EXPECT_GT(sim.SolePenetration(f), 0.0) << "foot " << f;
+      EXPECT_TRUE(t.foot_loaded[f]);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Plates, InitialPosture,
+    ::testing::Values(PostureCase{"flat", Stance::kDouble, {0, 0}, {0, 0}},
+                      PostureCase{"pitched", Stance::kDouble, {0, 0}, {10, -10}},
+                      PostureCase{"rolled", Stance::kDouble, {10, -10}, {0, 0}},
+                      PostureCase{"mixed", Stance::kDouble, {-10, 5}, {10, -5}},
+                      PostureCase{"left", Stance::kLeft, {0, 0}, {0, 0}},
+                      PostureCase{"right_pitched", Stance::kRight, {0, 0}, {-10, 10}}),
+    [](const ::testing::TestParamInfo<PostureCase>& p) { return p.param.name; });
+
+TEST(Simulator, BadInputIsRejected) {
+  Simulator sim(SimConfig{});
+  std::string why;
+  LinkPush push;
+  push.link = "tail";
+  push.force_W = {1, 0, 0};
+  push.duration_s = 0.1;
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("unknown body 'tail'"));
+  push.link = "torso";
+  push.force_W = {std::nan(""), 0, 0};
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("not finite"));
+  push.force_W = {1, 0, 0};
+  push.duration_s = 0.0;
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("duration"));
+
+  // A NaN command is refused and the previous torques stay: the run equals
+  // one that never saw it.
+  Simulator a(SimConfig{}), b(SimConfig{});
+  double tau[kNumJoints] = {};
+  tau[3] = 5.0;
+  ASSERT_TRUE(a.SetJointTorques(tau, kNumJoints));
+  ASSERT_TRUE(b.SetJointTorques(tau, kNumJoints));
+  double bad[kNumJoints] = {};
+  bad[2] = std::nan("");
+  EXPECT_FALSE(a.SetJointTorques(bad, kNumJoints));
+  bad[2] = INFINITY;
+  EXPECT_FALSE(a.SetJointTorques(bad, kNumJoints));
+  EXPECT_FALSE(a.SetJointTorques(tau, 11));
+  EXPECT_FALSE(a.SetJointTorques(nullptr, kNumJoints));
+  for (int k = 0; k < 20; ++k) {
+    a.Step();
+    b.Step();
+  }
+  RobotState sa, sb;
+  a.GetRobotState(&sa);
+  b.GetRobotState(&sb);
+  EXPECT_EQ(std::memcmp(sa.q.data(), sb.q.data(), sizeof(double) * kNq), 0);
+}
+
+TEST(Simulator, ImpossiblePostureFailsAtStartUp) {
+  SimConfig c;
+  c.urdf_path = "/nonexistent.urdf";
+  EXPECT_THROW(Simulator{c}, std::runtime_error);
+}
+
+}  // namespace
+}  // namespace sim
+}  // namespace mbc
