@@ -22,6 +22,9 @@ add_executable(mbc-sim src/mbc_sim_main.cpp)
 target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_lcmtypes CLI11::CLI11
   nlohmann_json::nlohmann_json Threads::Threads)
 mbc_warnings(mbc-sim)
+# LCM 1.3's coretypes encode doubles through an int64_t* cast; with strict
+# aliasing GCC 12 drops the stores (a 12-double array decoded as zeros).
+target_compile_options(mbc-sim PRIVATE -fno-strict-aliasing)
 # Debian's Simbody looks for the visualizer as simbody-visualizer_d next to
 # the executable first.
 set(MBC_SIMBODY_VISUALIZER /usr/lib/x86_64-linux-gnu/simbody/libexec/simbody-visualizer)

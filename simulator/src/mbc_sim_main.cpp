@@ -82,15 +82,20 @@ class Mailbox {
       cv_.notify_all();
       return;
     }
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (!std::isfinite(msg.tau[i])) {
+        ++commands_nonfinite_;  // never applied, never replaces a good command
+        last_nonfinite_seq_ = msg.seq;
+        cv_.notify_all();
+        return;
+      }
+    }
     CommandMail& c = command_;
     c.valid = true;
     c.run_id = msg.run_id;
     c.seq = msg.seq;
     c.finite = true;
-    for (int i = 0; i < kNumJoints; ++i) {
-      c.tau[i] = msg.tau[i];
-      if (!std::isfinite(msg.tau[i])) c.finite = false;
-    }
+    for (int i = 0; i < kNumJoints; ++i) c.tau[i] = msg.tau[i];
     ++command_version_;
     cv_.notify_all();
   }
@@ -138,9 +143,12 @@ class Mailbox {
     return n;
   }
 
-  int64_t undecodable() {
+  // Commands refused in the handler: (undecodable, non-finite, last non-finite seq).
+  void Rejections(int64_t* undecodable, int64_t* nonfinite, int64_t* last_nonfinite_seq) {
     std::lock_guard<std::mutex> lock(mutex_);
-    return commands_undecodable_;
+    *undecodable = commands_undecodable_;
+    *nonfinite = commands_nonfinite_;
+    *last_nonfinite_seq = last_nonfinite_seq_;
   }
   int64_t received() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -155,6 +163,8 @@ class Mailbox {
   int64_t command_version_ = 0;
   int64_t commands_received_ = 0;
   int64_t commands_undecodable_ = 0;
+  int64_t commands_nonfinite_ = 0;
+  int64_t last_nonfinite_seq_ = -1;
   PushMail pushes_[kMaxQueuedPushes];
   int num_pushes_ = 0;
 };
@@ -270,6 +280,25 @@ class SimProcess {
     }
   }
 
+  // Says why commands were refused in the handler, and counts them.
+  void ReportRejections() {
+    int64_t undecodable = 0, nonfinite = 0, seq = -1;
+    mailbox_.Rejections(&undecodable, &nonfinite, &seq);
+    if (undecodable > undecodable_seen_) {
+      commands_rejected_ += undecodable - undecodable_seen_;
+      undecodable_seen_ = undecodable;
+      Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
+             "command rejected: could not decode (wrong type or size)");
+    }
+    if (nonfinite > nonfinite_seen_) {
+      commands_rejected_ += nonfinite - nonfinite_seen_;
+      nonfinite_seen_ = nonfinite;
+      Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
+             "command seq " + std::to_string(seq) + " rejected: non-finite torque (" +
+                 std::to_string(nonfinite) + " so far)");
+    }
+  }
+
   bool Apply(const CommandMail& c) {
     if (!c.finite || !sim_.SetJointTorques(c.tau, kNumJoints)) {
       ++commands_rejected_;
@@ -290,7 +319,6 @@ class SimProcess {
   // Publish state k, wait for the command answering it, integrate one period.
   int RunLockstep(double duration) {
     int64_t version = 0;
-    int64_t undecodable_seen = 0;
     for (int64_t k = 0; !g_stop; ++k) {
       Publish(k);
       if (sim_.time() >= duration - 1e-9) return 0;
@@ -303,13 +331,7 @@ class SimProcess {
         if (waited >= opt_.command_timeout) break;
         CommandMail c;
         if (!mailbox_.WaitNewer(version, opt_.command_timeout - waited, &c, &version)) continue;
-        const int64_t undecodable = mailbox_.undecodable();
-        if (undecodable > undecodable_seen) {
-          commands_rejected_ += undecodable - undecodable_seen;
-          undecodable_seen = undecodable;
-          Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
-                 "command rejected: could not decode (wrong type or size)");
-        }
+        ReportRejections();
         if (!c.valid || c.run_id != opt_.run_id) continue;
         if (c.seq < k) {
           ++commands_late_;
@@ -369,6 +391,7 @@ class SimProcess {
       CommandMail c;
       int64_t v = 0;
       mailbox_.Latest(&c, &v);
+      ReportRejections();
       if (v > version && c.valid && c.run_id == opt_.run_id) {
         version = v;
         if (c.seq < k) ++commands_late_;
@@ -498,6 +521,8 @@ class SimProcess {
   double other_contact_time_ = 0.0;
   std::string other_contact_link_;
   int64_t commands_rejected_ = 0;
+  int64_t undecodable_seen_ = 0;
+  int64_t nonfinite_seen_ = 0;
   int64_t commands_late_ = 0;
   int64_t hold_expired_steps_ = 0;
   int64_t pushes_accepted_ = 0;

@@ -3,7 +3,8 @@
 // line at the end: states received, whether their seq numbers were
 // consecutive, and the first/last seq. Options: --kp, --kd, --nan-at SEQ
 // (send a NaN torque once in answer to that seq, then the real one),
-// --idle-exit S (exit after S seconds without a state).
+// --idle-exit S (exit after S seconds without a state), --push-at SEQ with
+// --push-body NAME (publish one MBC_PUSH of 50 N along x for 20 ms).
 #include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <string>
 
 #include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 
 namespace {
@@ -21,6 +23,8 @@ struct Responder {
   lcm::LCM* lcm = nullptr;
   double kp = 500.0, kd = 5.0;
   long nan_at = -1;
+  long push_at = -1;
+  std::string push_body = "torso";
   bool have_ref = false;
   double q_ref[12] = {};
   long count = 0, first = -1, last = -1;
@@ -41,6 +45,17 @@ struct Responder {
     c.run_id = s->run_id;
     c.seq = s->seq;
     c.mode = mbc::lcmt_joint_command::MODE_BALANCE;
+    if (s->seq == push_at) {
+      mbc::lcmt_push_request p{};
+      p.utime = s->utime;
+      p.run_id = s->run_id;
+      p.push_id = 7;
+      p.body = push_body;
+      p.force[0] = 50.0;
+      p.start_time = -1.0;
+      p.duration = 0.02;
+      lcm->publish("MBC_PUSH", &p);
+    }
     if (s->seq == nan_at) {
       for (int i = 0; i < 12; ++i) c.tau[i] = 0.0;
       c.tau[3] = std::nan("");
@@ -61,6 +76,8 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--kp")) r.kp = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--kd")) r.kd = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--nan-at")) r.nan_at = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--push-at")) r.push_at = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--push-body")) r.push_body = argv[i + 1];
     else if (!std::strcmp(argv[i], "--idle-exit")) idle_exit = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--lcm-url")) url = argv[i + 1];
   }

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   double T = argc > 4 ? atof(argv[4]) : 1.0;
   double kp = argc > 5 ? atof(argv[5]) : 500, kd = argc > 6 ? atof(argv[6]) : 4;
   Simulator s(c);
+  if (getenv("PUSH")) { LinkPush p; p.link = "torso"; p.at_com = true; p.force_W = {120, 0, 0}; p.start_s = 1.0; p.duration_s = 0.1; s.SchedulePushOnLink(p, nullptr); }
   RobotState st; s.GetRobotState(&st);
   auto q0 = st.q;
   printf("z0 %.4f q:", st.q[2]); for (int i = 7; i < 19; ++i) printf(" %.3f", st.q[i]); printf("\n");
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
     double tau[12];
     for (int i = 0; i < 12; ++i) tau[i] = kp * (q0[7 + i] - st.q[7 + i]) - kd * st.v[6 + i];
     s.SetJointTorques(tau, 12);
+    if (getenv("TRACE") && s.steps() % 50 == 0) { s.GetTruth(&tr); printf("%.3f h %.4f\n", s.time(), tr.trunk_height); }
     if (!s.Step()) { printf("failed at %.4f\n", s.time()); break; }
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,0 +1,137 @@
+// mbc-sim as a process, talking LCM to a PD responder. Every run happens in
+// a private network namespace (unshare -rn, loopback only) so no multicast
+// leaves this machine.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kSim = std::string(MBC_BINARY_DIR) + "/simulator/mbc-sim";
+const std::string kResponder = std::string(MBC_BINARY_DIR) + "/tests/simulator/lcm_responder";
+const std::string kScenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class MbcSimProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::system("unshare -rn true 2>/dev/null") != 0) GTEST_SKIP() << "unshare -rn unavailable";
+    char tmpl[] = "/tmp/mbc_sim_lcm_test.XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    if (!dir_.empty()) std::system(("rm -rf " + dir_).c_str());
+  }
+
+  // Runs `inner` in a fresh loopback-only network namespace; returns the
+  // exit code of mbc-sim (written by `inner` to dir/rc).
+  int RunInNetns(const std::string& inner) {
+    const std::string cmd =
+        "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner +
+        "'";
+    const int rc = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(rc)) << cmd;
+    return std::atoi(Read(dir_ + "/rc").c_str());
+  }
+
+  // mbc-sim with the responder answering; responder output in dir/resp.json.
+  int RunWithResponder(const std::string& sim_args, const std::string& responder_args = "") {
+    return RunInNetns(kResponder + " --idle-exit 1 " + responder_args + " > " + dir_ +
+                      "/resp.json & sleep 0.3; " + kSim + " " + sim_args + " --summary " + dir_ +
+                      "/summary.json 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ +
+                      "/rc; wait");
+  }
+
+  nlohmann::json Summary() { return nlohmann::json::parse(Read(dir_ + "/summary.json")); }
+  nlohmann::json Responder() { return nlohmann::json::parse(Read(dir_ + "/resp.json")); }
+  std::string Stderr() { return Read(dir_ + "/stderr.txt"); }
+
+  std::string dir_;
+};
+
+TEST_F(MbcSimProcess, LockstepStatesArriveInSequence) {
+  ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.3 --run-id 42"), 0) << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 300);
+  EXPECT_NEAR(s["sim_time_s"].get<double>(), 0.3, 1e-9);
+  EXPECT_EQ(s["run_id"], 42);
+  EXPECT_EQ(s["commands_rejected"], 0);
+  EXPECT_EQ(s["commands_late"], 0);
+  EXPECT_EQ(s["other_contact"], false);
+  EXPECT_GT(s["min_trunk_height_ratio"].get<double>(), 0.95);
+  const nlohmann::json r = Responder();
+  EXPECT_EQ(r["states"], 301);  // states 0..300, the last one unanswered
+  EXPECT_EQ(r["consecutive"], true);
+  EXPECT_EQ(r["first_seq"], 0);
+  EXPECT_EQ(r["last_seq"], 300);
+  EXPECT_THAT(Stderr(), HasSubstr("completed after 0.300 s"));
+}
+
+TEST_F(MbcSimProcess, NanCommandRejectedAndCountedAndPushesChecked) {
+  ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.1 --run-id 5",
+                             "--nan-at 7 --push-at 3 --push-body tail"),
+            0)
+      << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 100);
+  EXPECT_EQ(s["commands_rejected"], 1);
+  EXPECT_EQ(s["pushes_rejected"], 1);
+  EXPECT_THAT(Stderr(), HasSubstr("command seq 7 rejected: non-finite torque"));
+  EXPECT_THAT(Stderr(), HasSubstr("push 7 rejected: unknown body 'tail'"));
+}
+
+TEST_F(MbcSimProcess, PushOverLcmAccepted) {
+  ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.1", "--push-at 3 --push-body head"), 0)
+      << Stderr();
+  EXPECT_EQ(Summary()["pushes_accepted"], 1);
+  EXPECT_THAT(Stderr(), HasSubstr("push 7 accepted: body head"));
+}
+
+TEST_F(MbcSimProcess, SilentControllerTimesOut) {
+  const int rc = RunInNetns(kSim + " " + kScenario + " --command-timeout 0.3 --summary " + dir_ +
+                            "/summary.json 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc");
+  EXPECT_EQ(rc, 3);
+  EXPECT_EQ(Summary()["exit_reason"], "command_timeout");
+  EXPECT_THAT(Stderr(), HasSubstr("no valid command answering state seq 0"));
+}
+
+TEST_F(MbcSimProcess, RealtimeRunCompletes) {
+  ASSERT_EQ(RunWithResponder(kScenario + " --clock realtime --duration 0.3"), 0) << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 300);
+  EXPECT_EQ(s["commands_rejected"], 0);
+  EXPECT_GT(s["commands_received"].get<int>(), 200);
+}
+
+TEST_F(MbcSimProcess, BadScenarioIsAClearError) {
+  const std::string bad = dir_ + "/bad.yaml";
+  std::ofstream(bad) << "name: bad\nduration_s: 1\nplates:\n  left: {friction: -0.2}\n";
+  const int rc = RunInNetns(kSim + " " + bad + " 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc");
+  EXPECT_EQ(rc, 2);
+  EXPECT_THAT(Stderr(), HasSubstr(bad + ":4: plates.left.friction: -0.2: must be >= 0"));
+  const std::string body = dir_ + "/body.yaml";
+  std::ofstream(body) << "name: b\nduration_s: 1\npushes:\n"
+                         "  - {start_s: 0.5, duration_s: 0.1, force_n: [1, 0, 0], body: tail}\n";
+  EXPECT_EQ(RunInNetns(kSim + " " + body + " 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc"), 2);
+  EXPECT_THAT(Stderr(), HasSubstr("pushes[0].body: tail: unknown body 'tail'"));
+}
+
+}  // namespace
