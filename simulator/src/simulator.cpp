@@ -176,6 +176,7 @@ struct Simulator::Impl {
     }
   }
   void ApplyInputs(double t);
+  void SelectPushes(double t);
 };
 
 void Simulator::Impl::LoadUrdf(const std::string& path) {
@@ -592,8 +593,15 @@ bool Simulator::SetJointTorques(const double* tau, int size) {
   return true;
 }
 
-// Selects the pushes acting on [t, next breakpoint).
+// Selects the pushes acting on [t, next breakpoint) and restarts the
+// integrator on the new inputs.
 void Simulator::Impl::ApplyInputs(double t) {
+  SelectPushes(t);
+  integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  integ->reinitialize(SimTK::Stage::Dynamics, false);
+}
+
+void Simulator::Impl::SelectPushes(double t) {
   actuation->num_active_ = 0;
   for (int i = 0; i < num_pending; ++i) {
     const Push& p = pending[i];
@@ -604,8 +612,6 @@ void Simulator::Impl::ApplyInputs(double t) {
       a.force = Vec3(p.force_W[0], p.force_W[1], p.force_W[2]);
     }
   }
-  integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
-  integ->reinitialize(SimTK::Stage::Dynamics, false);
 }
 
 bool Simulator::failed() const { return impl_->failed; }
@@ -648,8 +654,9 @@ bool Simulator::Step() {
     m.failed = true;
     return false;
   }
-  // The pushes acting from now on, for the truth output.
-  m.ApplyInputs(t);
+  // The pushes acting from now on, for the truth output; the next Step()
+  // restarts the integrator on them.
+  m.SelectPushes(t);
   ++m.steps;
   if (m.viz && t >= m.next_viz_time) {
     m.viz->report(m.integ->getState());
@@ -676,7 +683,7 @@ bool Simulator::SchedulePush(const Push& push, std::string* why) {
   Push p = push;
   p.start_s = std::max(p.start_s, m.integ->getTime());
   m.pending[m.num_pending++] = p;
-  m.ApplyInputs(m.integ->getTime());
+  m.SelectPushes(m.integ->getTime());
   return true;
 }
 

@@ -59,15 +59,27 @@ PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter
   has_anchor_.assign(points_.size() * planes_.size(), 0);
 }
 
-bool PointContactForce::Touch(const SimTK::State& state, int i, int j, Pair* pair) const {
+void PointContactForce::Gather(const SimTK::State& state) const {
+  const int n = matter_.getNumBodies();
+  if (static_cast<int>(X_WB_.size()) != n) {
+    X_WB_.resize(n);
+    V_WB_.resize(n);
+  }
+  for (SimTK::MobilizedBodyIndex b(0); b < n; ++b) {
+    const MobilizedBody& body = matter_.getMobilizedBody(b);
+    X_WB_[b] = body.getBodyTransform(state);
+    V_WB_[b] = body.getBodyVelocity(state);
+  }
+}
+
+bool PointContactForce::Touch(int i, int j, const Vec3& p_W, Pair* pair) const {
   const ContactPoint& pt = points_[i];
   const ContactPlane& plane = planes_[j];
   if (pt.own_plane >= 0 && j != pt.own_plane && j != 0) return false;
-  const MobilizedBody& body = matter_.getMobilizedBody(pt.body);
-  const MobilizedBody& pb = matter_.getMobilizedBody(plane.body);
-  const Vec3 p_W = body.findStationLocationInGround(state, pt.station);
-  const Transform& X_WP = pb.getBodyTransform(state);
+  const Transform& X_WP = X_WB_[plane.body];
   const Vec3 p_P = ~X_WP * p_W;
+  const double depth = -p_P[2];
+  if (depth <= 0.0) return false;
   const bool over = !plane.finite ||
                     (std::abs(p_P[0]) <= plane.half_length && std::abs(p_P[1]) <= plane.half_width);
   if (pt.own_plane >= 0) {
@@ -75,18 +87,20 @@ bool PointContactForce::Touch(const SimTK::State& state, int i, int j, Pair* pai
     if (j == pt.own_plane && !over) return false;
     if (j == 0 && pt.own_plane != 0) {
       const ContactPlane& own = planes_[pt.own_plane];
-      const Vec3 p_O = ~matter_.getMobilizedBody(own.body).getBodyTransform(state) * p_W;
+      const Vec3 p_O = ~X_WB_[own.body] * p_W;
       if (std::abs(p_O[0]) <= own.half_length && std::abs(p_O[1]) <= own.half_width) return false;
     }
   } else if (!over) {
     return false;
   }
-  const double depth = -p_P[2];
-  if (depth <= 0.0) return false;
   const Vec3 n_W = X_WP.z();
   const Vec3 p_contact_W = p_W + depth * n_W;
-  const Vec3 v_W = body.findStationVelocityInGround(state, pt.station);
-  const Vec3 v_rel = v_W - pb.findStationVelocityInGround(state, ~X_WP * p_contact_W);
+  const Transform& X_WB = X_WB_[pt.body];
+  const SpatialVec& V_B = V_WB_[pt.body];
+  const SpatialVec& V_P = V_WB_[plane.body];
+  const Vec3 v_W = V_B[1] + SimTK::cross(V_B[0], p_W - X_WB.p());
+  const Vec3 v_plate = V_P[1] + SimTK::cross(V_P[0], p_contact_W - X_WP.p());
+  const Vec3 v_rel = v_W - v_plate;
   const double depth_rate = -SimTK::dot(v_rel, n_W);
   const double fn = params_.stiffness * depth * std::sqrt(depth) *
                     (1.0 + 1.5 * params_.dissipation * depth_rate);  // Hunt-Crossley
@@ -104,14 +118,18 @@ bool PointContactForce::Touch(const SimTK::State& state, int i, int j, Pair* pai
 int PointContactForce::Evaluate(const SimTK::State& state,
                                 SimTK::Vector_<SimTK::SpatialVec>* body_forces,
                                 std::vector<ContactSample>* samples) const {
+  Gather(state);
   int count = 0;
   const int num_planes = static_cast<int>(planes_.size());
   Pair pair;
   for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+    const ContactPoint& pt = points_[i];
+    const Transform& X_WB = X_WB_[pt.body];
+    const Vec3 p_W = X_WB * pt.station;
     for (int j = 0; j < num_planes; ++j) {
-      if (!Touch(state, i, j, &pair)) continue;
+      if (!Touch(i, j, p_W, &pair)) continue;
       const int k = i * num_planes + j;
-      const Transform& X_WP = matter_.getMobilizedBody(planes_[j].body).getBodyTransform(state);
+      const Transform& X_WP = X_WB_[planes_[j].body];
       const Vec3 v_t = pair.v_rel_W - SimTK::dot(pair.v_rel_W, pair.n_W) * pair.n_W;
       Vec3 f_t = -params_.tangential_damping * v_t;
       if (has_anchor_[k]) {
@@ -124,8 +142,7 @@ int PointContactForce::Evaluate(const SimTK::State& state,
       if (ft > cap) f_t *= cap / ft;
       const Vec3 f_W = pair.fn * pair.n_W + f_t;
       if (body_forces != nullptr) {
-        matter_.getMobilizedBody(points_[i].body)
-            .applyForceToBodyPoint(state, points_[i].station, f_W, *body_forces);
+        (*body_forces)[pt.body] += SpatialVec(SimTK::cross(p_W - X_WB.p(), f_W), f_W);
       }
       if (samples != nullptr && count < static_cast<int>(samples->size())) {
         ContactSample& s = (*samples)[count];
@@ -142,12 +159,14 @@ int PointContactForce::Evaluate(const SimTK::State& state,
 }
 
 void PointContactForce::UpdateAnchors(const SimTK::State& state) {
+  Gather(state);
   const int num_planes = static_cast<int>(planes_.size());
   Pair pair;
   for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+    const Vec3 p_W = X_WB_[points_[i].body] * points_[i].station;
     for (int j = 0; j < num_planes; ++j) {
       const int k = i * num_planes + j;
-      if (!Touch(state, i, j, &pair)) {
+      if (!Touch(i, j, p_W, &pair)) {
         has_anchor_[k] = 0;
         continue;
       }

@@ -7,8 +7,6 @@ target_link_libraries(lcm_responder PRIVATE mbc_lcmtypes)
 mbc_warnings(lcm_responder)
 target_compile_options(lcm_responder PRIVATE -fno-strict-aliasing)  # see simulator/CMakeLists.txt
 
-add_executable(sim_probe sim_probe.cpp)
-target_link_libraries(sim_probe PRIVATE mbc_sim_core)
 mbc_test(contact_test SOURCES contact_test.cpp LIBS mbc_sim_core)
 mbc_test(simulator_test SOURCES simulator_test.cpp LIBS mbc_sim_core)
 mbc_test(mbc_sim_lcm_test SOURCES mbc_sim_lcm_test.cpp LIBS nlohmann_json::nlohmann_json)

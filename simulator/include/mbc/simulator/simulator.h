@@ -52,7 +52,7 @@ struct SimConfig {
   bool gravity = true;
   bool contact = true;
   bool joint_damping = true;           ///< URDF <dynamics damping>
-  IntegratorKind integrator = IntegratorKind::kCPodes;
+  IntegratorKind integrator = IntegratorKind::kRungeKutta3;
   double accuracy = 1e-3;
   double lifted_foot_clearance_m = 0.04;
   double initial_knee_rad = 0.4;

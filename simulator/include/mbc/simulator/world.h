@@ -95,7 +95,12 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
     SimTK::Vec3 p_W, p_P, p_contact_W, v_rel_W, n_W;
     double depth = 0.0, fn = 0.0;
   };
-  bool Touch(const SimTK::State& state, int point, int plane, Pair* pair) const;
+  bool Touch(int point, int plane, const SimTK::Vec3& p_W, Pair* pair) const;
+  // Body poses and velocities read once per evaluation (Simbody's cache
+  // look-ups per contact pair dominated the run time).
+  void Gather(const SimTK::State& state) const;
+  mutable std::vector<SimTK::Transform> X_WB_;   // per mobilized body
+  mutable std::vector<SimTK::SpatialVec> V_WB_;
 };
 
 /// Makes an integrator of the given kind for `system` with the accuracy set
