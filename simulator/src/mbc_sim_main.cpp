@@ -6,6 +6,7 @@
 #include <time.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -330,7 +331,9 @@ class SimProcess {
                                                             wait_start).count();
         if (waited >= opt_.command_timeout) break;
         CommandMail c;
-        if (!mailbox_.WaitNewer(version, opt_.command_timeout - waited, &c, &version)) continue;
+        // Short slices so that a signal ends the wait promptly.
+        const double slice = std::min(opt_.command_timeout - waited, 0.05);
+        if (!mailbox_.WaitNewer(version, slice, &c, &version)) continue;
         ReportRejections();
         if (!c.valid || c.run_id != opt_.run_id) continue;
         if (c.seq < k) {

@@ -380,8 +380,16 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
       X_W_body[b] = (b == 0) ? Transform() : X_W_body[bi.parent] * bi.X_PJ;
     }
     for (int f = 0; f < 2; ++f) {
+      // The plate's origin is under the nominal sole at t = 0, whatever the
+      // phase of its motion, so each foot starts at its plate's centre.
       const Vec3 p_nominal = (X_W_body[sole_body[f]] * X_BS[f]).p();
-      const Vec3 p_W0(p_nominal[0], p_nominal[1], 0.0);
+      Vec3 p_W0(p_nominal[0], p_nominal[1], 0.0);
+      const PlateSpec& ps = config.plates[f];
+      if (ps.moving) {
+        const Vec3 axis_P(ps.motion.axis[0], ps.motion.axis[1], ps.motion.axis[2]);
+        p_W0 -= PlateRotation(ps) * axis_P *
+                (ps.motion.amplitude_m * std::sin(ps.motion.phase_deg * SimTK::Pi / 180.0));
+      }
       plates[f] = AddSupportPlate(&matter, config.plates[f], p_W0, config.contact_params);
       ContactPlane plane;
       plane.body = plates[f].getMobilizedBodyIndex();
@@ -461,14 +469,10 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
   std::array<Transform, 2> X_WS_target;
   std::array<bool, 2> loaded{{config.stance != Stance::kRight, config.stance != Stance::kLeft}};
   for (int f = 0; f < 2; ++f) {
+    // The sole centre on the plate's origin (the plate's centre at t = 0).
     const Transform& X_WP = plates[f].getBodyTransform(*state);
-    const Vec3 n = X_WP.z();
-    // Nominal (x, y) of the sole: the plate origin at motion zero.
-    const Vec3 o0 = plates[f].getDefaultInboardFrame().p();
-    const Vec3 o = X_WP.p();
-    const double z = o[2] - (n[0] * (o0[0] - o[0]) + n[1] * (o0[1] - o[1])) / n[2];
-    Vec3 p(o0[0], o0[1], z);
-    if (!loaded[f]) p += config.lifted_foot_clearance_m * n;
+    Vec3 p = X_WP.p();
+    if (!loaded[f]) p += config.lifted_foot_clearance_m * X_WP.z();
     X_WS_target[f] = Transform(X_WP.R(), p);
   }
   Vec3 support(0);
@@ -569,6 +573,8 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   }
   State state = m.system.realizeTopology();
   m.system.realizeModel(state);
+  m.system.realize(state, SimTK::Stage::Time);
+  m.system.prescribe(state);  // plates at their t = 0 positions before the posture is solved
   m.SolveInitialPosture(&state);
   m.system.realize(state, SimTK::Stage::Velocity);
   m.integ = MakeIntegrator(config.integrator, config.accuracy, m.system);

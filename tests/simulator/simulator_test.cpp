@@ -15,6 +15,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
+constexpr double kPi = 3.14159265358979323846;
+
 double Norm3(const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 // Joint PD holding `q_ref` (the responder used in benchmarks and the LCM test).
@@ -272,6 +274,42 @@ INSTANTIATE_TEST_SUITE_P(
                       PostureCase{"left", Stance::kLeft, {0, 0}, {0, 0}},
                       PostureCase{"right_pitched", Stance::kRight, {0, 0}, {-10, 10}}),
     [](const ::testing::TestParamInfo<PostureCase>& p) { return p.param.name; });
+
+TEST(Simulator, MovingPlatesScenarioStartsAtRestOnPlateCentres) {
+  const Scenario sc = LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/moving-plates.yaml");
+  Simulator sim(ConfigFromScenario(sc));
+  SimTruth t;
+  sim.GetTruth(&t);
+  for (int f = 0; f < 2; ++f) {
+    double p_S[3], R_S[9], p_P[3], R_P[9];
+    sim.SolePose(f, p_S, R_S);
+    sim.PlatePose(f, p_P, R_P);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(p_S[i], p_P[i], 1e-9) << "foot " << f;
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(R_S[i], R_P[i], 1e-9) << "foot " << f;
+    // Phase 90 deg: the plate starts at rest.
+    EXPECT_LT(Norm3(t.plate_velocity[f]), 1e-12);
+  }
+  // Pitched +10 and -10 deg about y.
+  EXPECT_NEAR(t.plate_quaternion[0][2], std::sin(0.5 * 10.0 * kPi / 180.0), 1e-12);
+  EXPECT_NEAR(t.plate_quaternion[1][2], -std::sin(0.5 * 10.0 * kPi / 180.0), 1e-12);
+  // After 0.5 s each plate has moved A (cos(w t) - 1) along its own x axis.
+  RobotState ref, s;
+  sim.GetRobotState(&ref);
+  for (int k = 0; k < 500; ++k) {
+    sim.GetRobotState(&s);
+    double tau[kNumJoints];
+    HoldPosture(ref, s, tau);
+    sim.SetJointTorques(tau, kNumJoints);
+    ASSERT_TRUE(sim.Step());
+  }
+  SimTruth t1;
+  sim.GetTruth(&t1);
+  const double moved = 0.5 * (std::cos(2 * kPi * 0.5 / 5.0) - 1.0);
+  const double c10 = std::cos(10.0 * kPi / 180.0);
+  EXPECT_NEAR(t1.plate_position[0][0] - t.plate_position[0][0], moved * c10, 1e-9);
+  EXPECT_NEAR(t1.plate_position[1][0] - t.plate_position[1][0], moved * c10, 1e-9);
+  EXPECT_FALSE(t1.other_contact);
+}
 
 TEST(Simulator, BadInputIsRejected) {
   Simulator sim(SimConfig{});
