@@ -9,7 +9,8 @@ momentum:                       # desired momentum rates, Eq. (3)-(4), world axe
   gamma11: [40, 40, 20]         # CoM velocity gain Gamma11 [1/s]
   gamma12: [8, 8, 3]            # CoM position gain Gamma12 [1/s^2]
   gamma21: [20, 20, 20]         # angular momentum gain Gamma21 [1/s]
-  com_height_m: null            # desired CoM height [m]; null = the height at start
+  com_height_m: null            # desired CoM height above the mid-point of the loaded soles [m]; null = as at start
+  support_velocity_cutoff_hz: 5 # first-order low-pass on the mean sole velocity (the desired CoM velocity) [Hz]
 
 forces:                         # foot forces, Eq. (9)-(11)
   w: 0.1                        # weight of the angular term in Eq. (9) [-]
@@ -20,6 +21,7 @@ cop:                            # foot CoP and normal moment, Eq. (12)-(13)
   epsilon: 0.01                 # weight of eta - eta_d in Eq. (13) [-]
   solver: ceres                 # ceres | active_set
   margin_m: 0.0                 # keep the CoP this far inside the sole edges [m]
+  torsion_radius_m: 0.05        # |tau_n| <= mu f_z r; the paper's |tau_n| < mu f_z lacks the length r [m]
 
 strategy: 0.0                   # Fig. 4: 0 = linear momentum priority (paper), 1 = angular priority [-]
 
@@ -30,9 +32,9 @@ joint_accelerations:            # Eq. (14)-(15)
   posture_kp: 100               # desired joint accelerations theta_dd_d = kp (theta_d - theta) - kd theta_dot [1/s^2]
   posture_kd: 20                # [1/s]
 
-torques:                        # Eq. (16)-(17)
-  gamma_p: 200                  # PD gain on integrated theta_a - theta [N m/rad]
-  gamma_d: 10                   # PD gain on integrated theta_dot_a - theta_dot [N m s/rad]
+torques:                        # Eq. (16)-(17), per unit of joint-space inertia: Gamma = gamma diag(M(q))
+  gamma_p: 100                  # on integrated theta_a - theta [1/s^2]
+  gamma_d: 20                   # on integrated theta_dot_a - theta_dot [1/s]
   tracking_limit_rad: 0.1       # the integrated theta_a stays within this of theta (anti-windup) [rad]
 
 safety:

@@ -31,6 +31,11 @@ add_library(mbc_lcmtypes INTERFACE)
 add_dependencies(mbc_lcmtypes mbc_lcmtypes_cpp)
 target_include_directories(mbc_lcmtypes SYSTEM INTERFACE ${cpp_dir})
 target_link_libraries(mbc_lcmtypes INTERFACE PkgConfig::LCM)
+# LCM 1.3.1 decodes doubles and floats by writing through int64_t*/int32_t*
+# casts (lcm_coretypes.h); with GCC's strict aliasing at -O2/-O3 the decoded
+# values of a zero-initialised message came out zero. Every user of the
+# generated types compiles without that assumption.
+target_compile_options(mbc_lcmtypes INTERFACE -fno-strict-aliasing)
 
 set(MBC_TYPES_JAR ${CMAKE_BINARY_DIR}/mbc_lcmtypes.jar)
 set(MBC_TYPES_JAR ${MBC_TYPES_JAR} PARENT_SCOPE)

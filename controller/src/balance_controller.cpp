@@ -15,6 +15,7 @@ CopFitParams MakeCopFitParams(const RobotModel& model, const BalanceParams& para
     g.sole_width -= 2 * params.cop_margin_m;
   }
   p.epsilon = params.cop_epsilon;
+  p.torsion_radius = params.torsion_radius_m;
   p.solver = params.cop_solver;
   return p;
 }
@@ -287,6 +288,7 @@ void ResetBalanceReference(const RobotModel& model, const BalanceParams& params,
   for (Foot f : kFeet) ref.R_WA_desired[index(f)] = ws->dynamics.feet[index(f)].X_WA.linear();
   ref.valid = true;
   ws->integrator_valid = false;
+  ws->support_velocity_valid = false;
 }
 
 void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
@@ -329,7 +331,10 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     ws->kdot_admissible.setZero();
     ws->qdd.setZero();
     ws->tau_ff.setZero();
-    ws->tau_fb = params.gamma_p * (ws->reference.theta_desired - theta) - params.gamma_d * theta_dot;
+    ComputeMassMatrix(model, dyn, &ws->mass_matrix);
+    const JointVector inertia = ws->mass_matrix.diagonal().tail<kNumJoints>();
+    ws->tau_fb = inertia.cwiseProduct(params.gamma_p * (ws->reference.theta_desired - theta) -
+                                      params.gamma_d * theta_dot);
     ws->tau = ws->tau_fb;
     ClampTorques(model, &ws->tau, &ws->fault_flags);
     ws->status = TickStatus::kOk;
@@ -342,7 +347,17 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   Eigen::Vector3d p_mid, v_mid;
   SupportCentre(dyn, ws->support, &p_mid, &v_mid);
   ws->p_WCom_desired = p_mid + Eigen::Vector3d(0, 0, ws->reference.com_height);
-  ws->v_WCom_desired = v_mid;
+  // The soles' kinematic velocity carries every joint's vibration; the
+  // support itself moves slowly, so the desired CoM velocity is low-passed.
+  if (!ws->support_velocity_valid || !ws->support_velocity.allFinite()) {
+    ws->support_velocity = v_mid;
+    ws->support_velocity_valid = true;
+  } else {
+    const double a = 1.0 - std::exp(-2.0 * M_PI * params.support_velocity_cutoff_hz *
+                                    params.control_period_s);
+    ws->support_velocity += a * (v_mid - ws->support_velocity);
+  }
+  ws->v_WCom_desired = ws->support_velocity;
   DesiredMomentumRates(params, mass, dyn.p_WCom, dyn.v_WCom, dyn.h.head<3>(), ws->p_WCom_desired,
                        ws->v_WCom_desired, &ws->ldot_desired, &ws->kdot_desired);
 
@@ -414,7 +429,12 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   ws->theta_a = theta + (ws->theta_a - theta)
                             .cwiseMax(-params.tracking_limit_rad)
                             .cwiseMin(params.tracking_limit_rad);
-  ws->tau_fb = params.gamma_p * (ws->theta_a - theta) + params.gamma_d * (ws->theta_dot_a - theta_dot);
+  // Gains per unit of each joint's own inertia, so that light distal joints
+  // get gains their 1 ms zero-order hold can carry.
+  ComputeMassMatrix(model, dyn, &ws->mass_matrix);
+  const JointVector inertia = ws->mass_matrix.diagonal().tail<kNumJoints>();
+  ws->tau_fb = inertia.cwiseProduct(params.gamma_p * (ws->theta_a - theta) +
+                                    params.gamma_d * (ws->theta_dot_a - theta_dot));
   ws->tau = ws->tau_ff + ws->tau_fb;
   if (!ws->tau.allFinite()) {
     ws->integrator_valid = false;

@@ -97,6 +97,8 @@ BalanceParams LoadBalanceParams(const std::string& path) {
              {"gamma11", [&](const YAML::Node& m) { p.gamma11 = r.Vector3(m, 0, kInf); }},
              {"gamma12", [&](const YAML::Node& m) { p.gamma12 = r.Vector3(m, 0, kInf); }},
              {"gamma21", [&](const YAML::Node& m) { p.gamma21 = r.Vector3(m, 0, kInf); }},
+             {"support_velocity_cutoff_hz",
+              [&](const YAML::Node& m) { p.support_velocity_cutoff_hz = r.Number(m, 0.01, 1000); }},
              {"com_height_m",
               [&](const YAML::Node& m) {
                 if (m.IsNull()) {
@@ -123,6 +125,8 @@ BalanceParams LoadBalanceParams(const std::string& path) {
          r.Visit({
              {"epsilon", [&](const YAML::Node& m) { p.cop_epsilon = r.Number(m, 0, kInf); }},
              {"margin_m", [&](const YAML::Node& m) { p.cop_margin_m = r.Number(m, 0, 0.05); }},
+             {"torsion_radius_m",
+              [&](const YAML::Node& m) { p.torsion_radius_m = r.Number(m, 1e-4, 1.0); }},
              {"solver",
               [&](const YAML::Node& m) {
                 const std::string s = m.IsScalar() ? m.Scalar() : "";

@@ -152,6 +152,7 @@ const CopFitParams& Checked(const CopFitParams& p) {
   }
   if (!(p.epsilon > 0) || !std::isfinite(p.epsilon)) fail("epsilon", p.epsilon);
   if (!(p.min_normal_force >= 0)) fail("min_normal_force", p.min_normal_force);
+  if (!(p.torsion_radius > 0)) fail("torsion_radius", p.torsion_radius);
   if (!(p.kkt_tolerance > 0)) fail("kkt_tolerance", p.kkt_tolerance);
   if (!(p.max_active_set_iterations >= 1)) {
     fail("max_active_set_iterations", p.max_active_set_iterations);
@@ -217,7 +218,7 @@ bool CopFit::Build(const CopFitInput& input) {
 
     const double half_l = 0.5 * geom.sole_length;
     const double half_w = 0.5 * geom.sole_width;
-    const double tau_n_max = foot.mu * f_S.z();
+    const double tau_n_max = foot.mu * f_S.z() * params_.torsion_radius;
     lo_.segment<3>(k) << -half_l, -half_w, -tau_n_max;
     hi_.segment<3>(k) << half_l, half_w, tau_n_max;
     // eta_d: the sole point on the line through the ankle along f (tau_i = 0

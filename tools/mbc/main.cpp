@@ -1,5 +1,7 @@
 // mbc: the one front end. Each subcommand parses its arguments and calls a
 // library; exit status 0 on success, 2 on a usage or configuration error.
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -8,10 +10,13 @@
 
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
+#include "mbc/run/launcher.h"
 
 namespace {
 
 constexpr int kUsageError = 2;
+std::atomic<bool> g_interrupt{false};
+void OnInterrupt(int) { g_interrupt = true; }
 
 int InspectModel(const std::string& urdf) {
   const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
@@ -74,6 +79,27 @@ int main(int argc, char** argv) {
   inspect_tick->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
       CLI::ExistingFile);
 
+  mbc::run::LaunchOptions run_opt;
+  run_opt.scenario_path = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+  run_opt.sim_exe = MBC_SIM_EXE;
+  run_opt.controller_exe = MBC_CONTROLLER_EXE;
+  CLI::App* run = app.add_subcommand(
+      "run", "Run a scenario end to end on a private LCM bus and write DIR/summary.json and DIR/log.lcm");
+  run->add_option("scenario", run_opt.scenario_path, "Scenario file (YAML)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  run->add_option("--out", run_opt.out_dir, "Output directory (default: runs/NAME)");
+  run->add_flag("--realtime", run_opt.realtime, "Force the realtime clock");
+  run->add_option("--bus", run_opt.bus,
+                  "private: a new loopback-only network namespace; host: the machine's network "
+                  "(only on a network of your own)")
+      ->check(CLI::IsMember({"private", "host"}))
+      ->capture_default_str();
+  run->add_option("--lcm-url", run_opt.lcm_url, "LCM URL (default: the mbc default)");
+  run->add_flag("--quiet", run_opt.quiet, "No progress line");
+  run->add_flag("--print-commands", run_opt.print_commands_only,
+                "Print the command line of each process (to start them by hand) and exit");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -82,6 +108,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (run->parsed()) {
+      std::signal(SIGINT, OnInterrupt);
+      std::signal(SIGTERM, OnInterrupt);
+      return mbc::run::RunScenario(run_opt, &g_interrupt);
+    }
     if (inspect_model->parsed()) return InspectModel(urdf);
     if (inspect_dynamics->parsed()) return InspectDynamics(urdf, state_file);
     if (inspect_tick->parsed()) return InspectTick(urdf, state_file, params_file);

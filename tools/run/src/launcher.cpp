@@ -113,7 +113,7 @@ struct Listener {
   bool controller_started = false;
   std::vector<std::string> sim_messages;
   void OnTruth(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_sim_truth t;
+    lcmt_sim_truth t{};
     if (bus::DecodeExact(r->data, r->data_size, &t)) sim_time = static_cast<double>(t.utime) * 1e-6;
   }
   void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
@@ -245,11 +245,9 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
 
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto last_progress = Clock::now();
-  bool interrupted = false;
   while (failure.empty()) {
     lcm.handleTimeout(20);
     if (interrupt != nullptr && interrupt->load()) {
-      interrupted = true;
       failure = "interrupted";
       break;
     }

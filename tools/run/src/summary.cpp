@@ -82,6 +82,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       deadline_misses = std::max<std::int64_t>(deadline_misses, st.deadline_misses);
       solver_fallbacks = std::max<std::int64_t>(solver_fallbacks, st.solver_fallbacks);
       states_rejected = std::max<std::int64_t>(states_rejected, st.states_rejected);
+      // No desired CoM without support (the first state, before contact).
+      if (st.support == lcmt_controller_status::SUPPORT_NONE) continue;
       const double ex = st.com[0] - st.com_desired[0], ey = st.com[1] - st.com_desired[1];
       com_error.emplace_back(static_cast<double>(st.utime) * 1e-6, std::hypot(ex, ey));
     } else if (ev->channel == bus::kSimTruthChannel) {

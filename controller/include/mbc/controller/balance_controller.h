@@ -107,6 +107,8 @@ struct BalanceWorkspace {
   JointVector tau = JointVector::Zero();                      ///< clamped output [N m]
 
   // --- state carried across ticks ---
+  bool support_velocity_valid = false;
+  Eigen::Vector3d support_velocity = Eigen::Vector3d::Zero();  ///< filtered mean sole velocity
   bool integrator_valid = false;
   JointVector theta_a = JointVector::Zero();      ///< integrated theta_dd_a, Eq. (17)
   JointVector theta_dot_a = JointVector::Zero();
@@ -116,6 +118,7 @@ struct BalanceWorkspace {
   std::int64_t solver_fallbacks = 0;
 
   // --- scratch ---
+  MassMatrix mass_matrix = MassMatrix::Zero();
   Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 3, kForceCols>> polish{3, kForceCols};
   Eigen::Matrix<double, 6 + kNumJoints, kNv> accel_C;
   Eigen::Matrix<double, 6 + kNumJoints, 1> accel_d;

@@ -28,6 +28,7 @@ struct BalanceParams {
   Eigen::Vector3d gamma12{8, 8, 3};
   Eigen::Vector3d gamma21{20, 20, 20};
   std::optional<double> com_height_m;
+  double support_velocity_cutoff_hz = 5.0;  ///< low-pass on the desired CoM velocity
 
   // Eq. (9)-(11)
   double force_w = 0.1;
@@ -38,6 +39,7 @@ struct BalanceParams {
   double cop_epsilon = 0.01;
   CopSolver cop_solver = CopSolver::kCeres;
   double cop_margin_m = 0.0;
+  double torsion_radius_m = 0.05;  ///< |tau_n| <= mu f_z r
 
   double strategy = 0.0;  ///< Fig. 4: 0 linear priority, 1 angular priority
 
@@ -48,9 +50,9 @@ struct BalanceParams {
   double posture_kp = 100;
   double posture_kd = 20;
 
-  // Eq. (16)-(17)
-  double gamma_p = 200;
-  double gamma_d = 10;
+  // Eq. (16)-(17): Gamma_p = gamma_p diag(M), Gamma_d = gamma_d diag(M)
+  double gamma_p = 100;
+  double gamma_d = 20;
   double tracking_limit_rad = 0.1;  ///< |theta_a - theta| is kept below this (anti-windup)
 
   double stale_period_s = 0.02;

@@ -49,6 +49,9 @@ struct CopFitParams {
   std::array<CopFootGeometry, kNumFeet> feet;  ///< index(Foot): left = 0, right = 1
   double epsilon = 0.01;                       ///< weight of ||eta - eta_d||, Eq. (13)
   double min_normal_force = 1e-3;              ///< a foot with less normal force is unloaded [N]
+  /// |tau_n| <= mu f_z r: the paper writes |tau_n| < mu f_z, which needs a
+  /// length to be a moment; r = 1 m reproduces it literally [m].
+  double torsion_radius = 1.0;
   double kkt_tolerance = 1e-6;                 ///< on the gradient of 1/2 (Eq. 13 cost)
   CopSolver solver = CopSolver::kCeres;
   CopCeresOptions ceres;
