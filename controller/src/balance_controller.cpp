@@ -223,11 +223,19 @@ bool SolveJointAccelerations(const BalanceParams& params, const std::array<bool,
                              BalanceWorkspace* ws) {
   const DynamicsWorkspace& dyn = ws->dynamics;
   const double sw = std::sqrt(params.accel_w), sp = std::sqrt(1 - params.accel_w);
+  // w trades accelerations against accelerations: the momentum rows are
+  // divided by the robot's mass (linear) and by the mean principal moment of
+  // its locked centroidal inertia, A's angular-by-base-angular block
+  // (angular). Unscaled, the momentum rows outweigh the posture rows by about
+  // m^2 and the posture drifts freely in the momentum's null space.
+  const double inertia = dyn.A.block<3, 3>(0, 3).trace() / 3.0;
+  const double sk = sw / inertia, sl = sw / dyn.mass;
   ws->accel_C.setZero();
-  ws->accel_C.topRows<6>() = sw * dyn.A;
+  ws->accel_C.topRows<3>() = sk * dyn.A.topRows<3>();
+  ws->accel_C.middleRows<3>(3) = sl * dyn.A.middleRows<3>(3);
   ws->accel_C.bottomRightCorner<kNumJoints, kNumJoints>().diagonal().setConstant(sp);
-  ws->accel_d.head<3>() = sw * (ws->kdot_admissible - dyn.Adot_v.head<3>());
-  ws->accel_d.segment<3>(3) = sw * (ws->ldot_admissible - dyn.Adot_v.tail<3>());
+  ws->accel_d.head<3>() = sk * (ws->kdot_admissible - dyn.Adot_v.head<3>());
+  ws->accel_d.segment<3>(3) = sl * (ws->ldot_admissible - dyn.Adot_v.tail<3>());
   ws->accel_d.tail<kNumJoints>() = sp * ws->theta_ddot_desired;
   const int n_loaded = (loaded[0] ? 1 : 0) + (loaded[1] ? 1 : 0);
   if (n_loaded == 2) {
@@ -301,7 +309,11 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     *tau = ws->tau;
     return;
   }
-  if (!ws->reference.valid) ResetBalanceReference(model, params, input, ws);
+  // The reference is taken from the first state in contact (the first state
+  // of a run may come before the soles carry load).
+  if (!ws->reference.valid && SupportOf(input) != Support::kNone) {
+    ResetBalanceReference(model, params, input, ws);
+  }
   DynamicsWorkspace& dyn = ws->dynamics;
   UpdateKinematics(model, input.q, input.v, &dyn);
   const double mass = dyn.mass;
@@ -324,7 +336,9 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   ws->cop_result = CopFitResult{};
 
   if (ws->support == Support::kNone) {
-    // In the air: hold the posture by joint PD only.
+    // In the air: hold the posture (the reference's, or this state's before
+    // any contact) by joint PD only.
+    const JointVector theta_hold = ws->reference.valid ? ws->reference.theta_desired : theta;
     ws->ldot_desired.setZero();
     ws->kdot_desired.setZero();
     ws->ldot_admissible = mass * g;
@@ -333,7 +347,7 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     ws->tau_ff.setZero();
     ComputeMassMatrix(model, dyn, &ws->mass_matrix);
     const JointVector inertia = ws->mass_matrix.diagonal().tail<kNumJoints>();
-    ws->tau_fb = inertia.cwiseProduct(params.gamma_p * (ws->reference.theta_desired - theta) -
+    ws->tau_fb = inertia.cwiseProduct(params.gamma_p * (theta_hold - theta) -
                                       params.gamma_d * theta_dot);
     ws->tau = ws->tau_fb;
     ClampTorques(model, &ws->tau, &ws->fault_flags);
