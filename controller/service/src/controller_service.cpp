@@ -169,6 +169,17 @@ void ControllerService::PublishCommand(const lcmt_robot_state& s, std::int8_t mo
   if (n > 0 && lcm_->publish(kCommandChannel, buffer_.data(), static_cast<unsigned>(n)) == 0) {
     counters_.commands_sent.fetch_add(1, std::memory_order_relaxed);
   }
+  // FNV-1a over seq, mode and the torque bytes.
+  auto mix = [this](const void* p, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < size; ++i) {
+      command_hash_ ^= b[i];
+      command_hash_ *= 1099511628211ull;
+    }
+  };
+  mix(&command_.seq, sizeof(command_.seq));
+  mix(&command_.mode, sizeof(command_.mode));
+  mix(command_.tau, sizeof(command_.tau));
 }
 
 void ControllerService::PublishStatus(const lcmt_robot_state& s, double tick_us) {
@@ -334,6 +345,24 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
     if (NowNs() > deadline + period) counters_.deadline_misses.fetch_add(1);
   }
   return 0;
+}
+
+std::string ControllerService::SummaryJson() const {
+  char hash[20];
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(command_hash_));
+  std::ostringstream os;
+  os << "{\"states_received\": " << counters_.states_received
+     << ", \"states_rejected\": " << counters_.states_rejected
+     << ", \"decode_errors\": " << counters_.decode_errors
+     << ", \"commands_sent\": " << counters_.commands_sent
+     << ", \"deadline_misses\": " << counters_.deadline_misses
+     << ", \"safe_mode_entries\": " << counters_.safe_mode_entries
+     << ", \"solver_fallbacks\": " << ws_.solver_fallbacks
+     << ", \"ticks\": " << stats_.count()
+     << ", \"tick_us\": {\"p50\": " << stats_.Quantile(0.5) << ", \"p99\": " << stats_.Quantile(0.99)
+     << ", \"max\": " << stats_.max_us() << "}"
+     << ", \"command_stream_hash\": \"" << hash << "\"}";
+  return os.str();
 }
 
 std::string ControllerService::SummaryLine() const {

@@ -1,6 +1,7 @@
 // mbc-controller: the balance controller as a real-time LCM service.
 #include <csignal>
 #include <cstdlib>
+#include <fstream>
 #include <cstdio>
 #include <string>
 
@@ -64,6 +65,9 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", opt.realtime, "Ask for SCHED_FIFO and mlockall (says what was granted)");
   app.add_option("--cpu", opt.cpu, "Pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", opt.quiet, "No event lines on stderr");
+  std::string summary_file;
+  app.add_option("--summary", summary_file,
+                 "At exit, write counters, tick times and the command-stream hash here (JSON)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -121,6 +125,11 @@ int main(int argc, char** argv) {
     mbc::ControllerService service(model, params, opt, &lcm);
     const int rc = service.Run(&g_stop);
     std::fprintf(stderr, "mbc-controller: %s\n", service.SummaryLine().c_str());
+    if (!summary_file.empty()) {
+      std::ofstream out(summary_file);
+      out << service.SummaryJson() << "\n";
+      if (!out) std::fprintf(stderr, "mbc-controller: cannot write %s\n", summary_file.c_str());
+    }
     return rc;
   } catch (const mbc::ModelError& e) {
     std::fprintf(stderr, "mbc-controller: %s\n", e.what());

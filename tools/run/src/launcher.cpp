@@ -168,13 +168,14 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   const std::string url = opt.lcm_url.empty() ? bus::kDefaultLcmUrl : opt.lcm_url;
   const std::string log_path = (out / "log.lcm").string();
   const std::string sim_summary_path = (out / "sim_summary.json").string();
+  const std::string controller_summary_path = (out / "controller_summary.json").string();
 
   std::vector<std::string> logger_cmd = {opt.logger_exe, "-q", "-f", "--lcm-url=" + url, log_path};
   std::vector<std::string> controller_cmd = {
       opt.controller_exe, "--clock", realtime ? "wall" : "sim", "--lcm-url", url, "--params",
       params_path, "--strategy", sc.controller.strategy, "--friction",
       std::to_string(sc.plates[0].friction) + "," + std::to_string(sc.plates[1].friction),
-      "--run-id", std::to_string(run_id), "--timeout", "10"};
+      "--run-id", std::to_string(run_id), "--timeout", "10", "--summary", controller_summary_path};
   if (sc.controller.mode == ControllerMode::kZeroTorque) {
     controller_cmd.insert(controller_cmd.end(), {"--mode", "zero_torque"});
   }
@@ -278,6 +279,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   // Stop in order: the simulator, then the controller, then the logger
   // (SIGINT makes lcm-logger flush and close the file).
   sim.Stop(SIGTERM, 3.0);
+  // A controller that lost its simulator says so (safe mode) before it stops.
+  if (!failure.empty()) pump(0.2);
   controller.Stop(SIGTERM, 3.0);
   pump(0.2);
   logger.Stop(SIGINT, 5.0);
@@ -297,6 +300,14 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       facts.sim_summary = nlohmann::json::parse(sim_summary);
     } catch (const nlohmann::json::exception&) {
       std::fprintf(stderr, "mbc run: %s is not valid JSON\n", sim_summary_path.c_str());
+    }
+  }
+  std::ifstream controller_summary(controller_summary_path);
+  if (controller_summary) {
+    try {
+      facts.controller_summary = nlohmann::json::parse(controller_summary);
+    } catch (const nlohmann::json::exception&) {
+      std::fprintf(stderr, "mbc run: %s is not valid JSON\n", controller_summary_path.c_str());
     }
   }
   nlohmann::json summary;

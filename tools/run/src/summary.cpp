@@ -165,9 +165,14 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"final_com_error_m", final_err},
       {"min_cop_margin_m", std::isfinite(min_cop_margin) ? min_cop_margin : 0.0},
       {"max_foot_slip_m", max_slip},
-      {"tick_us", {{"p50", Quantile(tick_us, 0.5)}, {"p99", Quantile(tick_us, 0.99)},
-                   {"max", tick_us.empty() ? 0.0 : *std::max_element(tick_us.begin(), tick_us.end())}}},
-      {"deadline_misses", deadline_misses},
+      // The controller's own histogram when it reported one (it sees every
+      // tick; the log may miss a few), else the status messages in the log.
+      {"tick_us", facts.controller_summary.contains("tick_us")
+                      ? facts.controller_summary["tick_us"]
+                      : nlohmann::json{{"p50", Quantile(tick_us, 0.5)}, {"p99", Quantile(tick_us, 0.99)},
+                                       {"max", tick_us.empty() ? 0.0 : *std::max_element(tick_us.begin(), tick_us.end())}}},
+      {"deadline_misses", facts.controller_summary.value("deadline_misses", deadline_misses)},
+      {"command_stream_hash", facts.controller_summary.value("command_stream_hash", std::string())},
       {"commands_late", facts.sim_summary.value("commands_late", 0)},
       {"commands_rejected", facts.sim_summary.value("commands_rejected", 0)},
       {"solver_fallbacks", solver_fallbacks},

@@ -66,6 +66,10 @@ class ControllerService {
   const TickStats& tick_stats() const { return stats_; }
   /// One line with the counters and tick times, for the end of a run.
   std::string SummaryLine() const;
+  /// The same as JSON text, with the FNV-1a hash of every command sent (seq
+  /// and torques, in order), so that two runs can be compared bit for bit.
+  std::string SummaryJson() const;
+  std::uint64_t command_stream_hash() const { return command_hash_; }
 
  private:
   struct StampedState {
@@ -110,6 +114,7 @@ class ControllerService {
   lcmt_robot_state last_state_{};
   std::int64_t last_state_ns_ = 0;
   std::int32_t last_fault_flags_ = 0;
+  std::uint64_t command_hash_ = 14695981039346656037ull;  // FNV-1a offset basis
   ControllerServiceCounters counters_;
   TickStats stats_;
 };

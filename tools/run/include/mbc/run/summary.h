@@ -17,6 +17,7 @@ struct RunFacts {
   double wall_time_s = 0;            ///< [s]
   std::vector<std::pair<double, double>> pushes;  ///< (start, end) of each push [s]
   nlohmann::json sim_summary = nlohmann::json::object();  ///< mbc-sim's --summary file
+  nlohmann::json controller_summary = nlohmann::json::object();  ///< mbc-controller's --summary file
   std::string process_failure;       ///< set when a process died: the reason
 };
 

@@ -1,0 +1,197 @@
+// The paper's experiments end to end: `mbc run` on a private bus (its own
+// network namespace), the simulator, the controller and the logger as
+// separate processes, then summary.json (DESIGN.md contract).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int status = -1;
+  std::string output;
+  nlohmann::json summary;
+};
+
+std::string Scenario(const std::string& name) {
+  return std::string(MBC_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+std::string OutDir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mbc_run_" + name);
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+RunResult RunMbc(const std::string& scenario, const std::string& out, const std::string& extra = "") {
+  RunResult r;
+  const std::string cmd = std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " +
+                          extra + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream in(out + "/summary.json");
+  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
+  return r;
+}
+
+void ExpectContract(const nlohmann::json& s) {
+  for (const char* key : {"scenario", "survived", "fall_reason", "sim_time_s", "wall_time_s",
+                          "ticks", "max_com_error_m", "final_com_error_m", "min_cop_margin_m",
+                          "max_foot_slip_m", "tick_us", "deadline_misses", "commands_late"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  for (const char* key : {"p50", "p99", "max"}) EXPECT_TRUE(s["tick_us"].contains(key)) << key;
+}
+
+TEST(RunScenariosTest, ForwardPushSurvives) {
+  const std::string out = OutDir("forward");
+  const RunResult r = RunMbc(Scenario("forward-push"), out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  ExpectContract(r.summary);
+  EXPECT_TRUE(r.summary["survived"].get<bool>());
+  EXPECT_TRUE(r.summary["fall_reason"].is_null());
+  EXPECT_NEAR(r.summary["sim_time_s"].get<double>(), 6.0, 1e-6);
+  EXPECT_EQ(r.summary["ticks"].get<int>(), 6001);
+  // Double support on still ground: both CoPs inside the soles, feet stay put.
+  EXPECT_GE(r.summary["min_cop_margin_m"].get<double>(), 0.0);
+  EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.005);
+  EXPECT_EQ(r.summary["commands_late"].get<int>(), 0);
+  EXPECT_TRUE(fs::exists(out + "/log.lcm"));
+  // The push moved the CoM, and the controller brought it back towards its
+  // desired point.
+  ASSERT_EQ(r.summary["pushes"].size(), 1u);
+  EXPECT_GT(r.summary["pushes"][0]["peak_com_error_m"].get<double>(), 0.01);
+  EXPECT_LT(r.summary["final_com_error_m"].get<double>(),
+            r.summary["pushes"][0]["peak_com_error_m"].get<double>());
+}
+
+TEST(RunScenariosTest, LateralPushInSingleSupportSurvives) {
+  const std::string out = OutDir("lateral");
+  const RunResult r = RunMbc(Scenario("lateral-push-single-support"), out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(r.summary["survived"].get<bool>());
+}
+
+TEST(RunScenariosTest, WithoutControlTheRobotFallsAndSaysWhy) {
+  const std::string out = OutDir("nocontrol");
+  const RunResult r = RunMbc(Scenario("no-control-falls"), out);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_FALSE(r.summary["survived"].get<bool>());
+  ASSERT_TRUE(r.summary["fall_reason"].is_string());
+  EXPECT_NE(r.summary["fall_reason"].get<std::string>().find("touched"), std::string::npos);
+  EXPECT_NE(r.output.find("FELL"), std::string::npos);
+}
+
+TEST(RunScenariosTest, LockstepRunsAreReproducible) {
+  const RunResult a = RunMbc(Scenario("forward-push"), OutDir("repro_a"));
+  const RunResult b = RunMbc(Scenario("forward-push"), OutDir("repro_b"));
+  ASSERT_EQ(a.status, 0);
+  ASSERT_EQ(b.status, 0);
+  // Every command of both runs, in order, hashed by the controller.
+  ASSERT_FALSE(a.summary["command_stream_hash"].get<std::string>().empty());
+  EXPECT_EQ(a.summary["command_stream_hash"], b.summary["command_stream_hash"]);
+  for (const char* key : {"max_com_error_m", "final_com_error_m", "min_cop_margin_m",
+                          "max_foot_slip_m", "ticks", "sim_time_s"}) {
+    EXPECT_EQ(a.summary[key], b.summary[key]) << key;
+  }
+}
+
+TEST(RunScenariosTest, BadScenarioIsAConfigurationError) {
+  const std::string path = ::testing::TempDir() + "bad_scenario.yaml";
+  std::ofstream(path) << "name: bad\nduration_s: 1.0\nstance: double\nplatez: {}\n";
+  const RunResult r = RunMbc(path, OutDir("bad"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad_scenario.yaml:4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("platez"), std::string::npos) << r.output;
+}
+
+/// Processes whose command line mentions `needle`, other than this one.
+int CountProcesses(const std::string& needle) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (std::stoi(pid) == getpid()) continue;
+    std::ifstream in(e.path() / "cmdline");
+    std::string cmdline((std::istreambuf_iterator<char>(in)), {});
+    if (cmdline.find(needle) != std::string::npos) ++n;
+  }
+  return n;
+}
+
+pid_t FindProcess(const std::string& exe_part, const std::string& needle) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline");
+    std::string cmdline((std::istreambuf_iterator<char>(in)), {});
+    if (cmdline.find(exe_part) != std::string::npos && cmdline.find(needle) != std::string::npos) {
+      return std::stoi(pid);
+    }
+  }
+  return -1;
+}
+
+TEST(RunScenariosTest, KilledSimulatorStopsTheRunCleanly) {
+  // A long copy of the forward push, so that it is still running when killed.
+  const std::string scenario = ::testing::TempDir() + "long_forward_push.yaml";
+  {
+    std::ifstream in(Scenario("forward-push"));
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text = std::regex_replace(text, std::regex("duration_s: 6.0"), "duration_s: 600.0");
+    std::ofstream(scenario) << text;
+  }
+  const std::string out = OutDir("killed");
+  const pid_t launcher = fork();
+  if (launcher == 0) {
+    const std::string log = out + ".out";
+    if (freopen(log.c_str(), "w", stdout) == nullptr) _exit(126);
+    if (freopen(log.c_str(), "a", stderr) == nullptr) _exit(126);
+    execl(MBC_CLI, MBC_CLI, "run", scenario.c_str(), "--out", out.c_str(), "--quiet",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  pid_t sim = -1;
+  for (int i = 0; i < 200 && sim < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    sim = FindProcess("mbc-sim", out);
+  }
+  ASSERT_GT(sim, 0) << "mbc-sim did not start";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(sim, SIGKILL);
+  int st = 0;
+  waitpid(launcher, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 1);
+  std::ifstream in(out + ".out");
+  const std::string output((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(output.find("mbc-sim was killed by signal 9"), std::string::npos) << output;
+  // The controller saw the state stream stop and went to its safe mode.
+  std::ifstream cin(out + "/mbc-controller.log");
+  const std::string clog((std::istreambuf_iterator<char>(cin)), {});
+  EXPECT_NE(clog.find("damping safe mode"), std::string::npos) << clog;
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  EXPECT_FALSE(summary["survived"].get<bool>());
+  // No process of the run is left behind.
+  EXPECT_EQ(CountProcesses(out), 0);
+}
+
+}  // namespace
