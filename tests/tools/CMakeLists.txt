@@ -8,3 +8,7 @@ mbc_test(run_scenarios_test SOURCES run_scenarios_test.cpp LIBS nlohmann_json::n
 target_compile_definitions(run_scenarios_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(run_scenarios_test mbc mbc-sim mbc-controller)
 set_tests_properties(${run_scenarios_test_TESTS} PROPERTIES RUN_SERIAL TRUE)
+mbc_test(push_test SOURCES push_test.cpp LIBS mbc_push)
+target_compile_definitions(push_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
+add_dependencies(push_test mbc mbc-sim mbc-controller)
+set_tests_properties(${push_test_TESTS} PROPERTIES RUN_SERIAL TRUE)

@@ -11,6 +11,7 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/run/launcher.h"
+#include "cmd_push.h"
 
 namespace {
 
@@ -100,6 +101,8 @@ int main(int argc, char** argv) {
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 
+  mbc::cli::PushCommand push(&app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -108,6 +111,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (push.parsed()) return push.Execute();
     if (run->parsed()) {
       std::signal(SIGINT, OnInterrupt);
       std::signal(SIGTERM, OnInterrupt);

@@ -1,0 +1,117 @@
+// mbc push against a live `mbc run` (joined through the bus name it prints),
+// and push scripts with errors that name the line.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "mbc/push/push_script.h"
+
+namespace {
+
+std::string RunCli(const std::string& args, int* status) {
+  std::string out;
+  FILE* p = popen((std::string(MBC_CLI) + " " + args + " 2>&1").c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  const int st = pclose(p);
+  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return out;
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(PushScriptTest, ParsesScenarioStyleEntries) {
+  const std::string path = Write("pushes.yaml",
+                                 "pushes:\n"
+                                 "  - {start_s: 2.0, duration_s: 0.1, force_n: [100, 0, 0], body: torso}\n"
+                                 "  - {force_n: [0, -50, 0], point_m: [0, 0, 0.3]}\n");
+  const auto pushes = mbc::push::LoadPushScript(path);
+  ASSERT_EQ(pushes.size(), 2u);
+  EXPECT_EQ(pushes[0].start_s, 2.0);
+  EXPECT_EQ(pushes[0].force_n[0], 100.0);
+  EXPECT_EQ(pushes[1].start_s, -1.0) << "no start: on receipt";
+  EXPECT_EQ(pushes[1].point_m[2], 0.3);
+  EXPECT_EQ(pushes[1].body, "torso");
+}
+
+TEST(PushScriptTest, ErrorsNameLineKeyAndValue) {
+  const std::string bad_key = Write("bad_key.yaml",
+                                    "pushes:\n"
+                                    "  - {start_s: 1.0, force_n: [1, 0, 0]}\n"
+                                    "  - {forse_n: [1, 0, 0]}\n");
+  int status = -1;
+  std::string out = RunCli("push --bus host --script " + bad_key, &status);
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(out.find(bad_key + ":3: pushes[1].forse_n: unknown key"), std::string::npos) << out;
+
+  const std::string bad_value = Write("bad_value.yaml", "pushes:\n  - {force_n: [1, 0, 0], duration_s: -0.1}\n");
+  out = RunCli("push --bus host --script " + bad_value, &status);
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(out.find(bad_value + ":2: pushes[0].duration_s: -0.1: must be positive"), std::string::npos) << out;
+
+  const std::string not_number = Write("not_number.yaml", "pushes:\n  - {force_n: [1, x, 0]}\n");
+  out = RunCli("push --bus host --script " + not_number, &status);
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(out.find(not_number + ":2: pushes[0].force_n: x: expected a finite number"), std::string::npos) << out;
+}
+
+TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
+  // A long lockstep forward push, run in the background.
+  const std::string scenario = ::testing::TempDir() + "push_live.yaml";
+  {
+    std::ifstream in(std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text = std::regex_replace(text, std::regex("duration_s: 6.0"), "duration_s: 300.0");
+    std::ofstream(scenario) << text;
+  }
+  const std::string out_dir = ::testing::TempDir() + "push_live_run";
+  const std::string log = out_dir + ".out";
+  std::filesystem::remove_all(out_dir);
+  const pid_t run = fork();
+  if (run == 0) {
+    if (freopen(log.c_str(), "w", stdout) == nullptr || freopen(log.c_str(), "a", stderr) == nullptr) _exit(126);
+    execl(MBC_CLI, MBC_CLI, "run", scenario.c_str(), "--out", out_dir.c_str(), "--quiet",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // The launcher prints the bus to join.
+  std::string bus;
+  for (int i = 0; i < 200 && bus.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    std::smatch m;
+    if (std::regex_search(text, m, std::regex("private bus (\\S+);"))) bus = m[1];
+  }
+  ASSERT_FALSE(bus.empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  int status = -1;
+  std::string out = RunCli("push --bus " + bus + " --force 30,0,0 --duration 0.05", &status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("accepted"), std::string::npos) << out;
+  out = RunCli("push --bus " + bus + " --body no_such_link --force 30,0,0", &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("rejected"), std::string::npos) << out;
+  kill(run, SIGINT);
+  int st = 0;
+  waitpid(run, &st, 0);
+  EXPECT_TRUE(WIFEXITED(st)) << "the launcher stops on Ctrl-C";
+}
+
+}  // namespace

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mbc::push {
+
+/// A bad push script; what() reads "FILE:LINE: KEY: VALUE: reason".
+class PushScriptError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One push for the simulator to apply (lcmt_push_request).
+struct PushSpec {
+  std::string body = "torso";            ///< URDF link name
+  std::array<double, 3> force_n{0, 0, 0};  ///< world axes [N]
+  std::array<double, 3> point_m{0, 0, 0};  ///< body frame [m]
+  double start_s = -1;                   ///< simulation time; negative = on receipt [s]
+  double duration_s = 0.1;               ///< [s]
+};
+
+/// Parses a push script:
+///   pushes:
+///     - {start_s: 2.0, duration_s: 0.1, force_n: [100, 0, 0], body: torso, point_m: [0, 0, 0]}
+/// (the keys of a scenario's pushes). Unknown keys and bad values are errors
+/// naming the file, line, key and value.
+std::vector<PushSpec> LoadPushScript(const std::string& path);
+
+/// Checks one push (finite force and point, positive duration, a body name).
+/// Returns an empty string when it is fine, else the reason.
+std::string CheckPush(const PushSpec& p);
+
+}  // namespace mbc::push
