@@ -28,7 +28,7 @@ strategy: 0.0                   # Fig. 4: 0 = linear momentum priority (paper), 
 joint_accelerations:            # Eq. (14)-(15)
   w: 0.9                        # weight of the momentum objective against the posture objective [-]
   foot_kp: 400                  # kp of Eq. (15) [1/s^2]
-  foot_kd: 40                   # kd of Eq. (15) [1/s]
+  foot_kd: 0                     # kd of Eq. (15) [1/s]; 0: a loaded foot is damped by its support, and damping its rocking through the constraint drove a 67 Hz limit cycle
   posture_kp: 100               # desired joint accelerations theta_dd_d = kp (theta_d - theta) - kd theta_dot [1/s^2]
   posture_kd: 20                # [1/s]
 

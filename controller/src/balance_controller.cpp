@@ -35,14 +35,17 @@ bool Loaded(Support s, Foot f) {
   return false;
 }
 
-/// Sole-origin velocity of a foot, world [m/s].
-Eigen::Vector3d SoleVelocity(const FootKinematics& fk) {
-  return fk.V_WA.tail<3>() +
-         fk.V_WA.head<3>().cross(fk.X_WS.translation() - fk.X_WA.translation());
+/// Velocity of the foot point at p_W, world [m/s].
+Eigen::Vector3d PointVelocity(const FootKinematics& fk, const Eigen::Vector3d& p_W) {
+  return fk.V_WA.tail<3>() + fk.V_WA.head<3>().cross(p_W - fk.X_WA.translation());
 }
 
-/// Mid-point and mean velocity of the loaded soles.
-void SupportCentre(const DynamicsWorkspace& dyn, Support s, Eigen::Vector3d* p,
+/// Mid-point of the loaded soles, and the mean velocity of their contact
+/// points (each foot's CoP of the previous tick): the foot point that stays
+/// on the support, so that a foot rocking on its CoP does not read as a
+/// moving support.
+void SupportCentre(const DynamicsWorkspace& dyn, Support s,
+                   const std::array<Eigen::Vector3d, kNumFeet>& p_W_contact, Eigen::Vector3d* p,
                    Eigen::Vector3d* v) {
   p->setZero();
   v->setZero();
@@ -50,7 +53,7 @@ void SupportCentre(const DynamicsWorkspace& dyn, Support s, Eigen::Vector3d* p,
   for (Foot f : kFeet) {
     if (!Loaded(s, f)) continue;
     *p += dyn.feet[index(f)].X_WS.translation();
-    *v += SoleVelocity(dyn.feet[index(f)]);
+    *v += PointVelocity(dyn.feet[index(f)], p_W_contact[index(f)]);
     ++n;
   }
   if (n > 0) {
@@ -290,7 +293,9 @@ void ResetBalanceReference(const RobotModel& model, const BalanceParams& params,
   ref.theta_desired = input.q.tail<kNumJoints>();
   Eigen::Vector3d p_mid, v_mid;
   const Support s = SupportOf(input);
-  SupportCentre(ws->dynamics, s == Support::kNone ? Support::kDouble : s, &p_mid, &v_mid);
+  for (Foot f : kFeet) ws->contact_point_W[index(f)] = ws->dynamics.feet[index(f)].X_WS.translation();
+  SupportCentre(ws->dynamics, s == Support::kNone ? Support::kDouble : s, ws->contact_point_W,
+                &p_mid, &v_mid);
   ref.com_height =
       params.com_height_m ? *params.com_height_m : ws->dynamics.p_WCom.z() - p_mid.z();
   for (Foot f : kFeet) ref.R_WA_desired[index(f)] = ws->dynamics.feet[index(f)].X_WA.linear();
@@ -329,6 +334,13 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   ws->support = SupportOf(input);
   std::array<bool, kNumFeet> loaded{};
   for (Foot f : kFeet) loaded[index(f)] = Loaded(ws->support, f);
+  // The contact point of each foot for the support velocity: last tick's CoP
+  // when the foot was loaded, else its sole centre.
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const bool usable = ws->feet[i].loaded && ws->feet[i].cop_W.allFinite();
+    ws->contact_point_W[i] = usable ? ws->feet[i].cop_W : dyn.feet[i].X_WS.translation();
+  }
   for (FootOutput& fo : ws->feet) fo = FootOutput{};
   ws->rho.setZero(0);
   ws->Phi.resize(0, 0);
@@ -359,7 +371,7 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
 
   // Desired CoM: over the mid-point of the loaded soles, moving with them.
   Eigen::Vector3d p_mid, v_mid;
-  SupportCentre(dyn, ws->support, &p_mid, &v_mid);
+  SupportCentre(dyn, ws->support, ws->contact_point_W, &p_mid, &v_mid);
   ws->p_WCom_desired = p_mid + Eigen::Vector3d(0, 0, ws->reference.com_height);
   // The soles' kinematic velocity carries every joint's vibration; the
   // support itself moves slowly, so the desired CoM velocity is low-passed.

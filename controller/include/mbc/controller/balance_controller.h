@@ -107,6 +107,8 @@ struct BalanceWorkspace {
   JointVector tau = JointVector::Zero();                      ///< clamped output [N m]
 
   // --- state carried across ticks ---
+  std::array<Eigen::Vector3d, kNumFeet> contact_point_W{Eigen::Vector3d::Zero(),
+                                                         Eigen::Vector3d::Zero()};
   bool support_velocity_valid = false;
   Eigen::Vector3d support_velocity = Eigen::Vector3d::Zero();  ///< filtered mean sole velocity
   bool integrator_valid = false;

@@ -46,7 +46,7 @@ struct BalanceParams {
   // Eq. (14)-(15)
   double accel_w = 0.9;
   double foot_kp = 400;
-  double foot_kd = 40;
+  double foot_kd = 0;
   double posture_kp = 100;
   double posture_kd = 20;
 
