@@ -160,7 +160,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"sim_time_s", sim_time},
       {"wall_time_s", facts.wall_time_s},
       {"real_time_factor", facts.wall_time_s > 0 ? sim_time / facts.wall_time_s : 0.0},
-      {"ticks", commands},
+      // Ticks as the controller counted them (the log may have missed some).
+      {"ticks", facts.controller_summary.value("commands_sent", commands)},
       {"max_com_error_m", max_err},
       {"final_com_error_m", final_err},
       {"min_cop_margin_m", std::isfinite(min_cop_margin) ? min_cop_margin : 0.0},
@@ -179,7 +180,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"states_rejected", states_rejected},
       {"min_trunk_height_ratio", min_trunk_ratio > 1e8 ? 1.0 : min_trunk_ratio},
       {"pushes", pushes},
-      {"log", {{"messages", channels}, {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors}}},
+      {"log", {{"messages", channels}, {"commands", commands}, {"states", states},
+               {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors}}},
   };
   return out;
 }
