@@ -111,6 +111,7 @@ struct Child {
 struct Listener {
   double sim_time = 0;
   bool controller_started = false;
+  bool collecting = true;  ///< false once the run has ended (the shutdown is not news)
   std::vector<std::string> sim_messages;
   void OnTruth(const lcm::ReceiveBuffer* r, const std::string&) {
     lcmt_sim_truth t{};
@@ -120,7 +121,9 @@ struct Listener {
     lcmt_text_status e;
     if (!bus::DecodeExact(r->data, r->data_size, &e)) return;
     if (e.source == "mbc-controller" && e.text.rfind("started", 0) == 0) controller_started = true;
-    if (e.level >= lcmt_text_status::LEVEL_WARNING) sim_messages.push_back(e.source + ": " + e.text);
+    if (collecting && e.level >= lcmt_text_status::LEVEL_WARNING) {
+      sim_messages.push_back(e.source + ": " + e.text);
+    }
   }
 };
 
@@ -275,6 +278,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   }
   if (!opt.quiet && tty) std::fprintf(stderr, "\n");
   const double wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  if (failure.empty()) heard.collecting = false;
 
   // Stop in order: the simulator, then the controller, then the logger
   // (SIGINT makes lcm-logger flush and close the file).
