@@ -112,6 +112,7 @@ struct Listener {
   double sim_time = 0;
   bool controller_started = false;
   bool collecting = true;  ///< false once the run has ended (the shutdown is not news)
+  double end_time = 1e300;  ///< the scenario's end [s]
   std::vector<std::string> sim_messages;
   void OnTruth(const lcm::ReceiveBuffer* r, const std::string&) {
     lcmt_sim_truth t{};
@@ -121,7 +122,8 @@ struct Listener {
     lcmt_text_status e;
     if (!bus::DecodeExact(r->data, r->data_size, &e)) return;
     if (e.source == "mbc-controller" && e.text.rfind("started", 0) == 0) controller_started = true;
-    if (collecting && e.level >= lcmt_text_status::LEVEL_WARNING) {
+    const bool finished = sim_time >= end_time;
+    if (collecting && !finished && e.level >= lcmt_text_status::LEVEL_WARNING) {
       sim_messages.push_back(e.source + ": " + e.text);
     }
   }
@@ -222,6 +224,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     return kRunConfigError;
   }
   Listener heard;
+  heard.end_time = sc.duration_s - 1.5 * sc.control_period_s;
   lcm.subscribe(bus::kSimTruthChannel, &Listener::OnTruth, &heard);
   lcm.subscribe(bus::kControllerEventsChannel, &Listener::OnEvent, &heard);
   lcm.subscribe(bus::kSimStatusChannel, &Listener::OnEvent, &heard);
