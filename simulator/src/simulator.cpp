@@ -569,7 +569,14 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   m.LoadUrdf(path);
   if (config.visualize) {
     m.system.setUseUniformBackground(true);
-    m.viz = std::make_unique<SimTK::Visualizer>(m.system);
+    try {
+      m.viz = std::make_unique<SimTK::Visualizer>(m.system);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(
+          std::string("cannot start Simbody's visualizer (simbody-visualizer_d next to the "
+                      "executable; is DISPLAY set?): ") +
+          e.what());
+    }
   }
   State state = m.system.realizeTopology();
   m.system.realizeModel(state);
