@@ -2,8 +2,8 @@
 // MBC_SIM_TRUTH every control period, applies MBC_COMMAND, takes pushes from
 // the scenario and MBC_PUSH, reports on MBC_SIM_STATUS (docs/simulator.md).
 
-#include <lcm/lcm-cpp.hpp>
 #include <time.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -53,7 +53,7 @@ void OnSignal(int) { g_stop = true; }
 
 // A decoded command, copied out of the LCM handler.
 struct CommandMail {
-  bool valid = false;       // "no message yet" is explicit
+  bool valid = false;  // "no message yet" is explicit
   int64_t run_id = 0;
   int64_t seq = -1;
   double tau[kNumJoints] = {};
@@ -327,8 +327,8 @@ class SimProcess {
       const auto wait_start = std::chrono::steady_clock::now();
       bool answered = false;
       while (!g_stop && !answered) {
-        const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                            wait_start).count();
+        const double waited =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wait_start).count();
         if (waited >= opt_.command_timeout) break;
         CommandMail c;
         // Short slices so that a signal ends the wait promptly.
@@ -450,12 +450,12 @@ class SimProcess {
     });
     const double duration = opt_.duration > 0.0 ? opt_.duration : scenario_.duration_s;
     const bool lockstep = opt_.clock.empty() ? scenario_.clock == mbc::ClockMode::kLockstep
-                                              : opt_.clock == "lockstep";
+                                             : opt_.clock == "lockstep";
     Status(mbc::lcmt_text_status::LEVEL_INFO, kCodeStarted,
            "scenario " + scenario_.name + ", run_id " + std::to_string(opt_.run_id) + ", " +
                (lockstep ? "lockstep" : "realtime") + ", period " +
-               std::to_string(sim_.control_period()) + " s, duration " +
-               std::to_string(duration) + " s, integrator " + sim_.integrator_name());
+               std::to_string(sim_.control_period()) + " s, duration " + std::to_string(duration) +
+               " s, integrator " + sim_.integrator_name());
     const auto t0 = std::chrono::steady_clock::now();
     int rc = lockstep ? RunLockstep(duration) : RunRealtime(duration);
     wall_time_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -536,8 +536,9 @@ class SimProcess {
 
 int main(int argc, char** argv) {
   Options opt;
-  CLI::App app{"mbc-sim: Simbody simulator of the mbc biped (publishes MBC_STATE, "
-               "MBC_SIM_TRUTH; applies MBC_COMMAND; takes MBC_PUSH)"};
+  CLI::App app{
+      "mbc-sim: Simbody simulator of the mbc biped (publishes MBC_STATE, "
+      "MBC_SIM_TRUTH; applies MBC_COMMAND; takes MBC_PUSH)"};
   app.add_option("scenario", opt.scenario, "scenario YAML file")->required();
   app.add_option("--clock", opt.clock, "override the scenario clock")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -566,7 +567,8 @@ int main(int argc, char** argv) {
   }
   if (opt.run_id == 0) {
     std::random_device rd;
-    opt.run_id = static_cast<int64_t>((static_cast<uint64_t>(rd()) << 20) ^ rd()) & 0x7fffffffffffLL;
+    opt.run_id =
+        static_cast<int64_t>((static_cast<uint64_t>(rd()) << 20) ^ rd()) & 0x7fffffffffffLL;
     if (opt.run_id == 0) opt.run_id = 1;
   }
   if (opt.lcm_url.empty()) {
@@ -587,8 +589,8 @@ int main(int argc, char** argv) {
       const mbc::PushSpec& ps = scenario.pushes[i];
       std::string why;
       if (!sim->SchedulePushOnLink(mbc::sim::LinkPushFromSpec(ps), &why)) {
-        throw std::runtime_error(opt.scenario + ": pushes[" + std::to_string(i) + "].body: " +
-                                 ps.body + ": " + why);
+        throw std::runtime_error(opt.scenario + ": pushes[" + std::to_string(i) +
+                                 "].body: " + ps.body + ": " + why);
       }
     }
   } catch (const std::exception& e) {

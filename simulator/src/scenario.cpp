@@ -28,7 +28,8 @@ class Parser {
 
   [[noreturn]] void Missing(const YAML::Node& parent, const std::string& key) const {
     std::ostringstream os;
-    os << file_ << ":" << (parent.Mark().line + 1) << ": " << key << ": (missing): missing required key";
+    os << file_ << ":" << (parent.Mark().line + 1) << ": " << key
+       << ": (missing): missing required key";
     throw ScenarioError(os.str());
   }
 
@@ -101,8 +102,8 @@ class Parser {
     }
     const std::string axis_key = Join(prefix, "axis");
     m.axis = Vec3(node["axis"], axis_key);
-    const double norm = std::sqrt(m.axis[0] * m.axis[0] + m.axis[1] * m.axis[1] +
-                                  m.axis[2] * m.axis[2]);
+    const double norm =
+        std::sqrt(m.axis[0] * m.axis[0] + m.axis[1] * m.axis[1] + m.axis[2] * m.axis[2]);
     if (!(norm > 1e-12)) Fail(node["axis"], axis_key, "must not be the zero vector");
     for (double& a : m.axis) a /= norm;
     m.amplitude_m = Number(node["amplitude_m"], Join(prefix, "amplitude_m"));
@@ -120,7 +121,8 @@ class Parser {
     for (const char* k : {"roll_deg", "pitch_deg"}) {
       if (!node[k]) continue;
       const double deg = Number(node[k], Join(prefix, k));
-      if (std::abs(deg) > kMaxInclineDeg) Fail(node[k], Join(prefix, k), "incline must be within +-45 deg");
+      if (std::abs(deg) > kMaxInclineDeg)
+        Fail(node[k], Join(prefix, k), "incline must be within +-45 deg");
       (std::string(k) == "roll_deg" ? p.roll_deg : p.pitch_deg) = deg;
     }
     // The tilt of the plate normal from vertical: cos(tilt) = cos(roll) cos(pitch).
@@ -128,8 +130,9 @@ class Parser {
         std::acos(std::cos(p.roll_deg * kPi / 180.0) * std::cos(p.pitch_deg * kPi / 180.0)) *
         180.0 / kPi;
     if (tilt_deg > kMaxInclineDeg + 1e-9) {
-      Fail(node, prefix, "combined incline of roll and pitch " + std::to_string(tilt_deg) +
-                             " deg exceeds 45 deg");
+      Fail(
+          node, prefix,
+          "combined incline of roll and pitch " + std::to_string(tilt_deg) + " deg exceeds 45 deg");
     }
     if (node["friction"]) {
       p.friction = Number(node["friction"], Join(prefix, "friction"));
@@ -189,8 +192,9 @@ class Parser {
 
   Scenario Parse(const YAML::Node& root) const {
     if (!root.IsMap()) Fail(root, "(document)", "a scenario must be a mapping");
-    CheckKeys(root, "", {"name", "duration_s", "clock", "stance", "control_period_s", "plates",
-                         "pushes", "controller"});
+    CheckKeys(root, "",
+              {"name", "duration_s", "clock", "stance", "control_period_s", "plates", "pushes",
+               "controller"});
     for (const char* required : {"name", "duration_s"}) {
       if (!root[required]) Missing(root, required);
     }
@@ -277,9 +281,12 @@ const char* ToString(ClockMode clock) {
 
 const char* ToString(Stance stance) {
   switch (stance) {
-    case Stance::kDouble: return "double";
-    case Stance::kLeft: return "left";
-    case Stance::kRight: return "right";
+    case Stance::kDouble:
+      return "double";
+    case Stance::kLeft:
+      return "left";
+    case Stance::kRight:
+      return "right";
   }
   return "double";
 }

@@ -43,15 +43,15 @@ Vec3 RotationVector(const Rotation& R) {
 // Link data gathered from the URDF.
 struct LinkInfo {
   std::string name;
-  int body = -1;        // lumped Simbody body index
-  Transform X_BL;       // link frame in its body's frame
+  int body = -1;   // lumped Simbody body index
+  Transform X_BL;  // link frame in its body's frame
 };
 
 // A movable body: the floating base or the child of a revolute joint.
 struct BodyInfo {
   std::string name;
   int parent = -1;
-  Transform X_PJ;       // joint frame in the parent body's frame
+  Transform X_PJ;  // joint frame in the parent body's frame
   Vec3 axis_J{0, 0, 1};
   double damping = 0.0;
   double effort = 0.0;
@@ -71,12 +71,12 @@ class ActuationForce : public SimTK::Force::Custom::Implementation {
 
   explicit ActuationForce(const SimTK::SimbodyMatterSubsystem& matter) : matter_(matter) {}
 
-  void calcForce(const State& state, SimTK::Vector_<SpatialVec>& body_forces,
-                 SimTK::Vector_<Vec3>&, SimTK::Vector& mobility_forces) const override {
+  void calcForce(const State& state, SimTK::Vector_<SpatialVec>& body_forces, SimTK::Vector_<Vec3>&,
+                 SimTK::Vector& mobility_forces) const override {
     for (int i = 0; i < kNumJoints; ++i) {
       if (!joints_[i].isValid()) continue;
-      matter_.getMobilizedBody(joints_[i]).applyOneMobilityForce(state, 0, tau_[i],
-                                                                mobility_forces);
+      matter_.getMobilizedBody(joints_[i])
+          .applyOneMobilityForce(state, 0, tau_[i], mobility_forces);
     }
     for (int i = 0; i < num_active_; ++i) {
       matter_.getMobilizedBody(active_[i].body)
@@ -113,10 +113,14 @@ bool ParseIntegratorKind(const std::string& text, IntegratorKind* kind) {
 
 const char* ToString(IntegratorKind kind) {
   switch (kind) {
-    case IntegratorKind::kCPodes: return "cpodes";
-    case IntegratorKind::kSemiExplicitEuler2: return "semi-explicit-euler2";
-    case IntegratorKind::kRungeKuttaMerson: return "rk-merson";
-    case IntegratorKind::kRungeKutta3: return "rk3";
+    case IntegratorKind::kCPodes:
+      return "cpodes";
+    case IntegratorKind::kSemiExplicitEuler2:
+      return "semi-explicit-euler2";
+    case IntegratorKind::kRungeKuttaMerson:
+      return "rk-merson";
+    case IntegratorKind::kRungeKutta3:
+      return "rk3";
   }
   return "cpodes";
 }
@@ -131,14 +135,14 @@ SimConfig ConfigFromScenario(const Scenario& scenario) {
 
 struct Simulator::Impl {
   SimConfig config;
-  std::vector<LinkInfo> links;        // URDF document order
-  std::vector<BodyInfo> bodies;       // 0 = base, then one per joint in model order
+  std::vector<LinkInfo> links;   // URDF document order
+  std::vector<BodyInfo> bodies;  // 0 = base, then one per joint in model order
   std::vector<std::string> body_names;
   std::vector<std::string> link_names;
   std::vector<std::string> joint_names;
   std::array<double, kNumJoints> effort{};
   std::array<int, 2> sole_link{{-1, -1}};
-  std::array<Transform, 2> X_BS;      // sole frame in its body frame
+  std::array<Transform, 2> X_BS;  // sole frame in its body frame
   std::array<int, 2> sole_body{{-1, -1}};
 
   SimTK::MultibodySystem system;
@@ -146,8 +150,8 @@ struct Simulator::Impl {
   SimTK::GeneralForceSubsystem forces{system};
   std::vector<MobilizedBody> mobods;  // per body
   std::array<MobilizedBody, 2> plates;
-  PointContactForce* contact = nullptr;   // owned by the Force::Custom handle
-  ActuationForce* actuation = nullptr;    // owned by the Force::Custom handle
+  PointContactForce* contact = nullptr;  // owned by the Force::Custom handle
+  ActuationForce* actuation = nullptr;   // owned by the Force::Custom handle
   std::unique_ptr<SimTK::Integrator> integ;
   std::unique_ptr<SimTK::Visualizer> viz;
   mutable std::vector<ContactSample> samples;
@@ -158,7 +162,7 @@ struct Simulator::Impl {
   bool failed = false;
   double t0 = 0.0;
   double trunk_height0 = 0.0;
-  std::array<Vec3, 2> sole_p_P0;      // sole origin in its plate frame at start
+  std::array<Vec3, 2> sole_p_P0;  // sole origin in its plate frame at start
   double next_viz_time = 0.0;
 
   void LoadUrdf(const std::string& path);
@@ -266,14 +270,14 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     if (!l->inertial) continue;
     const urdf::Inertial& in_l = *l->inertial;
     const Transform X_BI = li.X_BL * ToTransform(in_l.origin);
-    SimTK::Mat33 I_c(in_l.ixx, in_l.ixy, in_l.ixz, in_l.ixy, in_l.iyy, in_l.iyz, in_l.ixz,
-                     in_l.iyz, in_l.izz);
+    SimTK::Mat33 I_c(in_l.ixx, in_l.ixy, in_l.ixz, in_l.ixy, in_l.iyy, in_l.iyz, in_l.ixz, in_l.iyz,
+                     in_l.izz);
     const SimTK::Mat33 R = X_BI.R().asMat33();
     const Vec3 c = X_BI.p();
-    const SimTK::Mat33 shift = in_l.mass * (SimTK::dot(c, c) * SimTK::Mat33(1) -
-                                            SimTK::Mat33(c[0] * c[0], c[0] * c[1], c[0] * c[2],
-                                                         c[1] * c[0], c[1] * c[1], c[1] * c[2],
-                                                         c[2] * c[0], c[2] * c[1], c[2] * c[2]));
+    const SimTK::Mat33 shift =
+        in_l.mass * (SimTK::dot(c, c) * SimTK::Mat33(1) -
+                     SimTK::Mat33(c[0] * c[0], c[0] * c[1], c[0] * c[2], c[1] * c[0], c[1] * c[1],
+                                  c[1] * c[2], c[2] * c[0], c[2] * c[1], c[2] * c[2]));
     BodyInfo& b = bodies[li.body];
     b.mass += in_l.mass;
     b.first_moment += in_l.mass * c;
@@ -300,7 +304,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
       bodies.size());
   for (std::size_t i = 0; i < links.size(); ++i) {
     const urdf::LinkConstSharedPtr l = model->getLink(links[i].name);
-    const int foot = (static_cast<int>(i) == sole_link[0]) ? 0
+    const int foot = (static_cast<int>(i) == sole_link[0])   ? 0
                      : (static_cast<int>(i) == sole_link[1]) ? 1
                                                              : -1;
     for (const urdf::CollisionSharedPtr& col : l->collision_array) {
@@ -312,7 +316,8 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
         decorations[links[i].body].push_back({X_BG, SimTK::DecorativeBrick(h)});
         for (int sz = -1; sz <= (foot >= 0 ? -1 : 1); sz += 2) {  // a sole: bottom face only
           for (int sx = -1; sx <= 1; sx += 2)
-            for (int sy = -1; sy <= 1; sy += 2) corners_G.push_back(Vec3(sx * h[0], sy * h[1], sz * h[2]));
+            for (int sy = -1; sy <= 1; sy += 2)
+              corners_G.push_back(Vec3(sx * h[0], sy * h[1], sz * h[2]));
         }
       } else if (col->geometry->type == urdf::Geometry::CYLINDER) {
         const auto cyl = std::dynamic_pointer_cast<urdf::Cylinder>(col->geometry);
@@ -348,11 +353,10 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     const BodyInfo& bi = bodies[b];
     const Vec3 com = bi.first_moment / bi.mass;
-    SimTK::Body::Rigid body(
-        SimTK::MassProperties(bi.mass, com, SimTK::Inertia(bi.inertia_origin)));
+    SimTK::Body::Rigid body(SimTK::MassProperties(bi.mass, com, SimTK::Inertia(bi.inertia_origin)));
     for (auto& d : decorations[b]) {
-      body.addDecoration(d.first, d.second.setColor(b == 0 ? Vec3(0.8, 0.7, 0.5)
-                                                           : Vec3(0.6, 0.6, 0.6)));
+      body.addDecoration(d.first,
+                         d.second.setColor(b == 0 ? Vec3(0.8, 0.7, 0.5) : Vec3(0.6, 0.6, 0.6)));
     }
     if (b == 0) {
       mobods.push_back(MobilizedBody::Free(matter.updGround(), Transform(), body, Transform()));
@@ -360,8 +364,8 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
       // Pin rotates about z of its frames: align z with the URDF axis.
       const Rotation R_JF(SimTK::UnitVec3(bi.axis_J), SimTK::ZAxis);
       MobilizedBody& parent = mobods[bi.parent];
-      mobods.push_back(MobilizedBody::Pin(parent, bi.X_PJ * Transform(R_JF), body,
-                                          Transform(R_JF)));
+      mobods.push_back(
+          MobilizedBody::Pin(parent, bi.X_PJ * Transform(R_JF), body, Transform(R_JF)));
     }
   }
   for (ContactPoint& p : points) p.body = mobods[p.body].getMobilizedBodyIndex();
@@ -409,7 +413,8 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     }
   }
   actuation = new ActuationForce(matter);
-  for (int i = 0; i < kNumJoints; ++i) actuation->joints_[i] = mobods[i + 1].getMobilizedBodyIndex();
+  for (int i = 0; i < kNumJoints; ++i)
+    actuation->joints_[i] = mobods[i + 1].getMobilizedBodyIndex();
   SimTK::Force::Custom(forces, actuation);
   if (config.contact) {
     contact = new PointContactForce(matter, config.contact_params, planes, points);
@@ -521,9 +526,9 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
 
   // Initial guess: legs bent, trunk above the support.
   for (int f = 0; f < 2; ++f) {
-    mobods[3 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);   // hip pitch
-    mobods[4 + 6 * f].setOneQ(*state, 0, config.initial_knee_rad);          // knee
-    mobods[5 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);   // ankle pitch
+    mobods[3 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);  // hip pitch
+    mobods[4 + 6 * f].setOneQ(*state, 0, config.initial_knee_rad);         // knee
+    mobods[5 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);  // ankle pitch
   }
   mobods[0].setQToFitTransform(*state, Transform(Vec3(0, 0, support[2] + 0.9)));
 
@@ -653,7 +658,8 @@ bool Simulator::Step() {
   // Drop finished pushes.
   int kept = 0;
   for (int i = 0; i < m.num_pending; ++i) {
-    if (m.pending[i].start_s + m.pending[i].duration_s > t + kTimeEps) m.pending[kept++] = m.pending[i];
+    if (m.pending[i].start_s + m.pending[i].duration_s > t + kTimeEps)
+      m.pending[kept++] = m.pending[i];
   }
   m.num_pending = kept;
   try {
@@ -723,9 +729,9 @@ bool Simulator::SchedulePushOnLink(const LinkPush& push, std::string* why) {
   }
   Push p;
   p.body = link->body;
-  const Vec3 point_B = push.at_com ? m.bodies[link->body].first_moment / m.bodies[link->body].mass
-                                   : link->X_BL * Vec3(push.point_L[0], push.point_L[1],
-                                                       push.point_L[2]);
+  const Vec3 point_B = push.at_com
+                           ? m.bodies[link->body].first_moment / m.bodies[link->body].mass
+                           : link->X_BL * Vec3(push.point_L[0], push.point_L[1], push.point_L[2]);
   for (int i = 0; i < 3; ++i) p.point_B[i] = point_B[i];
   p.force_W = push.force_W;
   p.start_s = push.start_s;

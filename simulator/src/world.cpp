@@ -23,9 +23,8 @@ SimTK::Rotation PlateRotation(const PlateSpec& plate) {
   return R_pitch * R_roll;
 }
 
-SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter,
-                                     const PlateSpec& plate, const SimTK::Vec3& p_W0,
-                                     const ContactParams& params) {
+SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter, const PlateSpec& plate,
+                                     const SimTK::Vec3& p_W0, const ContactParams& params) {
   // The plate is prescribed: its mass only matters for bookkeeping.
   SimTK::Body::Rigid body(SimTK::MassProperties(1.0, Vec3(0), SimTK::UnitInertia(1.0)));
   body.addDecoration(Transform(Vec3(0, 0, -0.5 * params.plate_thickness)),
@@ -48,8 +47,7 @@ SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter,
 }
 
 PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter,
-                                     const ContactParams& params,
-                                     std::vector<ContactPlane> planes,
+                                     const ContactParams& params, std::vector<ContactPlane> planes,
                                      std::vector<ContactPoint> points)
     : matter_(matter), params_(params), planes_(std::move(planes)), points_(std::move(points)) {
   if (planes_.empty() || planes_[0].finite) {

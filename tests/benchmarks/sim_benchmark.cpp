@@ -58,8 +58,8 @@ void RegisterStanding() {
                         {"cpodes/1e-3", IntegratorKind::kCPodes, 1e-3}};
   for (const Case& c : cases) {
     for (double pitch : {0.0, 10.0}) {
-      const std::string name = std::string("BM_Standing/") + c.name +
-                               (pitch == 0.0 ? "/flat" : "/pitched10");
+      const std::string name =
+          std::string("BM_Standing/") + c.name + (pitch == 0.0 ? "/flat" : "/pitched10");
       benchmark::RegisterBenchmark(name.c_str(), Standing, c.kind, c.accuracy, pitch)
           ->Iterations(3000)
           ->Unit(benchmark::kMicrosecond);
@@ -88,8 +88,10 @@ void LockstepOverLcm(benchmark::State& bm) {
     const std::string cmd =
         "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + bin +
         "/tests/simulator/lcm_responder --idle-exit 0.5 > /dev/null & sleep 0.3; " + bin +
-        "/simulator/mbc-sim " MBC_CONFIG_DIR "/scenarios/forward-push.yaml --duration 3 "
-        "--summary " + summary + " 2> /dev/null; wait'";
+        "/simulator/mbc-sim " MBC_CONFIG_DIR
+        "/scenarios/forward-push.yaml --duration 3 "
+        "--summary " +
+        summary + " 2> /dev/null; wait'";
     if (std::system(cmd.c_str()) != 0) {
       bm.SkipWithError("mbc-sim run failed");
       return;

@@ -24,8 +24,8 @@ class BoxOnPlate {
     plate_ = AddSupportPlate(&matter_, plate, Vec3(0), params);
     SimTK::Force::UniformGravity(forces_, matter_, Vec3(0, 0, -kG));
     const Vec3 half(0.1, 0.05, 0.05);
-    SimTK::Body::Rigid body(SimTK::MassProperties(
-        1.0, Vec3(0), SimTK::UnitInertia::brick(half[0], half[1], half[2])));
+    SimTK::Body::Rigid body(
+        SimTK::MassProperties(1.0, Vec3(0), SimTK::UnitInertia::brick(half[0], half[1], half[2])));
     box_ = SimTK::MobilizedBody::Free(matter_.updGround(), Transform(), body, Transform());
     std::vector<ContactPlane> planes(2);
     planes[0].body = SimTK::GroundIndex;
@@ -72,7 +72,9 @@ class BoxOnPlate {
 
   const SimTK::State& state() const { return integ_->getState(); }
   // Box origin in the plate frame.
-  Vec3 p_P() const { return ~plate_.getBodyTransform(state()) * box_.getBodyOriginLocation(state()); }
+  Vec3 p_P() const {
+    return ~plate_.getBodyTransform(state()) * box_.getBodyOriginLocation(state());
+  }
   // Box velocity relative to the plate, plate axes.
   Vec3 v_P() const {
     return ~plate_.getBodyRotation(state()) *

@@ -4,7 +4,8 @@
 // consecutive, and the first/last seq. Options: --kp, --kd, --nan-at SEQ
 // (send a NaN torque once in answer to that seq, then the real one),
 // --idle-exit S (exit after S seconds without a state), --push-at SEQ with
-// --push-body NAME (publish one MBC_PUSH of 50 N along x for 20 ms).
+// --push-body NAME (publish one MBC_PUSH of 50 N along x for 20 ms),
+// --stop-after SEQ (answer no state after SEQ).
 #include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
@@ -24,6 +25,7 @@ struct Responder {
   double kp = 500.0, kd = 5.0;
   long nan_at = -1;
   long push_at = -1;
+  long stop_after = -1;
   std::string push_body = "torso";
   bool have_ref = false;
   double q_ref[12] = {};
@@ -40,6 +42,7 @@ struct Responder {
     }
     last = s->seq;
     ++count;
+    if (stop_after >= 0 && s->seq > stop_after) return;
     mbc::lcmt_joint_command c{};
     c.utime = s->utime;
     c.run_id = s->run_id;
@@ -73,13 +76,22 @@ int main(int argc, char** argv) {
   double idle_exit = 3.0;
   std::string url;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--kp")) r.kp = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--kd")) r.kd = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--nan-at")) r.nan_at = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--push-at")) r.push_at = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--push-body")) r.push_body = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--idle-exit")) idle_exit = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--lcm-url")) url = argv[i + 1];
+    if (!std::strcmp(argv[i], "--kp"))
+      r.kp = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--kd"))
+      r.kd = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--nan-at"))
+      r.nan_at = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--stop-after"))
+      r.stop_after = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--push-at"))
+      r.push_at = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--push-body"))
+      r.push_body = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--idle-exit"))
+      idle_exit = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--lcm-url"))
+      url = argv[i + 1];
   }
   lcm::LCM lcm(url);
   if (!lcm.good()) return 2;

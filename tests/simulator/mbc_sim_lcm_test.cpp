@@ -4,12 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -42,8 +42,7 @@ class MbcSimProcess : public ::testing::Test {
   // exit code of mbc-sim (written by `inner` to dir/rc).
   int RunInNetns(const std::string& inner) {
     const std::string cmd =
-        "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner +
-        "'";
+        "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner + "'";
     const int rc = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(rc)) << cmd;
     return std::atoi(Read(dir_ + "/rc").c_str());
@@ -53,8 +52,7 @@ class MbcSimProcess : public ::testing::Test {
   int RunWithResponder(const std::string& sim_args, const std::string& responder_args = "") {
     return RunInNetns(kResponder + " --idle-exit 1 " + responder_args + " > " + dir_ +
                       "/resp.json & sleep 0.3; " + kSim + " " + sim_args + " --summary " + dir_ +
-                      "/summary.json 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ +
-                      "/rc; wait");
+                      "/summary.json 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc; wait");
   }
 
   nlohmann::json Summary() { return nlohmann::json::parse(Read(dir_ + "/summary.json")); }
@@ -121,16 +119,34 @@ TEST_F(MbcSimProcess, RealtimeRunCompletes) {
   EXPECT_GT(s["commands_received"].get<int>(), 200);
 }
 
+TEST_F(MbcSimProcess, RealtimeHoldsACommandAtMostTheHoldTime) {
+  // The responder answers states 0..99 only; from then on the last command
+  // is held for 20 ms of state age, then the robot gets zero torque.
+  ASSERT_EQ(RunWithResponder(kScenario + " --clock realtime --duration 0.3 --hold-time 0.02",
+                             "--stop-after 99"),
+            0)
+      << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 300);
+  // About 300 - 100 - 20 periods without a fresh enough command.
+  EXPECT_GT(s["hold_expired_steps"].get<int>(), 150);
+  EXPECT_LT(s["hold_expired_steps"].get<int>(), 200);
+  EXPECT_THAT(Stderr(), HasSubstr("older than the hold time: zero torque"));
+}
+
 TEST_F(MbcSimProcess, BadScenarioIsAClearError) {
   const std::string bad = dir_ + "/bad.yaml";
   std::ofstream(bad) << "name: bad\nduration_s: 1\nplates:\n  left: {friction: -0.2}\n";
-  const int rc = RunInNetns(kSim + " " + bad + " 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc");
+  const int rc =
+      RunInNetns(kSim + " " + bad + " 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc");
   EXPECT_EQ(rc, 2);
   EXPECT_THAT(Stderr(), HasSubstr(bad + ":4: plates.left.friction: -0.2: must be >= 0"));
   const std::string body = dir_ + "/body.yaml";
   std::ofstream(body) << "name: b\nduration_s: 1\npushes:\n"
                          "  - {start_s: 0.5, duration_s: 0.1, force_n: [1, 0, 0], body: tail}\n";
-  EXPECT_EQ(RunInNetns(kSim + " " + body + " 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc"), 2);
+  EXPECT_EQ(
+      RunInNetns(kSim + " " + body + " 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc"), 2);
   EXPECT_THAT(Stderr(), HasSubstr("pushes[0].body: tail: unknown body 'tail'"));
 }
 

@@ -71,8 +71,8 @@ controller: {params: config/controller.yaml, strategy: linear_priority, mode: ze
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
-  for (const char* name : {"forward-push", "lateral-push-single-support", "moving-plates",
-                           "no-control-falls"}) {
+  for (const char* name :
+       {"forward-push", "lateral-push-single-support", "moving-plates", "no-control-falls"}) {
     const std::string path = std::string(MBC_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
     const Scenario s = LoadScenario(path);
     EXPECT_EQ(s.name, name);
@@ -82,12 +82,14 @@ TEST(Scenario, ShippedScenariosLoad) {
       LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/lateral-push-single-support.yaml");
   EXPECT_EQ(lateral.stance, Stance::kLeft);
   EXPECT_DOUBLE_EQ(lateral.pushes.at(0).force_n[1], 100.0);
-  const Scenario moving = LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/moving-plates.yaml");
+  const Scenario moving =
+      LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/moving-plates.yaml");
   EXPECT_DOUBLE_EQ(moving.plates[0].pitch_deg, 10.0);
   EXPECT_DOUBLE_EQ(moving.plates[1].pitch_deg, -10.0);
   EXPECT_DOUBLE_EQ(moving.plates[1].friction, 0.6);
   EXPECT_TRUE(moving.plates[0].moving && moving.plates[1].moving);
-  const Scenario falls = LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml");
+  const Scenario falls =
+      LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml");
   EXPECT_EQ(falls.controller.mode, ControllerMode::kZeroTorque);
 }
 
@@ -121,26 +123,36 @@ TEST(Scenario, BadValuesAreErrors) {
   // Each angle within 45 deg but the plate normal tilted by more.
   EXPECT_THAT(Error(base + "plates: {left: {roll_deg: 40, pitch_deg: 40}}\n"),
               HasSubstr("combined incline"));
-  EXPECT_THAT(Error("name: t\nduration_s: 0\n"), HasSubstr("scenario.yaml:2: duration_s: 0: must be > 0"));
+  EXPECT_THAT(Error("name: t\nduration_s: 0\n"),
+              HasSubstr("scenario.yaml:2: duration_s: 0: must be > 0"));
   EXPECT_THAT(Error("name: t\nduration_s: -1\n"), HasSubstr("duration_s: -1: must be > 0"));
   EXPECT_THAT(Error("name: t\nduration_s: abc\n"), HasSubstr("duration_s: abc: must be a number"));
-  EXPECT_THAT(Error(base + "clock: fast\n"), HasSubstr("scenario.yaml:3: clock: fast: must be lockstep or realtime"));
-  EXPECT_THAT(Error(base + "stance: both\n"), HasSubstr("stance: both: must be double, left or right"));
+  EXPECT_THAT(Error(base + "clock: fast\n"),
+              HasSubstr("scenario.yaml:3: clock: fast: must be lockstep or realtime"));
+  EXPECT_THAT(Error(base + "stance: both\n"),
+              HasSubstr("stance: both: must be double, left or right"));
   EXPECT_THAT(Error(base + "control_period_s: 0\n"), HasSubstr("control_period_s: 0"));
-  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [0, 0, 0], amplitude_m: 1, period_s: 1}}}\n"),
-              HasSubstr("plates.left.motion.axis: [0, 0, 0]: must not be the zero vector"));
-  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [1, 0, 0], amplitude_m: 1, period_s: 0}}}\n"),
-              HasSubstr("plates.left.motion.period_s: 0: must be > 0"));
-  EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [1, 0], amplitude_m: 1, period_s: 1}}}\n"),
-              HasSubstr("must be a list of 3 numbers"));
+  EXPECT_THAT(
+      Error(base + "plates: {left: {motion: {axis: [0, 0, 0], amplitude_m: 1, period_s: 1}}}\n"),
+      HasSubstr("plates.left.motion.axis: [0, 0, 0]: must not be the zero vector"));
+  EXPECT_THAT(
+      Error(base + "plates: {left: {motion: {axis: [1, 0, 0], amplitude_m: 1, period_s: 0}}}\n"),
+      HasSubstr("plates.left.motion.period_s: 0: must be > 0"));
+  EXPECT_THAT(
+      Error(base + "plates: {left: {motion: {axis: [1, 0], amplitude_m: 1, period_s: 1}}}\n"),
+      HasSubstr("must be a list of 3 numbers"));
   EXPECT_THAT(Error(base + "plates: {left: {motion: {axis: [1, 0, 0], period_s: 1}}}\n"),
               HasSubstr("plates.left.motion.amplitude_m"));
-  EXPECT_THAT(Error(base + "pushes:\n  - {start_s: 1, duration_s: 0, force_n: [1, 0, 0], body: torso}\n"),
-              HasSubstr("pushes[0].duration_s: 0: must be > 0"));
-  EXPECT_THAT(Error(base + "pushes:\n  - {start_s: 1, duration_s: 1, force_n: [.nan, 0, 0], body: torso}\n"),
-              HasSubstr("pushes[0].force_n: .nan: must be finite"));
+  EXPECT_THAT(
+      Error(base + "pushes:\n  - {start_s: 1, duration_s: 0, force_n: [1, 0, 0], body: torso}\n"),
+      HasSubstr("pushes[0].duration_s: 0: must be > 0"));
+  EXPECT_THAT(
+      Error(base +
+            "pushes:\n  - {start_s: 1, duration_s: 1, force_n: [.nan, 0, 0], body: torso}\n"),
+      HasSubstr("pushes[0].force_n: .nan: must be finite"));
   EXPECT_THAT(Error(base + "controller: {mode: off}\n"), HasSubstr("controller.mode: off"));
-  EXPECT_THAT(Error("duration_s: 1\n"), HasSubstr("scenario.yaml:1: name: (missing): missing required key"));
+  EXPECT_THAT(Error("duration_s: 1\n"),
+              HasSubstr("scenario.yaml:1: name: (missing): missing required key"));
   EXPECT_THAT(Error("name: [\n"), HasSubstr("invalid YAML"));
 }
 

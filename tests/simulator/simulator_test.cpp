@@ -220,8 +220,8 @@ TEST_P(InitialPosture, SolesFlatOnPlatesAndComOverSupport) {
     const double dot = R_S[2] * R_P[2] + R_S[5] * R_P[5] + R_S[8] * R_P[8];
     EXPECT_GT(dot, std::cos(1e-6)) << "foot " << f;
     // Height of the sole origin above the plate plane.
-    const double h = (p_S[0] - p_P[0]) * R_P[2] + (p_S[1] - p_P[1]) * R_P[5] +
-                     (p_S[2] - p_P[2]) * R_P[8];
+    const double h =
+        (p_S[0] - p_P[0]) * R_P[2] + (p_S[1] - p_P[1]) * R_P[5] + (p_S[2] - p_P[2]) * R_P[8];
     if (loaded[f]) {
       EXPECT_NEAR(h, 0.0, 1e-9) << "foot " << f;
       EXPECT_LT(std::abs(sim.SolePenetration(f)), 1e-9);

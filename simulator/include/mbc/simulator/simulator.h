@@ -34,24 +34,24 @@ const char* ToString(IntegratorKind kind);
 /// period and dragged along while the point slides. A point that has just
 /// touched and has no anchor yet gets the damper term only.
 struct ContactParams {
-  double stiffness = 5e6;              ///< k [N / m^1.5] per contact point
-  double dissipation = 2.0;            ///< c [s/m]
-  double tangential_stiffness = 2e5;   ///< kt [N/m] per contact point
-  double tangential_damping = 200.0;   ///< ct [N s/m] per contact point
-  double ground_friction = 0.8;        ///< mu between non-sole links and the ground
-  double plate_half_length = 0.5;      ///< plate rectangle half size along its x [m]
-  double plate_half_width = 0.09;      ///< ... along its y [m]
-  double plate_thickness = 0.04;       ///< drawn only [m]
+  double stiffness = 5e6;             ///< k [N / m^1.5] per contact point
+  double dissipation = 2.0;           ///< c [s/m]
+  double tangential_stiffness = 2e5;  ///< kt [N/m] per contact point
+  double tangential_damping = 200.0;  ///< ct [N s/m] per contact point
+  double ground_friction = 0.8;       ///< mu between non-sole links and the ground
+  double plate_half_length = 0.5;     ///< plate rectangle half size along its x [m]
+  double plate_half_width = 0.09;     ///< ... along its y [m]
+  double plate_thickness = 0.04;      ///< drawn only [m]
 };
 
 struct SimConfig {
-  std::string urdf_path;               ///< "" = models/biped.urdf
+  std::string urdf_path;  ///< "" = models/biped.urdf
   double control_period_s = 0.001;
   Stance stance = Stance::kDouble;
-  std::array<PlateSpec, 2> plates;     ///< left, right
+  std::array<PlateSpec, 2> plates;  ///< left, right
   bool gravity = true;
   bool contact = true;
-  bool joint_damping = true;           ///< URDF <dynamics damping>
+  bool joint_damping = true;  ///< URDF <dynamics damping>
   IntegratorKind integrator = IntegratorKind::kRungeKutta3;
   double accuracy = 1e-3;
   double lifted_foot_clearance_m = 0.04;
@@ -65,7 +65,7 @@ SimConfig ConfigFromScenario(const Scenario& scenario);
 
 /// A push being scheduled or applied. Force in world axes at a body-fixed point.
 struct Push {
-  int body = -1;                       ///< index into Simulator::body_names()
+  int body = -1;  ///< index into Simulator::body_names()
   std::array<double, 3> point_B{0, 0, 0};
   std::array<double, 3> force_W{0, 0, 0};
   double start_s = 0.0;
@@ -75,10 +75,10 @@ struct Push {
 /// A push named by URDF link (scenario files, MBC_PUSH).
 struct LinkPush {
   std::string link;
-  bool at_com = false;                 ///< true: at the lumped CoM of the link's body
+  bool at_com = false;                     ///< true: at the lumped CoM of the link's body
   std::array<double, 3> point_L{0, 0, 0};  ///< in the link frame, when !at_com
   std::array<double, 3> force_W{0, 0, 0};
-  double start_s = 0.0;                ///< < now means now
+  double start_s = 0.0;  ///< < now means now
   double duration_s = 0.0;
 };
 LinkPush LinkPushFromSpec(const PushSpec& spec);
@@ -94,22 +94,22 @@ struct RobotState {
 /// Ground truth; the message MBC_SIM_TRUTH. Index 0 = left foot.
 struct SimTruth {
   double time_s = 0.0;
-  double foot_wrench[2][6] = {};       ///< torque about the sole origin, force; world [N m, N]
-  double foot_cop[2][3] = {};          ///< on the plate, world; zero when unloaded [m]
+  double foot_wrench[2][6] = {};  ///< torque about the sole origin, force; world [N m, N]
+  double foot_cop[2][3] = {};     ///< on the plate, world; zero when unloaded [m]
   bool foot_loaded[2] = {};
-  double foot_slip[2] = {};            ///< horizontal sole displacement w.r.t. its plate [m]
+  double foot_slip[2] = {};  ///< horizontal sole displacement w.r.t. its plate [m]
   double plate_position[2][3] = {};
   double plate_quaternion[2][4] = {};
   double plate_velocity[2][3] = {};
   double com[3] = {};
   double com_velocity[3] = {};
-  double trunk_height = 0.0;           ///< torso origin above the ground plane [m]
-  double push_force[3] = {};           ///< sum of the pushes acting now, world [N]
-  double push_point[3] = {};           ///< point of the first one, world [m]
+  double trunk_height = 0.0;  ///< torso origin above the ground plane [m]
+  double push_force[3] = {};  ///< sum of the pushes acting now, world [N]
+  double push_point[3] = {};  ///< point of the first one, world [m]
   bool other_contact = false;
-  int other_contact_link = -1;         ///< URDF link order index, -1 = none
-  double energy = 0.0;                 ///< kinetic + gravitational potential [J]
-  double momentum[6] = {};             ///< robot h = (k about CoM, l), world
+  int other_contact_link = -1;  ///< URDF link order index, -1 = none
+  double energy = 0.0;          ///< kinetic + gravitational potential [J]
+  double momentum[6] = {};      ///< robot h = (k about CoM, l), world
 };
 
 class Simulator {

@@ -20,9 +20,8 @@ SimTK::Rotation PlateRotation(const PlateSpec& plate);
 /// orientation PlateRotation(plate); z of P is the surface normal. A moving
 /// plate is a Slider along motion.axis (plate frame) driven by
 /// Motion::Sinusoid, so it does not react to the robot; a still one is welded.
-SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter,
-                                     const PlateSpec& plate, const SimTK::Vec3& p_W0,
-                                     const ContactParams& params);
+SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter, const PlateSpec& plate,
+                                     const SimTK::Vec3& p_W0, const ContactParams& params);
 
 /// A contact surface: the plane z = 0 of a body frame, the top face of a
 /// rectangle when `finite` (plates) or unbounded (the ground).
@@ -41,16 +40,16 @@ struct ContactPoint {
   SimTK::MobilizedBodyIndex body;
   SimTK::Vec3 station;
   int own_plane = -1;
-  int link = -1;   ///< URDF link order index (reporting only)
-  int foot = -1;   ///< 0 left sole, 1 right sole, -1 other
+  int link = -1;  ///< URDF link order index (reporting only)
+  int foot = -1;  ///< 0 left sole, 1 right sole, -1 other
 };
 
 /// One active point contact, world frame.
 struct ContactSample {
   int point = -1;
   int plane = -1;
-  SimTK::Vec3 p_W;       ///< contact point on the plane
-  SimTK::Vec3 f_W;       ///< force on the point's body
+  SimTK::Vec3 p_W;  ///< contact point on the plane
+  SimTK::Vec3 f_W;  ///< force on the point's body
   double normal_force = 0.0;
 };
 
@@ -87,7 +86,7 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
   ContactParams params_;
   std::vector<ContactPlane> planes_;
   std::vector<ContactPoint> points_;
-  std::vector<SimTK::Vec3> anchor_P_;   // per (point, plane), plate frame
+  std::vector<SimTK::Vec3> anchor_P_;  // per (point, plane), plate frame
   std::vector<char> has_anchor_;
 
   // Geometry of one point against one plane; false when not in contact.
@@ -99,7 +98,7 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
   // Body poses and velocities read once per evaluation (Simbody's cache
   // look-ups per contact pair dominated the run time).
   void Gather(const SimTK::State& state) const;
-  mutable std::vector<SimTK::Transform> X_WB_;   // per mobilized body
+  mutable std::vector<SimTK::Transform> X_WB_;  // per mobilized body
   mutable std::vector<SimTK::SpatialVec> V_WB_;
 };
 
