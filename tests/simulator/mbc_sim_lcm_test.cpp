@@ -81,6 +81,17 @@ TEST_F(MbcSimProcess, LockstepStatesArriveInSequence) {
   EXPECT_THAT(Stderr(), HasSubstr("completed after 0.300 s"));
 }
 
+TEST_F(MbcSimProcess, ZeroTorqueRunReportsTheFall) {
+  const std::string falls = std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml";
+  ASSERT_EQ(RunWithResponder(falls + " --duration 2", "--kp 0 --kd 0"), 0) << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["other_contact"], true);
+  EXPECT_TRUE(s["other_contact_link"].is_string());
+  EXPECT_LT(s["other_contact_time_s"].get<double>(), 2.0);
+  EXPECT_LT(s["min_trunk_height_ratio"].get<double>(), 0.7);
+}
+
 TEST_F(MbcSimProcess, NanCommandRejectedAndCountedAndPushesChecked) {
   ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.1 --run-id 5",
                              "--nan-at 7 --push-at 3 --push-body tail"),
