@@ -389,6 +389,11 @@ class SimProcess {
         next.tv_nsec -= 1000000000L;
         ++next.tv_sec;
       }
+      timespec now;
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
+        ++overruns_;  // this period's work took longer than the period
+      }
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && !g_stop) {
       }
       CommandMail c;
@@ -485,6 +490,7 @@ class SimProcess {
     j["commands_rejected"] = commands_rejected_;
     j["commands_late"] = commands_late_;
     j["hold_expired_steps"] = hold_expired_steps_;
+    j["realtime_overruns"] = overruns_;
     j["pushes_accepted"] = pushes_accepted_;
     j["pushes_rejected"] = pushes_rejected_;
     j["integrator"] = sim_.integrator_name();
@@ -528,6 +534,7 @@ class SimProcess {
   int64_t nonfinite_seen_ = 0;
   int64_t commands_late_ = 0;
   int64_t hold_expired_steps_ = 0;
+  int64_t overruns_ = 0;
   int64_t pushes_accepted_ = 0;
   int64_t pushes_rejected_ = 0;
 };

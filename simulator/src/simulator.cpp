@@ -489,7 +489,15 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
     }
   }
   support /= nloaded;
-  const int knees[2] = {4, 10};  // body index of l_knee / r_knee children
+  // Bodies moved by the leg joints, found by name: l_/r_ hip_pitch, knee, ankle_pitch.
+  auto joint_body = [&](int f, const char* joint) {
+    const std::string name = std::string(f == 0 ? "l_" : "r_") + joint;
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (joint_names[i] == name) return i + 1;
+    }
+    throw std::runtime_error("initial posture: the model has no joint " + name);
+  };
+  const int knees[2] = {joint_body(0, "knee"), joint_body(1, "knee")};
 
   auto residual = [&](const State& s, Eigen::Matrix<double, 18, 1>* r) {
     system.realize(s, SimTK::Stage::Position);
@@ -526,9 +534,9 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
 
   // Initial guess: legs bent, trunk above the support.
   for (int f = 0; f < 2; ++f) {
-    mobods[3 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);  // hip pitch
-    mobods[4 + 6 * f].setOneQ(*state, 0, config.initial_knee_rad);         // knee
-    mobods[5 + 6 * f].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);  // ankle pitch
+    mobods[joint_body(f, "hip_pitch")].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);
+    mobods[knees[f]].setOneQ(*state, 0, config.initial_knee_rad);
+    mobods[joint_body(f, "ankle_pitch")].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);
   }
   mobods[0].setQToFitTransform(*state, Transform(Vec3(0, 0, support[2] + 0.9)));
 
