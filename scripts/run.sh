@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, and runs the default job.
+# The main job: installs what is missing, builds, and runs the default
+# scenario (config/scenarios/forward-push.yaml) end to end over LCM on a
+# private bus, then prints the outcome. Extra arguments go to `mbc run`.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
-echo "== mbc inspect model"
-"$root/build/tools/mbc" inspect model
+exec "$root/build/tools/mbc" run "$root/config/scenarios/forward-push.yaml" \
+  --out "$root/runs/forward-push" "$@"
