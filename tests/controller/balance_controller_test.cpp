@@ -256,6 +256,37 @@ TEST(BalanceControllerTest, DoubleSupportPushLinearPriority) {
   EXPECT_GT((t.ws.kdot_admissible - t.ws.kdot_desired).norm(), 1.0);
 }
 
+TEST(BalanceControllerTest, FeetOnTwoInclinedPlanesRespectTheirOwnCones) {
+  // Soles pitched +10 and -10 degrees (ankle pitch against the legs), a
+  // slippery right support (mu 0.3) beside a good left one (mu 0.9), and a
+  // sideways CoM velocity that asks for a tangential force.
+  BalanceInput in = Standing();
+  in.q(7 + 4) += 0.1745;
+  in.q(7 + 10) -= 0.1745;
+  in.friction = {0.9, 0.3};
+  in.v(1) = 0.05;
+  StationaryFeet(&in);
+  Tick t(Params());
+  ResetBalanceReference(Model(), Params(), in, &t.ws);
+  ComputeBalanceTorques(Model(), Params(), in, &t.ws, &t.tau);
+  ASSERT_EQ(t.ws.status, TickStatus::kOk);
+  double ratio[2];
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const Eigen::Matrix3d R = t.ws.dynamics.feet[i].X_WS.linear();
+    // The two soles' normals differ by about 20 degrees.
+    const Eigen::Vector3d f_S = R.transpose() * t.ws.feet[i].force_W;
+    EXPECT_GE(f_S.z(), 0.0) << name(f);
+    ratio[i] = f_S.z() > 0 ? (std::abs(f_S.x()) + std::abs(f_S.y())) / f_S.z() : 0.0;
+    EXPECT_LE(ratio[i], in.friction[i] + 1e-9) << name(f);
+  }
+  const double angle = std::acos(t.ws.dynamics.feet[0].X_WS.linear().col(2).dot(
+      t.ws.dynamics.feet[1].X_WS.linear().col(2)));
+  EXPECT_NEAR(angle, 2 * 0.1745, 0.02);
+  // The good foot carries tangential force beyond what the slippery one may.
+  EXPECT_GT(ratio[0], 0.3);
+}
+
 TEST(BalanceControllerTest, JointAccelerationsMeetFootConstraintsAndMomentum) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 200; ++trial) {

@@ -131,3 +131,69 @@ TEST(InspectDynamicsTest, BadStateFilesNameTheKey) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(InspectTickTest, ContractKeysAndShapes) {
+  nlohmann::json s = Standing();
+  s["q"][9] = -0.3;
+  s["q"][10] = 0.6;
+  s["q"][11] = -0.3;
+  s["q"][15] = -0.3;
+  s["q"][16] = 0.6;
+  s["q"][17] = -0.3;
+  s["v"][0] = 0.05;
+  s["stance"] = "double";
+  s["friction"] = {{"left", 0.8}, {"right", 0.6}};
+  int status = -1;
+  const std::string out = RunCli("inspect tick --state " + WriteState("tick.json", s), &status);
+  ASSERT_EQ(status, 0) << out;
+  const nlohmann::json j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("status"), "ok");
+  EXPECT_EQ(j.at("ldot_desired").size(), 3u);
+  EXPECT_EQ(j.at("kdot_desired").size(), 3u);
+  EXPECT_EQ(j.at("rho").size(), 8u);
+  EXPECT_EQ(j.at("xi").size(), 14u);
+  ASSERT_EQ(j.at("Phi").size(), 14u);
+  EXPECT_EQ(j.at("Phi")[0].size(), 8u);
+  for (const char* side : {"left", "right"}) {
+    const auto& f = j.at("feet").at(side);
+    EXPECT_EQ(f.at("force").size(), 3u);
+    EXPECT_EQ(f.at("cop").size(), 3u);
+    EXPECT_EQ(f.at("cop_sole").size(), 2u);
+    EXPECT_TRUE(f.at("normal_moment").is_number());
+    EXPECT_EQ(f.at("ankle_torque").size(), 3u);
+  }
+  EXPECT_EQ(j.at("ldot_admissible").size(), 3u);
+  EXPECT_EQ(j.at("kdot_admissible").size(), 3u);
+  EXPECT_EQ(j.at("qdd").size(), 18u);
+  EXPECT_EQ(j.at("tau_ff").size(), 12u);
+  EXPECT_EQ(j.at("tau").size(), 12u);
+  // Eq. (11) as printed: rho >= 0 and the realised left force is beta_l rho_l,
+  // i.e. its vertical part is the sum of the first four columns' z entries.
+  double fz = 0;
+  for (int c = 0; c < 4; ++c) {
+    EXPECT_GE(j["rho"][c].get<double>(), 0.0);
+    fz += j["Phi"][2][c].get<double>() * j["rho"][c].get<double>();
+  }
+  EXPECT_NEAR(fz, j["feet"]["left"]["force"][2].get<double>(), 1e-9);
+  // Eq. (5): ldot_admissible = m g + sum of the forces.
+  const double lz = -52.0 * 9.81 + j["feet"]["left"]["force"][2].get<double>() +
+                    j["feet"]["right"]["force"][2].get<double>();
+  EXPECT_NEAR(lz, j["ldot_admissible"][2].get<double>(), 1e-6);
+}
+
+TEST(InspectTickTest, SingleSupportLeavesTheLiftedFootEmpty) {
+  nlohmann::json s = Standing();
+  s["q"][10] = 0.6;
+  s["q"][16] = 0.6;
+  s["stance"] = "left";
+  int status = -1;
+  const std::string out = RunCli("inspect tick --state " + WriteState("tick_left.json", s), &status);
+  ASSERT_EQ(status, 0) << out;
+  const nlohmann::json j = nlohmann::json::parse(out);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(j["feet"]["right"]["force"][i].get<double>(), 0.0);
+  EXPECT_GT(j["feet"]["left"]["force"][2].get<double>(), 100.0);
+}
+
+}  // namespace
