@@ -581,7 +581,6 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
       config.urdf_path.empty() ? std::string(MBC_MODELS_DIR) + "/biped.urdf" : config.urdf_path;
   m.LoadUrdf(path);
   if (config.visualize) {
-    m.system.setUseUniformBackground(true);
     try {
       m.viz = std::make_unique<SimTK::Visualizer>(m.system);
     } catch (const std::exception& e) {
@@ -605,7 +604,18 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
     const Transform X_WS = m.mobods[m.sole_body[f]].getBodyTransform(s) * m.X_BS[f];
     m.sole_p_P0[f] = ~m.plates[f].getBodyTransform(s) * X_WS.p();
   }
-  if (m.viz) m.viz->report(s);
+  if (m.viz) {
+    // z up, ground at z = 0, paced at real time, looking at the robot from
+    // front-left.
+    m.viz->setSystemUpDirection(SimTK::ZAxis);
+    m.viz->setGroundHeight(0.0);
+    m.viz->setBackgroundType(SimTK::Visualizer::GroundAndSky);
+    m.viz->setMode(SimTK::Visualizer::RealTime);
+    m.viz->setDesiredFrameRate(30.0);
+    m.viz->setCameraTransform(Transform(Vec3(2.2, 1.6, 1.3)));
+    m.viz->pointCameraAt(Vec3(0, 0, 0.55), Vec3(0, 0, 1));
+    m.viz->report(s);
+  }
 }
 
 Simulator::~Simulator() = default;
@@ -685,9 +695,9 @@ bool Simulator::Step() {
   // restarts the integrator on them.
   m.SelectPushes(t);
   ++m.steps;
-  if (m.viz && t >= m.next_viz_time) {
+  if (m.viz && t >= m.next_viz_time - kTimeEps) {
     m.viz->report(m.integ->getState());
-    m.next_viz_time = t + 1.0 / 30.0;
+    m.next_viz_time += 1.0 / 30.0;
   }
   return true;
 }
