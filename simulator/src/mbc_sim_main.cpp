@@ -491,6 +491,7 @@ class SimProcess {
     j["commands_late"] = commands_late_;
     j["hold_expired_steps"] = hold_expired_steps_;
     j["realtime_overruns"] = overruns_;
+    j["scenario_pushes"] = scenario_.pushes.size();
     j["pushes_accepted"] = pushes_accepted_;
     j["pushes_rejected"] = pushes_rejected_;
     j["integrator"] = sim_.integrator_name();

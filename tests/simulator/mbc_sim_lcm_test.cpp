@@ -72,6 +72,7 @@ TEST_F(MbcSimProcess, LockstepStatesArriveInSequence) {
   EXPECT_EQ(s["commands_rejected"], 0);
   EXPECT_EQ(s["commands_late"], 0);
   EXPECT_EQ(s["other_contact"], false);
+  EXPECT_EQ(s["scenario_pushes"], 1);
   EXPECT_GT(s["min_trunk_height_ratio"].get<double>(), 0.95);
   const nlohmann::json r = Responder();
   EXPECT_EQ(r["states"], 301);  // states 0..300, the last one unanswered
