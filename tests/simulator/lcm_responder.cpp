@@ -5,9 +5,11 @@
 // (send a NaN torque once in answer to that seq, then the real one),
 // --idle-exit S (exit after S seconds without a state), --push-at SEQ with
 // --push-body NAME (publish one MBC_PUSH of 50 N along x for 20 ms),
-// --stop-after SEQ (answer no state after SEQ).
+// --stop-after SEQ (answer no state after SEQ), --garbage-at SEQ (also send a
+// message of another type on MBC_COMMAND), --delay-us N (answer N us late).
 #include <lcm/lcm-cpp.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +28,8 @@ struct Responder {
   long nan_at = -1;
   long push_at = -1;
   long stop_after = -1;
+  long garbage_at = -1;
+  long delay_us = 0;
   std::string push_body = "torso";
   bool have_ref = false;
   double q_ref[12] = {};
@@ -59,6 +63,8 @@ struct Responder {
       p.duration = 0.02;
       lcm->publish("MBC_PUSH", &p);
     }
+    if (s->seq == garbage_at) lcm->publish("MBC_COMMAND", s);  // wrong type
+    if (delay_us > 0) usleep(static_cast<useconds_t>(delay_us));
     if (s->seq == nan_at) {
       for (int i = 0; i < 12; ++i) c.tau[i] = 0.0;
       c.tau[3] = std::nan("");
@@ -82,6 +88,10 @@ int main(int argc, char** argv) {
       r.kd = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--nan-at"))
       r.nan_at = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--garbage-at"))
+      r.garbage_at = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--delay-us"))
+      r.delay_us = std::atol(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--stop-after"))
       r.stop_after = std::atol(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--push-at"))

@@ -107,6 +107,24 @@ TEST_F(MbcSimProcess, NanCommandRejectedAndCountedAndPushesChecked) {
   EXPECT_THAT(Stderr(), HasSubstr("push 7 rejected: unknown body 'tail'"));
 }
 
+TEST_F(MbcSimProcess, CommandOfTheWrongTypeRejected) {
+  ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.05", "--garbage-at 4"), 0) << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 50);
+  EXPECT_EQ(s["commands_rejected"], 1);
+  EXPECT_THAT(Stderr(), HasSubstr("could not decode (wrong type or size)"));
+}
+
+TEST_F(MbcSimProcess, RealtimeCountsLateCommands) {
+  // Answers arrive 1.5 ms after their state, after the next state was sent.
+  ASSERT_EQ(RunWithResponder(kScenario + " --clock realtime --duration 0.3", "--delay-us 1500"), 0)
+      << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_GT(s["commands_late"].get<int>(), 100);
+}
+
 TEST_F(MbcSimProcess, PushOverLcmAccepted) {
   ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.1", "--push-at 3 --push-body head"), 0)
       << Stderr();
