@@ -72,6 +72,7 @@ TEST_F(MbcSimProcess, LockstepStatesArriveInSequence) {
   EXPECT_EQ(s["commands_rejected"], 0);
   EXPECT_EQ(s["commands_late"], 0);
   EXPECT_EQ(s["other_contact"], false);
+  EXPECT_EQ(s["scenario_pushes"], 1);
   EXPECT_GT(s["min_trunk_height_ratio"].get<double>(), 0.95);
   const nlohmann::json r = Responder();
   EXPECT_EQ(r["states"], 301);  // states 0..300, the last one unanswered
@@ -104,6 +105,24 @@ TEST_F(MbcSimProcess, NanCommandRejectedAndCountedAndPushesChecked) {
   EXPECT_EQ(s["pushes_rejected"], 1);
   EXPECT_THAT(Stderr(), HasSubstr("command seq 7 rejected: non-finite torque"));
   EXPECT_THAT(Stderr(), HasSubstr("push 7 rejected: unknown body 'tail'"));
+}
+
+TEST_F(MbcSimProcess, CommandOfTheWrongTypeRejected) {
+  ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.05", "--garbage-at 4"), 0) << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 50);
+  EXPECT_EQ(s["commands_rejected"], 1);
+  EXPECT_THAT(Stderr(), HasSubstr("could not decode (wrong type or size)"));
+}
+
+TEST_F(MbcSimProcess, RealtimeCountsLateCommands) {
+  // Answers arrive 1.5 ms after their state, after the next state was sent.
+  ASSERT_EQ(RunWithResponder(kScenario + " --clock realtime --duration 0.3", "--delay-us 1500"), 0)
+      << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_GT(s["commands_late"].get<int>(), 100);
 }
 
 TEST_F(MbcSimProcess, PushOverLcmAccepted) {
