@@ -26,7 +26,7 @@ cop:                            # foot CoP and normal moment, Eq. (12)-(13)
 strategy: 0.0                   # Fig. 4: 0 = linear momentum priority (paper), 1 = angular priority [-]
 
 joint_accelerations:            # Eq. (14)-(15)
-  w: 0.9                        # weight of the momentum objective against the posture objective [-]
+  w: 0.97                       # weight of the momentum objective against the posture objective [-]
   foot_kp: 400                  # kp of Eq. (15) [1/s^2]
   foot_kd: 0                     # kd of Eq. (15) [1/s]; 0: a loaded foot is damped by its support, and damping its rocking through the constraint drove a 67 Hz limit cycle
   posture_kp: 100               # desired joint accelerations theta_dd_d = kp (theta_d - theta) - kd theta_dot [1/s^2]

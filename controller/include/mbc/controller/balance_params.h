@@ -44,7 +44,7 @@ struct BalanceParams {
   double strategy = 0.0;  ///< Fig. 4: 0 linear priority, 1 angular priority
 
   // Eq. (14)-(15)
-  double accel_w = 0.9;
+  double accel_w = 0.97;
   double foot_kp = 400;
   double foot_kd = 0;
   double posture_kp = 100;
