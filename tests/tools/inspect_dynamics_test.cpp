@@ -5,20 +5,16 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "run_command.h"
 #include <nlohmann/json.hpp>
 
 namespace {
 
 std::string RunCli(const std::string& args, int* status) {
-  std::string out;
-  FILE* p = popen((std::string(MBC_CLI) + " " + args + " 2>&1").c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
+  const mbc::testing::CommandResult r = mbc::testing::RunMbc(args);
+  *status = r.status;
+  return r.output;
 }
 
 std::string WriteState(const std::string& name, const nlohmann::json& j) {

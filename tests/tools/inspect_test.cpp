@@ -7,31 +7,20 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "run_command.h"
 #include <nlohmann/json.hpp>
 
 namespace {
 
-struct Output {
-  int status;
-  std::string out;
-};
+using Output = mbc::testing::CommandResult;
 
-Output RunCommand(const std::string& cmd) {
-  Output o{-1, ""};
-  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
-  if (p == nullptr) return o;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) o.out.append(buf, n);
-  const int st = pclose(p);
-  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return o;
-}
+Output RunCommand(const std::string& cmd) { return mbc::testing::RunCommand(cmd, false); }
 
 TEST(InspectModelTest, MatchesContractAndUrdf) {
   const Output o = RunCommand(std::string(MBC_CLI) + " inspect model");
   ASSERT_EQ(o.status, 0);
-  const nlohmann::json j = nlohmann::json::parse(o.out);
+  const nlohmann::json j = nlohmann::json::parse(o.output);
   EXPECT_NEAR(j.at("mass").get<double>(), 52.0, 0.01);
   EXPECT_EQ(j.at("nq").get<int>(), 19);
   EXPECT_EQ(j.at("nv").get<int>(), 18);
@@ -65,20 +54,16 @@ TEST(InspectModelTest, MatchesContractAndUrdf) {
 TEST(InspectModelTest, BadUrdfIsAUsageErrorWithMessage) {
   const std::string path = ::testing::TempDir() + "broken.urdf";
   std::ofstream(path) << "<robot name=\"x\"><link name=\"a\"></robot>";
-  FILE* p = popen((std::string(MBC_CLI) + " inspect model --urdf " + path + " 2>&1").c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  char buf[4096] = {};
-  const size_t n = fread(buf, 1, sizeof(buf) - 1, p);
-  const int st = pclose(p);
-  EXPECT_EQ(WEXITSTATUS(st), 2);
-  EXPECT_NE(std::string(buf, n).find(path + ":1: XML error"), std::string::npos) << buf;
+  const Output o = mbc::testing::RunMbc("inspect model --urdf " + path);
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.output.find(path + ":1: XML error"), std::string::npos) << o.output;
 }
 
 TEST(CliTest, HelpEverywhere) {
   for (const char* sub : {"", " inspect", " inspect model"}) {
     const Output o = RunCommand(std::string(MBC_CLI) + sub + " --help");
     EXPECT_EQ(o.status, 0) << sub;
-    EXPECT_NE(o.out.find("Usage:"), std::string::npos) << sub;
+    EXPECT_NE(o.output.find("Usage:"), std::string::npos) << sub;
   }
 }
 

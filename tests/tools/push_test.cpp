@@ -14,20 +14,16 @@
 
 #include <gtest/gtest.h>
 
+#include "run_command.h"
+
 #include "mbc/push/push_script.h"
 
 namespace {
 
 std::string RunCli(const std::string& args, int* status) {
-  std::string out;
-  FILE* p = popen((std::string(MBC_CLI) + " " + args + " 2>&1").c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
+  const mbc::testing::CommandResult r = mbc::testing::RunMbc(args);
+  *status = r.status;
+  return r.output;
 }
 
 std::string Write(const std::string& name, const std::string& text) {

@@ -16,6 +16,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "run_command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -38,15 +40,10 @@ std::string OutDir(const std::string& name) {
 
 RunResult RunMbc(const std::string& scenario, const std::string& out, const std::string& extra = "") {
   RunResult r;
-  const std::string cmd = std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " +
-                          extra + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const std::string cmd = std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " + extra;
+  const mbc::testing::CommandResult c = mbc::testing::RunCommand(cmd);
+  r.status = c.status;
+  r.output = c.output;
   std::ifstream in(out + "/summary.json");
   if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
   return r;
