@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_common.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/run/launcher.h"
@@ -100,6 +102,9 @@ int main(int argc, char** argv) {
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 
+  const std::vector<mbc::cli::Command> commands = {
+      mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app)};
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -113,9 +118,15 @@ int main(int argc, char** argv) {
       std::signal(SIGTERM, OnInterrupt);
       return mbc::run::RunScenario(run_opt, &g_interrupt);
     }
+    for (const mbc::cli::Command& c : commands) {
+      if (c.app->parsed()) return c.run();
+    }
     if (inspect_model->parsed()) return InspectModel(urdf);
     if (inspect_dynamics->parsed()) return InspectDynamics(urdf, state_file);
     if (inspect_tick->parsed()) return InspectTick(urdf, state_file, params_file);
+  } catch (const mbc::cli::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kUsageError;
   } catch (const mbc::ParamsError& e) {
     std::fprintf(stderr, "mbc: %s\n", e.what());
     return kUsageError;

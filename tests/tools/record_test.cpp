@@ -1,0 +1,88 @@
+// mbc record on a private bus: a 1 kHz publisher of MBC_STATE and
+// MBC_COMMAND, recorded by `mbc record`, then the log's sequence check.
+// MBC_RECORD_TEST_S sets the publishing time (default 5 s; the 60 s run is
+// scripts/record-soak.sh).
+#include <time.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/lcm_url.h"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/record/log_gaps.h"
+#include "subprocess.h"
+
+namespace {
+
+void SleepUntil(const timespec& t) {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+}
+
+/// Publishes n states and n commands (seq 0..n-1) at rate_hz, absolute deadlines.
+void Publish(int n, double rate_hz) {
+  lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
+  ASSERT_TRUE(lcm.good());
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  const long period_ns = static_cast<long>(1e9 / rate_hz);
+  mbc::lcmt_robot_state s{};
+  mbc::lcmt_joint_command c{};
+  s.run_id = c.run_id = 99;
+  for (int k = 0; k < n; ++k) {
+    t.tv_nsec += period_ns;
+    if (t.tv_nsec >= 1'000'000'000) {
+      t.tv_nsec -= 1'000'000'000;
+      ++t.tv_sec;
+    }
+    SleepUntil(t);
+    s.seq = c.seq = k;
+    s.utime = c.utime = 1000 * static_cast<std::int64_t>(k);
+    s.q[3] = 1.0;
+    lcm.publish("MBC_STATE", &s);
+    lcm.publish("MBC_COMMAND", &c);
+  }
+}
+
+TEST(Record, OneKilohertzWithoutLoss) {
+  const char* env = std::getenv("MBC_RECORD_TEST_S");
+  const double seconds = env != nullptr ? std::atof(env) : 5.0;
+  const int n = static_cast<int>(seconds * 1000);
+  const std::string log = (std::filesystem::temp_directory_path() /
+                           ("mbc_record_" + std::to_string(getpid()) + ".lcm")).string();
+  mbc::testing::Subprocess rec({MBC_CLI, "record", log, "--duration", std::to_string(seconds + 2.0), "--quiet"});
+  ASSERT_TRUE(rec.WaitForOutput("recording", 10)) << rec.output();
+  Publish(n, 1000.0);
+  ASSERT_EQ(rec.Wait(seconds + 20), 0) << rec.output();
+  std::printf("%s", rec.output().c_str());
+
+  const mbc::record::LogGapReport r = mbc::record::CheckLogGaps(log);
+  for (const char* ch : {"MBC_STATE", "MBC_COMMAND"}) {
+    SCOPED_TRACE(ch);
+    ASSERT_EQ(r.channels.count(ch), 1u);
+    const mbc::record::ChannelSequence& c = r.channels.at(ch);
+    std::printf("%s: %lld of %d recorded, %lld missing\n", ch, static_cast<long long>(c.count), n,
+                static_cast<long long>(c.missing));
+    EXPECT_EQ(c.count, n);
+    EXPECT_EQ(c.first_seq, 0);
+    EXPECT_EQ(c.last_seq, n - 1);
+    EXPECT_EQ(c.missing, 0);
+  }
+  std::filesystem::remove(log);
+}
+
+TEST(Record, RefusesWhenTheLoggerCannotStart) {
+  // An LCM URL that lcm-logger cannot open: it fails at once.
+  const std::string log = (std::filesystem::temp_directory_path() /
+                           ("mbc_record_bad_" + std::to_string(getpid()) + ".lcm")).string();
+  mbc::testing::Subprocess rec({MBC_CLI, "record", log, "--duration", "1", "--lcm-url", "nosuch://x"});
+  EXPECT_EQ(rec.Wait(20), 2) << rec.output();
+  std::filesystem::remove(log);
+}
+
+}  // namespace

@@ -1,0 +1,48 @@
+#include "cmd_common.h"
+
+#include <csignal>
+
+#include "mbc/bus/lcm_url.h"
+#include "mbc/bus/netns.h"
+#include "mbc/run/private_bus.h"
+
+namespace mbc::cli {
+namespace {
+std::atomic<bool> g_interrupt{false};
+void OnInterrupt(int) { g_interrupt = true; }
+}  // namespace
+
+const std::atomic<bool>* InterruptFlag() { return &g_interrupt; }
+
+void CatchInterrupts() {
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+}
+
+void AddBusOptions(CLI::App* app, BusOptions* options) {
+  app->add_option("--bus", options->bus,
+                  "Bus to attach to: NAME of a private bus (printed by `mbc run`), pid:PID, or host "
+                  "(the machine's network; only on a network of your own)");
+  app->add_option("--lcm-url", options->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or " +
+                                                     std::string(bus::kDefaultLcmUrl) + ")");
+}
+
+std::string AttachBus(const BusOptions& options, const std::string& tool) {
+  if (!options.bus.empty()) {
+    try {
+      run::AttachToBus(options.bus);
+    } catch (const std::exception& e) {
+      throw UsageError(tool + ": --bus " + options.bus + ": " + e.what());
+    }
+  }
+  const std::string url = options.lcm_url.empty() ? bus::DefaultLcmUrl() : options.lcm_url;
+  if (bus::IsMulticastUrl(url) && options.bus != "host" && !bus::IsLoopbackOnlyNetwork()) {
+    throw UsageError(tool +
+                     ": refusing to open LCM multicast in a network namespace with non-loopback "
+                     "interfaces (IGMP reports would leave the host). Attach to a private bus with "
+                     "--bus NAME (`mbc run` prints it), or pass --bus host on a network of your own.");
+  }
+  return url;
+}
+
+}  // namespace mbc::cli
