@@ -103,7 +103,8 @@ int main(int argc, char** argv) {
                 "Print the command line of each process (to start them by hand) and exit");
 
   const std::vector<mbc::cli::Command> commands = {
-      mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app)};
+      mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
+      mbc::cli::AddReplayCommand(&app)};
 
   try {
     app.parse(argc, argv);

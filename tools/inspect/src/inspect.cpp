@@ -172,6 +172,10 @@ nlohmann::json TickReport(const RobotModel& model, const BalanceParams& params,
   input.friction = state.friction;
   JointVector tau;
   ComputeBalanceTorques(model, params, input, &ws, &tau);
+  return WorkspaceReport(ws, tau);
+}
+
+nlohmann::json WorkspaceReport(const BalanceWorkspace& ws, const JointVector& tau) {
   static const char* kStatus[] = {"ok", "solver_fallback", "invalid_input"};
   static const char* kSupport[] = {"double", "left", "right", "none"};
   nlohmann::json feet = nlohmann::json::object();

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "mbc/controller/balance_controller.h"
 #include "mbc/controller/balance_params.h"
 #include "mbc/controller/robot_model.h"
 
@@ -46,5 +47,10 @@ nlohmann::json DynamicsReport(const RobotModel& model, const InspectState& state
 /// controller tick on the state, with the state itself as the reference.
 nlohmann::json TickReport(const RobotModel& model, const BalanceParams& params,
                           const InspectState& state);
+
+/// The intermediates of the last tick held in a workspace (the fields of
+/// TickReport), with tau the tick's output. For a workspace that has run
+/// many ticks, e.g. in `mbc replay --through-controller`.
+nlohmann::json WorkspaceReport(const BalanceWorkspace& ws, const JointVector& tau);
 
 }  // namespace mbc::inspect

@@ -1,0 +1,48 @@
+#pragma once
+
+// A fresh `mbc run` of a short copy of config/scenarios/forward-push.yaml
+// (1 s, push at 0.5 s), in a temporary directory, for the tests of the tools
+// that read a run's log. mbc run creates its own private bus.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "subprocess.h"
+
+namespace mbc::testing {
+
+struct ShortRun {
+  std::filesystem::path dir;
+  std::string log;
+  std::string output;
+  int status = -1;
+};
+
+inline std::string ShortScenarioYaml(double duration_s, const std::string& clock) {
+  return "name: short-forward-push\n"
+         "duration_s: " + std::to_string(duration_s) + "\n"
+         "clock: " + clock + "\n"
+         "stance: double\n"
+         "control_period_s: 0.001\n"
+         "pushes:\n"
+         "  - {start_s: 0.5, duration_s: 0.1, force_n: [120, 0, 0], body: torso}\n"
+         "controller: {params: config/controller.yaml, strategy: linear_priority}\n";
+}
+
+/// Writes the scenario into a new temporary directory and runs it.
+inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0) {
+  ShortRun r;
+  r.dir = std::filesystem::temp_directory_path() / ("mbc_" + tag + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(r.dir);
+  const std::string scenario = (r.dir / "scenario.yaml").string();
+  std::ofstream(scenario) << ShortScenarioYaml(duration_s, "lockstep");
+  Subprocess run({MBC_CLI, "run", scenario, "--out", (r.dir / "run").string(), "--quiet"});
+  r.status = run.Wait(120);
+  r.output = run.output();
+  r.log = (r.dir / "run" / "log.lcm").string();
+  return r;
+}
+
+}  // namespace mbc::testing

@@ -1,0 +1,82 @@
+// mbc replay --through-controller on a fresh lockstep run: the replay
+// reproduces every logged command bit for bit with the run's parameters and
+// finds a divergent seq with a changed gain.
+#include "mbc/replay/through_controller.h"
+
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "run_fixture.h"
+
+namespace mbc::replay {
+namespace {
+
+class ThroughController : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { run_ = new mbc::testing::ShortRun(mbc::testing::RunShortScenario("through")); }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(run_->dir);
+    delete run_;
+  }
+  static mbc::testing::ShortRun* run_;
+};
+mbc::testing::ShortRun* ThroughController::run_ = nullptr;
+
+TEST_F(ThroughController, LibraryReproducesTheRunBitForBit) {
+  ASSERT_EQ(run_->status, 0) << run_->output;
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const BalanceParams params = LoadBalanceParams(DefaultBalanceParamsPath());
+  const ControllerReplayResult r = ReplayThroughController(model, params, {0.8, 0.8}, run_->log);
+  EXPECT_TRUE(r.identical());
+  EXPECT_FALSE(r.diverged) << "seq " << r.divergent_seq;
+  // 1 s at 1 kHz: states 0..1000, every one answered in balance mode.
+  EXPECT_EQ(r.compared, 1001);
+  EXPECT_EQ(r.states, r.compared);
+  EXPECT_EQ(r.not_balance, 0);
+  EXPECT_EQ(r.rejected, 0);
+}
+
+TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
+  ASSERT_EQ(run_->status, 0) << run_->output;
+  mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller"});
+  EXPECT_EQ(replay.Wait(60), 0) << replay.output();
+  EXPECT_NE(replay.output().find("identical (1001 commands)"), std::string::npos) << replay.output();
+}
+
+TEST_F(ThroughController, ChangedGainDiverges) {
+  ASSERT_EQ(run_->status, 0) << run_->output;
+  std::ifstream in(DefaultBalanceParamsPath());
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::regex gamma12(R"(gamma12: \[8, 8, 3\])");
+  ASSERT_TRUE(std::regex_search(yaml, gamma12)) << "config/controller.yaml changed its gamma12 line";
+  const std::string changed = (run_->dir / "changed.yaml").string();
+  std::ofstream(changed) << std::regex_replace(yaml, gamma12, "gamma12: [8, 8, 3.5]");
+
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const ControllerReplayResult r =
+      ReplayThroughController(model, LoadBalanceParams(changed), {0.8, 0.8}, run_->log);
+  ASSERT_TRUE(r.diverged);
+  EXPECT_GE(r.divergent_seq, 0);
+  EXPECT_EQ(r.compared, r.divergent_seq + 1) << "every earlier command matched";
+  EXPECT_GT((r.computed - r.logged).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(r.report["seq"], r.divergent_seq);
+  EXPECT_EQ(r.report["tau"].size(), 12u);
+  EXPECT_TRUE(r.report.contains("ldot_desired"));
+
+  mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller", "--params", changed});
+  EXPECT_EQ(replay.Wait(60), 1) << replay.output();
+  EXPECT_NE(replay.output().find("diverged at seq " + std::to_string(r.divergent_seq)), std::string::npos)
+      << replay.output();
+  EXPECT_NE(replay.output().find("\"ldot_desired\""), std::string::npos);
+}
+
+TEST(ThroughControllerLog, MissingLogThrows) {
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  EXPECT_THROW(ReplayThroughController(model, BalanceParams{}, {0.8, 0.8}, "/nonexistent.lcm"),
+               std::runtime_error);
+}
+
+}  // namespace
+}  // namespace mbc::replay

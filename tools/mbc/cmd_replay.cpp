@@ -1,0 +1,156 @@
+// mbc replay: a log onto a bus with its timing, or through the controller
+// library against the logged commands.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <regex>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "cmd_common.h"
+#include "mbc/controller/balance_params.h"
+#include "mbc/controller/robot_model.h"
+#include "mbc/replay/replay.h"
+#include "mbc/replay/through_controller.h"
+
+namespace mbc::cli {
+namespace {
+
+struct ReplayCli {
+  std::string log;
+  BusOptions bus;
+  replay::ReplaySelection selection;
+  replay::ReplayOptions replay;
+  bool quiet = false;
+  bool through_controller = false;
+  std::string params = DefaultBalanceParamsPath();
+  std::vector<double> friction;
+  std::string strategy;
+};
+
+/// The strategy option of mbc-controller: a name or a number in [0, 1].
+double ParseStrategy(const std::string& s) {
+  if (s == "linear_priority") return 0;
+  if (s == "angular_priority") return 1;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0' || !(v >= 0 && v <= 1)) {
+    throw UsageError("mbc replay: --strategy " + s +
+                     ": expected linear_priority, angular_priority or a number in [0, 1]");
+  }
+  return v;
+}
+
+int ThroughController(const ReplayCli& o) {
+  BalanceParams params = LoadBalanceParams(o.params);
+  if (!o.strategy.empty()) params.strategy = ParseStrategy(o.strategy);
+  std::array<double, kNumFeet> friction{params.default_friction, params.default_friction};
+  if (o.friction.size() == 2) friction = {o.friction[0], o.friction[1]};
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const replay::ControllerReplayResult r =
+      replay::ReplayThroughController(model, params, friction, o.log);
+  if (r.diverged) {
+    const double max_diff = (r.computed - r.logged).cwiseAbs().maxCoeff();
+    std::printf("diverged at seq %lld (log time %.3f s) after %lld identical commands: max |tau - "
+                "tau_logged| = %.3g N m\n",
+                static_cast<long long>(r.divergent_seq), r.log_time_s,
+                static_cast<long long>(r.compared - 1), max_diff);
+    std::printf("%s\n", r.report.dump(2).c_str());
+    return 1;
+  }
+  if (r.compared == 0) {
+    std::fprintf(stderr, "mbc replay: no MBC_STATE with a balance-mode MBC_COMMAND of the same seq in %s\n",
+                 o.log.c_str());
+    return kUsageError;
+  }
+  std::printf("identical (%lld commands)\n", static_cast<long long>(r.compared));
+  if (r.not_balance + r.unanswered + r.rejected > 0) {
+    std::printf("  not compared: %lld states answered in damping or zero-torque mode, %lld states "
+                "without a logged command, %lld states the controller rejects\n",
+                static_cast<long long>(r.not_balance), static_cast<long long>(r.unanswered),
+                static_cast<long long>(r.rejected));
+  }
+  return 0;
+}
+
+int OntoBus(const ReplayCli& o) {
+  std::vector<replay::ReplayEvent> events;
+  try {
+    events = replay::LoadReplayEvents(o.log, o.selection);
+  } catch (const std::regex_error& e) {
+    throw UsageError("mbc replay: --channels " + o.selection.channels_regex + ": " + e.what());
+  }
+  if (events.empty()) {
+    std::fprintf(stderr, "mbc replay: nothing to replay in %s with this selection\n", o.log.c_str());
+    return 1;
+  }
+  const std::string url = AttachBus(o.bus, "mbc replay");
+  lcm::LCM lcm(url);
+  if (!lcm.good()) throw UsageError("mbc replay: cannot open LCM at " + url);
+  CatchInterrupts();
+  const double first = events.front().t_s;
+  const double last = events.back().t_s;
+  std::fprintf(stderr, "mbc replay: %zu messages, log time %.3f..%.3f s, speed %s%s, onto %s\n",
+               events.size(), first, last,
+               o.replay.speed > 0 ? std::to_string(o.replay.speed).c_str() : "as fast as possible",
+               o.replay.loop ? ", looping" : "", url.c_str());
+  const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
+  auto next_progress = std::chrono::steady_clock::now();
+  const std::int64_t n = replay::ReplayEvents(
+      events, o.replay,
+      [&](const replay::ReplayEvent& e) {
+        lcm.publish(e.channel, e.data.data(), static_cast<unsigned int>(e.data.size()));
+      },
+      [&](const replay::ReplayProgress& p) {
+        if (!tty) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (now < next_progress) return;
+        next_progress = now + std::chrono::milliseconds(250);
+        std::fprintf(stderr, "\rmbc replay: log time %8.3f / %.3f s, %lld messages, pass %d   ", p.t_s, last,
+                     static_cast<long long>(p.published), p.pass + 1);
+      },
+      InterruptFlag());
+  if (tty) std::fprintf(stderr, "\n");
+  std::fprintf(stderr, "mbc replay: published %lld messages%s\n", static_cast<long long>(n),
+               InterruptFlag()->load() ? " (interrupted)" : "");
+  return 0;
+}
+
+}  // namespace
+
+Command AddReplayCommand(CLI::App* parent) {
+  auto o = std::make_shared<ReplayCli>();
+  CLI::App* app = parent->add_subcommand(
+      "replay",
+      "Replay an LCM log onto a bus with the log's timing, or (--through-controller) feed its "
+      "states through the controller library and compare with the logged commands bit for bit");
+  app->add_option("log", o->log, "LCM log")->required()->check(CLI::ExistingFile);
+  app->add_option("--speed", o->replay.speed, "Replay speed; 0 = as fast as possible")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--from", o->selection.from_s, "Start at this log time [s]")->check(CLI::NonNegativeNumber);
+  app->add_option("--to", o->selection.to_s, "End at this log time [s]")->check(CLI::NonNegativeNumber);
+  app->add_option("--channels", o->selection.channels_regex, "Only channels matching this regex (whole name)");
+  app->add_flag("--loop", o->replay.loop, "Start again at the end, until Ctrl-C");
+  app->add_flag("--quiet", o->quiet, "No progress line");
+  AddBusOptions(app, &o->bus);
+  app->add_flag("--through-controller", o->through_controller,
+                "Feed every MBC_STATE through the controller library and compare each torque vector "
+                "with the logged MBC_COMMAND of the same seq; exit 0 identical, 1 diverged");
+  app->add_option("--params", o->params, "Controller parameters for --through-controller (YAML)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  app->add_option("--friction", o->friction,
+                  "Friction coefficients left,right given to the controller (as mbc-controller "
+                  "--friction; default: the params' default_friction)")
+      ->delimiter(',')
+      ->expected(2);
+  app->add_option("--strategy", o->strategy,
+                  "Fig. 4 strategy as mbc-controller --strategy (default: the params' value)");
+  return {app, [o]() { return o->through_controller ? ThroughController(*o) : OntoBus(*o); }};
+}
+
+}  // namespace mbc::cli

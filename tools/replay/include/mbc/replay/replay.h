@@ -1,0 +1,54 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace mbc::replay {
+
+/// One logged message, its time relative to the log's first event.
+struct ReplayEvent {
+  double t_s = 0;  ///< log time [s] (time stamp minus the first event's)
+  std::string channel;
+  std::vector<std::uint8_t> data;
+};
+
+/// Which events of a log to replay.
+struct ReplaySelection {
+  double from_s = 0;                                          ///< log time [s]
+  double to_s = std::numeric_limits<double>::infinity();      ///< log time [s], inclusive
+  std::string channels_regex;                                 ///< whole channel name; empty = all
+};
+
+/// Reads the selected events of an LCM log, in log order. Throws
+/// std::runtime_error when the log cannot be opened, std::regex_error for a
+/// bad pattern.
+std::vector<ReplayEvent> LoadReplayEvents(const std::string& path, const ReplaySelection& selection);
+
+struct ReplayOptions {
+  double speed = 1.0;  ///< 1 = the log's pace, 2 = twice as fast, 0 = as fast as possible
+  bool loop = false;   ///< start again after the last event, until interrupted
+};
+
+/// Where a replay is, for progress lines.
+struct ReplayProgress {
+  std::int64_t published = 0;  ///< events published so far (all passes)
+  double t_s = 0;              ///< log time of the last event published [s]
+  int pass = 0;                ///< 0 for the first pass, 1 after the first loop...
+};
+
+/// Publishes the events in order, event k at start + (t_k - t_0) / speed on
+/// CLOCK_MONOTONIC, sleeping to absolute deadlines (clock_nanosleep), so
+/// that errors do not accumulate. A late event is published at once and the
+/// schedule is kept. progress (may be empty) is called after each event.
+/// Stops when *interrupt (may be null) becomes true. Returns the number of
+/// events published.
+std::int64_t ReplayEvents(const std::vector<ReplayEvent>& events, const ReplayOptions& options,
+                          const std::function<void(const ReplayEvent&)>& publish,
+                          const std::function<void(const ReplayProgress&)>& progress,
+                          const std::atomic<bool>* interrupt);
+
+}  // namespace mbc::replay

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mbc/controller/balance_params.h"
+#include "mbc/controller/dynamics.h"
+#include "mbc/controller/robot_model.h"
+
+namespace mbc::replay {
+
+/// Outcome of feeding a log's states through the controller library.
+struct ControllerReplayResult {
+  std::int64_t states = 0;       ///< MBC_STATE messages fed to the controller
+  std::int64_t compared = 0;     ///< commands compared bit for bit (all identical until a divergence)
+  std::int64_t not_balance = 0;  ///< states answered in another mode (damping, zero torque): not fed
+  std::int64_t unanswered = 0;   ///< states fed without a logged command of the same seq
+  std::int64_t rejected = 0;     ///< states the controller would reject (other run, order, invalid)
+  bool diverged = false;
+  std::int64_t divergent_seq = -1;
+  double log_time_s = 0;                       ///< the diverging state's log time [s]
+  JointVector computed = JointVector::Zero();  ///< our torques at the divergence [N m]
+  JointVector logged = JointVector::Zero();    ///< the logged command's torques [N m]
+  nlohmann::json report;  ///< WorkspaceReport of the tick at the divergence
+
+  bool identical() const { return !diverged && compared > 0; }
+};
+
+/// Feeds every MBC_STATE of the log, in order, through one fresh
+/// BalanceWorkspace, exactly as mbc-controller does in the sim clock
+/// (lockstep): the same acceptance rules (first run id, increasing seq and
+/// time, valid input), the contact flags of the state, the given friction.
+/// Compares each computed torque vector with the logged MBC_COMMAND of the
+/// same seq bit for bit and stops at the first difference. States answered
+/// in a mode other than balance are skipped (the controller did not tick the
+/// balance workspace on them). Throws std::runtime_error when the log cannot
+/// be read.
+ControllerReplayResult ReplayThroughController(const RobotModel& model, const BalanceParams& params,
+                                               const std::array<double, kNumFeet>& friction,
+                                               const std::string& log_path);
+
+}  // namespace mbc::replay

@@ -1,0 +1,117 @@
+#include "mbc/replay/through_controller.h"
+
+#include <climits>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/controller/balance_controller.h"
+#include "mbc/inspect/inspect.h"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+
+namespace mbc::replay {
+namespace {
+
+struct LoggedCommand {
+  std::int8_t mode = 0;
+  JointVector tau = JointVector::Zero();
+};
+
+bool BitwiseEqual(const JointVector& a, const JointVector& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * kNumJoints) == 0;
+}
+
+}  // namespace
+
+ControllerReplayResult ReplayThroughController(const RobotModel& model, const BalanceParams& params,
+                                               const std::array<double, kNumFeet>& friction,
+                                               const std::string& log_path) {
+  // Pass 1: the logged commands by (run id, seq).
+  std::map<std::pair<std::int64_t, std::int64_t>, LoggedCommand> commands;
+  {
+    lcm::LogFile log(log_path, "r");
+    if (!log.good()) throw std::runtime_error("cannot open LCM log " + log_path);
+    lcmt_joint_command c{};
+    for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+      if (ev->channel != bus::kCommandChannel) continue;
+      if (!bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &c)) continue;
+      LoggedCommand& lc = commands[{c.run_id, c.seq}];
+      lc.mode = c.mode;
+      for (int i = 0; i < kNumJoints; ++i) lc.tau(i) = c.tau[i];
+    }
+  }
+
+  // Pass 2: the states through one workspace, in log order.
+  ControllerReplayResult r;
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) throw std::runtime_error("cannot open LCM log " + log_path);
+  auto ws = std::make_unique<BalanceWorkspace>(model, params);
+  BalanceInput input;
+  input.friction = friction;
+  JointVector tau = JointVector::Zero();
+  std::int64_t run_id = 0;
+  std::int64_t last_seq = -1;
+  std::int64_t last_utime = INT64_MIN;
+  bool first = true;
+  std::int64_t first_us = 0;
+  lcmt_robot_state s{};
+  for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+    if (first) {
+      first_us = ev->timestamp;
+      first = false;
+    }
+    if (ev->channel != bus::kStateChannel) continue;
+    if (!bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &s)) continue;
+    // mbc-controller's acceptance rules (ControllerService::Accept).
+    if ((run_id != 0 && s.run_id != run_id) || s.seq <= last_seq || s.utime <= last_utime) {
+      ++r.rejected;
+      continue;
+    }
+    for (int i = 0; i < kNq; ++i) input.q(i) = s.q[i];
+    for (int i = 0; i < kNv; ++i) input.v(i) = s.v[i];
+    input.contact = {s.foot_contact[0] != 0, s.foot_contact[1] != 0};
+    if (!IsValidBalanceInput(input)) {
+      ++r.rejected;
+      continue;
+    }
+    if (run_id == 0) run_id = s.run_id;
+    last_seq = s.seq;
+    last_utime = s.utime;
+
+    const auto cmd = commands.find({s.run_id, s.seq});
+    if (cmd != commands.end() && cmd->second.mode != lcmt_joint_command::MODE_BALANCE) {
+      ++r.not_balance;
+      continue;
+    }
+    ComputeBalanceTorques(model, params, input, ws.get(), &tau);
+    ++r.states;
+    if (cmd == commands.end()) {
+      ++r.unanswered;
+      continue;
+    }
+    ++r.compared;
+    if (!BitwiseEqual(tau, cmd->second.tau)) {
+      r.diverged = true;
+      r.divergent_seq = s.seq;
+      r.log_time_s = static_cast<double>(ev->timestamp - first_us) * 1e-6;
+      r.computed = tau;
+      r.logged = cmd->second.tau;
+      r.report = inspect::WorkspaceReport(*ws, tau);
+      r.report["seq"] = s.seq;
+      r.report["state"] = {{"q", std::vector<double>(s.q, s.q + kNq)},
+                           {"v", std::vector<double>(s.v, s.v + kNv)},
+                           {"foot_contact", {s.foot_contact[0] != 0, s.foot_contact[1] != 0}}};
+      r.report["tau_logged"] = std::vector<double>(r.logged.data(), r.logged.data() + kNumJoints);
+      return r;
+    }
+  }
+  return r;
+}
+
+}  // namespace mbc::replay
