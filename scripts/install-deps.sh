@@ -17,6 +17,10 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   # private network namespaces for the LCM bus
   iproute2 util-linux procps
+  # mbc monitor (terminal view) and its test in a terminal multiplexer
+  libncurses-dev tmux
+  # mbc plot
+  python3 python3-matplotlib
 )
 
 missing=()

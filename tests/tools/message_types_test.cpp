@@ -61,6 +61,8 @@ void CheckType(const std::string& type_name, std::uint32_t seed) {
   EXPECT_EQ(fields[0].integer, m.utime);
 
   // Truncated and padded messages do not decode.
+  EXPECT_TRUE(type->decodes(bytes.data(), bytes.size()));
+  EXPECT_FALSE(type->decodes(bytes.data(), bytes.size() - 1));
   EXPECT_FALSE(type->flatten(bytes.data(), bytes.size() - 1, &fields));
   EXPECT_TRUE(fields.empty());
   bytes.push_back(0);

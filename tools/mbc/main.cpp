@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
 
   const std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
-      mbc::cli::AddReplayCommand(&app)};
+      mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app)};
 
   try {
     app.parse(argc, argv);

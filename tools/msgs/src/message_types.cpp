@@ -95,6 +95,12 @@ bool FlattenAs(const void* data, std::size_t size, std::vector<Field>* fields) {
 }
 
 template <class Msg>
+bool DecodesAs(const void* data, std::size_t size) {
+  Msg m{};
+  return bus::DecodeExact(data, size, &m);
+}
+
+template <class Msg>
 bool SequenceOf(const void* data, std::size_t size, std::int64_t* run_id, std::int64_t* seq) {
   Msg m{};
   if (!bus::DecodeExact(data, size, &m)) return false;
@@ -108,9 +114,9 @@ bool NoSequence(const void*, std::size_t, std::int64_t*, std::int64_t*) { return
 template <class Msg, bool kHasSeq>
 MessageType Entry() {
   if constexpr (kHasSeq) {
-    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>, &SequenceOf<Msg>};
+    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>, &DecodesAs<Msg>, &SequenceOf<Msg>};
   } else {
-    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>, &NoSequence};
+    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>, &DecodesAs<Msg>, &NoSequence};
   }
 }
 

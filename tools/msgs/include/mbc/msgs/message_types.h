@@ -31,6 +31,8 @@ struct MessageType {
   /// bytes) and flattens into *fields in the schema's order. False when the
   /// bytes are not a message of this type (*fields is then cleared).
   bool (*flatten)(const void* data, std::size_t size, std::vector<Field>* fields);
+  /// Decodes exactly without flattening (cheap enough for every message).
+  bool (*decodes)(const void* data, std::size_t size);
   /// Decodes exactly and reads seq (and run_id); false when the type has no
   /// seq field or the bytes do not decode.
   bool (*sequence)(const void* data, std::size_t size, std::int64_t* run_id, std::int64_t* seq);
