@@ -104,7 +104,8 @@ int main(int argc, char** argv) {
 
   const std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
-      mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app)};
+      mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
+      mbc::cli::AddSpyCommand(&app)};
 
   try {
     app.parse(argc, argv);
