@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "subprocess.h"
 
@@ -32,13 +33,16 @@ inline std::string ShortScenarioYaml(double duration_s, const std::string& clock
 }
 
 /// Writes the scenario into a new temporary directory and runs it.
-inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0) {
+inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0,
+                                 const std::vector<std::string>& extra_args = {}) {
   ShortRun r;
   r.dir = std::filesystem::temp_directory_path() / ("mbc_" + tag + "_" + std::to_string(getpid()));
   std::filesystem::create_directories(r.dir);
   const std::string scenario = (r.dir / "scenario.yaml").string();
   std::ofstream(scenario) << ShortScenarioYaml(duration_s, "lockstep");
-  Subprocess run({MBC_CLI, "run", scenario, "--out", (r.dir / "run").string(), "--quiet"});
+  std::vector<std::string> argv = {MBC_CLI, "run", scenario, "--out", (r.dir / "run").string(), "--quiet"};
+  argv.insert(argv.end(), extra_args.begin(), extra_args.end());
+  Subprocess run(argv);
   r.status = run.Wait(120);
   r.output = run.output();
   r.log = (r.dir / "run" / "log.lcm").string();

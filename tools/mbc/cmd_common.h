@@ -32,6 +32,9 @@ Command AddMonitorCommand(CLI::App* parent);
 Command AddSpyCommand(CLI::App* parent);
 Command AddPlotCommand(CLI::App* parent);
 
+/// `mbc run --plot`: the figures of the run just made (out_dir empty: runs/NAME).
+int PlotAfterRun(const std::string& scenario_path, const std::string& out_dir);
+
 /// Set by SIGINT/SIGTERM for the commands that run until interrupted.
 const std::atomic<bool>* InterruptFlag();
 /// Installs the SIGINT/SIGTERM handlers that set InterruptFlag().

@@ -99,13 +99,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--lcm-url", run_opt.lcm_url, "LCM URL (default: the mbc default)");
   run->add_flag("--quiet", run_opt.quiet, "No progress line");
+  bool run_plot = false;
+  run->add_flag("--plot", run_plot, "Write the figures of `mbc plot` into DIR/plots at the end");
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 
   const std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
       mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
-      mbc::cli::AddSpyCommand(&app)};
+      mbc::cli::AddSpyCommand(&app), mbc::cli::AddPlotCommand(&app)};
 
   try {
     app.parse(argc, argv);
@@ -118,7 +120,12 @@ int main(int argc, char** argv) {
     if (run->parsed()) {
       std::signal(SIGINT, OnInterrupt);
       std::signal(SIGTERM, OnInterrupt);
-      return mbc::run::RunScenario(run_opt, &g_interrupt);
+      const int status = mbc::run::RunScenario(run_opt, &g_interrupt);
+      if (run_plot && (status == mbc::run::kRunSurvived || status == mbc::run::kRunFell) &&
+          mbc::cli::PlotAfterRun(run_opt.scenario_path, run_opt.out_dir) != 0) {
+        return 1;
+      }
+      return status;
     }
     for (const mbc::cli::Command& c : commands) {
       if (c.app->parsed()) return c.run();

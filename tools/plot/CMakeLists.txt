@@ -1,0 +1,13 @@
+# mbc plot: CSV of the log plus the sole frames from the model, then the
+# figures with tools/plot/mbc_plot.py (Debian's python3 with matplotlib).
+find_program(MBC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MBC_PYTHON3)
+  set(MBC_PYTHON3 /usr/bin/python3)
+endif()
+add_library(mbc_plot src/plot.cpp)
+target_include_directories(mbc_plot PUBLIC include)
+target_link_libraries(mbc_plot PUBLIC mbc_controller mbc_export mbc_bus)
+target_compile_definitions(mbc_plot PRIVATE
+  MBC_PYTHON3="${MBC_PYTHON3}"
+  MBC_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_plot.py")
+mbc_warnings(mbc_plot)

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <string>
+
+#include "mbc/controller/robot_model.h"
+
+namespace mbc::plot {
+
+/// Writes CSV with the sole frame of each foot for every MBC_STATE of the
+/// log: `utime`, then per foot (l, r) the sole-frame origin p (3, world) and
+/// its rotation R (9, row-major, sole axes to world), from the model's
+/// forward kinematics. Returns the number of rows. Throws std::runtime_error.
+long ExportSoleFrames(const RobotModel& model, const std::string& log_path, const std::string& csv_path);
+
+/// The log of a run directory (DIR/log.lcm) or the log itself.
+std::string ResolveLog(const std::string& run_dir_or_log);
+
+/// `mbc plot`: exports the channels the figures need into out_dir/csv,
+/// the sole frames, and runs mbc_plot.py, which writes out_dir/*.png.
+/// Returns the script's exit status (0 = figures written).
+int PlotLog(const RobotModel& model, const std::string& log_path, const std::string& out_dir);
+
+}  // namespace mbc::plot
