@@ -3,6 +3,7 @@
 #include "mbc/replay/replay.h"
 
 #include <filesystem>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -100,6 +101,38 @@ TEST_F(Replay, PacedReplayKeepsTheOrderAndStopsOnInterrupt) {
   EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3, 4, 5}));
   std::atomic<bool> stop{true};
   EXPECT_EQ(ReplayEvents(events, opt, [&](const ReplayEvent&) {}, {}, &stop), 0);
+}
+
+}  // namespace
+}  // namespace mbc::replay
+
+namespace mbc::replay {
+namespace {
+
+TEST_F(Replay, PauseAndSingleSteps) {
+  const std::vector<ReplayEvent> events = LoadReplayEvents(path_, {});
+  ReplayControl control;
+  control.paused = true;
+  control.steps = 3;
+  std::atomic<int> published{0};
+  std::atomic<bool> stop{false};
+  ReplayOptions opt;
+  opt.speed = 100;  // 1 s of log in 10 ms once running
+  std::thread t([&] {
+    ReplayEvents(events, opt, [&](const ReplayEvent&) { ++published; }, {}, &stop, &control);
+  });
+  // Three steps go out, then the replay waits while paused.
+  for (int i = 0; i < 400 && published.load() < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(published.load(), 3);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(published.load(), 3) << "paused: no event without a step";
+  EXPECT_EQ(control.steps.load(), 0);
+  control.steps = 1;
+  for (int i = 0; i < 400 && published.load() < 4; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(published.load(), 4);
+  control.paused = false;  // resume: the rest follows
+  t.join();
+  EXPECT_EQ(published.load(), 100);
 }
 
 }  // namespace

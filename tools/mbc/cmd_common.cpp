@@ -14,6 +14,8 @@ void OnInterrupt(int) { g_interrupt = true; }
 
 const std::atomic<bool>* InterruptFlag() { return &g_interrupt; }
 
+void RequestInterrupt() { g_interrupt = true; }
+
 void CatchInterrupts() {
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);

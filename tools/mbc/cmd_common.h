@@ -39,6 +39,8 @@ int PlotAfterRun(const std::string& scenario_path, const std::string& out_dir);
 const std::atomic<bool>* InterruptFlag();
 /// Installs the SIGINT/SIGTERM handlers that set InterruptFlag().
 void CatchInterrupts();
+/// Sets InterruptFlag() (a quit key).
+void RequestInterrupt();
 
 /// --bus and --lcm-url of every tool that opens LCM.
 struct BusOptions {

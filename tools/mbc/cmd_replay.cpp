@@ -1,5 +1,7 @@
 // mbc replay: a log onto a bus with its timing, or through the controller
 // library against the logged commands.
+#include <poll.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -7,6 +9,7 @@
 #include <cstdio>
 #include <memory>
 #include <regex>
+#include <thread>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -76,6 +79,56 @@ int ThroughController(const ReplayCli& o) {
   return 0;
 }
 
+/// Space pauses and resumes, s steps one message (pausing first), q quits;
+/// the terminal is in non-canonical mode while this lives.
+class ReplayKeys {
+ public:
+  explicit ReplayKeys(replay::ReplayControl* control) : control_(control) {
+    if (tcgetattr(STDIN_FILENO, &saved_) != 0) return;
+    termios raw = saved_;
+    raw.c_lflag &= ~static_cast<tcflag_t>(ICANON | ECHO);
+    raw.c_cc[VMIN] = 0;
+    raw.c_cc[VTIME] = 0;
+    if (tcsetattr(STDIN_FILENO, TCSANOW, &raw) != 0) return;
+    active_ = true;
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~ReplayKeys() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+    if (active_) tcsetattr(STDIN_FILENO, TCSANOW, &saved_);
+  }
+  ReplayKeys(const ReplayKeys&) = delete;
+  ReplayKeys& operator=(const ReplayKeys&) = delete;
+
+ private:
+  void Loop() {
+    while (!done_) {
+      pollfd p{STDIN_FILENO, POLLIN, 0};
+      if (poll(&p, 1, 100) <= 0) continue;
+      char c = 0;
+      if (read(STDIN_FILENO, &c, 1) != 1) continue;
+      if (c == ' ') {
+        control_->paused = !control_->paused.load();
+      } else if (c == 's' || c == '.') {
+        if (control_->paused.load()) {
+          control_->steps.fetch_add(1);
+        } else {
+          control_->paused = true;
+        }
+      } else if (c == 'q') {
+        RequestInterrupt();
+      }
+    }
+  }
+
+  replay::ReplayControl* control_;
+  termios saved_{};
+  bool active_ = false;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
 int OntoBus(const ReplayCli& o) {
   std::vector<replay::ReplayEvent> events;
   try {
@@ -93,11 +146,18 @@ int OntoBus(const ReplayCli& o) {
   CatchInterrupts();
   const double first = events.front().t_s;
   const double last = events.back().t_s;
+  char speed[32];
+  std::snprintf(speed, sizeof(speed), "%g", o.replay.speed);
   std::fprintf(stderr, "mbc replay: %zu messages, log time %.3f..%.3f s, speed %s%s, onto %s\n",
-               events.size(), first, last,
-               o.replay.speed > 0 ? std::to_string(o.replay.speed).c_str() : "as fast as possible",
+               events.size(), first, last, o.replay.speed > 0 ? speed : "as fast as possible",
                o.replay.loop ? ", looping" : "", url.c_str());
   const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
+  replay::ReplayControl control;
+  std::unique_ptr<ReplayKeys> keys;
+  if (tty && isatty(STDIN_FILENO) != 0) {
+    std::fprintf(stderr, "mbc replay: Space pause/resume, s step one message, q quit\n");
+    keys = std::make_unique<ReplayKeys>(&control);
+  }
   auto next_progress = std::chrono::steady_clock::now();
   const std::int64_t n = replay::ReplayEvents(
       events, o.replay,
@@ -107,12 +167,14 @@ int OntoBus(const ReplayCli& o) {
       [&](const replay::ReplayProgress& p) {
         if (!tty) return;
         const auto now = std::chrono::steady_clock::now();
-        if (now < next_progress) return;
+        const bool paused = control.paused.load();
+        if (now < next_progress && !paused) return;
         next_progress = now + std::chrono::milliseconds(250);
-        std::fprintf(stderr, "\rmbc replay: log time %8.3f / %.3f s, %lld messages, pass %d   ", p.t_s, last,
-                     static_cast<long long>(p.published), p.pass + 1);
+        std::fprintf(stderr, "\rmbc replay: log time %8.3f / %.3f s, %lld messages, pass %d%s   ", p.t_s, last,
+                     static_cast<long long>(p.published), p.pass + 1, paused ? "  [PAUSED]" : "");
       },
-      InterruptFlag());
+      InterruptFlag(), &control);
+  keys.reset();
   if (tty) std::fprintf(stderr, "\n");
   std::fprintf(stderr, "mbc replay: published %lld messages%s\n", static_cast<long long>(n),
                InterruptFlag()->load() ? " (interrupted)" : "");

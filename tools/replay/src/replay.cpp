@@ -18,20 +18,22 @@ std::int64_t NowNs() {
   return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
 }
 
-/// Sleeps until the absolute CLOCK_MONOTONIC time (or until interrupted,
-/// checked every 100 ms so Ctrl-C works during long pauses of a log).
-void SleepUntilNs(std::int64_t deadline_ns, const std::atomic<bool>* interrupt) {
-  constexpr std::int64_t kSlice = 100'000'000;
+/// Sleeps until the absolute CLOCK_MONOTONIC time. Returns false early when
+/// interrupted or paused (both checked at least every 20 ms, so Ctrl-C and
+/// the pause key work during long gaps of a log).
+bool SleepUntilNs(std::int64_t deadline_ns, const std::atomic<bool>* interrupt, const ReplayControl* control) {
+  constexpr std::int64_t kSlice = 20'000'000;
   for (;;) {
-    if (interrupt != nullptr && interrupt->load()) return;
+    if (interrupt != nullptr && interrupt->load()) return false;
+    if (control != nullptr && control->paused.load()) return false;
     const std::int64_t now = NowNs();
-    if (now >= deadline_ns) return;
+    if (now >= deadline_ns) return true;
     const std::int64_t until = deadline_ns - now > kSlice ? now + kSlice : deadline_ns;
     timespec t{};
     t.tv_sec = static_cast<time_t>(until / 1'000'000'000);
     t.tv_nsec = static_cast<long>(until % 1'000'000'000);
     const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
-    if (rc != 0 && rc != EINTR) return;
+    if (rc != 0 && rc != EINTR) return true;
   }
 }
 
@@ -70,27 +72,39 @@ std::vector<ReplayEvent> LoadReplayEvents(const std::string& path, const ReplayS
 std::int64_t ReplayEvents(const std::vector<ReplayEvent>& events, const ReplayOptions& opt,
                           const std::function<void(const ReplayEvent&)>& publish,
                           const std::function<void(const ReplayProgress&)>& progress,
-                          const std::atomic<bool>* interrupt) {
+                          const std::atomic<bool>* interrupt, ReplayControl* control) {
   ReplayProgress p;
+  auto interrupted = [&] { return interrupt != nullptr && interrupt->load(); };
   if (events.empty()) return 0;
   const bool paced = opt.speed > 0 && std::isfinite(opt.speed);
   do {
-    const std::int64_t start_ns = NowNs();
+    std::int64_t start_ns = NowNs();
     const double t0 = events.front().t_s;
     for (const ReplayEvent& e : events) {
-      if (interrupt != nullptr && interrupt->load()) return p.published;
-      if (paced) {
-        const double offset_ns = (e.t_s - t0) / opt.speed * 1e9;
-        SleepUntilNs(start_ns + static_cast<std::int64_t>(std::llround(offset_ns)), interrupt);
-        if (interrupt != nullptr && interrupt->load()) return p.published;
+      if (interrupted()) return p.published;
+      const std::int64_t offset_ns =
+          paced ? static_cast<std::int64_t>(std::llround((e.t_s - t0) / opt.speed * 1e9)) : 0;
+      for (;;) {
+        if (control != nullptr && control->paused.load()) {
+          while (control->paused.load() && control->steps.load() <= 0 && !interrupted()) {
+            SleepUntilNs(NowNs() + 5'000'000, interrupt, nullptr);
+          }
+          if (interrupted()) return p.published;
+          if (control->paused.load()) control->steps.fetch_sub(1);
+          start_ns = NowNs() - offset_ns;  // the schedule restarts from this event
+          break;
+        }
+        if (!paced || SleepUntilNs(start_ns + offset_ns, interrupt, control)) break;
+        if (interrupted()) return p.published;
       }
+      if (interrupted()) return p.published;
       publish(e);
       ++p.published;
       p.t_s = e.t_s;
       if (progress) progress(p);
     }
     ++p.pass;
-  } while (opt.loop && !(interrupt != nullptr && interrupt->load()));
+  } while (opt.loop && !interrupted());
   return p.published;
 }
 

@@ -40,15 +40,23 @@ struct ReplayProgress {
   int pass = 0;                ///< 0 for the first pass, 1 after the first loop...
 };
 
+/// Pause and single steps, set from another thread (the keyboard).
+struct ReplayControl {
+  std::atomic<bool> paused{false};
+  std::atomic<int> steps{0};  ///< while paused: publish this many more events, one by one
+};
+
 /// Publishes the events in order, event k at start + (t_k - t_0) / speed on
 /// CLOCK_MONOTONIC, sleeping to absolute deadlines (clock_nanosleep), so
 /// that errors do not accumulate. A late event is published at once and the
 /// schedule is kept. progress (may be empty) is called after each event.
-/// Stops when *interrupt (may be null) becomes true. Returns the number of
-/// events published.
+/// Stops when *interrupt (may be null) becomes true. With control (may be
+/// null) paused, it waits before the next event; a step publishes it at
+/// once; either way the schedule restarts from that event, so the log's
+/// intervals hold again after a pause. Returns the number of events published.
 std::int64_t ReplayEvents(const std::vector<ReplayEvent>& events, const ReplayOptions& options,
                           const std::function<void(const ReplayEvent&)>& publish,
                           const std::function<void(const ReplayProgress&)>& progress,
-                          const std::atomic<bool>* interrupt);
+                          const std::atomic<bool>* interrupt, ReplayControl* control = nullptr);
 
 }  // namespace mbc::replay
