@@ -122,10 +122,11 @@ TEST(ChannelTable, TypesByFingerprintAndDecodeErrors) {
   s.q[3] = 1;
   const std::vector<std::uint8_t> good = Encode(s);
   for (int k = 0; k < 100; ++k) table.OnMessage("MBC_STATE", 1000 * k, good.data(), good.size());
-  const std::uint8_t garbage[20] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20};
+  const std::uint8_t garbage[20] = {1,  2,  3,  4,  5,  6,  7,  8,  9,  10,
+                                    11, 12, 13, 14, 15, 16, 17, 18, 19, 20};
   table.OnMessage("MBC_STATE", 100'000, garbage, sizeof(garbage));
   table.OnMessage("MBC_STATE", 100'500, good.data(), 10);  // right fingerprint, truncated
-  table.OnMessage("FOREIGN", 100'000, garbage, 3);          // shorter than a fingerprint
+  table.OnMessage("FOREIGN", 100'000, garbage, 3);         // shorter than a fingerprint
   lcmt_joint_command c{};
   const std::vector<std::uint8_t> cmd = Encode(c);
   table.OnMessage("MBC_COMMAND", 50'000, cmd.data(), cmd.size());

@@ -60,7 +60,8 @@ Csv ReadCsv(const std::string& path) {
     const std::vector<std::string> cells = SplitCsv(line);
     EXPECT_EQ(cells.size(), csv.header.size());
     std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < cells.size() && i < csv.header.size(); ++i) row[csv.header[i]] = cells[i];
+    for (std::size_t i = 0; i < cells.size() && i < csv.header.size(); ++i)
+      row[csv.header[i]] = cells[i];
     csv.rows.push_back(row);
   }
   return csv;

@@ -14,7 +14,9 @@ namespace mbc::record {
 namespace {
 
 std::string TempLog(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("mbc_" + name + "_" + std::to_string(getpid()) + ".lcm")).string();
+  return (std::filesystem::temp_directory_path() /
+          ("mbc_" + name + "_" + std::to_string(getpid()) + ".lcm"))
+      .string();
 }
 
 TEST(LogGaps, CountsMissingSequenceNumbersPerChannel) {

@@ -15,7 +15,8 @@ class LogWriter {
   explicit LogWriter(const std::string& path) : log_(path, "w") {
     if (!log_.good()) throw std::runtime_error("cannot write " + path);
   }
-  void Raw(const std::string& channel, std::int64_t timestamp_us, const void* data, std::size_t size) {
+  void Raw(const std::string& channel, std::int64_t timestamp_us, const void* data,
+           std::size_t size) {
     lcm::LogEvent ev{};
     ev.eventnum = n_++;
     ev.timestamp = timestamp_us;

@@ -19,7 +19,8 @@ std::vector<std::string> SchemaFieldNames(const std::string& type) {
   std::ifstream in(std::string(MBC_SOURCE_DIR) + "/lcmtypes/" + type + ".lcm");
   EXPECT_TRUE(in.good()) << type;
   std::vector<std::string> names;
-  const std::regex field(R"(^\s*(int8_t|int16_t|int32_t|int64_t|float|double|boolean|string|byte)\s+(\w+)((\[\d+\])*)\s*;)");
+  const std::regex field(
+      R"(^\s*(int8_t|int16_t|int32_t|int64_t|float|double|boolean|string|byte)\s+(\w+)((\[\d+\])*)\s*;)");
   std::string line;
   while (std::getline(in, line)) {
     std::smatch m;
@@ -27,10 +28,12 @@ std::vector<std::string> SchemaFieldNames(const std::string& type) {
     std::vector<std::string> expanded = {m[2].str()};
     const std::regex dim(R"(\[(\d+)\])");
     const std::string dims = m[3].str();
-    for (auto it = std::sregex_iterator(dims.begin(), dims.end(), dim); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(dims.begin(), dims.end(), dim);
+         it != std::sregex_iterator(); ++it) {
       std::vector<std::string> next;
       for (const std::string& prefix : expanded) {
-        for (int i = 0; i < std::stoi((*it)[1].str()); ++i) next.push_back(prefix + "_" + std::to_string(i));
+        for (int i = 0; i < std::stoi((*it)[1].str()); ++i)
+          next.push_back(prefix + "_" + std::to_string(i));
       }
       expanded = next;
     }
@@ -45,7 +48,8 @@ void CheckType(const std::string& type_name, std::uint32_t seed) {
   Msg m{};
   mbc::testing::Filler(seed).Fill(m);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
-  ASSERT_EQ(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  ASSERT_EQ(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())),
+            static_cast<int>(bytes.size()));
 
   ASSERT_EQ(Fingerprint(bytes.data(), bytes.size()), Msg::getHash());
   const MessageType* type = FindType(bytes.data(), bytes.size());
@@ -92,7 +96,8 @@ TEST(MessageTypes, ValuesAndSequence) {
   for (int i = 0; i < 19; ++i) {
     EXPECT_EQ(fields[3 + i].kind, Field::Kind::kReal);
     EXPECT_EQ(fields[3 + i].real, s.q[i]);
-    EXPECT_EQ(std::strtod(FormatValue(fields[3 + i]).c_str(), nullptr), s.q[i]) << "17 digits read back";
+    EXPECT_EQ(std::strtod(FormatValue(fields[3 + i]).c_str(), nullptr), s.q[i])
+        << "17 digits read back";
   }
   EXPECT_EQ(fields[40].integer, s.foot_contact[0]);
   std::int64_t run_id = 0, seq = 0;
@@ -109,7 +114,8 @@ TEST(MessageTypes, GarbageAndShortMessages) {
   // Right fingerprint, body missing.
   const std::int64_t h = lcmt_robot_state::getHash();
   std::uint8_t head[8];
-  for (int i = 0; i < 8; ++i) head[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(h) >> (56 - 8 * i));
+  for (int i = 0; i < 8; ++i)
+    head[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(h) >> (56 - 8 * i));
   const MessageType* type = FindType(head, sizeof(head));
   ASSERT_NE(type, nullptr);
   std::vector<Field> fields;

@@ -47,7 +47,8 @@ std::vector<TableRow> ParseTable(const std::string& screen) {
   std::vector<TableRow> rows;
   std::istringstream in(screen);
   std::string line;
-  const std::regex row(R"(^([> ]) (\S+)\s+(\S+(?: 0x[0-9a-f]+)?)\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)\s+(\d+)\s+(\d+)\s*$)");
+  const std::regex row(
+      R"(^([> ]) (\S+)\s+(\S+(?: 0x[0-9a-f]+)?)\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)\s+(\d+)\s+(\d+)\s*$)");
   while (std::getline(in, line)) {
     std::smatch m;
     if (!std::regex_match(line, m, row)) continue;
@@ -69,8 +70,8 @@ class MonitorTmux : public ::testing::Test {
     std::filesystem::create_directories(dir_);
     const std::string scenario = (dir_ / "scenario.yaml").string();
     std::ofstream(scenario) << mbc::testing::ShortScenarioYaml(20.0, "realtime");
-    run_ = std::make_unique<mbc::testing::Subprocess>(
-        std::vector<std::string>{MBC_CLI, "run", scenario, "--realtime", "--out", (dir_ / "run").string(), "--quiet"});
+    run_ = std::make_unique<mbc::testing::Subprocess>(std::vector<std::string>{
+        MBC_CLI, "run", scenario, "--realtime", "--out", (dir_ / "run").string(), "--quiet"});
     socket_ = "mbc-monitor-test-" + std::to_string(getpid());
   }
   void TearDown() override {
@@ -94,8 +95,9 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
   ASSERT_TRUE(std::regex_search(out, m, std::regex("private bus ([^;]+);"))) << out;
   const std::string bus = m[1];
 
-  ASSERT_EQ(std::system(("tmux -L " + socket_ + " new-session -d -s mon -x 160 -y 50 '" + std::string(MBC_CLI) +
-                         " monitor --window 2 --bus " + bus + "'").c_str()),
+  ASSERT_EQ(std::system(("tmux -L " + socket_ + " new-session -d -s mon -x 160 -y 50 '" +
+                         std::string(MBC_CLI) + " monitor --window 2 --bus " + bus + "'")
+                            .c_str()),
             0);
   // The rate over a 2 s window, the median of three looks 1 s apart.
   std::this_thread::sleep_for(std::chrono::seconds(3));
@@ -118,7 +120,8 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
     rates.push_back(state->rate);
   }
   std::sort(rates.begin(), rates.end());
-  std::printf("monitor shows MBC_STATE at %.1f, %.1f, %.1f Hz\n%s", rates[0], rates[1], rates[2], screen.c_str());
+  std::printf("monitor shows MBC_STATE at %.1f, %.1f, %.1f Hz\n%s", rates[0], rates[1], rates[2],
+              screen.c_str());
   EXPECT_EQ(state->type, "mbc.lcmt_robot_state");
   EXPECT_NEAR(rates[1], 1000.0, 50.0);
   EXPECT_EQ(state->errors, 0);
@@ -157,7 +160,8 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
     try {
       mbc::run::AttachToBus(bus);
       lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
-      const unsigned char garbage[16] = {0xde, 0xad, 0xbe, 0xef, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+      const unsigned char garbage[16] = {0xde, 0xad, 0xbe, 0xef, 0, 1, 2,  3,
+                                         4,    5,    6,    7,    8, 9, 10, 11};
       for (int i = 0; i < 3; ++i) lcm.publish("MBC_STATE", garbage, sizeof(garbage));
       _exit(0);
     } catch (...) {

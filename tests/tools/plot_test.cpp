@@ -28,7 +28,8 @@ std::vector<std::map<std::string, double>> ReadNumericCsv(const std::string& pat
     std::stringstream ls(line);
     std::map<std::string, double> row;
     std::size_t i = 0;
-    for (std::string c; std::getline(ls, c, ',') && i < header.size(); ++i) row[header[i]] = std::strtod(c.c_str(), nullptr);
+    for (std::string c; std::getline(ls, c, ',') && i < header.size(); ++i)
+      row[header[i]] = std::strtod(c.c_str(), nullptr);
     rows.push_back(row);
   }
   return rows;
@@ -63,12 +64,14 @@ TEST(Plot, RunWithPlotWritesEveryFigure) {
       const std::string p = f == 0 ? "l_" : "r_";
       double d[3];
       for (int i = 0; i < 3; ++i) {
-        d[i] = truth[k].at("foot_cop_" + std::to_string(f) + "_" + std::to_string(i)) - frames[k].at(p + "p_" + std::to_string(i));
+        d[i] = truth[k].at("foot_cop_" + std::to_string(f) + "_" + std::to_string(i)) -
+               frames[k].at(p + "p_" + std::to_string(i));
       }
       double local[3];  // R^T d
       for (int c = 0; c < 3; ++c) {
         local[c] = 0;
-        for (int r = 0; r < 3; ++r) local[c] += frames[k].at(p + "R_" + std::to_string(3 * r + c)) * d[r];
+        for (int r = 0; r < 3; ++r)
+          local[c] += frames[k].at(p + "R_" + std::to_string(3 * r + c)) * d[r];
       }
       EXPECT_NEAR(local[2], 0.0, 2e-3) << "seq " << k << " foot " << f;
       EXPECT_LE(std::abs(local[0]), 0.11 + 1e-3);

@@ -53,9 +53,11 @@ TEST(Record, OneKilohertzWithoutLoss) {
   const char* env = std::getenv("MBC_RECORD_TEST_S");
   const double seconds = env != nullptr ? std::atof(env) : 5.0;
   const int n = static_cast<int>(seconds * 1000);
-  const std::string log = (std::filesystem::temp_directory_path() /
-                           ("mbc_record_" + std::to_string(getpid()) + ".lcm")).string();
-  mbc::testing::Subprocess rec({MBC_CLI, "record", log, "--duration", std::to_string(seconds + 2.0), "--quiet"});
+  const std::string log =
+      (std::filesystem::temp_directory_path() / ("mbc_record_" + std::to_string(getpid()) + ".lcm"))
+          .string();
+  mbc::testing::Subprocess rec(
+      {MBC_CLI, "record", log, "--duration", std::to_string(seconds + 2.0), "--quiet"});
   ASSERT_TRUE(rec.WaitForOutput("recording", 10)) << rec.output();
   Publish(n, 1000.0);
   ASSERT_EQ(rec.Wait(seconds + 20), 0) << rec.output();
@@ -79,8 +81,10 @@ TEST(Record, OneKilohertzWithoutLoss) {
 TEST(Record, RefusesWhenTheLoggerCannotStart) {
   // An LCM URL that lcm-logger cannot open: it fails at once.
   const std::string log = (std::filesystem::temp_directory_path() /
-                           ("mbc_record_bad_" + std::to_string(getpid()) + ".lcm")).string();
-  mbc::testing::Subprocess rec({MBC_CLI, "record", log, "--duration", "1", "--lcm-url", "nosuch://x"});
+                           ("mbc_record_bad_" + std::to_string(getpid()) + ".lcm"))
+                              .string();
+  mbc::testing::Subprocess rec(
+      {MBC_CLI, "record", log, "--duration", "1", "--lcm-url", "nosuch://x"});
   EXPECT_EQ(rec.Wait(20), 2) << rec.output();
   std::filesystem::remove(log);
 }

@@ -15,7 +15,9 @@ namespace {
 class Replay : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = (std::filesystem::temp_directory_path() / ("mbc_replay_" + std::to_string(getpid()) + ".lcm")).string();
+    path_ = (std::filesystem::temp_directory_path() /
+             ("mbc_replay_" + std::to_string(getpid()) + ".lcm"))
+                .string();
     mbc::testing::LogWriter w(path_);
     const std::int64_t t0 = 5'000'000;
     for (int k = 0; k < 100; ++k) {
@@ -97,10 +99,14 @@ TEST_F(Replay, PacedReplayKeepsTheOrderAndStopsOnInterrupt) {
   ReplayOptions opt;
   opt.speed = 10;  // 50 ms of log in about 5 ms
   std::vector<int> seen;
-  EXPECT_EQ(ReplayEvents(events, opt, [&](const ReplayEvent& e) { seen.push_back(e.data[0]); }, {}, nullptr), 6);
+  EXPECT_EQ(ReplayEvents(
+                events, opt, [&](const ReplayEvent& e) { seen.push_back(e.data[0]); }, {}, nullptr),
+            6);
   EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3, 4, 5}));
   std::atomic<bool> stop{true};
-  EXPECT_EQ(ReplayEvents(events, opt, [&](const ReplayEvent&) {}, {}, &stop), 0);
+  EXPECT_EQ(ReplayEvents(
+                events, opt, [&](const ReplayEvent&) {}, {}, &stop),
+            0);
 }
 
 }  // namespace
@@ -119,16 +125,19 @@ TEST_F(Replay, PauseAndSingleSteps) {
   ReplayOptions opt;
   opt.speed = 100;  // 1 s of log in 10 ms once running
   std::thread t([&] {
-    ReplayEvents(events, opt, [&](const ReplayEvent&) { ++published; }, {}, &stop, &control);
+    ReplayEvents(
+        events, opt, [&](const ReplayEvent&) { ++published; }, {}, &stop, &control);
   });
   // Three steps go out, then the replay waits while paused.
-  for (int i = 0; i < 400 && published.load() < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 400 && published.load() < 3; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(published.load(), 3);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(published.load(), 3) << "paused: no event without a step";
   EXPECT_EQ(control.steps.load(), 0);
   control.steps = 1;
-  for (int i = 0; i < 400 && published.load() < 4; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 400 && published.load() < 4; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(published.load(), 4);
   control.paused = false;  // resume: the rest follows
   t.join();

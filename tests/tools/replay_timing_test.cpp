@@ -35,7 +35,9 @@ struct Receiver {
 
 TEST(ReplayTiming, IntervalsFollowTheLog) {
   namespace fs = std::filesystem;
-  const std::string log = (fs::temp_directory_path() / ("mbc_replay_timing_" + std::to_string(getpid()) + ".lcm")).string();
+  const std::string log =
+      (fs::temp_directory_path() / ("mbc_replay_timing_" + std::to_string(getpid()) + ".lcm"))
+          .string();
   // 3000 messages over about 3.5 s: intervals of 0.2 to 2 ms and a few
   // pauses of 20 ms, seeded.
   const int n = 3000;
@@ -80,9 +82,13 @@ TEST(ReplayTiming, IntervalsFollowTheLog) {
   const double p50 = err_ms[err_ms.size() / 2];
   const double p99 = err_ms[static_cast<std::size_t>(0.99 * static_cast<double>(err_ms.size()))];
   const double total_err_ms =
-      std::abs(static_cast<double>((rx.recv_us.back() - rx.recv_us.front()) - (log_us.back() - log_us.front()))) * 1e-3;
-  std::printf("replay interval error: p50 %.3f ms, p99 %.3f ms, max %.3f ms; total duration error %.3f ms\n",
-              p50, p99, err_ms.back(), total_err_ms);
+      std::abs(static_cast<double>((rx.recv_us.back() - rx.recv_us.front()) -
+                                   (log_us.back() - log_us.front()))) *
+      1e-3;
+  std::printf(
+      "replay interval error: p50 %.3f ms, p99 %.3f ms, max %.3f ms; total duration error %.3f "
+      "ms\n",
+      p50, p99, err_ms.back(), total_err_ms);
   EXPECT_LE(p99, 1.0);
   fs::remove(log);
 }

@@ -23,8 +23,12 @@ struct ShortRun {
 
 inline std::string ShortScenarioYaml(double duration_s, const std::string& clock) {
   return "name: short-forward-push\n"
-         "duration_s: " + std::to_string(duration_s) + "\n"
-         "clock: " + clock + "\n"
+         "duration_s: " +
+         std::to_string(duration_s) +
+         "\n"
+         "clock: " +
+         clock +
+         "\n"
          "stance: double\n"
          "control_period_s: 0.001\n"
          "pushes:\n"
@@ -40,7 +44,8 @@ inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0
   std::filesystem::create_directories(r.dir);
   const std::string scenario = (r.dir / "scenario.yaml").string();
   std::ofstream(scenario) << ShortScenarioYaml(duration_s, "lockstep");
-  std::vector<std::string> argv = {MBC_CLI, "run", scenario, "--out", (r.dir / "run").string(), "--quiet"};
+  std::vector<std::string> argv = {MBC_CLI,  "run", scenario, "--out", (r.dir / "run").string(),
+                                   "--quiet"};
   argv.insert(argv.end(), extra_args.begin(), extra_args.end());
   Subprocess run(argv);
   r.status = run.Wait(120);

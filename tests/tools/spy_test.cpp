@@ -20,7 +20,8 @@ TEST(Spy, ClassPathHoldsLcmSpyAndTheMbcTypes) {
   }
   // javap resolves each class on the class path or fails.
   mbc::testing::Subprocess javap({"javap", "-cp", cp, "lcm.spy.Spy", "mbc.lcmt_robot_state",
-                                  "mbc.lcmt_controller_status", "info.monitorenter.gui.chart.Chart2D"});
+                                  "mbc.lcmt_controller_status",
+                                  "info.monitorenter.gui.chart.Chart2D"});
   EXPECT_EQ(javap.Wait(60), 0) << javap.output();
   EXPECT_NE(javap.output().find("class mbc.lcmt_robot_state"), std::string::npos) << javap.output();
 }

@@ -15,7 +15,9 @@ namespace {
 
 class ThroughController : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { run_ = new mbc::testing::ShortRun(mbc::testing::RunShortScenario("through")); }
+  static void SetUpTestSuite() {
+    run_ = new mbc::testing::ShortRun(mbc::testing::RunShortScenario("through"));
+  }
   static void TearDownTestSuite() {
     std::filesystem::remove_all(run_->dir);
     delete run_;
@@ -42,7 +44,8 @@ TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
   ASSERT_EQ(run_->status, 0) << run_->output;
   mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller"});
   EXPECT_EQ(replay.Wait(60), 0) << replay.output();
-  EXPECT_NE(replay.output().find("identical (1001 commands)"), std::string::npos) << replay.output();
+  EXPECT_NE(replay.output().find("identical (1001 commands)"), std::string::npos)
+      << replay.output();
 }
 
 TEST_F(ThroughController, ChangedGainDiverges) {
@@ -50,7 +53,8 @@ TEST_F(ThroughController, ChangedGainDiverges) {
   std::ifstream in(DefaultBalanceParamsPath());
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::regex gamma12(R"(gamma12: \[8, 8, 3\])");
-  ASSERT_TRUE(std::regex_search(yaml, gamma12)) << "config/controller.yaml changed its gamma12 line";
+  ASSERT_TRUE(std::regex_search(yaml, gamma12))
+      << "config/controller.yaml changed its gamma12 line";
   const std::string changed = (run_->dir / "changed.yaml").string();
   std::ofstream(changed) << std::regex_replace(yaml, gamma12, "gamma12: [8, 8, 3.5]");
 
@@ -65,9 +69,11 @@ TEST_F(ThroughController, ChangedGainDiverges) {
   EXPECT_EQ(r.report["tau"].size(), 12u);
   EXPECT_TRUE(r.report.contains("ldot_desired"));
 
-  mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller", "--params", changed});
+  mbc::testing::Subprocess replay(
+      {MBC_CLI, "replay", run_->log, "--through-controller", "--params", changed});
   EXPECT_EQ(replay.Wait(60), 1) << replay.output();
-  EXPECT_NE(replay.output().find("diverged at seq " + std::to_string(r.divergent_seq)), std::string::npos)
+  EXPECT_NE(replay.output().find("diverged at seq " + std::to_string(r.divergent_seq)),
+            std::string::npos)
       << replay.output();
   EXPECT_NE(replay.output().find("\"ldot_desired\""), std::string::npos);
 }

@@ -22,11 +22,13 @@ void CatchInterrupts() {
 }
 
 void AddBusOptions(CLI::App* app, BusOptions* options) {
-  app->add_option("--bus", options->bus,
-                  "Bus to attach to: NAME of a private bus (printed by `mbc run`), pid:PID, or host "
-                  "(the machine's network; only on a network of your own)");
-  app->add_option("--lcm-url", options->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or " +
-                                                     std::string(bus::kDefaultLcmUrl) + ")");
+  app->add_option(
+      "--bus", options->bus,
+      "Bus to attach to: NAME of a private bus (printed by `mbc run`), pid:PID, or host "
+      "(the machine's network; only on a network of your own)");
+  app->add_option(
+      "--lcm-url", options->lcm_url,
+      "LCM URL (default: $LCM_DEFAULT_URL or " + std::string(bus::kDefaultLcmUrl) + ")");
 }
 
 std::string AttachBus(const BusOptions& options, const std::string& tool) {
@@ -39,10 +41,11 @@ std::string AttachBus(const BusOptions& options, const std::string& tool) {
   }
   const std::string url = options.lcm_url.empty() ? bus::DefaultLcmUrl() : options.lcm_url;
   if (bus::IsMulticastUrl(url) && options.bus != "host" && !bus::IsLoopbackOnlyNetwork()) {
-    throw UsageError(tool +
-                     ": refusing to open LCM multicast in a network namespace with non-loopback "
-                     "interfaces (IGMP reports would leave the host). Attach to a private bus with "
-                     "--bus NAME (`mbc run` prints it), or pass --bus host on a network of your own.");
+    throw UsageError(
+        tool +
+        ": refusing to open LCM multicast in a network namespace with non-loopback "
+        "interfaces (IGMP reports would leave the host). Attach to a private bus with "
+        "--bus NAME (`mbc run` prints it), or pass --bus host on a network of your own.");
   }
   return url;
 }

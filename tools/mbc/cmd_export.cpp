@@ -20,13 +20,15 @@ Command AddExportCommand(CLI::App* parent) {
   app->add_option("--csv", opt->csv_dir, "Output directory (one CHANNEL.csv each)")->required();
   app->add_option("--channels", opt->channels, "Only channels matching this regex (whole name)");
   return {app, [opt]() {
-            const exporter::CsvExportResult r = exporter::ExportCsv(opt->log, opt->csv_dir, opt->channels);
+            const exporter::CsvExportResult r =
+                exporter::ExportCsv(opt->log, opt->csv_dir, opt->channels);
             for (const auto& [name, c] : r.channels) {
-              std::printf("%-22s %-30s %8lld rows -> %s%s\n", name.c_str(), c.type.c_str(),
-                          static_cast<long long>(c.rows), c.path.c_str(),
-                          c.decode_errors > 0
-                              ? (" (" + std::to_string(c.decode_errors) + " undecodable skipped)").c_str()
-                              : "");
+              std::printf(
+                  "%-22s %-30s %8lld rows -> %s%s\n", name.c_str(), c.type.c_str(),
+                  static_cast<long long>(c.rows), c.path.c_str(),
+                  c.decode_errors > 0
+                      ? (" (" + std::to_string(c.decode_errors) + " undecodable skipped)").c_str()
+                      : "");
             }
             for (const auto& [name, n] : r.unknown) {
               std::printf("%-22s skipped: %lld messages of an unknown type\n", name.c_str(),

@@ -30,7 +30,9 @@ Command AddMonitorCommand(CLI::App* parent) {
   app->add_option("--duration", o->duration_s, "Listening time of --once [s]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app->add_option("--window", o->window_s, "Statistics window [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  app->add_option("--window", o->window_s, "Statistics window [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app->add_option("--refresh", o->refresh_hz, "Screen refresh rate [Hz]")
       ->check(CLI::Range(1.0, 60.0))
       ->capture_default_str();
@@ -59,9 +61,10 @@ Command AddMonitorCommand(CLI::App* parent) {
               std::printf("%-24s %-28s %10s %10s %10s %9s %10s %8s\n", "CHANNEL", "TYPE", "RATE Hz",
                           "JITTER ms", "kB/s", "AGE s", "MSGS", "ERRORS");
               for (const monitor::ChannelSnapshot& s : snap) {
-                std::printf("%-24s %-28s %10.1f %10.3f %10.2f %9.3f %10lld %8lld\n", s.channel.c_str(),
-                            s.type.c_str(), s.rate_hz, s.jitter_ms, s.bandwidth_Bps / 1000.0, s.age_s,
-                            static_cast<long long>(s.count), static_cast<long long>(s.decode_errors));
+                std::printf("%-24s %-28s %10.1f %10.3f %10.2f %9.3f %10lld %8lld\n",
+                            s.channel.c_str(), s.type.c_str(), s.rate_hz, s.jitter_ms,
+                            s.bandwidth_Bps / 1000.0, s.age_s, static_cast<long long>(s.count),
+                            static_cast<long long>(s.decode_errors));
               }
             }
             return 0;

@@ -19,7 +19,8 @@ int Plot(const std::string& run_dir_or_log, std::string out_dir) {
   if (out_dir.empty()) out_dir = (fs::path(log).parent_path() / "plots").string();
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
   const int status = plot::PlotLog(model, log, out_dir);
-  if (status != 0) std::fprintf(stderr, "mbc plot: the plotting script failed (status %d)\n", status);
+  if (status != 0)
+    std::fprintf(stderr, "mbc plot: the plotting script failed (status %d)\n", status);
   return status == 0 ? 0 : 1;
 }
 
@@ -27,7 +28,8 @@ int Plot(const std::string& run_dir_or_log, std::string out_dir) {
 
 int PlotAfterRun(const std::string& scenario_path, const std::string& out_dir) {
   std::string dir = out_dir;
-  if (dir.empty()) dir = (std::filesystem::path("runs") / LoadScenario(scenario_path).name).string();
+  if (dir.empty())
+    dir = (std::filesystem::path("runs") / LoadScenario(scenario_path).name).string();
   return Plot(dir, "");
 }
 
@@ -41,7 +43,9 @@ Command AddPlotCommand(CLI::App* parent) {
       "plot",
       "PNG figures of a run like the paper's Fig. 8: CoM against desired, each foot's CoP in its "
       "sole, desired and admissible momentum rates with the push marked, foot forces, tick time");
-  app->add_option("run", o->input, "Run directory (with log.lcm) or an LCM log")->required()->check(CLI::ExistingPath);
+  app->add_option("run", o->input, "Run directory (with log.lcm) or an LCM log")
+      ->required()
+      ->check(CLI::ExistingPath);
   app->add_option("--out", o->out_dir, "Output directory (default: plots/ next to the log)");
   return {app, [o]() { return Plot(o->input, o->out_dir); }};
 }

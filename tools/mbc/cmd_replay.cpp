@@ -57,24 +57,27 @@ int ThroughController(const ReplayCli& o) {
       replay::ReplayThroughController(model, params, friction, o.log);
   if (r.diverged) {
     const double max_diff = (r.computed - r.logged).cwiseAbs().maxCoeff();
-    std::printf("diverged at seq %lld (log time %.3f s) after %lld identical commands: max |tau - "
-                "tau_logged| = %.3g N m\n",
-                static_cast<long long>(r.divergent_seq), r.log_time_s,
-                static_cast<long long>(r.compared - 1), max_diff);
+    std::printf(
+        "diverged at seq %lld (log time %.3f s) after %lld identical commands: max |tau - "
+        "tau_logged| = %.3g N m\n",
+        static_cast<long long>(r.divergent_seq), r.log_time_s,
+        static_cast<long long>(r.compared - 1), max_diff);
     std::printf("%s\n", r.report.dump(2).c_str());
     return 1;
   }
   if (r.compared == 0) {
-    std::fprintf(stderr, "mbc replay: no MBC_STATE with a balance-mode MBC_COMMAND of the same seq in %s\n",
+    std::fprintf(stderr,
+                 "mbc replay: no MBC_STATE with a balance-mode MBC_COMMAND of the same seq in %s\n",
                  o.log.c_str());
     return kUsageError;
   }
   std::printf("identical (%lld commands)\n", static_cast<long long>(r.compared));
   if (r.not_balance + r.unanswered + r.rejected > 0) {
-    std::printf("  not compared: %lld states answered in damping or zero-torque mode, %lld states "
-                "without a logged command, %lld states the controller rejects\n",
-                static_cast<long long>(r.not_balance), static_cast<long long>(r.unanswered),
-                static_cast<long long>(r.rejected));
+    std::printf(
+        "  not compared: %lld states answered in damping or zero-torque mode, %lld states "
+        "without a logged command, %lld states the controller rejects\n",
+        static_cast<long long>(r.not_balance), static_cast<long long>(r.unanswered),
+        static_cast<long long>(r.rejected));
   }
   return 0;
 }
@@ -137,7 +140,8 @@ int OntoBus(const ReplayCli& o) {
     throw UsageError("mbc replay: --channels " + o.selection.channels_regex + ": " + e.what());
   }
   if (events.empty()) {
-    std::fprintf(stderr, "mbc replay: nothing to replay in %s with this selection\n", o.log.c_str());
+    std::fprintf(stderr, "mbc replay: nothing to replay in %s with this selection\n",
+                 o.log.c_str());
     return 1;
   }
   const std::string url = AttachBus(o.bus, "mbc replay");
@@ -170,8 +174,9 @@ int OntoBus(const ReplayCli& o) {
         const bool paused = control.paused.load();
         if (now < next_progress && !paused) return;
         next_progress = now + std::chrono::milliseconds(250);
-        std::fprintf(stderr, "\rmbc replay: log time %8.3f / %.3f s, %lld messages, pass %d%s   ", p.t_s, last,
-                     static_cast<long long>(p.published), p.pass + 1, paused ? "  [PAUSED]" : "");
+        std::fprintf(stderr, "\rmbc replay: log time %8.3f / %.3f s, %lld messages, pass %d%s   ",
+                     p.t_s, last, static_cast<long long>(p.published), p.pass + 1,
+                     paused ? "  [PAUSED]" : "");
       },
       InterruptFlag(), &control);
   keys.reset();
@@ -193,15 +198,19 @@ Command AddReplayCommand(CLI::App* parent) {
   app->add_option("--speed", o->replay.speed, "Replay speed; 0 = as fast as possible")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app->add_option("--from", o->selection.from_s, "Start at this log time [s]")->check(CLI::NonNegativeNumber);
-  app->add_option("--to", o->selection.to_s, "End at this log time [s]")->check(CLI::NonNegativeNumber);
-  app->add_option("--channels", o->selection.channels_regex, "Only channels matching this regex (whole name)");
+  app->add_option("--from", o->selection.from_s, "Start at this log time [s]")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--to", o->selection.to_s, "End at this log time [s]")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--channels", o->selection.channels_regex,
+                  "Only channels matching this regex (whole name)");
   app->add_flag("--loop", o->replay.loop, "Start again at the end, until Ctrl-C");
   app->add_flag("--quiet", o->quiet, "No progress line");
   AddBusOptions(app, &o->bus);
-  app->add_flag("--through-controller", o->through_controller,
-                "Feed every MBC_STATE through the controller library and compare each torque vector "
-                "with the logged MBC_COMMAND of the same seq; exit 0 identical, 1 diverged");
+  app->add_flag(
+      "--through-controller", o->through_controller,
+      "Feed every MBC_STATE through the controller library and compare each torque vector "
+      "with the logged MBC_COMMAND of the same seq; exit 0 identical, 1 diverged");
   app->add_option("--params", o->params, "Controller parameters for --through-controller (YAML)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);

@@ -24,17 +24,20 @@ Command AddSpyCommand(CLI::App* parent) {
   app->add_flag("--print-command", o->print_only, "Print the java command line and exit");
   return {app, [o]() {
             if (o->print_only) {
-              const std::string url = o->bus.lcm_url.empty() ? bus::DefaultLcmUrl() : o->bus.lcm_url;
+              const std::string url =
+                  o->bus.lcm_url.empty() ? bus::DefaultLcmUrl() : o->bus.lcm_url;
               std::string line;
-              for (const std::string& a : spy::SpyCommandLine(url)) line += (line.empty() ? "" : " ") + a;
+              for (const std::string& a : spy::SpyCommandLine(url))
+                line += (line.empty() ? "" : " ") + a;
               std::printf("%s\n", line.c_str());
               return 0;
             }
             if (!spy::HaveDisplay()) {
-              std::fprintf(stderr,
-                           "mbc spy: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); lcm-spy is "
-                           "a graphical program. In a terminal use `mbc monitor --bus NAME`; over ssh "
-                           "use X forwarding (ssh -X).\n");
+              std::fprintf(
+                  stderr,
+                  "mbc spy: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); lcm-spy is "
+                  "a graphical program. In a terminal use `mbc monitor --bus NAME`; over ssh "
+                  "use X forwarding (ssh -X).\n");
               return kUsageError;
             }
             const std::string url = AttachBus(o->bus, "mbc spy");

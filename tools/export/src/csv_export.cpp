@@ -86,7 +86,8 @@ CsvExportResult ExportCsv(const std::string& log_path, const std::string& out_di
       continue;
     }
     std::ofstream& out = *it->second.file;
-    std::snprintf(time_buf, sizeof(time_buf), "%.6f", static_cast<double>(ev->timestamp - first_us) * 1e-6);
+    std::snprintf(time_buf, sizeof(time_buf), "%.6f",
+                  static_cast<double>(ev->timestamp - first_us) * 1e-6);
     out << time_buf;
     for (const msgs::Field& f : fields) {
       out << ',' << (f.kind == msgs::Field::Kind::kText ? CsvText(f.text) : msgs::FormatValue(f));

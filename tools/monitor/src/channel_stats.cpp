@@ -7,7 +7,8 @@
 namespace mbc::monitor {
 
 ChannelStats::ChannelStats(double window_s, std::size_t capacity)
-    : window_us_(static_cast<std::int64_t>(std::llround(window_s * 1e6))), ring_(std::max<std::size_t>(capacity, 2)) {}
+    : window_us_(static_cast<std::int64_t>(std::llround(window_s * 1e6))),
+      ring_(std::max<std::size_t>(capacity, 2)) {}
 
 void ChannelStats::Add(std::int64_t t_us, std::size_t size) {
   if (count_ == 0) first_us_ = t_us;
@@ -99,7 +100,8 @@ std::vector<ChannelSnapshot> ChannelTable::Snapshot(std::int64_t now_us) const {
   return out;
 }
 
-bool ChannelTable::LatestFields(const std::string& channel, std::vector<msgs::Field>* fields) const {
+bool ChannelTable::LatestFields(const std::string& channel,
+                                std::vector<msgs::Field>* fields) const {
   fields->clear();
   const auto it = channels_.find(channel);
   if (it == channels_.end() || it->second.type == nullptr) return false;

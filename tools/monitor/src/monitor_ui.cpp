@@ -74,7 +74,8 @@ class Ui {
         Sample();
         Draw();
       }
-      const int wait_ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count());
+      const int wait_ms = static_cast<int>(
+          std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count());
       Pump(lcm_, wait_ms, true);
       for (int ch = getch(); ch != ERR; ch = getch()) Key(ch);
     }
@@ -147,7 +148,8 @@ class Ui {
         }
       }
       if (ch == 'c') history_.clear();
-      if (ch == 27 || ch == KEY_BACKSPACE || ch == KEY_LEFT || ch == 127 || ch == 8) view_ = View::kTable;
+      if (ch == 27 || ch == KEY_BACKSPACE || ch == KEY_LEFT || ch == 127 || ch == 8)
+        view_ = View::kTable;
     }
   }
 
@@ -159,7 +161,8 @@ class Ui {
 
   void Footer(const std::string& text) {
     attron(A_REVERSE);
-    mvaddnstr(LINES - 1, 0, (text + std::string(static_cast<std::size_t>(std::max(COLS, 1)), ' ')).c_str(), COLS);
+    mvaddnstr(LINES - 1, 0,
+              (text + std::string(static_cast<std::size_t>(std::max(COLS, 1)), ' ')).c_str(), COLS);
     attroff(A_REVERSE);
   }
 
@@ -178,8 +181,8 @@ class Ui {
     Title("mbc monitor  " + opt_.url + "  " + std::to_string(snapshot_.size()) + " channels, " +
           Fmt("%.0f s", opt_.window_s) + " window" + (paused_ ? "  [PAUSED]" : ""));
     char line[512];
-    std::snprintf(line, sizeof(line), "  %-24s %-28s %10s %10s %10s %9s %10s %8s", "CHANNEL", "TYPE",
-                  "RATE Hz", "JITTER ms", "kB/s", "AGE s", "MSGS", "ERRORS");
+    std::snprintf(line, sizeof(line), "  %-24s %-28s %10s %10s %10s %9s %10s %8s", "CHANNEL",
+                  "TYPE", "RATE Hz", "JITTER ms", "kB/s", "AGE s", "MSGS", "ERRORS");
     attron(A_UNDERLINE);
     mvaddnstr(1, 0, line, COLS);
     attroff(A_UNDERLINE);
@@ -190,12 +193,14 @@ class Ui {
       std::string type = s.type;
       if (type == "?") {
         char fp[32];
-        std::snprintf(fp, sizeof(fp), "? 0x%016llx", static_cast<unsigned long long>(s.fingerprint));
+        std::snprintf(fp, sizeof(fp), "? 0x%016llx",
+                      static_cast<unsigned long long>(s.fingerprint));
         type = fp;
       }
-      std::snprintf(line, sizeof(line), "%c %-24.24s %-28.28s %10.1f %10.3f %10.2f %9.3f %10lld %8lld",
-                    static_cast<int>(i) == selected ? '>' : ' ', s.channel.c_str(), type.c_str(), s.rate_hz,
-                    s.jitter_ms, s.bandwidth_Bps / 1000.0, s.age_s < 0 ? 0.0 : s.age_s,
+      std::snprintf(line, sizeof(line),
+                    "%c %-24.24s %-28.28s %10.1f %10.3f %10.2f %9.3f %10lld %8lld",
+                    static_cast<int>(i) == selected ? '>' : ' ', s.channel.c_str(), type.c_str(),
+                    s.rate_hz, s.jitter_ms, s.bandwidth_Bps / 1000.0, s.age_s < 0 ? 0.0 : s.age_s,
                     static_cast<long long>(s.count), static_cast<long long>(s.decode_errors));
       if (static_cast<int>(i) == selected) attron(A_REVERSE);
       mvaddnstr(static_cast<int>(i) + 2, 0, line, COLS);
@@ -205,7 +210,8 @@ class Ui {
   }
 
   std::string Sparkline(const std::deque<double>& h, int width, double* lo, double* hi) const {
-    static const char* kBlocks[] = {"\u2581", "\u2582", "\u2583", "\u2584", "\u2585", "\u2586", "\u2587", "\u2588"};
+    static const char* kBlocks[] = {"\u2581", "\u2582", "\u2583", "\u2584",
+                                    "\u2585", "\u2586", "\u2587", "\u2588"};
     static const char kAscii[] = "_.-~=+*#";
     const std::size_t n = std::min(h.size(), static_cast<std::size_t>(std::max(width, 0)));
     *lo = INFINITY;
@@ -218,7 +224,8 @@ class Ui {
     std::string out;
     for (std::size_t i = h.size() - n; i < h.size(); ++i) {
       int level = 0;
-      if (std::isfinite(h[i]) && *hi > *lo) level = static_cast<int>(std::lround((h[i] - *lo) / (*hi - *lo) * 7.0));
+      if (std::isfinite(h[i]) && *hi > *lo)
+        level = static_cast<int>(std::lround((h[i] - *lo) / (*hi - *lo) * 7.0));
       if (std::isfinite(h[i]) && *hi == *lo) level = 3;
       level = std::clamp(level, 0, 7);
       if (utf8_) {
@@ -232,10 +239,11 @@ class Ui {
 
   void DrawFields() {
     const int row = SelectedRow();
-    const ChannelSnapshot* s = row >= 0 && row < static_cast<int>(snapshot_.size()) ? &snapshot_[row] : nullptr;
+    const ChannelSnapshot* s =
+        row >= 0 && row < static_cast<int>(snapshot_.size()) ? &snapshot_[row] : nullptr;
     Title(channel_ + "  " + (s != nullptr ? s->type : "?") +
-          (s != nullptr ? Fmt("  %.1f Hz", s->rate_hz) + "  " + std::to_string(s->count) + " msgs  " +
-                              std::to_string(s->decode_errors) + " decode errors"
+          (s != nullptr ? Fmt("  %.1f Hz", s->rate_hz) + "  " + std::to_string(s->count) +
+                              " msgs  " + std::to_string(s->decode_errors) + " decode errors"
                         : std::string()) +
           (paused_ ? "  [PAUSED]" : ""));
     const int top = 2;
@@ -247,9 +255,10 @@ class Ui {
     char line[256];
     for (int i = 0; i < rows && first + i < static_cast<int>(fields_.size()); ++i) {
       const msgs::Field& f = fields_[first + i];
-      std::string value = f.kind == msgs::Field::Kind::kReal ? Fmt("% .6g", f.real) : msgs::FormatValue(f);
-      std::snprintf(line, sizeof(line), "%s %-24.24s %s", history_.count(f.name) != 0 ? "[*]" : "   ",
-                    f.name.c_str(), value.c_str());
+      std::string value =
+          f.kind == msgs::Field::Kind::kReal ? Fmt("% .6g", f.real) : msgs::FormatValue(f);
+      std::snprintf(line, sizeof(line), "%s %-24.24s %s",
+                    history_.count(f.name) != 0 ? "[*]" : "   ", f.name.c_str(), value.c_str());
       const bool cursor = first + i == field_cursor_;
       if (cursor) attron(A_REVERSE);
       mvaddnstr(top + i, 0, line, std::min(COLS, 50));
@@ -267,15 +276,18 @@ class Ui {
         if (y + 1 >= LINES - 1) break;
         double lo = 0, hi = 0;
         const std::string spark = Sparkline(h, width, &lo, &hi);
-        const std::string label = name + (h.empty() ? std::string() : "  last " + Fmt("%.6g", h.back()) +
-                                                                       "  min " + Fmt("%.6g", lo) + "  max " +
-                                                                       Fmt("%.6g", hi));
+        const std::string label =
+            name + (h.empty() ? std::string()
+                              : "  last " + Fmt("%.6g", h.back()) + "  min " + Fmt("%.6g", lo) +
+                                    "  max " + Fmt("%.6g", hi));
         mvaddnstr(y, x0, label.c_str(), width);
         mvaddstr(y + 1, x0, spark.c_str());
         y += 3;
       }
     }
-    Footer(" Up/Down PgUp/PgDn move  Space plot field  c clear plots  Esc back  p pause  ? help  q quit");
+    Footer(
+        " Up/Down PgUp/PgDn move  Space plot field  c clear plots  Esc back  p pause  ? help  q "
+        "quit");
   }
 
   void DrawHelp() {
@@ -306,9 +318,11 @@ class Ui {
     const int y0 = std::max(0, (LINES - h) / 2);
     const int x0 = std::max(0, (COLS - w) / 2);
     for (int i = 0; i < h; ++i) {
-      mvaddnstr(y0 + i, x0, std::string(static_cast<std::size_t>(w), ' ').c_str(), std::max(0, COLS - x0));
+      mvaddnstr(y0 + i, x0, std::string(static_cast<std::size_t>(w), ' ').c_str(),
+                std::max(0, COLS - x0));
     }
-    for (int i = 0; i < h - 2; ++i) mvaddnstr(y0 + 1 + i, x0 + 2, kLines[i], std::max(0, COLS - x0 - 2));
+    for (int i = 0; i < h - 2; ++i)
+      mvaddnstr(y0 + 1 + i, x0 + 2, kLines[i], std::max(0, COLS - x0 - 2));
   }
 
   lcm::LCM* lcm_;
@@ -344,9 +358,11 @@ std::vector<ChannelSnapshot> ListenOnce(lcm::LCM* lcm, double duration_s, double
   Feeder feeder{&table};
   lcm->subscribe(".*", &Feeder::Handle, &feeder);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
-  for (auto now = std::chrono::steady_clock::now(); now < end; now = std::chrono::steady_clock::now()) {
+  for (auto now = std::chrono::steady_clock::now(); now < end;
+       now = std::chrono::steady_clock::now()) {
     if (interrupt != nullptr && interrupt->load()) break;
-    const int ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(end - now).count());
+    const int ms =
+        static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(end - now).count());
     Pump(lcm, std::min(ms + 1, 100), false);
   }
   for (int i = 0; i < 100000 && lcm->handleTimeout(0) > 0; ++i) {

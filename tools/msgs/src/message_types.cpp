@@ -39,7 +39,8 @@ struct Flattener {
   template <class T>
   void operator()(const std::string& name, const T& value) {
     if constexpr (std::is_array_v<T>) {
-      for (std::size_t i = 0; i < std::extent_v<T>; ++i) (*this)(name + "_" + std::to_string(i), value[i]);
+      for (std::size_t i = 0; i < std::extent_v<T>; ++i)
+        (*this)(name + "_" + std::to_string(i), value[i]);
     } else {
       Scalar(name, value);
     }
@@ -52,35 +53,86 @@ struct Flattener {
 #define MBC_F(x) v(#x, m.x)
 template <class V>
 void Visit(const lcmt_robot_state& m, V& v) {
-  MBC_F(utime); MBC_F(run_id); MBC_F(seq); MBC_F(q); MBC_F(v); MBC_F(foot_contact);
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(seq);
+  MBC_F(q);
+  MBC_F(v);
+  MBC_F(foot_contact);
 }
 template <class V>
 void Visit(const lcmt_joint_command& m, V& v) {
-  MBC_F(utime); MBC_F(run_id); MBC_F(seq); MBC_F(tau); MBC_F(mode);
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(seq);
+  MBC_F(tau);
+  MBC_F(mode);
 }
 template <class V>
 void Visit(const lcmt_push_request& m, V& v) {
-  MBC_F(utime); MBC_F(run_id); MBC_F(push_id); MBC_F(body); MBC_F(point); MBC_F(force);
-  MBC_F(start_time); MBC_F(duration);
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(push_id);
+  MBC_F(body);
+  MBC_F(point);
+  MBC_F(force);
+  MBC_F(start_time);
+  MBC_F(duration);
 }
 template <class V>
 void Visit(const lcmt_controller_status& m, V& v) {
-  MBC_F(utime); MBC_F(run_id); MBC_F(seq); MBC_F(tick); MBC_F(mode); MBC_F(support);
-  MBC_F(solver_status); MBC_F(fault_flags); MBC_F(com); MBC_F(com_velocity); MBC_F(com_desired);
-  MBC_F(ldot_desired); MBC_F(kdot_desired); MBC_F(ldot_admissible); MBC_F(kdot_admissible);
-  MBC_F(foot_force); MBC_F(foot_cop); MBC_F(foot_normal_moment); MBC_F(tick_compute_us);
-  MBC_F(deadline_misses); MBC_F(states_rejected); MBC_F(solver_fallbacks);
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(seq);
+  MBC_F(tick);
+  MBC_F(mode);
+  MBC_F(support);
+  MBC_F(solver_status);
+  MBC_F(fault_flags);
+  MBC_F(com);
+  MBC_F(com_velocity);
+  MBC_F(com_desired);
+  MBC_F(ldot_desired);
+  MBC_F(kdot_desired);
+  MBC_F(ldot_admissible);
+  MBC_F(kdot_admissible);
+  MBC_F(foot_force);
+  MBC_F(foot_cop);
+  MBC_F(foot_normal_moment);
+  MBC_F(tick_compute_us);
+  MBC_F(deadline_misses);
+  MBC_F(states_rejected);
+  MBC_F(solver_fallbacks);
 }
 template <class V>
 void Visit(const lcmt_sim_truth& m, V& v) {
-  MBC_F(utime); MBC_F(run_id); MBC_F(seq); MBC_F(foot_wrench); MBC_F(foot_cop); MBC_F(foot_loaded);
-  MBC_F(foot_slip); MBC_F(plate_position); MBC_F(plate_quaternion); MBC_F(plate_velocity);
-  MBC_F(com); MBC_F(com_velocity); MBC_F(trunk_height); MBC_F(push_force); MBC_F(push_point);
-  MBC_F(other_contact); MBC_F(other_contact_link); MBC_F(energy);
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(seq);
+  MBC_F(foot_wrench);
+  MBC_F(foot_cop);
+  MBC_F(foot_loaded);
+  MBC_F(foot_slip);
+  MBC_F(plate_position);
+  MBC_F(plate_quaternion);
+  MBC_F(plate_velocity);
+  MBC_F(com);
+  MBC_F(com_velocity);
+  MBC_F(trunk_height);
+  MBC_F(push_force);
+  MBC_F(push_point);
+  MBC_F(other_contact);
+  MBC_F(other_contact_link);
+  MBC_F(energy);
 }
 template <class V>
 void Visit(const lcmt_text_status& m, V& v) {
-  MBC_F(utime); MBC_F(run_id); MBC_F(source); MBC_F(level); MBC_F(code); MBC_F(text);
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(source);
+  MBC_F(level);
+  MBC_F(code);
+  MBC_F(text);
 }
 #undef MBC_F
 
@@ -114,9 +166,11 @@ bool NoSequence(const void*, std::size_t, std::int64_t*, std::int64_t*) { return
 template <class Msg, bool kHasSeq>
 MessageType Entry() {
   if constexpr (kHasSeq) {
-    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>, &DecodesAs<Msg>, &SequenceOf<Msg>};
+    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>,
+            &DecodesAs<Msg>, &SequenceOf<Msg>};
   } else {
-    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>, &DecodesAs<Msg>, &NoSequence};
+    return {std::string("mbc.") + Msg::getTypeName(), Msg::getHash(), &FlattenAs<Msg>,
+            &DecodesAs<Msg>, &NoSequence};
   }
 }
 
@@ -124,18 +178,21 @@ MessageType Entry() {
 
 double Field::AsDouble() const {
   switch (kind) {
-    case Kind::kInteger: return static_cast<double>(integer);
-    case Kind::kReal: return real;
-    case Kind::kText: break;
+    case Kind::kInteger:
+      return static_cast<double>(integer);
+    case Kind::kReal:
+      return real;
+    case Kind::kText:
+      break;
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
 
 const std::vector<MessageType>& KnownTypes() {
   static const std::vector<MessageType> types = {
-      Entry<lcmt_robot_state, true>(),        Entry<lcmt_joint_command, true>(),
-      Entry<lcmt_controller_status, true>(),  Entry<lcmt_sim_truth, true>(),
-      Entry<lcmt_push_request, false>(),      Entry<lcmt_text_status, false>()};
+      Entry<lcmt_robot_state, true>(),       Entry<lcmt_joint_command, true>(),
+      Entry<lcmt_controller_status, true>(), Entry<lcmt_sim_truth, true>(),
+      Entry<lcmt_push_request, false>(),     Entry<lcmt_text_status, false>()};
   return types;
 }
 
@@ -165,7 +222,8 @@ std::string FormatValue(const Field& f) {
     case Field::Kind::kReal:
       std::snprintf(buf, sizeof(buf), "%.17g", f.real);
       return buf;
-    case Field::Kind::kText: break;
+    case Field::Kind::kText:
+      break;
   }
   return f.text;
 }

@@ -22,7 +22,8 @@
 
 namespace mbc::plot {
 
-long ExportSoleFrames(const RobotModel& model, const std::string& log_path, const std::string& csv_path) {
+long ExportSoleFrames(const RobotModel& model, const std::string& log_path,
+                      const std::string& csv_path) {
   lcm::LogFile log(log_path, "r");
   if (!log.good()) throw std::runtime_error("cannot open LCM log " + log_path);
   std::ofstream out(csv_path);
@@ -79,8 +80,12 @@ int PlotLog(const RobotModel& model, const std::string& log_path, const std::str
   exporter::ExportCsv(log_path, csv.string(), "MBC_CONTROLLER_STATUS|MBC_SIM_TRUTH|MBC_PUSH");
   const long rows = ExportSoleFrames(model, log_path, (csv / "sole_frames.csv").string());
   if (rows == 0) throw std::runtime_error("no MBC_STATE in " + log_path);
-  std::vector<std::string> argv = {MBC_PYTHON3, MBC_PLOT_SCRIPT, csv.string(), out_dir,
-                                   "--sole-size", std::to_string(model.foot(Foot::kLeft).sole_length),
+  std::vector<std::string> argv = {MBC_PYTHON3,
+                                   MBC_PLOT_SCRIPT,
+                                   csv.string(),
+                                   out_dir,
+                                   "--sole-size",
+                                   std::to_string(model.foot(Foot::kLeft).sole_length),
                                    std::to_string(model.foot(Foot::kLeft).sole_width)};
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));

@@ -63,14 +63,15 @@ std::string FormatGapReport(const LogGapReport& report) {
   std::string out;
   char line[256];
   for (const auto& [name, c] : report.channels) {
-    std::snprintf(line, sizeof(line),
-                  "%-22s %8lld messages, seq %lld..%lld, %lld gaps, %lld missing, %lld out of order, "
-                  "%lld undecodable%s\n",
-                  name.c_str(), static_cast<long long>(c.count), static_cast<long long>(c.first_seq),
-                  static_cast<long long>(c.last_seq), static_cast<long long>(c.gaps),
-                  static_cast<long long>(c.missing), static_cast<long long>(c.out_of_order),
-                  static_cast<long long>(c.decode_errors),
-                  c.runs > 1 ? (" (" + std::to_string(c.runs) + " runs)").c_str() : "");
+    std::snprintf(
+        line, sizeof(line),
+        "%-22s %8lld messages, seq %lld..%lld, %lld gaps, %lld missing, %lld out of order, "
+        "%lld undecodable%s\n",
+        name.c_str(), static_cast<long long>(c.count), static_cast<long long>(c.first_seq),
+        static_cast<long long>(c.last_seq), static_cast<long long>(c.gaps),
+        static_cast<long long>(c.missing), static_cast<long long>(c.out_of_order),
+        static_cast<long long>(c.decode_errors),
+        c.runs > 1 ? (" (" + std::to_string(c.runs) + " runs)").c_str() : "");
     out += line;
   }
   if (report.channels.empty()) out += "no messages with sequence numbers in the log\n";

@@ -24,7 +24,8 @@ bool Exited(pid_t pid, int* status) { return waitpid(pid, status, WNOHANG) == pi
 }  // namespace
 
 int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
-  std::vector<std::string> argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + opt.lcm_url, opt.out_path};
+  std::vector<std::string> argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + opt.lcm_url,
+                                   opt.out_path};
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
@@ -53,9 +54,9 @@ int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::fprintf(stderr, "mbc record: recording %s to %s (%s)\n", opt.lcm_url.c_str(),
-               opt.out_path.c_str(),
-               opt.duration_s > 0 ? (std::to_string(opt.duration_s) + " s").c_str() : "Ctrl-C stops");
+  std::fprintf(
+      stderr, "mbc record: recording %s to %s (%s)\n", opt.lcm_url.c_str(), opt.out_path.c_str(),
+      opt.duration_s > 0 ? (std::to_string(opt.duration_s) + " s").c_str() : "Ctrl-C stops");
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto last_progress = Clock::now();
   bool logger_died = false;
@@ -98,7 +99,8 @@ int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
   }
   std::printf("%s: %lld events\n%s", opt.out_path.c_str(), static_cast<long long>(report.events),
               FormatGapReport(report).c_str());
-  std::printf("%s\n", report.complete() ? "complete: no sequence gaps" : "INCOMPLETE: sequence gaps");
+  std::printf("%s\n",
+              report.complete() ? "complete: no sequence gaps" : "INCOMPLETE: sequence gaps");
   if (logger_died) return 2;
   return report.complete() ? 0 : 1;
 }

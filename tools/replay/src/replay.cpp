@@ -21,7 +21,8 @@ std::int64_t NowNs() {
 /// Sleeps until the absolute CLOCK_MONOTONIC time. Returns false early when
 /// interrupted or paused (both checked at least every 20 ms, so Ctrl-C and
 /// the pause key work during long gaps of a log).
-bool SleepUntilNs(std::int64_t deadline_ns, const std::atomic<bool>* interrupt, const ReplayControl* control) {
+bool SleepUntilNs(std::int64_t deadline_ns, const std::atomic<bool>* interrupt,
+                  const ReplayControl* control) {
   constexpr std::int64_t kSlice = 20'000'000;
   for (;;) {
     if (interrupt != nullptr && interrupt->load()) return false;

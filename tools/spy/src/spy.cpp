@@ -9,7 +9,8 @@ std::vector<std::string> SpyClassPath() { return {MBC_LCM_JAR, MBC_JCHART2D_JAR,
 std::vector<std::string> SpyCommandLine(const std::string& url) {
   std::string cp;
   for (const std::string& jar : SpyClassPath()) cp += (cp.empty() ? "" : ":") + jar;
-  return {MBC_JAVA, "-Djava.net.preferIPv4Stack=true", "-cp", cp, "lcm.spy.Spy", "--lcm-url=" + url};
+  return {MBC_JAVA,          "-Djava.net.preferIPv4Stack=true", "-cp", cp, "lcm.spy.Spy",
+          "--lcm-url=" + url};
 }
 
 bool HaveDisplay() {

@@ -14,8 +14,9 @@ struct CsvChannel {
 };
 
 struct CsvExportResult {
-  std::map<std::string, CsvChannel> channels;         ///< exported channels
-  std::map<std::string, std::int64_t> unknown;        ///< per channel: messages skipped before one decoded
+  std::map<std::string, CsvChannel> channels;  ///< exported channels
+  std::map<std::string, std::int64_t>
+      unknown;  ///< per channel: messages skipped before one decoded
 };
 
 /// Writes DIR/CHANNEL.csv for every channel of the log whose name matches

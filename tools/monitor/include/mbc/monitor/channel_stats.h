@@ -15,15 +15,15 @@ namespace mbc::monitor {
 /// Statistics of one channel at one moment.
 struct ChannelSnapshot {
   std::string channel;
-  std::string type;             ///< "mbc.lcmt_robot_state", or "?" until a message decoded
-  std::int64_t fingerprint = 0; ///< of the last message (0: none)
-  std::int64_t count = 0;       ///< messages since start (decoded or not)
+  std::string type;                ///< "mbc.lcmt_robot_state", or "?" until a message decoded
+  std::int64_t fingerprint = 0;    ///< of the last message (0: none)
+  std::int64_t count = 0;          ///< messages since start (decoded or not)
   std::int64_t decode_errors = 0;  ///< messages that did not decode as any known type
-  double rate_hz = 0;           ///< messages per second over the window
-  double jitter_ms = 0;         ///< standard deviation of the inter-arrival intervals in the window [ms]
-  double bandwidth_Bps = 0;     ///< bytes per second over the window
-  double mean_size_bytes = 0;   ///< mean message size in the window
-  double age_s = -1;            ///< time since the last message [s]; -1: none
+  double rate_hz = 0;              ///< messages per second over the window
+  double jitter_ms = 0;  ///< standard deviation of the inter-arrival intervals in the window [ms]
+  double bandwidth_Bps = 0;    ///< bytes per second over the window
+  double mean_size_bytes = 0;  ///< mean message size in the window
+  double age_s = -1;           ///< time since the last message [s]; -1: none
 };
 
 /// Arrival times and sizes of one channel in a sliding window (a ring).
@@ -54,7 +54,7 @@ class ChannelStats {
   };
   std::int64_t window_us_;
   std::vector<Sample> ring_;
-  std::size_t head_ = 0;   // next write
+  std::size_t head_ = 0;  // next write
   std::size_t held_ = 0;
   std::int64_t count_ = 0;
   std::int64_t decode_errors_ = 0;
@@ -72,7 +72,8 @@ class ChannelTable {
   /// One message as received: its type is looked up by its first 8 bytes
   /// (the fingerprint); a message of no known type, or one that does not
   /// decode exactly, counts as a decode error of its channel.
-  void OnMessage(const std::string& channel, std::int64_t recv_us, const void* data, std::size_t size);
+  void OnMessage(const std::string& channel, std::int64_t recv_us, const void* data,
+                 std::size_t size);
 
   /// Every channel, sorted by name.
   std::vector<ChannelSnapshot> Snapshot(std::int64_t now_us) const;

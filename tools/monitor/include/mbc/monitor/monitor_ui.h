@@ -11,9 +11,9 @@
 namespace mbc::monitor {
 
 struct MonitorOptions {
-  std::string url;          ///< shown in the title line
-  double window_s = 1.0;    ///< statistics window [s]
-  double refresh_hz = 10;   ///< screen refresh and sparkline sampling rate [Hz]
+  std::string url;         ///< shown in the title line
+  double window_s = 1.0;   ///< statistics window [s]
+  double refresh_hz = 10;  ///< screen refresh and sparkline sampling rate [Hz]
 };
 
 /// The terminal view (ncurses): the channel table, a channel's decoded

@@ -10,7 +10,8 @@ namespace mbc::plot {
 /// log: `utime`, then per foot (l, r) the sole-frame origin p (3, world) and
 /// its rotation R (9, row-major, sole axes to world), from the model's
 /// forward kinematics. Returns the number of rows. Throws std::runtime_error.
-long ExportSoleFrames(const RobotModel& model, const std::string& log_path, const std::string& csv_path);
+long ExportSoleFrames(const RobotModel& model, const std::string& log_path,
+                      const std::string& csv_path);
 
 /// The log of a run directory (DIR/log.lcm) or the log itself.
 std::string ResolveLog(const std::string& run_dir_or_log);

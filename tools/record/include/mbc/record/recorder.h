@@ -6,11 +6,11 @@
 namespace mbc::record {
 
 struct RecordOptions {
-  std::string lcm_url;             ///< the bus to record (udpm with the large receive buffer)
-  std::string out_path;            ///< the LCM log to write
-  double duration_s = 0;           ///< stop after this long; 0 = until interrupted
+  std::string lcm_url;    ///< the bus to record (udpm with the large receive buffer)
+  std::string out_path;   ///< the LCM log to write
+  double duration_s = 0;  ///< stop after this long; 0 = until interrupted
   std::string logger_exe = "lcm-logger";
-  bool quiet = false;              ///< no progress line
+  bool quiet = false;  ///< no progress line
 };
 
 /// Records the bus with lcm-logger (a child process in the caller's network

@@ -18,15 +18,16 @@ struct ReplayEvent {
 
 /// Which events of a log to replay.
 struct ReplaySelection {
-  double from_s = 0;                                          ///< log time [s]
-  double to_s = std::numeric_limits<double>::infinity();      ///< log time [s], inclusive
-  std::string channels_regex;                                 ///< whole channel name; empty = all
+  double from_s = 0;                                      ///< log time [s]
+  double to_s = std::numeric_limits<double>::infinity();  ///< log time [s], inclusive
+  std::string channels_regex;                             ///< whole channel name; empty = all
 };
 
 /// Reads the selected events of an LCM log, in log order. Throws
 /// std::runtime_error when the log cannot be opened, std::regex_error for a
 /// bad pattern.
-std::vector<ReplayEvent> LoadReplayEvents(const std::string& path, const ReplaySelection& selection);
+std::vector<ReplayEvent> LoadReplayEvents(const std::string& path,
+                                          const ReplaySelection& selection);
 
 struct ReplayOptions {
   double speed = 1.0;  ///< 1 = the log's pace, 2 = twice as fast, 0 = as fast as possible

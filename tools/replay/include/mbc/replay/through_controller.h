@@ -14,17 +14,18 @@ namespace mbc::replay {
 
 /// Outcome of feeding a log's states through the controller library.
 struct ControllerReplayResult {
-  std::int64_t states = 0;       ///< MBC_STATE messages fed to the controller
-  std::int64_t compared = 0;     ///< commands compared bit for bit (all identical until a divergence)
-  std::int64_t not_balance = 0;  ///< states answered in another mode (damping, zero torque): not fed
-  std::int64_t unanswered = 0;   ///< states fed without a logged command of the same seq
-  std::int64_t rejected = 0;     ///< states the controller would reject (other run, order, invalid)
+  std::int64_t states = 0;    ///< MBC_STATE messages fed to the controller
+  std::int64_t compared = 0;  ///< commands compared bit for bit (all identical until a divergence)
+  std::int64_t not_balance =
+      0;                        ///< states answered in another mode (damping, zero torque): not fed
+  std::int64_t unanswered = 0;  ///< states fed without a logged command of the same seq
+  std::int64_t rejected = 0;    ///< states the controller would reject (other run, order, invalid)
   bool diverged = false;
   std::int64_t divergent_seq = -1;
   double log_time_s = 0;                       ///< the diverging state's log time [s]
   JointVector computed = JointVector::Zero();  ///< our torques at the divergence [N m]
   JointVector logged = JointVector::Zero();    ///< the logged command's torques [N m]
-  nlohmann::json report;  ///< WorkspaceReport of the tick at the divergence
+  nlohmann::json report;                       ///< WorkspaceReport of the tick at the divergence
 
   bool identical() const { return !diverged && compared > 0; }
 };
