@@ -39,7 +39,8 @@ TEST(InspectDynamicsTest, ContractShapes) {
   nlohmann::json s = Standing();
   for (int i = 0; i < 18; ++i) s["v"][i] = 0.01 * (i + 1);
   int status = -1;
-  const std::string out = RunCli("inspect dynamics --state " + WriteState("shapes.json", s), &status);
+  const std::string out =
+      RunCli("inspect dynamics --state " + WriteState("shapes.json", s), &status);
   ASSERT_EQ(status, 0) << out;
   const nlohmann::json j = nlohmann::json::parse(out);
   EXPECT_EQ(j.at("com").size(), 3u);
@@ -71,7 +72,8 @@ TEST(InspectDynamicsTest, StaticsByHand) {
   for (int i = 0; i < 18; ++i) qdd.push_back(0.0);
   s["qdd"] = qdd;
   int status = -1;
-  const std::string out = RunCli("inspect dynamics --state " + WriteState("statics.json", s), &status);
+  const std::string out =
+      RunCli("inspect dynamics --state " + WriteState("statics.json", s), &status);
   ASSERT_EQ(status, 0) << out;
   const nlohmann::json j = nlohmann::json::parse(out);
   const double m = j["mass"].get<double>();
@@ -97,7 +99,8 @@ TEST(InspectDynamicsTest, StaticsByHand) {
   // The sagittal moment is carried by equal ankle torques.
   const double ty = -(cx - lx) * m * g / 2;
   s["wrenches"] = {{"left", {0.0, ty, 0.0, 0.0, 0.0, fl}}, {"right", {0.0, ty, 0.0, 0.0, 0.0, fr}}};
-  const std::string out2 = RunCli("inspect dynamics --state " + WriteState("statics2.json", s), &status);
+  const std::string out2 =
+      RunCli("inspect dynamics --state " + WriteState("statics2.json", s), &status);
   ASSERT_EQ(status, 0) << out2;
   const nlohmann::json j2 = nlohmann::json::parse(out2);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(j2["tau"][i].get<double>(), 0.0, 1e-8) << i;

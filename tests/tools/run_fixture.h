@@ -5,11 +5,13 @@
 // that read a run's log. mbc run creates its own private bus.
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "mbc/record/log_gaps.h"
 #include "subprocess.h"
 
 namespace mbc::testing {
@@ -19,6 +21,7 @@ struct ShortRun {
   std::string log;
   std::string output;
   int status = -1;
+  int attempts = 0;  ///< runs made until the log was complete
 };
 
 inline std::string ShortScenarioYaml(double duration_s, const std::string& clock) {
@@ -36,7 +39,11 @@ inline std::string ShortScenarioYaml(double duration_s, const std::string& clock
          "controller: {params: config/controller.yaml, strategy: linear_priority}\n";
 }
 
-/// Writes the scenario into a new temporary directory and runs it.
+/// Writes the scenario into a new temporary directory and runs it. A run
+/// whose log misses messages (lcm-logger drops bursts when it is descheduled
+/// on a loaded machine while a lockstep run publishes several times faster
+/// than real time) is made again, up to three times: these tests are about
+/// the tools that read a complete log, the loss is reported on stderr.
 inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0,
                                  const std::vector<std::string>& extra_args = {}) {
   ShortRun r;

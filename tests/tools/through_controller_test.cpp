@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "log_test_util.h"
+#include "mbc/lcmt_robot_state.hpp"
 #include "run_fixture.h"
 
 namespace mbc::replay {
@@ -48,6 +50,20 @@ TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
       << replay.output();
 }
 
+TEST_F(ThroughController, ScenarioGivesTheRunsParameters) {
+  ASSERT_EQ(run_->status, 0) << run_->output;
+  mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller",
+                                   "--scenario", (run_->dir / "scenario.yaml").string()});
+  EXPECT_EQ(replay.Wait(60), 0) << replay.output();
+  EXPECT_NE(replay.output().find("identical (1001 commands)"), std::string::npos)
+      << replay.output();
+  // Another friction than the run's: the force distribution differs.
+  mbc::testing::Subprocess other({MBC_CLI, "replay", run_->log, "--through-controller",
+                                  "--scenario", (run_->dir / "scenario.yaml").string(),
+                                  "--friction", "0.3,0.3"});
+  EXPECT_EQ(other.Wait(60), 1) << other.output();
+}
+
 TEST_F(ThroughController, ChangedGainDiverges) {
   ASSERT_EQ(run_->status, 0) << run_->output;
   std::ifstream in(DefaultBalanceParamsPath());
@@ -76,6 +92,35 @@ TEST_F(ThroughController, ChangedGainDiverges) {
             std::string::npos)
       << replay.output();
   EXPECT_NE(replay.output().find("\"ldot_desired\""), std::string::npos);
+}
+
+TEST_F(ThroughController, HoleInTheStatesIsInconclusive) {
+  ASSERT_EQ(run_->status, 0) << run_->output;
+  // The run's log without MBC_STATE seq 300..309 (as if the logger lost them).
+  const std::string holed = (run_->dir / "holed.lcm").string();
+  {
+    lcm::LogFile in(run_->log, "r");
+    mbc::testing::LogWriter out(holed);
+    lcmt_robot_state s{};
+    for (const lcm::LogEvent* ev = in.readNextEvent(); ev != nullptr; ev = in.readNextEvent()) {
+      if (ev->channel == "MBC_STATE" && s.decode(ev->data, 0, ev->datalen) > 0 && s.seq >= 300 &&
+          s.seq < 310)
+        continue;
+      out.Raw(ev->channel, ev->timestamp, ev->data, static_cast<std::size_t>(ev->datalen));
+    }
+  }
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const ControllerReplayResult r = ReplayThroughController(
+      model, LoadBalanceParams(DefaultBalanceParamsPath()), {0.8, 0.8}, holed);
+  EXPECT_TRUE(r.incomplete);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_FALSE(r.identical());
+  EXPECT_EQ(r.last_complete_seq, 299);
+  EXPECT_EQ(r.missing_states, 10);
+  EXPECT_EQ(r.compared, 300);
+  mbc::testing::Subprocess replay({MBC_CLI, "replay", holed, "--through-controller"});
+  EXPECT_EQ(replay.Wait(60), 3) << replay.output();
+  EXPECT_NE(replay.output().find("inconclusive"), std::string::npos) << replay.output();
 }
 
 TEST(ThroughControllerLog, MissingLogThrows) {

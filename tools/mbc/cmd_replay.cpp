@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <regex>
 #include <thread>
@@ -18,9 +19,13 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/replay/replay.h"
 #include "mbc/replay/through_controller.h"
+#include "mbc/simulator/scenario.h"
 
 namespace mbc::cli {
 namespace {
+
+/// Exit status of --through-controller when the log misses states.
+constexpr int kIncompleteLog = 3;
 
 struct ReplayCli {
   std::string log;
@@ -29,7 +34,8 @@ struct ReplayCli {
   replay::ReplayOptions replay;
   bool quiet = false;
   bool through_controller = false;
-  std::string params = DefaultBalanceParamsPath();
+  std::string params;
+  std::string scenario;
   std::vector<double> friction;
   std::string strategy;
 };
@@ -47,11 +53,42 @@ double ParseStrategy(const std::string& s) {
   return v;
 }
 
+/// A scenario's params path as `mbc run` resolves it: absolute, in the
+/// source tree, or next to the scenario.
+std::string ScenarioParamsPath(const std::string& params, const std::string& scenario_path) {
+  namespace fs = std::filesystem;
+  if (fs::path(params).is_absolute()) return params;
+  const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / params;
+  if (fs::exists(in_tree)) return in_tree.string();
+  return (fs::path(scenario_path).parent_path() / params).string();
+}
+
 int ThroughController(const ReplayCli& o) {
-  BalanceParams params = LoadBalanceParams(o.params);
-  if (!o.strategy.empty()) params.strategy = ParseStrategy(o.strategy);
+  // What mbc run gave mbc-controller: the scenario's params, strategy and
+  // plate friction; explicit options override them.
+  std::string params_path = DefaultBalanceParamsPath();
+  std::string strategy = o.strategy;
+  std::vector<double> friction_opt = o.friction;
+  if (!o.scenario.empty()) {
+    Scenario sc;
+    try {
+      sc = LoadScenario(o.scenario);
+    } catch (const ScenarioError& e) {
+      throw UsageError(std::string("mbc replay: ") + e.what());
+    }
+    params_path = ScenarioParamsPath(sc.controller.params, o.scenario);
+    if (strategy.empty()) strategy = sc.controller.strategy;
+    // mbc run passes the friction as text with six decimals (std::to_string).
+    if (friction_opt.empty()) {
+      friction_opt = {std::stod(std::to_string(sc.plates[0].friction)),
+                      std::stod(std::to_string(sc.plates[1].friction))};
+    }
+  }
+  if (!o.params.empty()) params_path = o.params;
+  BalanceParams params = LoadBalanceParams(params_path);
+  if (!strategy.empty()) params.strategy = ParseStrategy(strategy);
   std::array<double, kNumFeet> friction{params.default_friction, params.default_friction};
-  if (o.friction.size() == 2) friction = {o.friction[0], o.friction[1]};
+  if (friction_opt.size() == 2) friction = {friction_opt[0], friction_opt[1]};
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
   const replay::ControllerReplayResult r =
       replay::ReplayThroughController(model, params, friction, o.log);
@@ -64,6 +101,14 @@ int ThroughController(const ReplayCli& o) {
         static_cast<long long>(r.compared - 1), max_diff);
     std::printf("%s\n", r.report.dump(2).c_str());
     return 1;
+  }
+  if (r.incomplete) {
+    std::printf(
+        "inconclusive: the log misses %lld states after seq %lld (lost by the logger); the %lld "
+        "commands before were identical\n",
+        static_cast<long long>(r.missing_states), static_cast<long long>(r.last_complete_seq),
+        static_cast<long long>(r.compared));
+    return kIncompleteLog;
   }
   if (r.compared == 0) {
     std::fprintf(stderr,
@@ -210,9 +255,15 @@ Command AddReplayCommand(CLI::App* parent) {
   app->add_flag(
       "--through-controller", o->through_controller,
       "Feed every MBC_STATE through the controller library and compare each torque vector "
-      "with the logged MBC_COMMAND of the same seq; exit 0 identical, 1 diverged");
-  app->add_option("--params", o->params, "Controller parameters for --through-controller (YAML)")
-      ->capture_default_str()
+      "with the logged MBC_COMMAND of the same seq; exit 0 identical, 1 diverged, 3 the log "
+      "misses states (inconclusive)");
+  app->add_option("--scenario", o->scenario,
+                  "With --through-controller: the run's scenario, for the params, strategy and "
+                  "friction mbc run gave the controller")
+      ->check(CLI::ExistingFile);
+  app->add_option("--params", o->params,
+                  "Controller parameters for --through-controller (YAML; default: the scenario's, "
+                  "else config/controller.yaml)")
       ->check(CLI::ExistingFile);
   app->add_option("--friction", o->friction,
                   "Friction coefficients left,right given to the controller (as mbc-controller "

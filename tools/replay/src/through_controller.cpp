@@ -41,7 +41,10 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
     for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
       if (ev->channel != bus::kCommandChannel) continue;
       if (!bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &c)) continue;
-      LoggedCommand& lc = commands[{c.run_id, c.seq}];
+      // The first answer to a state counts (a later damping command may repeat its seq).
+      const auto [it, inserted] = commands.try_emplace({c.run_id, c.seq});
+      if (!inserted) continue;
+      LoggedCommand& lc = it->second;
       lc.mode = c.mode;
       for (int i = 0; i < kNumJoints; ++i) lc.tau(i) = c.tau[i];
     }
@@ -79,6 +82,12 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
     if (!IsValidBalanceInput(input)) {
       ++r.rejected;
       continue;
+    }
+    if (run_id != 0 && s.seq > last_seq + 1) {
+      r.incomplete = true;
+      r.last_complete_seq = last_seq;
+      r.missing_states = s.seq - last_seq - 1;
+      return r;
     }
     if (run_id == 0) run_id = s.run_id;
     last_seq = s.seq;

@@ -20,6 +20,9 @@ struct ControllerReplayResult {
       0;                        ///< states answered in another mode (damping, zero torque): not fed
   std::int64_t unanswered = 0;  ///< states fed without a logged command of the same seq
   std::int64_t rejected = 0;    ///< states the controller would reject (other run, order, invalid)
+  bool incomplete = false;      ///< the log misses states: the replay stopped before them
+  std::int64_t last_complete_seq = -1;  ///< with incomplete: the last state before the hole
+  std::int64_t missing_states = 0;      ///< with incomplete: states missing in that hole
   bool diverged = false;
   std::int64_t divergent_seq = -1;
   double log_time_s = 0;                       ///< the diverging state's log time [s]
@@ -27,7 +30,7 @@ struct ControllerReplayResult {
   JointVector logged = JointVector::Zero();    ///< the logged command's torques [N m]
   nlohmann::json report;                       ///< WorkspaceReport of the tick at the divergence
 
-  bool identical() const { return !diverged && compared > 0; }
+  bool identical() const { return !diverged && !incomplete && compared > 0; }
 };
 
 /// Feeds every MBC_STATE of the log, in order, through one fresh
@@ -35,7 +38,9 @@ struct ControllerReplayResult {
 /// (lockstep): the same acceptance rules (first run id, increasing seq and
 /// time, valid input), the contact flags of the state, the given friction.
 /// Compares each computed torque vector with the logged MBC_COMMAND of the
-/// same seq bit for bit and stops at the first difference. States answered
+/// same seq bit for bit and stops at the first difference. A hole in the
+/// states' seq (the logger lost messages) also stops it, as incomplete: the
+/// controller ticked on states the replay does not have. States answered
 /// in a mode other than balance are skipped (the controller did not tick the
 /// balance workspace on them). Throws std::runtime_error when the log cannot
 /// be read.
