@@ -1,0 +1,69 @@
+// mbc monitor --once --json in a private namespace: a silent bus gives an
+// empty table; a known type, an unknown channel and garbage bytes give
+// their counts, types and decode errors.
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/lcm_url.h"
+#include "mbc/lcmt_robot_state.hpp"
+#include "subprocess.h"
+
+namespace {
+
+nlohmann::json Snapshot(mbc::testing::Subprocess* p) {
+  EXPECT_EQ(p->Wait(30), 0) << p->output();
+  const std::string& out = p->output();
+  const std::size_t brace = out.find('{');
+  if (brace == std::string::npos) return {};
+  return nlohmann::json::parse(out.substr(brace), nullptr, false);
+}
+
+TEST(MonitorOnce, SilentBusGivesAnEmptyTable) {
+  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--json", "--duration", "0.5"});
+  const nlohmann::json j = Snapshot(&mon);
+  ASSERT_TRUE(j.contains("channels")) << mon.output();
+  EXPECT_TRUE(j["channels"].empty());
+}
+
+TEST(MonitorOnce, CountsTypesAndDecodeErrors) {
+  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--json", "--duration", "2.5"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // it subscribes at start
+  lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
+  ASSERT_TRUE(lcm.good());
+  mbc::lcmt_robot_state s{};
+  s.q[3] = 1;
+  const unsigned char garbage[12] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  for (int k = 0; k < 100; ++k) {
+    s.seq = k;
+    lcm.publish("MBC_STATE", &s);
+    if (k % 10 == 0) lcm.publish("MBC_STATE", garbage, sizeof(garbage));
+    if (k % 20 == 0) lcm.publish("SOMEONE_ELSE", garbage, 3);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const nlohmann::json j = Snapshot(&mon);
+  ASSERT_TRUE(j.contains("channels")) << mon.output();
+  std::map<std::string, nlohmann::json> by_name;
+  for (const auto& c : j["channels"]) by_name[c["channel"]] = c;
+  ASSERT_EQ(by_name.count("MBC_STATE"), 1u) << j.dump(2);
+  const nlohmann::json& st = by_name["MBC_STATE"];
+  EXPECT_EQ(st["type"], "mbc.lcmt_robot_state");
+  EXPECT_EQ(st["count"], 110);
+  EXPECT_EQ(st["decode_errors"], 10);
+  ASSERT_EQ(by_name.count("SOMEONE_ELSE"), 1u);
+  EXPECT_EQ(by_name["SOMEONE_ELSE"]["type"], "?");
+  EXPECT_EQ(by_name["SOMEONE_ELSE"]["count"], 5);
+  EXPECT_EQ(by_name["SOMEONE_ELSE"]["decode_errors"], 5);
+  EXPECT_GE(st["age_s"].get<double>(), 0.0);
+}
+
+TEST(MonitorOnce, JsonNeedsOnce) {
+  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--json"});
+  EXPECT_EQ(mon.Wait(30), 2) << mon.output();
+}
+
+}  // namespace
