@@ -38,6 +38,7 @@ std::vector<std::map<std::string, double>> ReadNumericCsv(const std::string& pat
 TEST(Plot, RunWithPlotWritesEveryFigure) {
   const mbc::testing::ShortRun run = mbc::testing::RunShortScenario("plot", 1.0, {"--plot"});
   ASSERT_EQ(run.status, 0) << run.output;
+  ASSERT_TRUE(run.complete) << "mbc run's logger lost messages in " << run.attempts << " runs";
   const std::filesystem::path plots = run.dir / "run" / "plots";
   for (const char* png : {"com.png", "cop.png", "momentum.png", "forces.png", "tick.png"}) {
     SCOPED_TRACE(png);

@@ -2,6 +2,7 @@
 // MBC_COMMAND, recorded by `mbc record`, then the log's sequence check.
 // MBC_RECORD_TEST_S sets the publishing time (default 5 s; the 60 s run is
 // scripts/record-soak.sh).
+#include <signal.h>
 #include <time.h>
 
 #include <cstdlib>
@@ -75,6 +76,45 @@ TEST(Record, OneKilohertzWithoutLoss) {
     EXPECT_EQ(c.last_seq, n - 1);
     EXPECT_EQ(c.missing, 0);
   }
+  std::filesystem::remove(log);
+}
+
+// The in-process recorder stopped (SIGSTOP) for 300 ms in the middle of a
+// 1 kHz stream: the backlog waits in the socket buffer and nothing is lost.
+// (lcm-logger in the same situation drops most of the backlog: its LCM
+// subscription queue holds 30 messages.)
+TEST(Record, BuiltinRecorderSurvivesAStall) {
+  const std::string log = (std::filesystem::temp_directory_path() /
+                           ("mbc_record_builtin_" + std::to_string(getpid()) + ".lcm"))
+                              .string();
+  mbc::testing::Subprocess rec({MBC_CLI, "record", log, "--builtin", "--duration", "4", "--quiet"});
+  ASSERT_TRUE(rec.WaitForOutput("recording", 10)) << rec.output();
+  std::thread stall([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    kill(rec.pid(), SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    kill(rec.pid(), SIGCONT);
+  });
+  Publish(2000, 1000.0);
+  stall.join();
+  ASSERT_EQ(rec.Wait(20), 0) << rec.output();
+  const mbc::record::LogGapReport r = mbc::record::CheckLogGaps(log);
+  for (const char* ch : {"MBC_STATE", "MBC_COMMAND"}) {
+    SCOPED_TRACE(ch);
+    ASSERT_EQ(r.channels.count(ch), 1u);
+    EXPECT_EQ(r.channels.at(ch).count, 2000);
+    EXPECT_EQ(r.channels.at(ch).missing, 0);
+  }
+  std::filesystem::remove(log);
+}
+
+TEST(Record, SilentBusSaysNothingWasRecorded) {
+  const std::string log = (std::filesystem::temp_directory_path() /
+                           ("mbc_record_silent_" + std::to_string(getpid()) + ".lcm"))
+                              .string();
+  mbc::testing::Subprocess rec({MBC_CLI, "record", log, "--duration", "0.5", "--quiet"});
+  EXPECT_EQ(rec.Wait(20), 1) << rec.output();
+  EXPECT_NE(rec.output().find("nothing recorded"), std::string::npos) << rec.output();
   std::filesystem::remove(log);
 }
 

@@ -21,7 +21,8 @@ struct ShortRun {
   std::string log;
   std::string output;
   int status = -1;
-  int attempts = 0;  ///< runs made until the log was complete
+  int attempts = 0;       ///< runs made until the log was complete
+  bool complete = false;  ///< the log has every message of the run
 };
 
 inline std::string ShortScenarioYaml(double duration_s, const std::string& clock) {
@@ -42,7 +43,7 @@ inline std::string ShortScenarioYaml(double duration_s, const std::string& clock
 /// Writes the scenario into a new temporary directory and runs it. A run
 /// whose log misses messages (lcm-logger drops bursts when it is descheduled
 /// on a loaded machine while a lockstep run publishes several times faster
-/// than real time) is made again, up to three times: these tests are about
+/// than real time) is made again, up to five times: these tests are about
 /// the tools that read a complete log, the loss is reported on stderr.
 inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0,
                                  const std::vector<std::string>& extra_args = {}) {

@@ -3,13 +3,17 @@
 // finds a divergent seq with a changed gain.
 #include "mbc/replay/through_controller.h"
 
+#include <signal.h>
+
 #include <fstream>
 #include <regex>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "log_test_util.h"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/record/log_gaps.h"
 #include "run_fixture.h"
 
 namespace mbc::replay {
@@ -30,6 +34,7 @@ mbc::testing::ShortRun* ThroughController::run_ = nullptr;
 
 TEST_F(ThroughController, LibraryReproducesTheRunBitForBit) {
   ASSERT_EQ(run_->status, 0) << run_->output;
+  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
   const BalanceParams params = LoadBalanceParams(DefaultBalanceParamsPath());
   const ControllerReplayResult r = ReplayThroughController(model, params, {0.8, 0.8}, run_->log);
@@ -44,6 +49,7 @@ TEST_F(ThroughController, LibraryReproducesTheRunBitForBit) {
 
 TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
   ASSERT_EQ(run_->status, 0) << run_->output;
+  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
   mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller"});
   EXPECT_EQ(replay.Wait(60), 0) << replay.output();
   EXPECT_NE(replay.output().find("identical (1001 commands)"), std::string::npos)
@@ -52,6 +58,7 @@ TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
 
 TEST_F(ThroughController, ScenarioGivesTheRunsParameters) {
   ASSERT_EQ(run_->status, 0) << run_->output;
+  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
   mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller",
                                    "--scenario", (run_->dir / "scenario.yaml").string()});
   EXPECT_EQ(replay.Wait(60), 0) << replay.output();
@@ -66,6 +73,7 @@ TEST_F(ThroughController, ScenarioGivesTheRunsParameters) {
 
 TEST_F(ThroughController, ChangedGainDiverges) {
   ASSERT_EQ(run_->status, 0) << run_->output;
+  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
   std::ifstream in(DefaultBalanceParamsPath());
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::regex gamma12(R"(gamma12: \[8, 8, 3\])");
@@ -96,6 +104,7 @@ TEST_F(ThroughController, ChangedGainDiverges) {
 
 TEST_F(ThroughController, HoleInTheStatesIsInconclusive) {
   ASSERT_EQ(run_->status, 0) << run_->output;
+  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
   // The run's log without MBC_STATE seq 300..309 (as if the logger lost them).
   const std::string holed = (run_->dir / "holed.lcm").string();
   {
@@ -121,6 +130,52 @@ TEST_F(ThroughController, HoleInTheStatesIsInconclusive) {
   mbc::testing::Subprocess replay({MBC_CLI, "replay", holed, "--through-controller"});
   EXPECT_EQ(replay.Wait(60), 3) << replay.output();
   EXPECT_NE(replay.output().find("inconclusive"), std::string::npos) << replay.output();
+}
+
+// A lockstep simulator stopped for 100 ms makes mbc-controller enter its
+// damping safe mode and leave it, resetting its integrator, on the next
+// state; the replay follows the logged events and stays identical.
+TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("mbc_through_stall_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "scenario.yaml") << mbc::testing::ShortScenarioYaml(4.0, "lockstep");
+  const std::string log = (dir / "run" / "log.lcm").string();
+  ControllerReplayResult r;
+  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    mbc::testing::Subprocess run({MBC_CLI, "run", (dir / "scenario.yaml").string(), "--out",
+                                  (dir / "run").string(), "--quiet"});
+    ASSERT_TRUE(run.WaitForOutput("mbc-sim", 30)) << run.output();
+    // mbc-sim is a child of mbc run: stop it by its PID once it runs.
+    pid_t sim = -1;
+    for (int i = 0; i < 400 && sim < 0; ++i) {
+      std::ifstream children("/proc/" + std::to_string(run.pid()) + "/task/" +
+                             std::to_string(run.pid()) + "/children");
+      for (pid_t c; children >> c;) {
+        std::ifstream cmd("/proc/" + std::to_string(c) + "/cmdline");
+        std::string argv0;
+        std::getline(cmd, argv0, '\0');
+        if (argv0.find("mbc-sim") != std::string::npos) sim = c;
+      }
+      if (sim < 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_GT(sim, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    kill(sim, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    kill(sim, SIGCONT);
+    ASSERT_EQ(run.Wait(120), 0) << run.output();
+    if (!mbc::record::CheckLogGaps(log).complete()) continue;  // the logger lost messages
+    r = ReplayThroughController(model, LoadBalanceParams(DefaultBalanceParamsPath()), {0.8, 0.8},
+                                log);
+    break;
+  }
+  EXPECT_GE(r.safe_mode_resumes, 1);
+  EXPECT_TRUE(r.identical()) << "diverged at " << r.divergent_seq;
+  EXPECT_EQ(r.compared, 4001);
+  fs::remove_all(dir);
 }
 
 TEST(ThroughControllerLog, MissingLogThrows) {

@@ -26,6 +26,9 @@ Command AddRecordCommand(CLI::App* parent) {
       ->capture_default_str();
   app->add_flag("--check", opt->check_only, "Only check an existing log's sequence numbers");
   app->add_flag("--quiet", opt->record.quiet, "No progress line");
+  app->add_flag("--builtin", opt->record.builtin,
+                "Record in this process with an unbounded LCM queue instead of lcm-logger (whose "
+                "30-message queue drops the backlog after a stall)");
   AddBusOptions(app, &opt->bus);
   return {app, [opt]() {
             if (opt->check_only) {

@@ -117,6 +117,11 @@ int ThroughController(const ReplayCli& o) {
     return kUsageError;
   }
   std::printf("identical (%lld commands)\n", static_cast<long long>(r.compared));
+  if (r.safe_mode_resumes > 0) {
+    std::printf(
+        "  the controller left its damping safe mode %lld times (integrator reset, as logged)\n",
+        static_cast<long long>(r.safe_mode_resumes));
+  }
   if (r.not_balance + r.unanswered + r.rejected > 0) {
     std::printf(
         "  not compared: %lld states answered in damping or zero-torque mode, %lld states "

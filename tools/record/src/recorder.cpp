@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include <lcm/lcm-cpp.hpp>
+
 #include "mbc/record/log_gaps.h"
 
 namespace mbc::record {
@@ -21,9 +23,87 @@ using Clock = std::chrono::steady_clock;
 
 bool Exited(pid_t pid, int* status) { return waitpid(pid, status, WNOHANG) == pid; }
 
+/// The sequence check of the recorded log on stdout; the exit status.
+int Report(const std::string& path, bool recorder_failed) {
+  LogGapReport report;
+  try {
+    report = CheckLogGaps(path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbc record: %s\n", e.what());
+    return 2;
+  }
+  std::printf("%s: %lld events\n%s", path.c_str(), static_cast<long long>(report.events),
+              FormatGapReport(report).c_str());
+  if (report.events == 0) {
+    std::printf("nothing recorded: the bus was silent (is it the right --bus?)\n");
+    return recorder_failed ? 2 : 1;
+  }
+  std::printf("%s\n",
+              report.complete() ? "complete: no sequence gaps" : "INCOMPLETE: sequence gaps");
+  if (recorder_failed) return 2;
+  return report.complete() ? 0 : 1;
+}
+
+/// Writes every message as it is handled; LCM queues without limit meanwhile.
+struct LogWriter {
+  lcm::LogFile* file;
+  std::int64_t n = 0;
+  void Handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    lcm::LogEvent ev{};
+    ev.eventnum = n++;
+    ev.timestamp = rbuf->recv_utime;
+    ev.channel = channel;
+    ev.datalen = static_cast<int32_t>(rbuf->data_size);
+    ev.data = rbuf->data;
+    file->writeEvent(&ev);
+  }
+};
+
+int RecordBuiltin(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
+  lcm::LCM lcm(opt.lcm_url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "mbc record: cannot open LCM at %s\n", opt.lcm_url.c_str());
+    return 2;
+  }
+  {
+    lcm::LogFile file(opt.out_path, "w");
+    if (!file.good()) {
+      std::fprintf(stderr, "mbc record: cannot write %s\n", opt.out_path.c_str());
+      return 2;
+    }
+    LogWriter writer{&file};
+    lcm::Subscription* sub = lcm.subscribe(".*", &LogWriter::Handle, &writer);
+    sub->setQueueCapacity(0);  // unbounded: a stall is absorbed, not dropped
+    std::fprintf(
+        stderr, "mbc record: recording %s to %s in-process (%s)\n", opt.lcm_url.c_str(),
+        opt.out_path.c_str(),
+        opt.duration_s > 0 ? (std::to_string(opt.duration_s) + " s").c_str() : "Ctrl-C stops");
+    const auto start = Clock::now();
+    const bool tty = isatty(STDERR_FILENO) != 0 && !opt.quiet;
+    auto last_progress = start;
+    for (;;) {
+      if (interrupt != nullptr && interrupt->load()) break;
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      if (opt.duration_s > 0 && elapsed >= opt.duration_s) break;
+      lcm.handleTimeout(20);
+      if (tty && Clock::now() - last_progress > std::chrono::milliseconds(500)) {
+        last_progress = Clock::now();
+        std::fprintf(stderr, "\rmbc record: %.1f s, %lld messages", elapsed,
+                     static_cast<long long>(writer.n));
+      }
+    }
+    for (int i = 0; i < 1000000 && lcm.handleTimeout(0) > 0; ++i) {
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    lcm.unsubscribe(sub);
+  }
+  return Report(opt.out_path, false);
+}
+
 }  // namespace
 
 int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
+  if (opt.builtin) return RecordBuiltin(opt, interrupt);
   std::vector<std::string> argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + opt.lcm_url,
                                    opt.out_path};
   const pid_t parent = getpid();
@@ -90,19 +170,7 @@ int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
     std::fprintf(stderr, "mbc record: %s stopped during the recording (status %d)\n",
                  opt.logger_exe.c_str(), WIFEXITED(status) ? WEXITSTATUS(status) : -1);
   }
-  LogGapReport report;
-  try {
-    report = CheckLogGaps(opt.out_path);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mbc record: %s\n", e.what());
-    return 2;
-  }
-  std::printf("%s: %lld events\n%s", opt.out_path.c_str(), static_cast<long long>(report.events),
-              FormatGapReport(report).c_str());
-  std::printf("%s\n",
-              report.complete() ? "complete: no sequence gaps" : "INCOMPLETE: sequence gaps");
-  if (logger_died) return 2;
-  return report.complete() ? 0 : 1;
+  return Report(opt.out_path, logger_died);
 }
 
 }  // namespace mbc::record

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
 
 #include <lcm/lcm-cpp.hpp>
@@ -14,9 +15,16 @@
 #include "mbc/inspect/inspect.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_text_status.hpp"
 
 namespace mbc::replay {
 namespace {
+
+/// mbc-controller's event code for leaving the damping safe mode
+/// (controller/service/src/controller_service.cpp, kEventSafeModeLeave): it
+/// resets the integrator of Eq. (17) before the tick of the state whose
+/// time stamp the event carries.
+constexpr std::int32_t kSafeModeLeaveCode = 4;
 
 struct LoggedCommand {
   std::int8_t mode = 0;
@@ -32,13 +40,21 @@ bool BitwiseEqual(const JointVector& a, const JointVector& b) {
 ControllerReplayResult ReplayThroughController(const RobotModel& model, const BalanceParams& params,
                                                const std::array<double, kNumFeet>& friction,
                                                const std::string& log_path) {
-  // Pass 1: the logged commands by (run id, seq).
+  // Pass 1: the logged commands by (run id, seq), and the states after
+  // which the controller left its safe mode, by (run id, utime).
   std::map<std::pair<std::int64_t, std::int64_t>, LoggedCommand> commands;
+  std::set<std::pair<std::int64_t, std::int64_t>> safe_mode_leaves;
   {
     lcm::LogFile log(log_path, "r");
     if (!log.good()) throw std::runtime_error("cannot open LCM log " + log_path);
     lcmt_joint_command c{};
+    lcmt_text_status text;
     for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+      if (ev->channel == bus::kControllerEventsChannel &&
+          bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &text) &&
+          text.source == "mbc-controller" && text.code == kSafeModeLeaveCode) {
+        safe_mode_leaves.insert({text.run_id, text.utime});
+      }
       if (ev->channel != bus::kCommandChannel) continue;
       if (!bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &c)) continue;
       // The first answer to a state counts (a later damping command may repeat its seq).
@@ -97,6 +113,10 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
     if (cmd != commands.end() && cmd->second.mode != lcmt_joint_command::MODE_BALANCE) {
       ++r.not_balance;
       continue;
+    }
+    if (safe_mode_leaves.count({s.run_id, s.utime}) != 0) {
+      ws->integrator_valid = false;  // as mbc-controller does when it leaves the safe mode
+      ++r.safe_mode_resumes;
     }
     ComputeBalanceTorques(model, params, input, ws.get(), &tau);
     ++r.states;

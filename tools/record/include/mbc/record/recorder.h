@@ -11,13 +11,21 @@ struct RecordOptions {
   double duration_s = 0;  ///< stop after this long; 0 = until interrupted
   std::string logger_exe = "lcm-logger";
   bool quiet = false;  ///< no progress line
+  /// Record in this process instead of lcm-logger, with an unbounded LCM
+  /// subscription queue. lcm-logger keeps LCM's default of 30 queued
+  /// messages per subscription: when it is descheduled for longer than 30
+  /// messages last, the messages that piled up in the socket buffer are
+  /// dropped on arrival (200 ms stopped at 1 kHz lost 156 of 200).
+  bool builtin = false;
 };
 
 /// Records the bus with lcm-logger (a child process in the caller's network
 /// namespace) until the duration ends or *interrupt becomes true, stops it
 /// with SIGINT so it closes the file, then prints the sequence check of the
 /// log (CheckLogGaps) on stdout. Returns 0 when the log is complete, 1 when
-/// messages are missing, 2 when lcm-logger could not run.
+/// messages are missing or nothing was recorded, 2 when lcm-logger could not run.
+/// With options.builtin, records in this process (it must already be in the
+/// bus's network namespace) with the same stop rules and report.
 int RecordBus(const RecordOptions& options, const std::atomic<bool>* interrupt);
 
 }  // namespace mbc::record

@@ -14,15 +14,23 @@ namespace mbc::replay {
 
 /// Outcome of feeding a log's states through the controller library.
 struct ControllerReplayResult {
-  std::int64_t states = 0;    ///< MBC_STATE messages fed to the controller
-  std::int64_t compared = 0;  ///< commands compared bit for bit (all identical until a divergence)
-  std::int64_t not_balance =
-      0;                        ///< states answered in another mode (damping, zero torque): not fed
-  std::int64_t unanswered = 0;  ///< states fed without a logged command of the same seq
-  std::int64_t rejected = 0;    ///< states the controller would reject (other run, order, invalid)
-  bool incomplete = false;      ///< the log misses states: the replay stopped before them
-  std::int64_t last_complete_seq = -1;  ///< with incomplete: the last state before the hole
-  std::int64_t missing_states = 0;      ///< with incomplete: states missing in that hole
+  /// MBC_STATE messages fed to the controller.
+  std::int64_t states = 0;
+  /// Commands compared bit for bit (all identical until a divergence).
+  std::int64_t compared = 0;
+  /// States answered in another mode (damping, zero torque): not fed.
+  std::int64_t not_balance = 0;
+  /// States fed without a logged command of the same seq.
+  std::int64_t unanswered = 0;
+  /// States the controller would reject (other run, order, invalid).
+  std::int64_t rejected = 0;
+  /// States on which the controller left its safe mode (integrator reset).
+  std::int64_t safe_mode_resumes = 0;
+  /// The log misses states: the replay stopped before them.
+  bool incomplete = false;
+  /// With incomplete: the last state before the hole, and how many are missing.
+  std::int64_t last_complete_seq = -1;
+  std::int64_t missing_states = 0;
   bool diverged = false;
   std::int64_t divergent_seq = -1;
   double log_time_s = 0;                       ///< the diverging state's log time [s]
@@ -42,7 +50,11 @@ struct ControllerReplayResult {
 /// states' seq (the logger lost messages) also stops it, as incomplete: the
 /// controller ticked on states the replay does not have. States answered
 /// in a mode other than balance are skipped (the controller did not tick the
-/// balance workspace on them). Throws std::runtime_error when the log cannot
+/// balance workspace on them). Where the log's MBC_CONTROLLER_EVENTS say the
+/// controller left its damping safe mode (a lockstep simulator silent for
+/// longer than the stale period, e.g. on a loaded machine), the replay
+/// resets the integrator of Eq. (17) before that state's tick, as the
+/// controller did. Throws std::runtime_error when the log cannot
 /// be read.
 ControllerReplayResult ReplayThroughController(const RobotModel& model, const BalanceParams& params,
                                                const std::array<double, kNumFeet>& friction,
