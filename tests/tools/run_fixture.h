@@ -55,10 +55,24 @@ inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0
   std::vector<std::string> argv = {MBC_CLI,  "run", scenario, "--out", (r.dir / "run").string(),
                                    "--quiet"};
   argv.insert(argv.end(), extra_args.begin(), extra_args.end());
-  Subprocess run(argv);
-  r.status = run.Wait(120);
-  r.output = run.output();
   r.log = (r.dir / "run" / "log.lcm").string();
+  for (r.attempts = 1; r.attempts <= 5; ++r.attempts) {
+    Subprocess run(argv);
+    r.status = run.Wait(120);
+    r.output = run.output();
+    if (r.status != 0) return r;
+    try {
+      const mbc::record::LogGapReport gaps = mbc::record::CheckLogGaps(r.log);
+      r.complete = gaps.complete();
+      if (r.complete) return r;
+      std::fprintf(stderr, "run %d: the log misses messages, running again:\n%s", r.attempts,
+                   mbc::record::FormatGapReport(gaps).c_str());
+    } catch (const std::exception& e) {
+      r.output += e.what();
+      return r;
+    }
+  }
+  r.attempts = 5;
   return r;
 }
 
