@@ -58,7 +58,7 @@ TEST(ReplayTiming, IntervalsFollowTheLog) {
   lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
   ASSERT_TRUE(lcm.good());
   Receiver rx;
-  lcm.subscribe("TIMING_.*", &Receiver::Handle, &rx);
+  lcm.subscribe("TIMING_.*", &Receiver::Handle, &rx)->setQueueCapacity(0);
   std::atomic<bool> stop{false};
   std::thread io([&] {
     while (!stop) lcm.handleTimeout(20);

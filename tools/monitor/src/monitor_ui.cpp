@@ -33,6 +33,13 @@ struct Feeder {
   }
 };
 
+/// Every channel, with an unbounded queue: LCM's default of 30 queued
+/// messages per subscription would drop arrivals while the screen is drawn
+/// and bias the rates low.
+void Subscribe(lcm::LCM* lcm, Feeder* feeder) {
+  lcm->subscribe(".*", &Feeder::Handle, feeder)->setQueueCapacity(0);
+}
+
 /// Handles every message that is waiting, and waits at most timeout_ms for
 /// the first; also returns when stdin becomes readable (watch_stdin).
 void Pump(lcm::LCM* lcm, int timeout_ms, bool watch_stdin) {
@@ -57,7 +64,7 @@ class Ui {
 
   int Run(const std::atomic<bool>* interrupt) {
     Feeder feeder{&table_};
-    lcm_->subscribe(".*", &Feeder::Handle, &feeder);
+    Subscribe(lcm_, &feeder);
     initscr();
     cbreak();
     noecho();
@@ -356,7 +363,7 @@ std::vector<ChannelSnapshot> ListenOnce(lcm::LCM* lcm, double duration_s, double
                                         const std::atomic<bool>* interrupt) {
   ChannelTable table(window_s);
   Feeder feeder{&table};
-  lcm->subscribe(".*", &Feeder::Handle, &feeder);
+  Subscribe(lcm, &feeder);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
   for (auto now = std::chrono::steady_clock::now(); now < end;
        now = std::chrono::steady_clock::now()) {
