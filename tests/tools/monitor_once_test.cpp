@@ -61,6 +61,12 @@ TEST(MonitorOnce, CountsTypesAndDecodeErrors) {
   EXPECT_GE(st["age_s"].get<double>(), 0.0);
 }
 
+TEST(MonitorOnce, UnknownBusIsAUsageError) {
+  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--bus", "mbc-no-such-bus"});
+  EXPECT_EQ(mon.Wait(30), 2) << mon.output();
+  EXPECT_NE(mon.output().find("--bus mbc-no-such-bus"), std::string::npos) << mon.output();
+}
+
 TEST(MonitorOnce, JsonNeedsOnce) {
   mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--json"});
   EXPECT_EQ(mon.Wait(30), 2) << mon.output();
