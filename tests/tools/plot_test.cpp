@@ -37,6 +37,7 @@ std::vector<std::map<std::string, double>> ReadNumericCsv(const std::string& pat
 
 TEST(Plot, RunWithPlotWritesEveryFigure) {
   const mbc::testing::ShortRun run = mbc::testing::RunShortScenario("plot", 1.0, {"--plot"});
+  const mbc::testing::RemoveOnExit cleanup{run.dir};
   ASSERT_EQ(run.status, 0) << run.output;
   ASSERT_TRUE(run.complete) << "mbc run's logger lost messages in " << run.attempts << " runs";
   const std::filesystem::path plots = run.dir / "run" / "plots";
@@ -81,7 +82,6 @@ TEST(Plot, RunWithPlotWritesEveryFigure) {
     }
   }
   EXPECT_GT(checked, 1000);
-  std::filesystem::remove_all(run.dir);
 }
 
 TEST(Plot, ResolveLogAndMissingLog) {

@@ -16,6 +16,15 @@
 
 namespace mbc::testing {
 
+/// Removes a directory when the test leaves the scope, also after a failed ASSERT.
+struct RemoveOnExit {
+  std::filesystem::path dir;
+  ~RemoveOnExit() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
+
 struct ShortRun {
   std::filesystem::path dir;
   std::string log;

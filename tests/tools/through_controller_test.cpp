@@ -140,6 +140,7 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
   const fs::path dir =
       fs::temp_directory_path() / ("mbc_through_stall_" + std::to_string(getpid()));
   fs::create_directories(dir);
+  const mbc::testing::RemoveOnExit cleanup{dir};
   std::ofstream(dir / "scenario.yaml") << mbc::testing::ShortScenarioYaml(4.0, "lockstep");
   const std::string log = (dir / "run" / "log.lcm").string();
   ControllerReplayResult r;
@@ -175,7 +176,6 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
   EXPECT_GE(r.safe_mode_resumes, 1);
   EXPECT_TRUE(r.identical()) << "diverged at " << r.divergent_seq;
   EXPECT_EQ(r.compared, 4001);
-  fs::remove_all(dir);
 }
 
 TEST(ThroughControllerLog, MissingLogThrows) {
