@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_common.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/run/launcher.h"
@@ -98,10 +100,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--lcm-url", run_opt.lcm_url, "LCM URL (default: the mbc default)");
   run->add_flag("--quiet", run_opt.quiet, "No progress line");
+  bool run_plot = false;
+  run->add_flag("--plot", run_plot, "Write the figures of `mbc plot` into DIR/plots at the end");
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 
   mbc::cli::PushCommand push(&app);
+  const std::vector<mbc::cli::Command> commands = {
+      mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
+      mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
+      mbc::cli::AddSpyCommand(&app), mbc::cli::AddPlotCommand(&app)};
 
   try {
     app.parse(argc, argv);
@@ -115,11 +123,22 @@ int main(int argc, char** argv) {
     if (run->parsed()) {
       std::signal(SIGINT, OnInterrupt);
       std::signal(SIGTERM, OnInterrupt);
-      return mbc::run::RunScenario(run_opt, &g_interrupt);
+      const int status = mbc::run::RunScenario(run_opt, &g_interrupt);
+      if (run_plot && (status == mbc::run::kRunSurvived || status == mbc::run::kRunFell) &&
+          mbc::cli::PlotAfterRun(run_opt.scenario_path, run_opt.out_dir) != 0) {
+        return 1;
+      }
+      return status;
+    }
+    for (const mbc::cli::Command& c : commands) {
+      if (c.app->parsed()) return c.run();
     }
     if (inspect_model->parsed()) return InspectModel(urdf);
     if (inspect_dynamics->parsed()) return InspectDynamics(urdf, state_file);
     if (inspect_tick->parsed()) return InspectTick(urdf, state_file, params_file);
+  } catch (const mbc::cli::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kUsageError;
   } catch (const mbc::ParamsError& e) {
     std::fprintf(stderr, "mbc: %s\n", e.what());
     return kUsageError;
