@@ -100,6 +100,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--lcm-url", run_opt.lcm_url, "LCM URL (default: the mbc default)");
   run->add_flag("--quiet", run_opt.quiet, "No progress line");
+  run->add_flag("--lcm-logger", run_opt.use_lcm_logger,
+                "Log with lcm-logger instead of `mbc record --builtin` (which keeps every message "
+                "when the machine is busy)");
   bool run_plot = false;
   run->add_flag("--plot", run_plot, "Write the figures of `mbc plot` into DIR/plots at the end");
   run->add_flag("--print-commands", run_opt.print_commands_only,

@@ -176,6 +176,13 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   const std::string controller_summary_path = (out / "controller_summary.json").string();
 
   std::vector<std::string> logger_cmd = {opt.logger_exe, "-q", "-f", "--lcm-url=" + url, log_path};
+  if (!opt.use_lcm_logger) {
+    std::error_code self_ec;
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe", self_ec).string();
+    logger_cmd = {self.empty() ? std::string("mbc") : self, "record", "--builtin", "--quiet",
+                  "--lcm-url", url, log_path};
+    if (opt.bus == "host") logger_cmd.insert(logger_cmd.begin() + 2, {"--bus", "host"});
+  }
   std::vector<std::string> controller_cmd = {
       opt.controller_exe, "--clock", realtime ? "wall" : "sim", "--lcm-url", url, "--params",
       params_path, "--strategy", sc.controller.strategy, "--friction",
@@ -229,16 +236,17 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   lcm.subscribe(bus::kControllerEventsChannel, &Listener::OnEvent, &heard);
   lcm.subscribe(bus::kSimStatusChannel, &Listener::OnEvent, &heard);
 
-  Child logger{"lcm-logger"}, controller{"mbc-controller"}, sim{"mbc-sim"};
+  Child logger{opt.use_lcm_logger ? "lcm-logger" : "mbc record"}, controller{"mbc-controller"},
+      sim{"mbc-sim"};
   std::string failure;
   const auto t_start = Clock::now();
   auto pump = [&](double seconds) {
     const auto end = Clock::now() + std::chrono::duration<double>(seconds);
     while (Clock::now() < end) lcm.handleTimeout(10);
   };
-  if (!logger.Start(logger_cmd, (out / "lcm-logger.log").string())) failure = "cannot start lcm-logger";
+  if (!logger.Start(logger_cmd, (out / "logger.log").string())) failure = "cannot start the logger";
   pump(0.3);
-  if (failure.empty() && logger.Poll()) failure = logger.Describe() + " at start (see lcm-logger.log)";
+  if (failure.empty() && logger.Poll()) failure = logger.Describe() + " at start (see logger.log)";
   if (failure.empty() && !controller.Start(controller_cmd, (out / "mbc-controller.log").string())) {
     failure = "cannot start mbc-controller";
   }
@@ -267,7 +275,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       break;
     }
     if (logger.Poll()) {
-      failure = logger.Describe() + " during the run (see lcm-logger.log)";
+      failure = logger.Describe() + " during the run (see logger.log)";
       break;
     }
     const auto now = Clock::now();

@@ -15,6 +15,10 @@ struct LaunchOptions {
   bool print_commands_only = false;  ///< print the command lines and exit
   std::string sim_exe;            ///< paths of the processes to start
   std::string controller_exe;
+  /// The logger: `mbc record --builtin` (this executable) by default, or
+  /// lcm-logger, whose LCM queue of 30 messages per subscription dropped most
+  /// of a 200 ms backlog when the machine was busy.
+  bool use_lcm_logger = false;
   std::string logger_exe = "lcm-logger";
 };
 
