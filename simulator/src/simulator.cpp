@@ -612,8 +612,16 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
     m.viz->setBackgroundType(SimTK::Visualizer::GroundAndSky);
     m.viz->setMode(SimTK::Visualizer::RealTime);
     m.viz->setDesiredFrameRate(30.0);
-    m.viz->setCameraTransform(Transform(Vec3(2.2, 1.6, 1.3)));
-    m.viz->pointCameraAt(Vec3(0, 0, 0.55), Vec3(0, 0, 1));
+    // The camera looks along its -z axis with y up. Built by hand:
+    // pointCameraAt() after setCameraTransform() left a blank (white) view in
+    // Simbody 3.7.
+    const Vec3 p_camera(2.2, 1.6, 1.3), p_target(0, 0, 0.55);
+    const SimTK::UnitVec3 z_c(p_camera - p_target);
+    const SimTK::UnitVec3 x_c(SimTK::cross(Vec3(0, 0, 1), Vec3(z_c)));
+    const SimTK::UnitVec3 y_c(SimTK::cross(Vec3(z_c), Vec3(x_c)));
+    SimTK::Rotation R_camera;
+    R_camera.setRotationFromUnitVecsTrustMe(x_c, y_c, z_c);
+    m.viz->setCameraTransform(Transform(R_camera, p_camera));
     m.viz->report(s);
   }
 }
