@@ -17,6 +17,8 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   # private network namespaces for the LCM bus
   iproute2 util-linux procps
+  # mbc run --snapshots: Simbody's visualizer on a virtual screen
+  xvfb x11-apps imagemagick libgl1-mesa-dri
   # mbc monitor (terminal view) and its test in a terminal multiplexer
   libncurses-dev tmux
   # mbc plot

@@ -100,6 +100,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--lcm-url", run_opt.lcm_url, "LCM URL (default: the mbc default)");
   run->add_flag("--quiet", run_opt.quiet, "No progress line");
+  run->add_option("--snapshots", run_opt.snapshots,
+                  "Take N frames (around the first push) through Simbody's visualizer under Xvfb "
+                  "into DIR/snapshots.png; the simulator then runs at real time")
+      ->check(CLI::Range(0, 32));
   run->add_flag("--lcm-logger", run_opt.use_lcm_logger,
                 "Log with lcm-logger instead of `mbc record --builtin` (which keeps every message "
                 "when the machine is busy)");

@@ -27,6 +27,7 @@
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
 #include "mbc/run/private_bus.h"
+#include "mbc/run/snapshots.h"
 #include "mbc/run/summary.h"
 #include "mbc/simulator/scenario.h"
 
@@ -57,7 +58,8 @@ struct Child {
   bool exited = false;
   int status = 0;
 
-  bool Start(const std::vector<std::string>& argv, const std::string& log_file) {
+  bool Start(const std::vector<std::string>& argv, const std::string& log_file,
+             const std::vector<std::string>& env = {}) {
     const pid_t parent = getpid();
     pid = fork();
     if (pid < 0) return false;
@@ -70,6 +72,7 @@ struct Child {
         dup2(fd, STDOUT_FILENO);
         dup2(fd, STDERR_FILENO);
       }
+      for (const std::string& kv : env) putenv(const_cast<char*>(kv.c_str()));
       const int devnull = open("/dev/null", O_RDONLY);
       if (devnull >= 0) dup2(devnull, STDIN_FILENO);
       std::vector<char*> args;
@@ -256,7 +259,25 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     if (controller.Poll()) failure = controller.Describe() + " at start (see mbc-controller.log)";
   }
   if (failure.empty() && !heard.controller_started) failure = "mbc-controller did not start within 10 s";
-  if (failure.empty() && !sim.Start(sim_cmd, (out / "mbc-sim.log").string())) failure = "cannot start mbc-sim";
+  std::unique_ptr<SnapshotCamera> camera;
+  std::vector<double> snapshot_times;
+  std::vector<std::string> sim_env;
+  if (failure.empty() && opt.snapshots > 0) {
+    try {
+      camera = std::make_unique<SnapshotCamera>(out.string());
+      std::vector<double> starts;
+      for (const PushSpec& p : sc.pushes) starts.push_back(p.start_s);
+      snapshot_times = SnapshotTimes(sc.duration_s, starts, opt.snapshots);
+      sim_cmd.push_back("--visualize");
+      sim_env.push_back("DISPLAY=" + camera->display());
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+  }
+  if (failure.empty() && !sim.Start(sim_cmd, (out / "mbc-sim.log").string(), sim_env)) {
+    failure = "cannot start mbc-sim";
+  }
+  std::size_t next_snapshot = 0;
 
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto last_progress = Clock::now();
@@ -277,6 +298,11 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     if (logger.Poll()) {
       failure = logger.Describe() + " during the run (see logger.log)";
       break;
+    }
+    if (camera && next_snapshot < snapshot_times.size() &&
+        heard.sim_time >= snapshot_times[next_snapshot]) {
+      camera->Take(static_cast<int>(next_snapshot), heard.sim_time);
+      ++next_snapshot;
     }
     const auto now = Clock::now();
     if (!opt.quiet && now - last_progress > std::chrono::milliseconds(tty ? 250 : 2000)) {
@@ -347,6 +373,10 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
               static_cast<long long>(summary["deadline_misses"].get<std::int64_t>()),
               static_cast<long long>(summary["commands_late"].get<std::int64_t>()));
   std::printf("  summary: %s\n", (out / "summary.json").c_str());
+  if (camera) {
+    const std::string strip = camera->Finish();
+    std::printf("  snapshots: %s\n", strip.empty() ? "none taken" : strip.c_str());
+  }
   return summary["survived"].get<bool>() ? kRunSurvived : kRunFell;
 }
 

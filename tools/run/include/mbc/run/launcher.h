@@ -19,6 +19,9 @@ struct LaunchOptions {
   /// lcm-logger, whose LCM queue of 30 messages per subscription dropped most
   /// of a 200 ms backlog when the machine was busy.
   bool use_lcm_logger = false;
+  /// Frames of the run through Simbody's visualizer under Xvfb
+  /// (DIR/snapshots.png); 0 = none. The simulator then runs at real time.
+  int snapshots = 0;
   std::string logger_exe = "lcm-logger";
 };
 

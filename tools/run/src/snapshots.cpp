@@ -1,0 +1,130 @@
+#include "mbc/run/snapshots.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace mbc::run {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunQuiet(const std::vector<std::string>& argv) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
+    _exit(127);
+  }
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+}  // namespace
+
+bool OnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return false;
+  std::stringstream ss(path);
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    if (!dir.empty() && access((fs::path(dir) / program).c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+std::vector<double> SnapshotTimes(double duration_s, const std::vector<double>& push_starts, int n) {
+  std::vector<double> t;
+  if (n <= 0) return t;
+  double a = 0.0, b = duration_s;
+  if (!push_starts.empty()) {
+    a = std::max(0.0, push_starts.front() - 0.2);
+    b = std::min(duration_s, push_starts.front() + 1.4);
+  }
+  for (int k = 0; k < n; ++k) t.push_back(n == 1 ? a : a + (b - a) * k / (n - 1));
+  return t;
+}
+
+SnapshotCamera::SnapshotCamera(const std::string& dir) : dir_(dir) {
+  std::string missing;
+  for (const char* p : {"Xvfb", "xwd", "convert"}) {
+    if (!OnPath(p)) missing += std::string(missing.empty() ? "" : ", ") + p;
+  }
+  if (!missing.empty()) {
+    throw std::runtime_error("--snapshots needs " + missing +
+                             " (apt-get install --no-install-recommends xvfb x11-apps imagemagick "
+                             "libgl1-mesa-dri)");
+  }
+  int n = 90;
+  while (n < 200 && (fs::exists("/tmp/.X11-unix/X" + std::to_string(n)) ||
+                     fs::exists("/tmp/.X" + std::to_string(n) + "-lock"))) {
+    ++n;
+  }
+  display_ = ":" + std::to_string(n);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start Xvfb");
+  if (pid == 0) {
+    setpgid(0, 0);
+    const std::string log = (fs::path(dir_) / "xvfb.log").string();
+    if (freopen(log.c_str(), "w", stdout) == nullptr || freopen(log.c_str(), "a", stderr) == nullptr) {
+      _exit(126);
+    }
+    execlp("Xvfb", "Xvfb", display_.c_str(), "-screen", "0", "1280x800x24", "+extension", "GLX",
+           "-nolisten", "tcp", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  xvfb_pid_ = pid;
+  for (int i = 0; i < 100 && !fs::exists("/tmp/.X11-unix/X" + std::to_string(n)); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+SnapshotCamera::~SnapshotCamera() {
+  if (xvfb_pid_ > 0) {
+    kill(xvfb_pid_, SIGTERM);
+    waitpid(xvfb_pid_, nullptr, 0);
+  }
+}
+
+void SnapshotCamera::Take(int k, double t) {
+  const std::string file = (fs::path(dir_) / ("snapshot_" + std::to_string(k) + ".xwd")).string();
+  if (RunQuiet({"xwd", "-root", "-silent", "-display", display_, "-out", file}) == 0) {
+    frames_.emplace_back(file, t);
+  }
+}
+
+std::string SnapshotCamera::Finish() {
+  if (frames_.empty()) return "";
+  std::vector<std::string> strip = {"convert"};
+  for (const auto& [xwd, t] : frames_) {
+    const std::string png = xwd.substr(0, xwd.size() - 4) + ".png";
+    // The visualizer's window on the black root: trimmed and scaled.
+    RunQuiet({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
+    fs::remove(xwd);
+    strip.push_back(png);
+  }
+  // The frames' simulation times, in order, beside the strip.
+  std::ofstream times((fs::path(dir_) / "snapshots.json").string());
+  times << "{\"times_s\": [";
+  for (std::size_t i = 0; i < frames_.size(); ++i) times << (i ? ", " : "") << frames_[i].second;
+  times << "]}\n";
+  const std::string out = (fs::path(dir_) / "snapshots.png").string();
+  strip.push_back("+append");
+  strip.push_back(out);
+  return RunQuiet(strip) == 0 ? out : "";
+}
+
+}  // namespace mbc::run
