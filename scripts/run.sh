@@ -6,4 +6,4 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
 exec "$root/build/tools/mbc" run "$root/config/scenarios/forward-push.yaml" \
-  --out "$root/runs/forward-push" "$@"
+  --out "$root/runs/forward-push" --plot "$@"
