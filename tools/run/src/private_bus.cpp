@@ -11,26 +11,10 @@
 #include <vector>
 
 #include "mbc/bus/netns.h"
+#include "program.h"
 
 namespace mbc::run {
 namespace {
-
-/// Runs a command (no shell), returns its exit status; stderr passes through.
-int RunCommand(const std::vector<std::string>& argv) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(127);
-  }
-  int st = 0;
-  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 void SetNs(const std::string& path, int type) {
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -45,13 +29,13 @@ void SetNs(const std::string& path, int type) {
 
 PrivateBus::PrivateBus(const std::string& name) {
   if (geteuid() == 0) {
-    if (RunCommand({"ip", "netns", "add", name}) != 0) {
+    if (RunProgram({"ip", "netns", "add", name}) != 0) {
       throw std::runtime_error("`ip netns add " + name + "` failed (is iproute2 installed?)");
     }
     netns_name_ = name;
-    if (RunCommand({"ip", "-n", name, "link", "set", "lo", "up"}) != 0 ||
-        RunCommand({"ip", "-n", name, "route", "add", "224.0.0.0/4", "dev", "lo"}) != 0) {
-      RunCommand({"ip", "netns", "delete", name});
+    if (RunProgram({"ip", "-n", name, "link", "set", "lo", "up"}) != 0 ||
+        RunProgram({"ip", "-n", name, "route", "add", "224.0.0.0/4", "dev", "lo"}) != 0) {
+      RunProgram({"ip", "netns", "delete", name});
       throw std::runtime_error("cannot set up loopback multicast in network namespace " + name);
     }
     SetNs("/run/netns/" + name, CLONE_NEWNET);
@@ -69,7 +53,7 @@ PrivateBus::PrivateBus(const std::string& name) {
 }
 
 PrivateBus::~PrivateBus() {
-  if (!netns_name_.empty()) RunCommand({"ip", "netns", "delete", netns_name_});
+  if (!netns_name_.empty()) RunProgram({"ip", "netns", "delete", netns_name_});
 }
 
 std::string PrivateBus::AttachHint() const {

@@ -1,5 +1,7 @@
 #include "mbc/run/snapshots.h"
 
+#include "program.h"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,21 +19,6 @@ namespace mbc::run {
 namespace {
 
 namespace fs = std::filesystem;
-
-int RunQuiet(const std::vector<std::string>& argv) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(127);
-  }
-  int st = 0;
-  waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 }  // namespace
 
@@ -101,7 +88,7 @@ SnapshotCamera::~SnapshotCamera() {
 
 void SnapshotCamera::Take(int k, double t) {
   const std::string file = (fs::path(dir_) / ("snapshot_" + std::to_string(k) + ".xwd")).string();
-  if (RunQuiet({"xwd", "-root", "-silent", "-display", display_, "-out", file}) == 0) {
+  if (RunProgram({"xwd", "-root", "-silent", "-display", display_, "-out", file}) == 0) {
     frames_.emplace_back(file, t);
   }
 }
@@ -112,7 +99,7 @@ std::string SnapshotCamera::Finish() {
   for (const auto& [xwd, t] : frames_) {
     const std::string png = xwd.substr(0, xwd.size() - 4) + ".png";
     // The visualizer's window on the black root: trimmed and scaled.
-    RunQuiet({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
+    RunProgram({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
     fs::remove(xwd);
     strip.push_back(png);
   }
@@ -124,7 +111,7 @@ std::string SnapshotCamera::Finish() {
   const std::string out = (fs::path(dir_) / "snapshots.png").string();
   strip.push_back("+append");
   strip.push_back(out);
-  return RunQuiet(strip) == 0 ? out : "";
+  return RunProgram(strip) == 0 ? out : "";
 }
 
 }  // namespace mbc::run
