@@ -30,8 +30,7 @@ TEST(SnapshotsTest, RunWritesAStripOfFrames) {
   {
     std::ifstream in(std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml");
     std::string text((std::istreambuf_iterator<char>(in)), {});
-    text = std::regex_replace(text, std::regex("duration_s: 6.0"), "duration_s: 1.5");
-    text = std::regex_replace(text, std::regex("start_s: 1.0"), "start_s: 0.5");
+    text = std::regex_replace(text, std::regex("duration_s: 6.0"), "duration_s: 3.0");
     std::ofstream(scenario) << text;
   }
   const std::string out = ::testing::TempDir() + "snap_run";

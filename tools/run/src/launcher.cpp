@@ -301,8 +301,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     }
     if (camera && next_snapshot < snapshot_times.size() &&
         heard.sim_time >= snapshot_times[next_snapshot]) {
-      camera->Take(static_cast<int>(next_snapshot), heard.sim_time);
-      ++next_snapshot;
+      if (camera->Take(static_cast<int>(next_snapshot), heard.sim_time)) ++next_snapshot;
     }
     const auto now = Clock::now();
     if (!opt.quiet && now - last_progress > std::chrono::milliseconds(tty ? 250 : 2000)) {

@@ -20,6 +20,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A frame smaller than this is a black screen (the window not up yet).
+constexpr std::uintmax_t kMinFrameBytes = 5000;
+
 }  // namespace
 
 bool OnPath(const std::string& program) {
@@ -86,23 +89,27 @@ SnapshotCamera::~SnapshotCamera() {
   }
 }
 
-void SnapshotCamera::Take(int k, double t) {
-  const std::string file = (fs::path(dir_) / ("snapshot_" + std::to_string(k) + ".xwd")).string();
-  if (RunProgram({"xwd", "-root", "-silent", "-display", display_, "-out", file}) == 0) {
-    frames_.emplace_back(file, t);
+bool SnapshotCamera::Take(int k, double t) {
+  const std::string base = (fs::path(dir_) / ("snapshot_" + std::to_string(k))).string();
+  const std::string xwd = base + ".xwd", png = base + ".png";
+  if (RunProgram({"xwd", "-root", "-silent", "-display", display_, "-out", xwd}) != 0) return false;
+  // The visualizer's window on the black root: trimmed and scaled. Before the
+  // window is up the screen is black and trims to almost nothing.
+  const int rc = RunProgram({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
+  std::error_code ec;
+  fs::remove(xwd, ec);
+  if (rc != 0 || !fs::exists(png) || fs::file_size(png) < kMinFrameBytes) {
+    fs::remove(png, ec);
+    return false;
   }
+  frames_.emplace_back(png, t);
+  return true;
 }
 
 std::string SnapshotCamera::Finish() {
   if (frames_.empty()) return "";
   std::vector<std::string> strip = {"convert"};
-  for (const auto& [xwd, t] : frames_) {
-    const std::string png = xwd.substr(0, xwd.size() - 4) + ".png";
-    // The visualizer's window on the black root: trimmed and scaled.
-    RunProgram({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
-    fs::remove(xwd);
-    strip.push_back(png);
-  }
+  for (const auto& frame : frames_) strip.push_back(frame.first);
   // The frames' simulation times, in order, beside the strip.
   std::ofstream times((fs::path(dir_) / "snapshots.json").string());
   times << "{\"times_s\": [";

@@ -19,8 +19,9 @@ class SnapshotCamera {
 
   /// The DISPLAY value for the simulator, e.g. ":93".
   const std::string& display() const { return display_; }
-  /// Captures the screen as frame k at simulation time t.
-  void Take(int k, double t);
+  /// Captures the screen as frame k at simulation time t (DIR/snapshot_k.png).
+  /// Returns false, keeping nothing, while the visualizer's window is not up.
+  bool Take(int k, double t);
   /// Converts the frames, writes DIR/snapshots.png (frames side by side, left
   /// to right) and DIR/snapshots.json (their simulation times), and returns
   /// the strip's path, or an empty string when no frame was taken.
