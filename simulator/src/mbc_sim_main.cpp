@@ -74,6 +74,12 @@ struct PushMail {
 // Mailbox between the LCM receive thread and the simulation thread.
 class Mailbox {
  public:
+  /// Commands of other runs are counted and dropped on receipt.
+  void set_run_id(int64_t run_id) { run_id_ = run_id; }
+  int64_t commands_other_run() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return commands_other_run_;
+  }
   void OnCommand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     mbc::lcmt_joint_command msg{};
     std::lock_guard<std::mutex> lock(mutex_);
@@ -81,6 +87,12 @@ class Mailbox {
     if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) {
       ++commands_undecodable_;  // wrong size or type: never applied
       cv_.notify_all();
+      return;
+    }
+    // A command of another run on a shared bus must not displace ours from
+    // the one-slot mailbox.
+    if (run_id_ != 0 && msg.run_id != run_id_) {
+      ++commands_other_run_;
       return;
     }
     for (int i = 0; i < kNumJoints; ++i) {
@@ -161,6 +173,8 @@ class Mailbox {
   std::mutex mutex_;
   std::condition_variable cv_;
   CommandMail command_;
+  int64_t run_id_ = 0;
+  int64_t commands_other_run_ = 0;
   int64_t command_version_ = 0;
   int64_t commands_received_ = 0;
   int64_t commands_undecodable_ = 0;
@@ -447,6 +461,7 @@ class SimProcess {
       std::cerr << "mbc-sim: cannot open LCM with URL '" << opt_.lcm_url << "'\n";
       return 2;
     }
+    mailbox_.set_run_id(opt_.run_id);
     lcm_.subscribe("MBC_COMMAND", &Mailbox::OnCommand, &mailbox_);
     lcm_.subscribe("MBC_PUSH", &Mailbox::OnPush, &mailbox_);
     std::atomic<bool> receiving{true};
@@ -488,6 +503,7 @@ class SimProcess {
     j["initial_trunk_height_m"] = sim_.initial_trunk_height();
     j["commands_received"] = mailbox_.received();
     j["commands_rejected"] = commands_rejected_;
+    j["commands_other_run"] = mailbox_.commands_other_run();
     j["commands_late"] = commands_late_;
     j["hold_expired_steps"] = hold_expired_steps_;
     j["realtime_overruns"] = overruns_;

@@ -45,3 +45,7 @@ mbc_test(snapshots_test SOURCES snapshots_test.cpp LIBS mbc_run nlohmann_json::n
 target_compile_definitions(snapshots_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(snapshots_test mbc mbc-sim mbc-controller)
 set_tests_properties(${snapshots_test_TESTS} PROPERTIES RUN_SERIAL TRUE)
+mbc_test(crosstalk_test SOURCES crosstalk_test.cpp LIBS nlohmann_json::nlohmann_json mbc_test_support NETNS)
+target_compile_definitions(crosstalk_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
+add_dependencies(crosstalk_test mbc mbc-sim mbc-controller)
+set_tests_properties(${crosstalk_test_TESTS} PROPERTIES RUN_SERIAL TRUE)

@@ -100,8 +100,14 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
     counters_.states_rejected.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  scratch_.received_ns = NowNs();
   counters_.states_received.fetch_add(1, std::memory_order_relaxed);
+  // Another run's state on a shared bus must not displace ours from the
+  // one-slot hand-over: drop it here (counted).
+  if (options_.run_id != 0 && scratch_.msg.run_id != options_.run_id) {
+    counters_.states_rejected.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  scratch_.received_ns = NowNs();
   latest_.Publish(scratch_);
   sem_post(&state_ready_);
 }
@@ -273,10 +279,12 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
       continue;
     }
     if (!latest_.TakeLatest(&st)) continue;  // already taken with an earlier post
-    last_arrival = st.received_ns;
+    if (run_id_ == 0 || st.msg.run_id == run_id_) last_arrival = st.received_ns;
     if (!Accept(st.msg)) {
-      // Lockstep waits for an answer to every state: answer with damping.
-      SendDamping(st.msg);
+      // Lockstep waits for an answer to every state of this run: answer a
+      // bad one with damping. A state of another run on the same bus is not
+      // ours to answer (its own controller does).
+      if (run_id_ == 0 || st.msg.run_id == run_id_) SendDamping(st.msg);
       continue;
     }
     if (counters_.in_safe_mode) {

@@ -329,6 +329,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
 
   RunFacts facts;
   facts.scenario = sc.name;
+  facts.run_id = run_id;
   facts.duration_s = sc.duration_s;
   facts.control_period_s = sc.control_period_s;
   facts.wall_time_s = wall_time;

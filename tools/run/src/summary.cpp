@@ -37,7 +37,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
 
   DynamicsWorkspace dyn(model);
   std::map<std::string, std::int64_t> per_channel;
-  std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0;
+  std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0, other_runs = 0;
   std::int64_t last_state_seq = -1;
   bool have_q = false;
   ConfigVector q = ConfigVector::Zero();
@@ -59,6 +59,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         ++decode_errors;
         continue;
       }
+      if (facts.run_id != 0 && s.run_id != facts.run_id) {
+        ++other_runs;
+        continue;
+      }
       ++states;
       if (last_state_seq >= 0 && s.seq != last_state_seq + 1) state_gaps += std::abs(s.seq - last_state_seq - 1);
       last_state_seq = s.seq;
@@ -71,11 +75,19 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         ++decode_errors;
         continue;
       }
+      if (facts.run_id != 0 && c.run_id != facts.run_id) {
+        ++other_runs;
+        continue;
+      }
       ++commands;
     } else if (ev->channel == bus::kControllerStatusChannel) {
       lcmt_controller_status st;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &st)) {
         ++decode_errors;
+        continue;
+      }
+      if (facts.run_id != 0 && st.run_id != facts.run_id) {
+        ++other_runs;
         continue;
       }
       if (st.tick_compute_us > 0) tick_us.push_back(st.tick_compute_us);
@@ -90,6 +102,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       lcmt_sim_truth t;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &t)) {
         ++decode_errors;
+        continue;
+      }
+      if (facts.run_id != 0 && t.run_id != facts.run_id) {
+        ++other_runs;
         continue;
       }
       sim_time = std::max(sim_time, static_cast<double>(t.utime) * 1e-6);
@@ -181,7 +197,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"min_trunk_height_ratio", min_trunk_ratio > 1e8 ? 1.0 : min_trunk_ratio},
       {"pushes", pushes},
       {"log", {{"messages", channels}, {"commands", commands}, {"states", states},
-               {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors}}},
+               {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors},
+               {"other_runs", other_runs}}},
   };
   return out;
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@ namespace mbc::run {
 /// What the launcher knows about a run besides its log.
 struct RunFacts {
   std::string scenario;              ///< scenario name
+  std::int64_t run_id = 0;           ///< only messages of this run count; 0 = all
   double duration_s = 0;             ///< scenario duration [s]
   double control_period_s = 0.001;   ///< [s]
   double wall_time_s = 0;            ///< [s]
