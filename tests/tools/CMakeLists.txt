@@ -49,3 +49,7 @@ mbc_test(crosstalk_test SOURCES crosstalk_test.cpp LIBS nlohmann_json::nlohmann_
 target_compile_definitions(crosstalk_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(crosstalk_test mbc mbc-sim mbc-controller)
 set_tests_properties(${crosstalk_test_TESTS} PROPERTIES RUN_SERIAL TRUE)
+mbc_test(envelope_test SOURCES envelope_test.cpp LIBS mbc_envelope mbc_scenario nlohmann_json::nlohmann_json mbc_test_support)
+target_compile_definitions(envelope_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
+add_dependencies(envelope_test mbc mbc-sim mbc-controller)
+set_tests_properties(${envelope_test_TESTS} PROPERTIES RUN_SERIAL TRUE)

@@ -13,6 +13,7 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/run/launcher.h"
+#include "cmd_envelope.h"
 #include "cmd_push.h"
 
 namespace {
@@ -113,6 +114,7 @@ int main(int argc, char** argv) {
                 "Print the command line of each process (to start them by hand) and exit");
 
   mbc::cli::PushCommand push(&app);
+  mbc::cli::EnvelopeCommand envelope(&app);
   const std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
       mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
@@ -127,6 +129,7 @@ int main(int argc, char** argv) {
 
   try {
     if (push.parsed()) return push.Execute();
+    if (envelope.parsed()) return envelope.Execute();
     if (run->parsed()) {
       std::signal(SIGINT, OnInterrupt);
       std::signal(SIGTERM, OnInterrupt);

@@ -1,6 +1,7 @@
 #include "mbc/run/summary.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -50,6 +51,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   std::vector<double> tick_us;
   std::int64_t deadline_misses = 0, solver_fallbacks = 0, states_rejected = 0;
   std::vector<std::pair<double, double>> com_error;  // (t, horizontal error)
+  bool have_initial_com = false;
+  std::array<double, 3> initial_com{0, 0, 0};
 
   for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
     ++per_channel[ev->channel];
@@ -96,6 +99,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       states_rejected = std::max<std::int64_t>(states_rejected, st.states_rejected);
       // No desired CoM without support (the first state, before contact).
       if (st.support == lcmt_controller_status::SUPPORT_NONE) continue;
+      if (!have_initial_com) {
+        initial_com = {st.com[0], st.com[1], st.com[2]};
+        have_initial_com = true;
+      }
       const double ex = st.com[0] - st.com_desired[0], ey = st.com[1] - st.com_desired[1];
       com_error.emplace_back(static_cast<double>(st.utime) * 1e-6, std::hypot(ex, ey));
     } else if (ev->channel == bus::kSimTruthChannel) {
@@ -179,6 +186,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       // Ticks as the controller counted them (the log may have missed some).
       {"ticks", facts.controller_summary.value("commands_sent", commands)},
       {"max_com_error_m", max_err},
+      {"initial_com_m", initial_com},
       {"final_com_error_m", final_err},
       {"min_cop_margin_m", std::isfinite(min_cop_margin) ? min_cop_margin : 0.0},
       {"max_foot_slip_m", max_slip},

@@ -1,0 +1,172 @@
+#include "mbc/envelope/envelope.h"
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+namespace mbc::envelope {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunQuietly(const std::vector<std::string>& argv, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    if (freopen(log.c_str(), "w", stdout) == nullptr || freopen(log.c_str(), "a", stderr) == nullptr) {
+      _exit(126);
+    }
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+void EmitVector(YAML::Emitter* out, const std::array<double, 3>& v) {
+  *out << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << v[2] << YAML::EndSeq;
+}
+
+}  // namespace
+
+std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& force_n,
+                             const std::string& body, double start_s, double duration_s) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << base.name;
+  out << YAML::Key << "duration_s" << YAML::Value << std::min(base.duration_s, start_s + 3.0);
+  out << YAML::Key << "clock" << YAML::Value << "lockstep";
+  out << YAML::Key << "stance" << YAML::Value << ToString(base.stance);
+  out << YAML::Key << "control_period_s" << YAML::Value << base.control_period_s;
+  out << YAML::Key << "plates" << YAML::Value << YAML::BeginMap;
+  const char* side[2] = {"left", "right"};
+  for (int i = 0; i < 2; ++i) {
+    const PlateSpec& p = base.plates[i];
+    out << YAML::Key << side[i] << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "roll_deg" << YAML::Value << p.roll_deg;
+    out << YAML::Key << "pitch_deg" << YAML::Value << p.pitch_deg;
+    out << YAML::Key << "friction" << YAML::Value << p.friction;
+    if (p.moving) {
+      out << YAML::Key << "motion" << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "axis" << YAML::Value;
+      EmitVector(&out, p.motion.axis);
+      out << YAML::Key << "amplitude_m" << YAML::Value << p.motion.amplitude_m;
+      out << YAML::Key << "period_s" << YAML::Value << p.motion.period_s;
+      out << YAML::Key << "phase_deg" << YAML::Value << p.motion.phase_deg;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "pushes" << YAML::Value << YAML::BeginSeq << YAML::BeginMap;
+  out << YAML::Key << "start_s" << YAML::Value << start_s;
+  out << YAML::Key << "duration_s" << YAML::Value << duration_s;
+  out << YAML::Key << "force_n" << YAML::Value;
+  EmitVector(&out, force_n);
+  out << YAML::Key << "body" << YAML::Value << body;
+  out << YAML::EndMap << YAML::EndSeq;
+  out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "params" << YAML::Value << base.controller.params;
+  out << YAML::Key << "strategy" << YAML::Value << base.controller.strategy;
+  out << YAML::Key << "mode" << YAML::Value << ToString(base.controller.mode);
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
+                                             const std::function<void(const std::string&)>& progress) {
+  const Scenario base = LoadScenario(opt.scenario_path);
+  fs::create_directories(opt.out_dir);
+  std::vector<DirectionResult> results(opt.directions);
+  std::atomic<int> next{0};
+  std::mutex mutex;
+  std::string error;
+  auto worker = [&] {
+    for (int k = next++; k < opt.directions; k = next++) {
+      DirectionResult& r = results[k];
+      r.angle_rad = 2 * M_PI * k / opt.directions;
+      const fs::path dir = fs::path(opt.out_dir) / ("direction_" + std::to_string(k));
+      fs::create_directories(dir);
+      double lo = 0, hi = opt.max_impulse_ns;
+      while (hi - lo > opt.tolerance_ns) {
+        const double impulse = 0.5 * (lo + hi);
+        const double f = impulse / opt.push_duration_s;
+        const std::string yaml = (dir / "trial.yaml").string();
+        std::ofstream(yaml) << ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
+                                                opt.body, opt.push_start_s, opt.push_duration_s);
+        const std::string run = (dir / "run").string();
+        const int rc = RunQuietly({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, (dir / "trial.log").string());
+        ++r.trials;
+        if (rc == 0) {
+          lo = impulse;
+        } else if (rc == 1) {
+          hi = impulse;
+        } else {
+          std::lock_guard<std::mutex> lock(mutex);
+          error = "a trial of direction " + std::to_string(k) + " could not run (exit " + std::to_string(rc) +
+                  "; see " + (dir / "trial.log").string() + ")";
+          return;
+        }
+        std::ostringstream os;
+        os << "direction " << k << " (" << std::lround(r.angle_rad * 180 / M_PI) << " deg): survives "
+           << lo << " N s, falls " << hi << " N s";
+        std::lock_guard<std::mutex> lock(mutex);
+        if (progress) progress(os.str());
+      }
+      r.impulse_ns = lo;
+      r.falls_at_ns = hi;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, opt.jobs); ++j) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  return results;
+}
+
+double CaptureBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y) {
+  const double c = std::abs(std::cos(angle_rad)), s = std::abs(std::sin(angle_rad));
+  const double d = std::min(c > 1e-12 ? half_x / c : 1e300, s > 1e-12 ? half_y / s : 1e300);
+  return mass * d * std::sqrt(9.81 / com_height);
+}
+
+nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
+                              const std::vector<DirectionResult>& results, double mass,
+                              double com_height, double half_x, double half_y) {
+  nlohmann::json dirs = nlohmann::json::array();
+  for (const DirectionResult& r : results) {
+    dirs.push_back({{"angle_deg", r.angle_rad * 180 / M_PI},
+                    {"impulse_ns", r.impulse_ns},
+                    {"falls_at_ns", r.falls_at_ns},
+                    {"force_n", r.impulse_ns / options.push_duration_s},
+                    {"capture_bound_ns", CaptureBoundNs(mass, com_height, r.angle_rad, half_x, half_y)},
+                    {"trials", r.trials}});
+  }
+  return {{"scenario", options.scenario_path},
+          {"push_duration_s", options.push_duration_s},
+          {"push_start_s", options.push_start_s},
+          {"body", options.body},
+          {"tolerance_ns", options.tolerance_ns},
+          {"mass_kg", mass},
+          {"com_height_m", com_height},
+          {"support_half_extents_m", {half_x, half_y}},
+          {"directions", dirs}};
+}
+
+}  // namespace mbc::envelope
