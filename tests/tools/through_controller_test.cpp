@@ -132,9 +132,10 @@ TEST_F(ThroughController, HoleInTheStatesIsInconclusive) {
   EXPECT_NE(replay.output().find("inconclusive"), std::string::npos) << replay.output();
 }
 
-// A lockstep simulator stopped for 100 ms makes mbc-controller enter its
-// damping safe mode and leave it, resetting its integrator, on the next
-// state; the replay follows the logged events and stays identical.
+// A lockstep simulator stopped for 100 ms makes mbc-controller announce its
+// damping safe mode and leave it on the next state without touching its
+// control state: the command stream is the one of a run that was never
+// stopped, and the replay stays identical.
 TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
   namespace fs = std::filesystem;
   const fs::path dir =
@@ -145,6 +146,19 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
   const std::string log = (dir / "run" / "log.lcm").string();
   ControllerReplayResult r;
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  // The same scenario, never stopped: its command-stream hash.
+  std::string unstalled_hash;
+  {
+    mbc::testing::Subprocess plain({MBC_CLI, "run", (dir / "scenario.yaml").string(), "--out",
+                                    (dir / "plain").string(), "--quiet"});
+    ASSERT_EQ(plain.Wait(120), 0) << plain.output();
+    std::ifstream in(dir / "plain" / "summary.json");
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    const size_t at = text.find("\"command_stream_hash\": \"");
+    ASSERT_NE(at, std::string::npos);
+    unstalled_hash = text.substr(at + 24, 16);
+  }
+  std::string stalled_hash, controller_log;
   for (int attempt = 0; attempt < 3; ++attempt) {
     mbc::testing::Subprocess run({MBC_CLI, "run", (dir / "scenario.yaml").string(), "--out",
                                   (dir / "run").string(), "--quiet"});
@@ -171,9 +185,18 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
     if (!mbc::record::CheckLogGaps(log).complete()) continue;  // the logger lost messages
     r = ReplayThroughController(model, LoadBalanceParams(DefaultBalanceParamsPath()), {0.8, 0.8},
                                 log);
+    std::ifstream in(dir / "run" / "summary.json");
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    const size_t at = text.find("\"command_stream_hash\": \"");
+    if (at != std::string::npos) stalled_hash = text.substr(at + 24, 16);
+    std::ifstream clog(dir / "run" / "mbc-controller.log");
+    controller_log.assign((std::istreambuf_iterator<char>(clog)), {});
     break;
   }
-  EXPECT_GE(r.safe_mode_resumes, 1);
+  EXPECT_NE(controller_log.find("damping safe mode"), std::string::npos) << controller_log;
+  EXPECT_NE(controller_log.find("control state kept"), std::string::npos) << controller_log;
+  EXPECT_EQ(stalled_hash, unstalled_hash);
+  EXPECT_EQ(r.safe_mode_resumes, 0);
   EXPECT_TRUE(r.identical()) << "diverged at " << r.divergent_seq;
   EXPECT_EQ(r.compared, 4001);
 }

@@ -40,7 +40,8 @@ enum EventCode : std::int32_t {
   kEventStarted = 1,
   kEventStateRejected = 2,
   kEventSafeModeEnter = 3,
-  kEventSafeModeLeave = 4,
+  kEventSafeModeLeave = 4,    // the integrated trajectory restarts from the measured one
+  kEventResumedLockstep = 6,  // lockstep: no reset
   kEventTimeout = 5,
 };
 
@@ -288,9 +289,12 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
       continue;
     }
     if (counters_.in_safe_mode) {
+      // In lockstep a silence is the simulator being slow or gone, not a gap
+      // in simulated time: the control state is kept, so that a run stays
+      // bit for bit the same however loaded the machine is.
       counters_.in_safe_mode = false;
-      ws_.integrator_valid = false;
-      Event(lcmt_text_status::LEVEL_INFO, kEventSafeModeLeave, "fresh state again: balancing");
+      Event(lcmt_text_status::LEVEL_INFO, kEventResumedLockstep,
+            "fresh state again: balancing (lockstep: control state kept)");
     }
     Control(st.msg, NowNs());
   }

@@ -1,5 +1,7 @@
 #include "mbc/envelope/envelope.h"
 
+#include "mbc/run/program.h"
+
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -9,33 +11,12 @@
 #include <stdexcept>
 #include <thread>
 
-#include <sys/wait.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 namespace mbc::envelope {
 namespace {
 
 namespace fs = std::filesystem;
-
-int RunQuietly(const std::vector<std::string>& argv, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    if (freopen(log.c_str(), "w", stdout) == nullptr || freopen(log.c_str(), "a", stderr) == nullptr) {
-      _exit(126);
-    }
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int st = 0;
-  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 void EmitVector(YAML::Emitter* out, const std::array<double, 3>& v) {
   *out << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << v[2] << YAML::EndSeq;
@@ -111,7 +92,7 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
         std::ofstream(yaml) << ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
                                                 opt.body, opt.push_start_s, opt.push_duration_s);
         const std::string run = (dir / "run").string();
-        const int rc = RunQuietly({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, (dir / "trial.log").string());
+        const int rc = run::RunProgram({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, (dir / "trial.log").string());
         ++r.trials;
         if (rc == 0) {
           lo = impulse;

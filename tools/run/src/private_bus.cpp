@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "mbc/bus/netns.h"
-#include "program.h"
+#include "mbc/run/program.h"
 
 namespace mbc::run {
 namespace {

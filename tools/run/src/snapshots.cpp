@@ -1,6 +1,6 @@
 #include "mbc/run/snapshots.h"
 
-#include "program.h"
+#include "mbc/run/program.h"
 
 #include <signal.h>
 #include <sys/wait.h>
