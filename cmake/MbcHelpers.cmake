@@ -4,12 +4,14 @@ function(mbc_warnings target)
     $<$<BOOL:${MBC_WERROR}>:-Werror>)
 endfunction()
 
-# mbc_test(NAME SOURCES file... LIBS lib... [NETNS])
+# mbc_test(NAME SOURCES file... LIBS lib... [NETNS] [SERIAL])
 # Adds a GoogleTest executable and registers its tests with CTest. NETNS links
 # the main that moves the whole test process into a private loopback-only
 # network namespace before any test runs (for tests that open LCM sockets).
+# SERIAL runs its tests alone (end-to-end runs and wall-clock measurements on
+# a 2-core machine).
 function(mbc_test name)
-  cmake_parse_arguments(ARG "NETNS" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NETNS;SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   mbc_warnings(${name})
   if(ARG_NETNS)
@@ -18,6 +20,10 @@ function(mbc_test name)
     target_link_libraries(${name} PRIVATE GTest::gtest_main)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock mbc_paths)
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "MBC_TEST=1")
+    PROPERTIES ENVIRONMENT "MBC_TEST=1" RUN_SERIAL ${serial})
 endfunction()
