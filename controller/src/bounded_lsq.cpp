@@ -85,6 +85,19 @@ BoundedLsqResult BoundedLsq::SolveFrom(const Eigen::Ref<const Eigen::MatrixXd>& 
 }
 
 // The active-set iteration. On entry x is feasible, state_ and free_ agree with it.
+void BoundedLsq::RefactorFree(const Eigen::Ref<const Eigen::MatrixXd>& C, int from) {
+  int kept = from;
+  for (int p = from; p < num_free_; ++p) {
+    const int j = free_[p];
+    if (qr_.Append(C.col(j))) {
+      free_[kept++] = j;
+    } else {
+      state_[j] = VariableState::kHeld;
+    }
+  }
+  num_free_ = kept;
+}
+
 BoundedLsqResult BoundedLsq::Run(const Eigen::Ref<const Eigen::MatrixXd>& C,
                                  const Eigen::Ref<const Eigen::VectorXd>& d,
                                  const Eigen::Ref<const Eigen::VectorXd>& lo,
@@ -99,18 +112,7 @@ BoundedLsqResult BoundedLsq::Run(const Eigen::Ref<const Eigen::MatrixXd>& C,
 
   // Factor the free columns; a dependent one is held where it stands.
   qr_.Reset(m);
-  {
-    int kept = 0;
-    for (int p = 0; p < num_free_; ++p) {
-      const int j = free_[p];
-      if (qr_.Append(C.col(j))) {
-        free_[kept++] = j;
-      } else {
-        state_[j] = VariableState::kHeld;
-      }
-    }
-    num_free_ = kept;
-  }
+  RefactorFree(C, 0);
 
   // z_ = argmin ||C_F z - (d - C_H x_H)||, the held variables at their values.
   auto solve_free = [&]() {
@@ -178,16 +180,7 @@ BoundedLsqResult BoundedLsq::Run(const Eigen::Ref<const Eigen::MatrixXd>& C,
       num_free_ = kept;
       // Refactor from the first removed position; the leading columns keep their factor.
       qr_.Truncate(first_removed);
-      kept = first_removed;
-      for (int p = first_removed; p < num_free_; ++p) {
-        const int j = free_[p];
-        if (qr_.Append(C.col(j))) {
-          free_[kept++] = j;
-        } else {
-          state_[j] = VariableState::kHeld;
-        }
-      }
-      num_free_ = kept;
+      RefactorFree(C, first_removed);
       solve_free();
     }
   };

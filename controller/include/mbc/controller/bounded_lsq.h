@@ -68,6 +68,9 @@ class BoundedLsq {
   const Options& options() const { return options_; }
 
  private:
+  /// Appends the free columns from position `from` on to the factor (which
+  /// holds the ones before it); a column dependent on those is held instead.
+  void RefactorFree(const Eigen::Ref<const Eigen::MatrixXd>& C, int from);
   BoundedLsqResult Run(const Eigen::Ref<const Eigen::MatrixXd>& C,
                        const Eigen::Ref<const Eigen::VectorXd>& d,
                        const Eigen::Ref<const Eigen::VectorXd>& lo,
