@@ -1,7 +1,9 @@
-# Each foot on its own plate, pitched +10 and -10 deg, each translating along
-# its own surface x axis (0.5 m amplitude, 5 s period). Phase 90 deg starts
-# each plate at rest (at +0.5 m along its axis), so the robot's initial state,
-# at rest, matches the plates.
+# Each foot on its own plate, pitched +10 and -10 deg, each translating 1 m
+# back and forth along its own surface x axis (0.5 m amplitude about the
+# nominal stance, 5 s period). Phase 90 deg starts each plate at rest, 0.5 m
+# forward along its axis (the left foot 8.7 cm below, the right 8.7 cm above
+# the nominal sole height), so the robot's initial state, at rest, matches the
+# plates; the feet's heights swap sides every half period.
 name: moving-plates
 duration_s: 10.0
 clock: lockstep

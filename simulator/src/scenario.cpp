@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
@@ -173,8 +174,13 @@ class Parser {
     if (node["strategy"]) {
       c.strategy = String(node["strategy"], Join(prefix, "strategy"));
       if (c.strategy != "linear_priority" && c.strategy != "angular_priority") {
-        Fail(node["strategy"], Join(prefix, "strategy"),
-             "must be linear_priority or angular_priority");
+        // A blend between the two extremes of Fig. 4: a number in [0, 1].
+        char* end = nullptr;
+        const double blend = std::strtod(c.strategy.c_str(), &end);
+        if (end == c.strategy.c_str() || *end != '\0' || !(blend >= 0.0 && blend <= 1.0)) {
+          Fail(node["strategy"], Join(prefix, "strategy"),
+               "must be linear_priority, angular_priority or a number in [0, 1]");
+        }
       }
     }
     if (node["mode"]) {

@@ -384,16 +384,11 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
       X_W_body[b] = (b == 0) ? Transform() : X_W_body[bi.parent] * bi.X_PJ;
     }
     for (int f = 0; f < 2; ++f) {
-      // The plate's origin is under the nominal sole at t = 0, whatever the
-      // phase of its motion, so each foot starts at its plate's centre.
+      // The centre of the plate's motion is under the nominal sole, so the
+      // feet swing about the robot's nominal stance; each foot starts at the
+      // plate's origin wherever the phase puts it at t = 0.
       const Vec3 p_nominal = (X_W_body[sole_body[f]] * X_BS[f]).p();
-      Vec3 p_W0(p_nominal[0], p_nominal[1], 0.0);
-      const PlateSpec& ps = config.plates[f];
-      if (ps.moving) {
-        const Vec3 axis_P(ps.motion.axis[0], ps.motion.axis[1], ps.motion.axis[2]);
-        p_W0 -= PlateRotation(ps) * axis_P *
-                (ps.motion.amplitude_m * std::sin(ps.motion.phase_deg * SimTK::Pi / 180.0));
-      }
+      const Vec3 p_W0(p_nominal[0], p_nominal[1], 0.0);
       plates[f] = AddSupportPlate(&matter, config.plates[f], p_W0, config.contact_params);
       ContactPlane plane;
       plane.body = plates[f].getMobilizedBodyIndex();
@@ -498,6 +493,12 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
     throw std::runtime_error("initial posture: the model has no joint " + name);
   };
   const int knees[2] = {joint_body(0, "knee"), joint_body(1, "knee")};
+  std::array<double, 2> knee_weight{{loaded[0] ? 1.0 / nloaded : 0.0, loaded[1] ? 1.0 / nloaded : 0.0}};
+  if (nloaded == 2) {
+    const double dz = X_WS_target[0].p()[2] - X_WS_target[1].p()[2];
+    if (std::abs(dz) > 1e-6) knee_weight = dz < 0 ? std::array<double, 2>{{1.0, 0.0}}
+                                                  : std::array<double, 2>{{0.0, 1.0}};
+  }
 
   auto residual = [&](const State& s, Eigen::Matrix<double, 18, 1>* r) {
     system.realize(s, SimTK::Stage::Position);
@@ -514,9 +515,12 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
     (*r)[row++] = support[1] - com[1];
     const Vec3 dr = RotationVector(~mobods[0].getBodyRotation(s));
     for (int i = 0; i < 3; ++i) (*r)[row++] = dr[i];
+    // The leg of the lower loaded sole bends its knee by initial_knee_rad (both
+    // legs on average when the soles are level); a sole standing higher
+    // (inclined plates part the feet's heights) bends its knee more.
     double knee = 0.0;
     for (int f = 0; f < 2; ++f) {
-      if (loaded[f]) knee += mobods[knees[f]].getOneQ(s, 0) / nloaded;
+      if (knee_weight[f] > 0) knee += knee_weight[f] * mobods[knees[f]].getOneQ(s, 0);
     }
     (*r)[row++] = config.initial_knee_rad - knee;
   };

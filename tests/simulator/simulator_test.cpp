@@ -289,6 +289,22 @@ TEST(Simulator, MovingPlatesScenarioStartsAtRestOnPlateCentres) {
     // Phase 90 deg: the plate starts at rest.
     EXPECT_LT(Norm3(t.plate_velocity[f]), 1e-12);
   }
+  // The motion is centred on the nominal stance: at rest the plates start
+  // A = 0.5 m forward along their own x axes, the left (pitched +10 deg) one
+  // A sin(10 deg) below the ground, the right one as much above.
+  const double s10 = std::sin(10.0 * kPi / 180.0);
+  EXPECT_NEAR(t.plate_position[0][2], -0.5 * s10, 1e-9);
+  EXPECT_NEAR(t.plate_position[1][2], 0.5 * s10, 1e-9);
+  EXPECT_NEAR(t.plate_position[0][0], t.plate_position[1][0], 1e-9);
+  // The lower (left) leg bends its knee by the initial knee angle, the higher
+  // one more; neither bends backwards.
+  {
+    RobotState s0;
+    sim.GetRobotState(&s0);
+    const double knee_left = s0.q[7 + 3], knee_right = s0.q[7 + 6 + 3];
+    EXPECT_NEAR(knee_left, ConfigFromScenario(sc).initial_knee_rad, 1e-6);
+    EXPECT_GT(knee_right, knee_left + 0.3);
+  }
   // Pitched +10 and -10 deg about y.
   EXPECT_NEAR(t.plate_quaternion[0][2], std::sin(0.5 * 10.0 * kPi / 180.0), 1e-12);
   EXPECT_NEAR(t.plate_quaternion[1][2], -std::sin(0.5 * 10.0 * kPi / 180.0), 1e-12);
