@@ -255,6 +255,107 @@ bool SolveJointAccelerations(const BalanceParams& params, const std::array<bool,
   return ws->accel_single.Solve(ws->accel_C, ws->accel_d, ws->accel_E6, ws->accel_f6, &ws->qdd);
 }
 
+/// The baseline the paper calls the seemingly straightforward way: one net
+/// ground reaction f = ldot_d - m g and one net CoP p for the whole robot,
+/// from kdot_d on the horizontal plane through the loaded soles' mid-point,
+/// with p kept inside the loaded soles' bounding rectangle; then f and the
+/// moment split between the feet in proportion to the other foot's distance
+/// from p. Nothing checks a foot's friction, unilaterality or CoP.
+void SplitNetWrench(const RobotModel& model, const std::array<bool, kNumFeet>& loaded,
+                    const Eigen::Vector3d& gravity, BalanceWorkspace* ws) {
+  const DynamicsWorkspace& dyn = ws->dynamics;
+  const Eigen::Vector3d f = ws->ldot_desired - dyn.mass * gravity;
+  const Eigen::Vector3d& r = dyn.p_WCom;
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  double z0 = 0;
+  int n = 0;
+  for (Foot foot : kFeet) {
+    const int i = index(foot);
+    if (!loaded[i]) continue;
+    const ModelFoot& mf = model.foot(foot);
+    const Eigen::Isometry3d& X = dyn.feet[i].X_WS;
+    for (double sx : {-0.5, 0.5}) {
+      for (double sy : {-0.5, 0.5}) {
+        const Eigen::Vector3d corner = X * Eigen::Vector3d(sx * mf.sole_length, sy * mf.sole_width, 0);
+        lo = lo.cwiseMin(corner.head<2>());
+        hi = hi.cwiseMax(corner.head<2>());
+      }
+    }
+    z0 += X.translation().z();
+    ++n;
+  }
+  z0 /= n;
+  const double fz = std::max(f.z(), 1e-6);
+  const Eigen::Vector3d& k = ws->kdot_desired;
+  // kdot = (p - r) x f + tau_z e_z with p on z = z0.
+  Eigen::Vector3d p(r.x() + ((z0 - r.z()) * f.x() - k.y()) / fz,
+                    r.y() + (k.x() + (z0 - r.z()) * f.y()) / fz, z0);
+  p.head<2>() = p.head<2>().cwiseMax(lo).cwiseMin(hi);
+  const Eigen::Vector3d arm = p - r;
+  const double tau_z = k.z() - arm.cross(f).z();
+  std::array<double, kNumFeet> share{loaded[0] ? 1.0 : 0.0, loaded[1] ? 1.0 : 0.0};
+  if (n == 2) {
+    const double d0 = (p - dyn.feet[0].X_WS.translation()).head<2>().norm();
+    const double d1 = (p - dyn.feet[1].X_WS.translation()).head<2>().norm();
+    share[0] = d0 + d1 > 1e-9 ? d1 / (d0 + d1) : 0.5;
+    share[1] = 1.0 - share[0];
+  }
+  // Foot CoPs: each sole centre moved by the same horizontal offset, so that
+  // their share-weighted mean is p.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (Foot foot : kFeet) centre += share[index(foot)] * dyn.feet[index(foot)].X_WS.translation();
+  const Eigen::Vector3d offset(p.x() - centre.x(), p.y() - centre.y(), 0);
+  for (Foot foot : kFeet) {
+    const int i = index(foot);
+    FootOutput& out = ws->feet[i];
+    out.loaded = loaded[i];
+    if (!loaded[i]) continue;
+    const FootKinematics& fk = dyn.feet[i];
+    out.force_W = share[i] * f;
+    out.cop_W = fk.X_WS.translation() + offset;
+    out.cop_S = (fk.X_WS.linear().transpose() * (out.cop_W - fk.X_WS.translation())).head<2>();
+    out.normal_moment = share[i] * tau_z;
+    out.ankle_torque_W = (out.cop_W - fk.X_WA.translation()).cross(out.force_W) +
+                         Eigen::Vector3d::UnitZ() * out.normal_moment;
+  }
+}
+
+/// The joint-PD baseline: gravity compensation (hybrid inverse dynamics at
+/// zero joint acceleration with the weight carried equally by the loaded soles'
+/// centres) plus PD towards the reference posture, kJointPdKp (theta_d - theta)
+/// - kd theta_dot. The stiffness is one number for every joint: per unit of
+/// the floating-base joint inertia (Eq. 17's scaling) an ankle, which moves
+/// only its foot, would get almost none and the robot falls over its ankles
+/// (it needs more than m g z_CoM = 460 N m/rad). kd is capped at half the
+/// joint's inertia over the period, so that a light joint's 1 ms hold stays
+/// stable.
+constexpr double kJointPdKp = 1000;  // [N m/rad]
+constexpr double kJointPdKd = 20;    // [N m s/rad]
+
+void JointPdTorques(const RobotModel& model, const BalanceParams& params, const BalanceInput& input,
+                    const std::array<bool, kNumFeet>& loaded, BalanceWorkspace* ws) {
+  DynamicsWorkspace& dyn = ws->dynamics;
+  const JointVector theta = input.q.tail<kNumJoints>();
+  const JointVector theta_hold = ws->reference.valid ? ws->reference.theta_desired : theta;
+  const int n = (loaded[0] ? 1 : 0) + (loaded[1] ? 1 : 0);
+  std::array<Vector6d, kNumFeet> wrenches;
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    wrenches[i].setZero();
+    if (!loaded[i] || n == 0) continue;
+    const Eigen::Vector3d force = -dyn.mass * model.gravity() / n;
+    wrenches[i].head<3>() = (dyn.feet[i].X_WS.translation() - dyn.feet[i].X_WA.translation()).cross(force);
+    wrenches[i].tail<3>() = force;
+  }
+  HybridInverseDynamics(model, JointVector::Zero(), wrenches, &dyn, &ws->base_qdd_hybrid, &ws->tau_ff);
+  ComputeMassMatrix(model, dyn, &ws->mass_matrix);
+  const JointVector kd =
+      (0.5 / params.control_period_s * ws->mass_matrix.diagonal().tail<kNumJoints>()).cwiseMin(kJointPdKd);
+  ws->tau_fb = kJointPdKp * (theta_hold - theta) - kd.cwiseProduct(input.v.tail<kNumJoints>());
+  ws->tau = ws->tau_ff + ws->tau_fb;
+  ClampTorques(model, &ws->tau, &ws->fault_flags);
+}
+
 void Fallback(const RobotModel& model, const BalanceParams& params, const BalanceInput& input,
               BalanceWorkspace* ws) {
   ws->status = TickStatus::kSolverFallback;
@@ -347,6 +448,15 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   ws->xi.resize(0);
   ws->cop_result = CopFitResult{};
 
+  if (params.method == BalanceMethod::kJointPd) {
+    ws->support = SupportOf(input);
+    for (Foot f : kFeet) loaded[index(f)] = Loaded(ws->support, f);
+    JointPdTorques(model, params, input, loaded, ws);
+    ws->status = TickStatus::kOk;
+    *tau = ws->tau;
+    return;
+  }
+
   if (ws->support == Support::kNone) {
     // In the air: hold the posture (the reference's, or this state's before
     // any contact) by joint PD only.
@@ -396,7 +506,9 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   }
 
   bool ok = true;
-  if (ws->support == Support::kDouble) {
+  if (params.method == BalanceMethod::kNetWrench) {
+    SplitNetWrench(model, loaded, g, ws);
+  } else if (ws->support == Support::kDouble) {
     // Eq. (9)-(11), then Eq. (12)-(13).
     const Eigen::Vector2d w = StrategyWeights(params.strategy, params.force_w);
     ok = SolveForces(params, mass, g, dyn.p_WCom, p_WA, beta, loaded, ws->kdot_desired, w(0), w(1),

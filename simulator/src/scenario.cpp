@@ -187,10 +187,15 @@ class Parser {
       const std::string mode = String(node["mode"], Join(prefix, "mode"));
       if (mode == "balance") {
         c.mode = ControllerMode::kBalance;
+      } else if (mode == "net_wrench") {
+        c.mode = ControllerMode::kNetWrench;
+      } else if (mode == "joint_pd") {
+        c.mode = ControllerMode::kJointPd;
       } else if (mode == "zero_torque") {
         c.mode = ControllerMode::kZeroTorque;
       } else {
-        Fail(node["mode"], Join(prefix, "mode"), "must be balance or zero_torque");
+        Fail(node["mode"], Join(prefix, "mode"),
+             "must be balance, net_wrench, joint_pd or zero_torque");
       }
     }
     return c;
@@ -298,7 +303,13 @@ const char* ToString(Stance stance) {
 }
 
 const char* ToString(ControllerMode mode) {
-  return mode == ControllerMode::kBalance ? "balance" : "zero_torque";
+  switch (mode) {
+    case ControllerMode::kBalance: return "balance";
+    case ControllerMode::kNetWrench: return "net_wrench";
+    case ControllerMode::kJointPd: return "joint_pd";
+    case ControllerMode::kZeroTorque: return "zero_torque";
+  }
+  return "balance";
 }
 
 }  // namespace mbc

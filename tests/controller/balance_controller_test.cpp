@@ -437,5 +437,102 @@ TEST(BalanceControllerTest, CeresAndActiveSetTicksAgree) {
   }
 }
 
+// --- baselines for the strategy comparison ---
+
+TEST(BalanceBaselineTest, NetWrenchSplitRealisesTheNetWrenchAndSplitsByDistance) {
+  // A small forward CoM velocity: the net CoP moves forward but stays inside
+  // the support rectangle, so the split feet must together make exactly
+  // ldot_d and kdot_d (Eq. 5-6 against Eq. 3-4), with shares that sum to 1.
+  BalanceParams p = Params();
+  p.method = BalanceMethod::kNetWrench;
+  BalanceInput in = Standing();
+  in.v(0) = 0.03;
+  in.v(1) = 0.01;
+  StationaryFeet(&in);
+  Tick t(p);
+  ResetBalanceReference(Model(), p, Standing(), &t.ws);
+  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+  ASSERT_EQ(t.ws.status, TickStatus::kOk);
+  const double mg = Model().mass() * 9.81;
+  EXPECT_LT((t.ws.ldot_admissible - t.ws.ldot_desired).norm(), 1e-9 * mg);
+  EXPECT_LT((t.ws.kdot_admissible - t.ws.kdot_desired).norm(), 1e-9 * mg);
+  // Shares: the foot nearer the net CoP carries more, in proportion to the
+  // other foot's distance.
+  const Eigen::Vector3d f_net = t.ws.ldot_desired - Model().mass() * Model().gravity();
+  const Eigen::Vector3d p_net =
+      (t.ws.feet[0].force_W.z() * t.ws.feet[0].cop_W + t.ws.feet[1].force_W.z() * t.ws.feet[1].cop_W) /
+      f_net.z();
+  const double d0 = (p_net - t.ws.dynamics.feet[0].X_WS.translation()).head<2>().norm();
+  const double d1 = (p_net - t.ws.dynamics.feet[1].X_WS.translation()).head<2>().norm();
+  EXPECT_NEAR(t.ws.feet[0].force_W.z() / f_net.z(), d1 / (d0 + d1), 1e-9);
+  EXPECT_NEAR((t.ws.feet[0].force_W + t.ws.feet[1].force_W - f_net).norm(), 0.0, 1e-9 * mg);
+}
+
+TEST(BalanceBaselineTest, NetWrenchIgnoresEachFootsFrictionCone) {
+  // The paper's criticism: a net GRF split without per-foot admissibility
+  // can ask a foot for more tangential force than its friction allows. With
+  // mu = 0.05 under each foot and a sideways CoM velocity, the momentum
+  // method keeps every force in its cone; the baseline does not.
+  BalanceInput in = Standing();
+  in.v(1) = 0.3;
+  StationaryFeet(&in);
+  in.friction = {0.05, 0.05};
+  auto worst_ratio = [&](BalanceMethod method) {
+    BalanceParams p = Params();
+    p.method = method;
+    Tick t(p);
+    ResetBalanceReference(Model(), p, Standing(), &t.ws);
+    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    EXPECT_EQ(t.ws.status, TickStatus::kOk);
+    double worst = 0;
+    for (const FootOutput& f : t.ws.feet) {
+      worst = std::max(worst, f.force_W.head<2>().norm() / (0.05 * f.force_W.z()));
+    }
+    return worst;
+  };
+  EXPECT_LE(worst_ratio(BalanceMethod::kMomentum), 1.0 + 1e-9);  // pyramid inside the cone
+  EXPECT_GT(worst_ratio(BalanceMethod::kNetWrench), 2.0);
+}
+
+TEST(BalanceBaselineTest, JointPdIsGravityCompensationPlusStiffness) {
+  // At the reference posture at rest the PD terms vanish and the torques are
+  // the static ones: the stance legs' torques carry the weight (compared
+  // with the quasi-static answer J^T f of each leg for its share m g / 2 at
+  // the sole centre, computed here independently from the foot Jacobians,
+  // up to the legs' own weights). Moving one joint by 0.01 rad adds -kp 0.01.
+  BalanceParams p = Params();
+  p.method = BalanceMethod::kJointPd;
+  BalanceInput in = Standing();
+  Tick t(p);
+  ResetBalanceReference(Model(), p, in, &t.ws);
+  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+  ASSERT_EQ(t.ws.status, TickStatus::kOk);
+  const JointVector tau0 = t.tau;
+  // Tolerance 5 % + 5 N m: the quasi-static J^T f leaves out the legs' own
+  // weights (a leg is about 6 kg of the 52; its moment about the hip is a few
+  // N m), while the knee and ankle pitch carry 20-40 N m.
+  DynamicsWorkspace dyn(Model());
+  UpdateKinematics(Model(), in.q, in.v, &dyn);
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    Vector6d wrench;
+    const Eigen::Vector3d force = -Model().mass() * Model().gravity() / 2;
+    wrench.head<3>() = (dyn.feet[i].X_WS.translation() - dyn.feet[i].X_WA.translation()).cross(force);
+    wrench.tail<3>() = force;
+    // Static joint torques to resist the wrench the ground puts on the foot:
+    // tau = -J_leg^T w (angular rows first, DESIGN.md layout).
+    const JointVector tau_static = -(dyn.feet[i].J.transpose() * wrench).tail<kNumJoints>();
+    for (int j = 6 * i; j < 6 * i + 6; ++j) {
+      EXPECT_NEAR(tau0(j), tau_static(j), 0.05 * std::abs(tau_static(j)) + 5.0) << "joint " << j << " (" << tau0.transpose() << " vs " << tau_static.transpose() << ")";
+    }
+  }
+  BalanceInput moved = in;
+  moved.q(7 + 3) += 0.01;  // left knee
+  Tick t2(p);
+  ResetBalanceReference(Model(), p, in, &t2.ws);
+  ComputeBalanceTorques(Model(), p, moved, &t2.ws, &t2.tau);
+  EXPECT_NEAR(t2.tau(3) - tau0(3), -1000 * 0.01, 2.0);
+}
+
 }  // namespace
 }  // namespace mbc

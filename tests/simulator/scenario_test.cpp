@@ -156,6 +156,23 @@ TEST(Scenario, BadValuesAreErrors) {
   EXPECT_THAT(Error("name: [\n"), HasSubstr("invalid YAML"));
 }
 
+TEST(Scenario, ControllerModesAndStrategyBlends) {
+  const std::string base = kMinimal;
+  const Scenario blend =
+      ParseScenario(base + "controller: {strategy: 0.25, mode: net_wrench}\n", "scenario.yaml");
+  EXPECT_EQ(blend.controller.strategy, "0.25");
+  EXPECT_EQ(blend.controller.mode, ControllerMode::kNetWrench);
+  EXPECT_EQ(ParseScenario(base + "controller: {mode: joint_pd}\n", "scenario.yaml").controller.mode,
+            ControllerMode::kJointPd);
+  EXPECT_STREQ(ToString(ControllerMode::kJointPd), "joint_pd");
+  EXPECT_THAT(Error(base + "controller: {strategy: 1.5}\n"),
+              HasSubstr("scenario.yaml:3: controller.strategy: 1.5: must be linear_priority, "
+                        "angular_priority or a number in [0, 1]"));
+  EXPECT_THAT(Error(base + "controller: {strategy: fast}\n"), HasSubstr("controller.strategy: fast"));
+  EXPECT_THAT(Error(base + "controller: {mode: pid}\n"),
+              HasSubstr("controller.mode: pid: must be balance, net_wrench, joint_pd or zero_torque"));
+}
+
 TEST(Scenario, MissingFileIsAnError) {
   EXPECT_THROW(LoadScenario("/nonexistent/scenario.yaml"), ScenarioError);
 }

@@ -11,6 +11,7 @@
 
 #include "mbc/controller/dynamics.h"
 #include "mbc/controller/robot_model.h"
+#include "mbc/plot/plot.h"
 
 namespace mbc::cli {
 
@@ -43,6 +44,16 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd_->add_option("--jobs", opt_.jobs, "Trials at once")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd_->add_option("--mode", opt_.mode,
+                   "Override the scenario's controller.mode (balance, net_wrench, joint_pd, "
+                   "zero_torque)")
+      ->check(CLI::IsMember({"balance", "net_wrench", "joint_pd", "zero_torque"}));
+  cmd_->add_option("--strategy", opt_.strategy,
+                   "Override the scenario's controller.strategy (linear_priority, "
+                   "angular_priority or a number in [0, 1])");
+  cmd_->add_option("--params", opt_.params, "Override the scenario's controller.params (YAML)")
+      ->check(CLI::ExistingFile);
+  cmd_->add_flag("--no-plot", no_plot_, "Do not draw DIR/envelope.png");
   cmd_->add_flag("--quiet", quiet_, "No progress lines");
 }
 
@@ -92,6 +103,14 @@ int EnvelopeCommand::Execute() {
                 d["force_n"].get<double>(), d["capture_bound_ns"].get<double>());
   }
   std::printf("envelope: %s\n", path.c_str());
+  if (!no_plot_) {
+    const std::string png = (std::filesystem::path(opt_.out_dir) / "envelope.png").string();
+    if (plot::PlotEnvelopes({path}, png) == 0) {
+      std::printf("polar plot: %s\n", png.c_str());
+    } else {
+      std::fprintf(stderr, "mbc envelope: the polar plot failed (envelope.json is written)\n");
+    }
+  }
   return 0;
 }
 

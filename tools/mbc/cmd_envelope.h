@@ -19,6 +19,7 @@ class EnvelopeCommand {
   CLI::App* cmd_ = nullptr;
   envelope::EnvelopeOptions opt_;
   bool quiet_ = false;
+  bool no_plot_ = false;
 };
 
 }  // namespace mbc::cli

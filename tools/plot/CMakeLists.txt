@@ -9,5 +9,6 @@ target_include_directories(mbc_plot PUBLIC include)
 target_link_libraries(mbc_plot PUBLIC mbc_controller mbc_export mbc_bus)
 target_compile_definitions(mbc_plot PRIVATE
   MBC_PYTHON3="${MBC_PYTHON3}"
-  MBC_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_plot.py")
+  MBC_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_plot.py"
+  MBC_ENVELOPE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_envelope_plot.py")
 mbc_warnings(mbc_plot)

@@ -51,8 +51,10 @@ int main(int argc, char** argv) {
   app.add_option("--strategy", strategy,
                  "Fig. 4 strategy: linear_priority (0), angular_priority (1) or a number in "
                  "[0, 1]; overrides the parameter file");
-  app.add_option("--mode", mode, "balance, or zero_torque (no control, for fall tests)")
-      ->check(CLI::IsMember({"balance", "zero_torque"}))
+  app.add_option("--mode", mode,
+                 "balance (the paper's method); net_wrench or joint_pd (baselines for "
+                 "comparison); zero_torque (no control, for fall tests)")
+      ->check(CLI::IsMember({"balance", "net_wrench", "joint_pd", "zero_torque"}))
       ->capture_default_str();
   app.add_option("--run-id", opt.run_id, "Accept states of this run only (0: the first seen)")
       ->capture_default_str();
@@ -93,6 +95,8 @@ int main(int argc, char** argv) {
     }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
     opt.zero_torque = mode == "zero_torque";
+    if (mode == "net_wrench") params.method = mbc::BalanceMethod::kNetWrench;
+    if (mode == "joint_pd") params.method = mbc::BalanceMethod::kJointPd;
     opt.friction = {params.default_friction, params.default_friction};
     if (friction.size() == 2) {
       for (double mu : friction) {

@@ -72,7 +72,20 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
 
 std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
                                              const std::function<void(const std::string&)>& progress) {
-  const Scenario base = LoadScenario(opt.scenario_path);
+  Scenario base = LoadScenario(opt.scenario_path);
+  if (!opt.strategy.empty()) base.controller.strategy = opt.strategy;
+  if (!opt.params.empty()) base.controller.params = fs::absolute(opt.params).string();
+  if (!opt.mode.empty()) {
+    bool known = false;
+    for (ControllerMode m : {ControllerMode::kBalance, ControllerMode::kNetWrench,
+                             ControllerMode::kJointPd, ControllerMode::kZeroTorque}) {
+      if (opt.mode == ToString(m)) {
+        base.controller.mode = m;
+        known = true;
+      }
+    }
+    if (!known) throw std::runtime_error("unknown controller mode " + opt.mode);
+  }
   fs::create_directories(opt.out_dir);
   std::vector<DirectionResult> results(opt.directions);
   std::atomic<int> next{0};

@@ -87,6 +87,16 @@ int PlotLog(const RobotModel& model, const std::string& log_path, const std::str
                                    "--sole-size",
                                    std::to_string(model.foot(Foot::kLeft).sole_length),
                                    std::to_string(model.foot(Foot::kLeft).sole_width)};
+  return RunPlotScript(argv);
+}
+
+int PlotEnvelopes(const std::vector<std::string>& envelope_jsons, const std::string& out_png) {
+  std::vector<std::string> argv = {MBC_PYTHON3, MBC_ENVELOPE_PLOT_SCRIPT, out_png};
+  argv.insert(argv.end(), envelope_jsons.begin(), envelope_jsons.end());
+  return RunPlotScript(argv);
+}
+
+int RunPlotScript(std::vector<std::string> argv) {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {

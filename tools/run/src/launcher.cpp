@@ -191,8 +191,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       params_path, "--strategy", sc.controller.strategy, "--friction",
       std::to_string(sc.plates[0].friction) + "," + std::to_string(sc.plates[1].friction),
       "--run-id", std::to_string(run_id), "--timeout", "10", "--summary", controller_summary_path};
-  if (sc.controller.mode == ControllerMode::kZeroTorque) {
-    controller_cmd.insert(controller_cmd.end(), {"--mode", "zero_torque"});
+  if (sc.controller.mode != ControllerMode::kBalance) {
+    controller_cmd.insert(controller_cmd.end(), {"--mode", ToString(sc.controller.mode)});
   }
   std::vector<std::string> sim_cmd = {opt.sim_exe, opt.scenario_path, "--clock",
                                       realtime ? "realtime" : "lockstep", "--lcm-url", url,

@@ -17,6 +17,13 @@ class ParamsError : public std::runtime_error {
 };
 
 
+/// How the tick turns desired momentum rates into torques.
+enum class BalanceMethod {
+  kMomentum,   ///< the paper: per-foot forces (Eq. 9-11) and CoPs (Eq. 12-13)
+  kNetWrench,  ///< baseline: one net GRF and net CoP, split between the feet by distance
+  kJointPd,    ///< baseline: joint PD towards the reference posture, no momentum
+};
+
 /// Controller parameters (config/controller.yaml documents each with its unit).
 /// Parsed once at start-up, then constant.
 struct BalanceParams {
@@ -42,6 +49,7 @@ struct BalanceParams {
   double torsion_radius_m = 0.05;  ///< |tau_n| <= mu f_z r
 
   double strategy = 0.0;  ///< Fig. 4: 0 linear priority, 1 angular priority
+  BalanceMethod method = BalanceMethod::kMomentum;  ///< set by the service (--mode), not the file
 
   // Eq. (14)-(15)
   double accel_w = 0.97;

@@ -12,7 +12,7 @@ namespace mbc {
 enum class ClockMode { kLockstep, kRealtime };
 enum class Stance { kDouble, kLeft, kRight };
 /// What the controller is asked to do; kZeroTorque = no control (the robot falls).
-enum class ControllerMode { kBalance, kZeroTorque };
+enum class ControllerMode { kBalance, kNetWrench, kJointPd, kZeroTorque };
 
 /// Prescribed plate translation amplitude * sin(2 pi t / period + phase) along
 /// `axis` (unit vector after parsing), expressed in the plate's own frame.

@@ -21,6 +21,9 @@ struct EnvelopeOptions {
   double max_impulse_ns = 60;    ///< upper end of the search [N s]
   double tolerance_ns = 0.5;     ///< bisection stops when the bracket is this narrow [N s]
   int jobs = 2;                  ///< trials run at once (one direction each)
+  std::string mode;              ///< controller.mode of the trials; empty = the base scenario's
+  std::string strategy;          ///< controller.strategy of the trials; empty = the base scenario's
+  std::string params;            ///< controller.params of the trials; empty = the base scenario's
 };
 
 struct DirectionResult {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mbc/controller/robot_model.h"
 
@@ -20,5 +21,13 @@ std::string ResolveLog(const std::string& run_dir_or_log);
 /// the sole frames, and runs mbc_plot.py, which writes out_dir/*.png.
 /// Returns the script's exit status (0 = figures written).
 int PlotLog(const RobotModel& model, const std::string& log_path, const std::string& out_dir);
+
+/// Polar plot of one or more envelope.json files (`mbc envelope`), each
+/// given as PATH or PATH=LABEL, with the first one's capture bound, by
+/// mbc_envelope_plot.py. Returns the script's exit status.
+int PlotEnvelopes(const std::vector<std::string>& envelope_jsons, const std::string& out_png);
+
+/// Runs a plotting script (argv[0] the interpreter) and waits for it.
+int RunPlotScript(std::vector<std::string> argv);
 
 }  // namespace mbc::plot

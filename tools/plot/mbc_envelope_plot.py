@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""Polar plot of push-recovery envelopes (envelope.json files of `mbc envelope`).
+
+Each envelope is drawn as the largest survivable impulse [N s] per push
+direction (0 deg = forward, +x; 90 deg = left, +y), with the LIPM
+capture-point bound of the ankle strategy (dv = edge distance * sqrt(g / z))
+of the first file drawn dashed for reference.
+
+usage: mbc_envelope_plot.py OUT.png ENVELOPE.json[=LABEL] [ENVELOPE.json[=LABEL] ...]
+"""
+import json
+import math
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def closed(values):
+    return values + values[:1]
+
+
+def main():
+    if len(sys.argv) < 3 or sys.argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        return 0 if len(sys.argv) >= 2 and sys.argv[1] in ("-h", "--help") else 2
+    out = sys.argv[1]
+    fig = plt.figure(figsize=(6.4, 6.4))
+    ax = fig.add_subplot(projection="polar")
+    first = None
+    for spec in sys.argv[2:]:
+        path, _, label = spec.partition("=")
+        with open(path) as f:
+            env = json.load(f)
+        dirs = env["directions"]
+        if not dirs:
+            print(f"mbc_envelope_plot: {path}: no directions", file=sys.stderr)
+            return 1
+        theta = closed([math.radians(d["angle_deg"]) for d in dirs])
+        impulse = closed([d["impulse_ns"] for d in dirs])
+        ax.plot(theta, impulse, marker="o", markersize=3, label=label or path)
+        if first is None:
+            first = (theta, closed([d["capture_bound_ns"] for d in dirs]))
+    ax.plot(first[0], first[1], "k--", linewidth=1, label="ankle-strategy capture bound (LIPM)")
+    ax.set_theta_zero_location("N")  # forward up
+    ax.set_theta_direction(1)         # counter-clockwise: left is 90 deg
+    ax.set_title("largest survivable push impulse [N s]\n(0 deg forward, 90 deg left)")
+    ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
