@@ -3,21 +3,25 @@
 # each controller variant on each ground, by `mbc envelope` (lockstep, so the
 # numbers repeat on a rerun), then one polar plot per ground and a table.
 #
-# usage: scripts/compare-strategies.sh [--out DIR] [--directions N] [--tolerance NS] [--jobs J]
-# Needs root or an unprivileged user namespace (mbc run makes a private bus).
+# usage: scripts/compare-strategies.sh [--out DIR] [--directions N] [--tolerance NS] [--jobs J] [--resume]
+# --resume keeps the envelopes already in DIR. Needs root or an unprivileged
+# user namespace (mbc run makes a private bus).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=runs/compare
 directions=8
 tolerance=1.0
 jobs=$(nproc 2>/dev/null || echo 2)
+resume=0
+python=/usr/bin/python3   # Debian's, with matplotlib (scripts/install-deps.sh)
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
     --directions) directions=$2; shift 2 ;;
     --tolerance) tolerance=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    --resume) resume=1; shift ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
     *) echo "compare-strategies: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -54,19 +58,23 @@ for g in "${grounds[@]}"; do
     read -r name mode strategy <<<"$v"
     dir="$out/$g/$name"
     mkdir -p "$out/$g"
+    plots+=("$dir/envelope.json=$name")
+    if [ "$resume" = 1 ] && [ -f "$dir/envelope.json" ]; then
+      echo "compare-strategies: $g / $name kept" >&2
+      continue
+    fi
     echo "compare-strategies: $g / $name" >&2
     start=$(date +%s)
     "$mbc" envelope "${ground_file[$g]}" --out "$dir" --directions "$directions" \
       --tolerance "$tolerance" --jobs "$jobs" --mode "$mode" --strategy "$strategy" \
       --no-plot --quiet > "$dir.txt"
     echo "compare-strategies: $g / $name done in $(( $(date +%s) - start )) s" >&2
-    plots+=("$dir/envelope.json=$name")
   done
-  python3 "$root/tools/plot/mbc_envelope_plot.py" "$out/$g.png" "${plots[@]}"
+  "$python" "$root/tools/plot/mbc_envelope_plot.py" "$out/$g.png" "${plots[@]}"
 done
 
 # The table: smallest, forward and mean bound of each variant on each ground.
-python3 - "$out" "${grounds[@]}" <<'PY'
+"$python" - "$out" "${grounds[@]}" <<'PY'
 import json, sys, os
 out, grounds = sys.argv[1], sys.argv[2:]
 names = ["linear", "blend-0.5", "angular", "net-wrench", "joint-pd"]

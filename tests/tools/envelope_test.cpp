@@ -63,6 +63,13 @@ TEST(EnvelopeTest, CoarseEnvelopeIsReproducibleAndBeatsThePaperForward) {
     EXPECT_EQ(a["directions"][k]["impulse_ns"], b["directions"][k]["impulse_ns"]) << k;
     EXPECT_LT(a["directions"][k]["impulse_ns"].get<double>(), a["directions"][k]["falls_at_ns"].get<double>());
   }
+  // The polar plot is drawn next to the table.
+  {
+    std::ifstream png(::testing::TempDir() + "envelope_a/envelope.png", std::ios::binary);
+    char magic[8] = {};
+    png.read(magic, 8);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  }
   // Without control there is no envelope at all.
   const nlohmann::json none =
       Envelope(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml", ::testing::TempDir() + "envelope_none", 1);
