@@ -6,15 +6,17 @@ control_period_s: 0.001         # controller tick period [s]
 default_friction: 0.8           # friction coefficient under a foot when none is given [-]
 
 momentum:                       # desired momentum rates, Eq. (3)-(4), world axes
-  gamma11: [40, 40, 20]         # CoM velocity gain Gamma11 [1/s]
-  gamma12: [8, 8, 3]            # CoM position gain Gamma12 [1/s^2]
+  gamma11: [40, 30, 20]         # CoM velocity gain Gamma11 [1/s] (paper: 40, 40, 20)
+  gamma12: [40, 30, 3]          # CoM position gain Gamma12 [1/s^2] (paper: 8, 8, 3; its slow pole, 5 s, left a push's CoM error above 1 cm for 5 s)
   gamma21: [20, 20, 20]         # angular momentum gain Gamma21 [1/s]
   com_height_m: null            # desired CoM height above the mid-point of the loaded soles [m]; null = as at start
   support_velocity_cutoff_hz: 5 # first-order low-pass on the mean sole velocity (the desired CoM velocity) [Hz]
 
 forces:                         # foot forces, Eq. (9)-(11)
-  w: 0.1                        # weight of the angular term in Eq. (9) [-]
+  w: 0.5                        # weight of the angular term in Eq. (9) (paper: 0.1; with 0.1 the feet on opposite +-10 deg inclines slid apart) [-]
+  w_yaw: 5.0                    # weight of its vertical (yaw) row; the CoPs can only make yaw by torsion; null = w [-]
   epsilon: 0.01                 # weight of the force magnitudes in Eq. (9) [-]
+  regularize: force             # what epsilon penalises: force = each foot's force f_i; rho = the pyramid magnitudes (paper) [-]
   nnls_max_iterations: 60       # Lawson-Hanson iteration cap [-]
 
 cop:                            # foot CoP and normal moment, Eq. (12)-(13)

@@ -83,19 +83,25 @@ void ClampTorques(const RobotModel& model, JointVector* tau, std::int32_t* flags
 /// an admissible desired one by about 0.05 N on the standing robot (the ankle
 /// torques of Eq. (12) take up the angular residual either way).
 void PolishLinearRows(int cols, BalanceWorkspace* ws) {
-  Eigen::Matrix<double, 3, kForceCols> P = Eigen::Matrix<double, 3, kForceCols>::Zero();
-  for (int j = 0; j < cols; ++j) {
-    if (ws->rho(j) > 0) P.col(j) = ws->Phi.block<3, 1>(0, j);
+  // A step that would take a magnitude below zero stops there; the next pass
+  // goes on without that column (at most one pass per column).
+  for (int pass = 0; pass < cols; ++pass) {
+    Eigen::Matrix<double, 3, kForceCols> P = Eigen::Matrix<double, 3, kForceCols>::Zero();
+    for (int j = 0; j < cols; ++j) {
+      if (ws->rho(j) > 0) P.col(j) = ws->Phi.block<3, 1>(0, j);
+    }
+    const Eigen::Vector3d r = ws->xi.head<3>() - ws->Phi.topLeftCorner(3, cols) * ws->rho;
+    if (r.norm() <= 1e-12 * (1.0 + ws->xi.head<3>().norm())) return;
+    ws->polish.compute(P);
+    const Eigen::Matrix<double, kForceCols, 1> delta = ws->polish.solve(r);
+    if (!delta.allFinite()) return;
+    double t = 1.0;
+    for (int j = 0; j < cols; ++j) {
+      if (delta(j) < 0) t = std::min(t, -ws->rho(j) / delta(j));
+    }
+    for (int j = 0; j < cols; ++j) ws->rho(j) = std::max(0.0, ws->rho(j) + t * delta(j));
+    if (t >= 1.0) return;
   }
-  const Eigen::Vector3d r = ws->xi.head<3>() - ws->Phi.topLeftCorner(3, cols) * ws->rho;
-  ws->polish.compute(P);
-  const Eigen::Matrix<double, kForceCols, 1> delta = ws->polish.solve(r);
-  if (!delta.allFinite()) return;
-  double t = 1.0;
-  for (int j = 0; j < cols; ++j) {
-    if (delta(j) < 0) t = std::min(t, -ws->rho(j) / delta(j));
-  }
-  for (int j = 0; j < cols; ++j) ws->rho(j) = std::max(0.0, ws->rho(j) + t * delta(j));
 }
 
 /// Solves Eq. (11) for the loaded feet's pyramid magnitudes; writes ws->Phi,
@@ -111,7 +117,7 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
                  BalanceWorkspace* ws) {
   int cols = 0;
   for (Foot f : kFeet) cols += loaded[index(f)] ? 4 : 0;
-  const int rows = 6 + cols;
+  const int rows = 6 + (params.force_regularization == ForceRegularization::kForce ? 3 * cols / 4 : cols);
   ws->Phi.setZero(rows, cols);
   ws->xi.setZero(rows);
   int c = 0;
@@ -124,10 +130,30 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
     }
     c += 4;
   }
-  ws->Phi.bottomRightCorner(cols, cols).diagonal().setConstant(params.force_epsilon);
+  if (params.force_regularization == ForceRegularization::kForce) {
+    // epsilon ||f_i||: the same cost for a newton whatever the foot's friction.
+    int k = 0;
+    for (Foot f : kFeet) {
+      const int i = index(f);
+      if (!loaded[i]) continue;
+      ws->Phi.block<3, 4>(6 + 3 * k, 4 * k) = params.force_epsilon * beta[i];
+      ++k;
+    }
+  } else {
+    ws->Phi.bottomRightCorner(cols, cols).diagonal().setConstant(params.force_epsilon);
+  }
   // Footnote 1: xi = [(ldot_d - m g); w kdot_d; 0].
   ws->xi.head<3>() = w_linear * (ws->ldot_desired - mass * gravity);
   ws->xi.segment<3>(3) = w_angular * kdot_target;
+  // The vertical (yaw) row: the feet's CoPs can make roll and pitch moments
+  // of tens of N m but a yaw moment only by torsion, |tau_n| <= mu f_z r, a
+  // few N m; yaw the forces leave is left to that (forces.w_yaw).
+  const double w_yaw = params.force_w_yaw.value_or(params.force_w);
+  if (params.force_w > 0 && w_yaw != params.force_w) {
+    const double k = w_yaw / params.force_w;
+    ws->Phi.row(5) *= k;
+    ws->xi(5) *= k;
+  }
   ws->nnls_result = ws->nnls.Solve(ws->Phi, ws->xi, &ws->rho);
   if (ws->nnls_result.status == NnlsStatus::kIterationLimit) ws->fault_flags |= kFaultNnlsIterations;
   if (ws->nnls_result.status != NnlsStatus::kConverged) return false;
@@ -564,9 +590,15 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   ws->theta_dot_a += dt * Joints(ws->qdd);
   ws->theta_a += dt * ws->theta_dot_a;
   // Anti-windup: the integrated trajectory may not run away from the robot.
-  ws->theta_a = theta + (ws->theta_a - theta)
-                            .cwiseMax(-params.tracking_limit_rad)
-                            .cwiseMin(params.tracking_limit_rad);
+  // A joint held at the limit also stops integrating its rate, else theta_dot_a
+  // keeps growing and the rate term of Eq. (17) becomes a standing torque.
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double e = ws->theta_a(j) - theta(j);
+    if (std::abs(e) > params.tracking_limit_rad) {
+      ws->theta_a(j) = theta(j) + std::copysign(params.tracking_limit_rad, e);
+      ws->theta_dot_a(j) = theta_dot(j);
+    }
+  }
   // Gains per unit of each joint's own inertia, so that light distal joints
   // get gains their 1 ms zero-order hold can carry.
   ComputeMassMatrix(model, dyn, &ws->mass_matrix);

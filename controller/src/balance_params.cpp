@@ -114,9 +114,28 @@ BalanceParams LoadBalanceParams(const std::string& path) {
          Reader r = top.Sub(n);
          r.Visit({
              {"w", [&](const YAML::Node& m) { p.force_w = r.Number(m, 0, kInf); }},
+             {"w_yaw",
+              [&](const YAML::Node& m) {
+                if (m.IsNull()) {
+                  p.force_w_yaw.reset();
+                } else {
+                  p.force_w_yaw = r.Number(m, 0, kInf);
+                }
+              }},
              {"epsilon", [&](const YAML::Node& m) { p.force_epsilon = r.Number(m, 0, kInf); }},
              {"nnls_max_iterations",
               [&](const YAML::Node& m) { p.nnls_max_iterations = static_cast<int>(r.Number(m, 1, 10000)); }},
+             {"regularize",
+              [&](const YAML::Node& m) {
+                const std::string s = m.IsScalar() ? m.Scalar() : "";
+                if (s == "rho") {
+                  p.force_regularization = ForceRegularization::kRho;
+                } else if (s == "force") {
+                  p.force_regularization = ForceRegularization::kForce;
+                } else {
+                  r.Fail(m, "regularize", "expected rho or force");
+                }
+              }},
          });
        }},
       {"cop",

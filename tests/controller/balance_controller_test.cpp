@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -219,8 +220,12 @@ TEST(BalanceControllerTest, LinearPriorityKeepsLinearMomentumAngularGivesWay) {
   BalanceInput in = reference;
   in.v(0) = 0.1;
   StationaryFeet(&in);
+  // The extremes weight the two momenta (1, w) and (w, 1): with the paper's
+  // w = 0.1 they are strict priorities.
   BalanceParams lin = Params();
-  BalanceParams ang = Params();
+  lin.force_w = 0.1;
+  lin.force_w_yaw.reset();
+  BalanceParams ang = lin;
   ang.strategy = 1.0;
   Tick tl(lin), ta(ang);
   ResetBalanceReference(Model(), lin, reference, &tl.ws);
@@ -264,7 +269,7 @@ TEST(BalanceControllerTest, FeetOnTwoInclinedPlanesRespectTheirOwnCones) {
   in.q(7 + 4) += 0.1745;
   in.q(7 + 10) -= 0.1745;
   in.friction = {0.9, 0.3};
-  in.v(1) = 0.05;
+  in.v(1) = 0.1;
   StationaryFeet(&in);
   Tick t(Params());
   ResetBalanceReference(Model(), Params(), in, &t.ws);
@@ -435,6 +440,71 @@ TEST(BalanceControllerTest, CeresAndActiveSetTicksAgree) {
     EXPECT_LT((a.ws.kdot_admissible - c.ws.kdot_admissible).norm(), 1e-5 * (1 + a.ws.kdot_admissible.norm()))
         << trial;
   }
+}
+
+TEST(BalanceControllerTest, ForceRegularizationSplitsTheLoadWhateverTheFriction) {
+  // A symmetric stance moving forward (the supports accelerating it, as a
+  // moving plate does), mu 0.8 under the left foot and 0.3 under the right.
+  // Penalising the pyramid magnitudes (the paper's epsilon ||rho||, unit
+  // edges) prices a newton differently on each foot, so the two feet take
+  // different tangential forces: a yaw couple that only torsion can cancel.
+  // Penalising the forces splits them evenly. The angular rows are left out
+  // (w = 0) so that the regulariser alone chooses among the splits that
+  // make the desired linear momentum rate.
+  BalanceInput in = Standing();
+  in.friction = {0.8, 0.3};
+  in.v(0) = 0.02;  // about 40 N forward-backward in all: inside both cones when split evenly
+  StationaryFeet(&in);
+  auto split = [&](ForceRegularization reg) {
+    BalanceParams p = Params();
+    p.force_w = 0;
+    p.force_w_yaw = 0.0;
+    p.force_regularization = reg;
+    Tick t(p);
+    ResetBalanceReference(Model(), p, Standing(), &t.ws);
+    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    EXPECT_EQ(t.ws.status, TickStatus::kOk);
+    EXPECT_GT(std::abs(t.ws.feet[0].force_W.x() + t.ws.feet[1].force_W.x()), 5.0);
+    return std::abs(t.ws.feet[0].force_W.x() - t.ws.feet[1].force_W.x());
+  };
+  const double by_force = split(ForceRegularization::kForce), by_rho = split(ForceRegularization::kRho);
+  // (the linear rows' minimum-norm polish moves the forces by about 1 mN)
+  EXPECT_LT(by_force, 0.01) << by_force << " vs " << by_rho;
+  EXPECT_GT(by_rho, 2.0) << by_force << " vs " << by_rho;
+}
+
+TEST(BalanceControllerTest, YawRowWeightKeepsTheForcesYawMomentOnTarget) {
+  // Feet on opposite 10 deg inclines at different heights (the moving-plates
+  // stance) and a pitching CoM: opposed tangential forces at the two ankle
+  // heights make pitch moment but, the feet side by side, also a yaw couple
+  // that only torsion could cancel. Weighting the yaw row of Eq. (9) keeps
+  // the forces' yaw moment near k̇_d,z.
+  BalanceInput in = Standing();
+  in.q(7 + 4) += 0.1745;
+  in.q(7 + 10) -= 0.1745;
+  in.q(7 + 3) += 0.5;  // left knee bent: the left sole higher
+  in.q(7 + 2) -= 0.25;
+  in.q(7 + 4) -= 0.25;
+  in.v(0) = 0.1;
+  in.v(4) = 0.3;
+  StationaryFeet(&in);
+  auto yaw_miss = [&](std::optional<double> w_yaw) {
+    BalanceParams p = Params();
+    p.force_w = 0.5;
+    p.force_w_yaw = w_yaw;
+    Tick t(p);
+    ResetBalanceReference(Model(), p, Standing(), &t.ws);
+    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    EXPECT_EQ(t.ws.status, TickStatus::kOk);
+    double yaw = 0;
+    for (Foot f : kFeet) {
+      const int i = index(f);
+      yaw += (t.ws.dynamics.feet[i].X_WA.translation() - t.ws.dynamics.p_WCom).cross(t.ws.feet[i].force_W).z();
+    }
+    return std::abs(yaw - t.ws.kdot_desired.z());
+  };
+  const double unweighted = yaw_miss(std::nullopt), weighted = yaw_miss(5.0);
+  EXPECT_LT(weighted, 0.5 * unweighted) << unweighted << " vs " << weighted;
 }
 
 // --- baselines for the strategy comparison ---

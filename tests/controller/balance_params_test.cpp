@@ -23,13 +23,31 @@ std::string Error(const std::string& path) {
   return "(no error)";
 }
 
-TEST(BalanceParamsTest, ShippedFileHasThePaperValues) {
-  const BalanceParams p = LoadBalanceParams(DefaultBalanceParamsPath());
+TEST(BalanceParamsTest, PaperFileHasThePaperValues) {
+  const BalanceParams p = LoadBalanceParams(std::string(MBC_CONFIG_DIR) + "/controller-paper.yaml");
   // DESIGN.md: the paper's gains in our z-up world.
   EXPECT_EQ(p.gamma11, Eigen::Vector3d(40, 40, 20));
   EXPECT_EQ(p.gamma12, Eigen::Vector3d(8, 8, 3));
   EXPECT_EQ(p.gamma21, Eigen::Vector3d(20, 20, 20));
   EXPECT_EQ(p.force_w, 0.1);
+  EXPECT_FALSE(p.force_w_yaw.has_value());
+  EXPECT_EQ(p.force_regularization, ForceRegularization::kRho);
+  EXPECT_EQ(p.force_epsilon, 0.01);
+  EXPECT_EQ(p.cop_epsilon, 0.01);
+}
+
+TEST(BalanceParamsTest, ShippedDefaultsDifferFromThePaperInTheCoMGainsAndTheForceStage) {
+  const BalanceParams p = LoadBalanceParams(DefaultBalanceParamsPath());
+  // docs/controller.md: horizontal CoM gains with a 1 s slow pole instead of 5 s.
+  EXPECT_EQ(p.gamma11, Eigen::Vector3d(40, 30, 20));
+  EXPECT_EQ(p.gamma12, Eigen::Vector3d(40, 30, 3));
+  EXPECT_EQ(p.gamma21, Eigen::Vector3d(20, 20, 20));
+  // docs/controller.md: w = 0.5, a yaw row weighted 5 and epsilon on the
+  // forces keep the feet on the moving +-10 deg plates.
+  EXPECT_EQ(p.force_w, 0.5);
+  ASSERT_TRUE(p.force_w_yaw.has_value());
+  EXPECT_EQ(*p.force_w_yaw, 5.0);
+  EXPECT_EQ(p.force_regularization, ForceRegularization::kForce);
   EXPECT_EQ(p.force_epsilon, 0.01);
   EXPECT_EQ(p.cop_epsilon, 0.01);
   EXPECT_EQ(p.strategy, 0.0);
@@ -70,6 +88,19 @@ TEST(BalanceParamsTest, WrongShape) {
 TEST(BalanceParamsTest, UnknownSolver) {
   const std::string path = Write("solver.yaml", "cop:\n  solver: lbfgs\n");
   EXPECT_EQ(Error(path), path + ":2: cop.solver: lbfgs: expected ceres or active_set");
+}
+
+TEST(BalanceParamsTest, ForceStageKeys) {
+  const BalanceParams p = LoadBalanceParams(
+      Write("forces.yaml", "forces: {w: 0.3, w_yaw: 2, regularize: rho}\n"));
+  EXPECT_EQ(p.force_w, 0.3);
+  EXPECT_EQ(p.force_w_yaw.value_or(-1), 2.0);
+  EXPECT_EQ(p.force_regularization, ForceRegularization::kRho);
+  EXPECT_FALSE(LoadBalanceParams(Write("yaw_null.yaml", "forces: {w_yaw: null}\n")).force_w_yaw);
+  const std::string path = Write("reg.yaml", "forces:\n  regularize: lasso\n");
+  EXPECT_EQ(Error(path), path + ":2: forces.regularize: lasso: expected rho or force");
+  const std::string path2 = Write("yaw.yaml", "forces:\n  w_yaw: -1\n");
+  EXPECT_NE(Error(path2).find(path2 + ":2: forces.w_yaw: -1"), std::string::npos) << Error(path2);
 }
 
 TEST(BalanceParamsTest, MalformedYaml) {

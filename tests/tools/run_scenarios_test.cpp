@@ -58,6 +58,15 @@ void ExpectContract(const nlohmann::json& s) {
   for (const char* key : {"p50", "p99", "max"}) EXPECT_TRUE(s["tick_us"].contains(key)) << key;
 }
 
+void ExpectSettledWithin3s(const nlohmann::json& s) {
+  ASSERT_EQ(s["pushes"].size(), 1u);
+  const nlohmann::json& p = s["pushes"][0];
+  EXPECT_GT(p["peak_com_error_m"].get<double>(), 0.01) << "the push must move the CoM";
+  EXPECT_TRUE(p["settled"].get<bool>());
+  EXPECT_LT(p["settle_time_s"].get<double>(), 3.0);
+  EXPECT_LT(s["final_com_error_m"].get<double>(), 0.01);
+}
+
 TEST(RunScenariosTest, ForwardPushSurvives) {
   const std::string out = OutDir("forward");
   const RunResult r = RunMbc(Scenario("forward-push"), out);
@@ -72,12 +81,9 @@ TEST(RunScenariosTest, ForwardPushSurvives) {
   EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.005);
   EXPECT_EQ(r.summary["commands_late"].get<int>(), 0);
   EXPECT_TRUE(fs::exists(out + "/log.lcm"));
-  // The push moved the CoM, and the controller brought it back towards its
-  // desired point.
-  ASSERT_EQ(r.summary["pushes"].size(), 1u);
-  EXPECT_GT(r.summary["pushes"][0]["peak_com_error_m"].get<double>(), 0.01);
-  EXPECT_LT(r.summary["final_com_error_m"].get<double>(),
-            r.summary["pushes"][0]["peak_com_error_m"].get<double>());
+  // The push moved the CoM by more than 1 cm, and it came back below 1 cm
+  // within 3 s of the push.
+  ExpectSettledWithin3s(r.summary);
 }
 
 TEST(RunScenariosTest, LateralPushInSingleSupportSurvives) {
@@ -85,6 +91,22 @@ TEST(RunScenariosTest, LateralPushInSingleSupportSurvives) {
   const RunResult r = RunMbc(Scenario("lateral-push-single-support"), out);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["survived"].get<bool>());
+  EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.005);
+  EXPECT_GE(r.summary["min_cop_margin_m"].get<double>(), 0.0);
+  ExpectSettledWithin3s(r.summary);
+}
+
+TEST(RunScenariosTest, MovingInclinedPlatesWithDifferentFrictionSurvive) {
+  // Fig. 9 bottom: +10 / -10 deg plates, each moving 1 m back and forth along
+  // its own surface (the feet's heights part by up to 17 cm), mu 0.8 / 0.6.
+  const std::string out = OutDir("moving");
+  const RunResult r = RunMbc(Scenario("moving-plates"), out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(r.summary["survived"].get<bool>()) << r.output;
+  EXPECT_NEAR(r.summary["sim_time_s"].get<double>(), 10.0, 1e-6);
+  // The desired CoM rides with the feet; the feet stay on their plates.
+  EXPECT_LT(r.summary["max_com_error_m"].get<double>(), 0.05);
+  EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.03);
 }
 
 TEST(RunScenariosTest, WithoutControlTheRobotFallsAndSaysWhy) {

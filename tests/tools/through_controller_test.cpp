@@ -76,11 +76,11 @@ TEST_F(ThroughController, ChangedGainDiverges) {
   ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
   std::ifstream in(DefaultBalanceParamsPath());
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::regex gamma12(R"(gamma12: \[8, 8, 3\])");
+  const std::regex gamma12(R"(gamma12: \[40, 30, 3\])");
   ASSERT_TRUE(std::regex_search(yaml, gamma12))
       << "config/controller.yaml changed its gamma12 line";
   const std::string changed = (run_->dir / "changed.yaml").string();
-  std::ofstream(changed) << std::regex_replace(yaml, gamma12, "gamma12: [8, 8, 3.5]");
+  std::ofstream(changed) << std::regex_replace(yaml, gamma12, "gamma12: [40, 30, 3.5]");
 
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
   const ControllerReplayResult r =

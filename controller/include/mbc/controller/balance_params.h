@@ -17,6 +17,12 @@ class ParamsError : public std::runtime_error {
 };
 
 
+/// What the epsilon term of Eq. (9) penalises.
+enum class ForceRegularization {
+  kRho,    ///< the pyramid magnitudes rho (the paper)
+  kForce,  ///< each foot's force f_i = beta_i rho_i
+};
+
 /// How the tick turns desired momentum rates into torques.
 enum class BalanceMethod {
   kMomentum,   ///< the paper: per-foot forces (Eq. 9-11) and CoPs (Eq. 12-13)
@@ -39,8 +45,10 @@ struct BalanceParams {
 
   // Eq. (9)-(11)
   double force_w = 0.1;
+  std::optional<double> force_w_yaw;  ///< weight of the vertical (yaw) angular row of Eq. (9); unset = force_w
   double force_epsilon = 0.01;
   int nnls_max_iterations = 60;
+  ForceRegularization force_regularization = ForceRegularization::kRho;
 
   // Eq. (12)-(13)
   double cop_epsilon = 0.01;
