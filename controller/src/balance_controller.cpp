@@ -117,7 +117,7 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
                  BalanceWorkspace* ws) {
   int cols = 0;
   for (Foot f : kFeet) cols += loaded[index(f)] ? 4 : 0;
-  const int rows = 6 + (params.force_regularization == ForceRegularization::kForce ? 3 * cols / 4 : cols);
+  const int rows = 6 + cols;
   ws->Phi.setZero(rows, cols);
   ws->xi.setZero(rows);
   int c = 0;
@@ -131,12 +131,14 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
     c += 4;
   }
   if (params.force_regularization == ForceRegularization::kForce) {
-    // epsilon ||f_i||: the same cost for a newton whatever the foot's friction.
+    // epsilon ||f_i|| = epsilon ||beta_i rho_i||: the same cost for a newton
+    // whatever the foot's friction. Four rows per foot as for epsilon ||rho||
+    // (the fourth zero), so Phi keeps the shape of footnote 1.
     int k = 0;
     for (Foot f : kFeet) {
       const int i = index(f);
       if (!loaded[i]) continue;
-      ws->Phi.block<3, 4>(6 + 3 * k, 4 * k) = params.force_epsilon * beta[i];
+      ws->Phi.block<3, 4>(6 + 4 * k, 4 * k) = params.force_epsilon * beta[i];
       ++k;
     }
   } else {
