@@ -3,7 +3,8 @@
 # typed lock-free inbox that decodes and counts.
 add_library(mbc_bus
   src/netns.cpp
-  src/lcm_url.cpp)
+  src/lcm_url.cpp
+  src/seal.cpp)
 target_include_directories(mbc_bus PUBLIC include)
 target_link_libraries(mbc_bus PUBLIC mbc_lcmtypes PkgConfig::LCM Threads::Threads)
 mbc_warnings(mbc_bus)

@@ -19,7 +19,7 @@ target_compile_options(mbc_sim_core PUBLIC -Wno-array-bounds)
 
 # The process: LCM adapter and main.
 add_executable(mbc-sim src/mbc_sim_main.cpp)
-target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_lcmtypes CLI11::CLI11
+target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_lcmtypes mbc_bus CLI11::CLI11
   nlohmann_json::nlohmann_json Threads::Threads)
 mbc_warnings(mbc-sim)
 # LCM 1.3's coretypes encode doubles through an int64_t* cast; with strict

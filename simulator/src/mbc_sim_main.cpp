@@ -7,12 +7,14 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -21,6 +23,11 @@
 #include <string>
 #include <thread>
 
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/bus/lcm_url.h"
+#include "mbc/bus/netns.h"
+#include "mbc/bus/seal.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
@@ -33,8 +40,38 @@ namespace {
 
 using mbc::sim::kNumJoints;
 
-constexpr const char* kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
 constexpr int kMaxQueuedPushes = 16;
+
+// Why a command was not taken; the keys of the summary's commands_rejected_by.
+enum class CommandRejection : int {
+  kUndecodable = 0,  // wrong type, truncated or padded
+  kCorrupted,        // crc32 does not match its bytes
+  kOtherRun,         // another run's run id
+  kInvalidMode,      // mode not one of MODE_*
+  kNonFinite,        // a torque is NaN or infinite
+  kOverLimit,        // a torque beyond the URDF effort limit
+  kFutureSeq,        // answers a state not yet published
+  kBadTime,          // utime is not that of the state it answers (or that state is too old)
+  kOutOfOrder,       // older than the newest command taken
+  kRepeated,         // an exact copy of the newest command taken
+};
+constexpr int kNumCommandRejections = 10;
+const char* const kCommandRejectionNames[kNumCommandRejections] = {
+    "undecodable", "corrupted",  "other_run",   "invalid_mode", "non_finite",
+    "over_limit",  "future_seq", "bad_time",    "out_of_order", "repeated"};
+const char* const kCommandRejectionText[kNumCommandRejections] = {
+    "could not decode (wrong type or size)",
+    "crc32 does not match (corrupted on the way)",
+    "from another run",
+    "mode is not one of MODE_BALANCE, MODE_DAMPING, MODE_ZERO",
+    "non-finite torque",
+    "torque beyond the URDF effort limit",
+    "answers a state not yet published",
+    "time stamp is not that of the state it answers",
+    "older than the newest command taken (out of order)",
+    "an exact copy of the newest command taken"};
+// States remembered for the check of a command's time stamp: about 1 s at 1 kHz.
+constexpr int kPublishedRing = 1024;
 
 enum StatusCode : int32_t {
   kCodeStarted = 1,
@@ -56,6 +93,8 @@ struct CommandMail {
   bool valid = false;  // "no message yet" is explicit
   int64_t run_id = 0;
   int64_t seq = -1;
+  int64_t utime = 0;
+  int8_t mode = 0;
   double tau[kNumJoints] = {};
   bool finite = true;
 };
@@ -71,53 +110,59 @@ struct PushMail {
   double duration = 0.0;
 };
 
-// Mailbox between the LCM receive thread and the simulation thread.
+// Mailbox between the LCM receive thread and the simulation thread. The
+// handler checks every field of a command against what it can know (the run
+// id, the torque limits, the states published so far) and counts what it
+// refuses; a refused command never replaces the last good one.
 class Mailbox {
  public:
   /// Commands of other runs are counted and dropped on receipt.
   void set_run_id(int64_t run_id) { run_id_ = run_id; }
+  void set_effort_limits(const std::array<double, kNumJoints>& limits) { effort_ = limits; }
+  /// Called before state seq is published, so that its answer can be checked.
+  void NotePublished(int64_t seq, int64_t utime) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    published_seq_ = seq;
+    published_[seq % kPublishedRing] = {seq, utime};
+  }
   int64_t commands_other_run() {
     std::lock_guard<std::mutex> lock(mutex_);
-    return commands_other_run_;
+    return rejected_by_[static_cast<int>(CommandRejection::kOtherRun)];
   }
   void OnCommand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    mbc::lcmt_joint_command msg{};
     std::lock_guard<std::mutex> lock(mutex_);
     ++commands_received_;
-    if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) {
-      ++commands_undecodable_;  // wrong size or type: never applied
+    const CommandRejection why = Check(rbuf->data, rbuf->data_size);
+    if (why != kAccepted) {
+      ++rejected_by_[static_cast<int>(why)];
+      last_rejected_seq_[static_cast<int>(why)] = msg_.seq;
       cv_.notify_all();
       return;
     }
-    // A command of another run on a shared bus must not displace ours from
-    // the one-slot mailbox.
-    if (run_id_ != 0 && msg.run_id != run_id_) {
-      ++commands_other_run_;
-      return;
-    }
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (!std::isfinite(msg.tau[i])) {
-        ++commands_nonfinite_;  // never applied, never replaces a good command
-        last_nonfinite_seq_ = msg.seq;
-        cv_.notify_all();
-        return;
-      }
-    }
     CommandMail& c = command_;
     c.valid = true;
-    c.run_id = msg.run_id;
-    c.seq = msg.seq;
+    c.run_id = msg_.run_id;
+    c.seq = msg_.seq;
+    c.utime = msg_.utime;
+    c.mode = msg_.mode;
     c.finite = true;
-    for (int i = 0; i < kNumJoints; ++i) c.tau[i] = msg.tau[i];
+    for (int i = 0; i < kNumJoints; ++i) c.tau[i] = msg_.tau[i];
     ++command_version_;
     cv_.notify_all();
   }
 
   void OnPush(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     mbc::lcmt_push_request msg{};
-    if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) return;
+    const bool decoded = mbc::bus::DecodeExact(rbuf->data, rbuf->data_size, &msg);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (num_pushes_ >= kMaxQueuedPushes) return;
+    if (!decoded) {
+      ++pushes_undecodable_;
+      return;
+    }
+    if (num_pushes_ >= kMaxQueuedPushes) {
+      ++pushes_overflowed_;
+      return;
+    }
     PushMail& p = pushes_[num_pushes_++];
     p = PushMail();
     p.run_id = msg.run_id;
@@ -156,12 +201,16 @@ class Mailbox {
     return n;
   }
 
-  // Commands refused in the handler: (undecodable, non-finite, last non-finite seq).
-  void Rejections(int64_t* undecodable, int64_t* nonfinite, int64_t* last_nonfinite_seq) {
+  // Commands refused in the handler, by CommandRejection, and the seq of the
+  // last one of each kind; pushes that did not decode or found the queue full.
+  void Rejections(std::array<int64_t, kNumCommandRejections>* counts,
+                  std::array<int64_t, kNumCommandRejections>* last_seq, int64_t* pushes_undecodable,
+                  int64_t* pushes_overflowed) {
     std::lock_guard<std::mutex> lock(mutex_);
-    *undecodable = commands_undecodable_;
-    *nonfinite = commands_nonfinite_;
-    *last_nonfinite_seq = last_nonfinite_seq_;
+    *counts = rejected_by_;
+    *last_seq = last_rejected_seq_;
+    *pushes_undecodable = pushes_undecodable_;
+    *pushes_overflowed = pushes_overflowed_;
   }
   int64_t received() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -170,16 +219,60 @@ class Mailbox {
   void Wake() { cv_.notify_all(); }
 
  private:
+  static constexpr CommandRejection kAccepted = static_cast<CommandRejection>(-1);
+
+  // Decodes into msg_ and checks it; kAccepted when it may be taken.
+  CommandRejection Check(const void* data, std::size_t size) {
+    msg_ = mbc::lcmt_joint_command{};
+    msg_.seq = -1;
+    if (!mbc::bus::DecodeExact(data, size, &msg_)) return CommandRejection::kUndecodable;
+    if (!mbc::bus::SealIntact(data, size)) return CommandRejection::kCorrupted;
+    // A command of another run on a shared bus must not displace ours from
+    // the one-slot mailbox.
+    if (run_id_ != 0 && msg_.run_id != run_id_) return CommandRejection::kOtherRun;
+    if (msg_.mode != mbc::lcmt_joint_command::MODE_BALANCE &&
+        msg_.mode != mbc::lcmt_joint_command::MODE_DAMPING &&
+        msg_.mode != mbc::lcmt_joint_command::MODE_ZERO) {
+      return CommandRejection::kInvalidMode;
+    }
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (!std::isfinite(msg_.tau[i])) return CommandRejection::kNonFinite;
+    }
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (std::abs(msg_.tau[i]) > effort_[i]) return CommandRejection::kOverLimit;
+    }
+    if (msg_.seq > published_seq_ || msg_.seq < 0) return CommandRejection::kFutureSeq;
+    const Published& p = published_[msg_.seq % kPublishedRing];
+    if (p.seq != msg_.seq || p.utime != msg_.utime) return CommandRejection::kBadTime;
+    if (command_.valid) {
+      if (msg_.seq < command_.seq) return CommandRejection::kOutOfOrder;
+      if (msg_.seq == command_.seq && msg_.mode == command_.mode &&
+          std::memcmp(msg_.tau, command_.tau, sizeof(msg_.tau)) == 0) {
+        return CommandRejection::kRepeated;
+      }
+    }
+    return kAccepted;
+  }
+
+  struct Published {
+    int64_t seq = -1;
+    int64_t utime = 0;
+  };
+
   std::mutex mutex_;
   std::condition_variable cv_;
   CommandMail command_;
+  mbc::lcmt_joint_command msg_;
   int64_t run_id_ = 0;
-  int64_t commands_other_run_ = 0;
+  std::array<double, kNumJoints> effort_{};
+  int64_t published_seq_ = -1;
+  std::array<Published, kPublishedRing> published_{};
   int64_t command_version_ = 0;
   int64_t commands_received_ = 0;
-  int64_t commands_undecodable_ = 0;
-  int64_t commands_nonfinite_ = 0;
-  int64_t last_nonfinite_seq_ = -1;
+  std::array<int64_t, kNumCommandRejections> rejected_by_{};
+  std::array<int64_t, kNumCommandRejections> last_rejected_seq_{};
+  int64_t pushes_undecodable_ = 0;
+  int64_t pushes_overflowed_ = 0;
   PushMail pushes_[kMaxQueuedPushes];
   int num_pushes_ = 0;
 };
@@ -188,6 +281,7 @@ struct Options {
   std::string scenario;
   std::string clock;
   std::string lcm_url;
+  std::string command_channel = mbc::bus::kCommandChannel;
   int64_t run_id = 0;
   double duration = -1.0;
   double command_timeout = 5.0;
@@ -213,7 +307,7 @@ class SimProcess {
     msg.level = level;
     msg.code = code;
     msg.text = text;
-    lcm_.publish("MBC_SIM_STATUS", &msg);
+    lcm_.publish(mbc::bus::kSimStatusChannel, &msg);
   }
 
   int64_t Utime() const { return static_cast<int64_t>(std::llround(sim_.time() * 1e6)); }
@@ -227,7 +321,9 @@ class SimProcess {
     for (int i = 0; i < mbc::sim::kNq; ++i) state_msg_.q[i] = state_.q[i];
     for (int i = 0; i < mbc::sim::kNv; ++i) state_msg_.v[i] = state_.v[i];
     for (int f = 0; f < 2; ++f) state_msg_.foot_contact[f] = state_.foot_contact[f];
-    lcm_.publish("MBC_STATE", &state_msg_);
+    mailbox_.NotePublished(seq, state_msg_.utime);
+    const int n = mbc::bus::EncodeSealed(&state_msg_, state_buffer_, sizeof(state_buffer_));
+    if (n > 0) lcm_.publish(mbc::bus::kStateChannel, state_buffer_, static_cast<unsigned>(n));
 
     truth_msg_.utime = state_msg_.utime;
     truth_msg_.run_id = opt_.run_id;
@@ -253,7 +349,7 @@ class SimProcess {
     truth_msg_.other_contact = truth_.other_contact;
     truth_msg_.other_contact_link = static_cast<int16_t>(truth_.other_contact_link);
     truth_msg_.energy = truth_.energy;
-    lcm_.publish("MBC_SIM_TRUTH", &truth_msg_);
+    lcm_.publish(mbc::bus::kSimTruthChannel, &truth_msg_);
 
     // Facts for the summary.
     const double ratio = truth_.trunk_height / sim_.initial_trunk_height();
@@ -295,22 +391,37 @@ class SimProcess {
     }
   }
 
-  // Says why commands were refused in the handler, and counts them.
+  // Says why commands were refused in the handler (the first of each kind
+  // and every 1000th), and counts them.
   void ReportRejections() {
-    int64_t undecodable = 0, nonfinite = 0, seq = -1;
-    mailbox_.Rejections(&undecodable, &nonfinite, &seq);
-    if (undecodable > undecodable_seen_) {
-      commands_rejected_ += undecodable - undecodable_seen_;
-      undecodable_seen_ = undecodable;
+    std::array<int64_t, kNumCommandRejections> counts{}, seqs{};
+    int64_t pushes_undecodable = 0, pushes_overflowed = 0;
+    mailbox_.Rejections(&counts, &seqs, &pushes_undecodable, &pushes_overflowed);
+    for (int i = 0; i < kNumCommandRejections; ++i) {
+      const int64_t seen = rejections_seen_[i];
+      if (counts[i] == seen) continue;
+      rejections_seen_[i] = counts[i];
+      if (i == static_cast<int>(CommandRejection::kOtherRun)) continue;  // not ours: counted only
+      commands_rejected_ += counts[i] - seen;
+      if (seen != 0 && counts[i] / 1000 == seen / 1000) continue;
+      const std::string which =
+          seqs[i] >= 0 ? "command seq " + std::to_string(seqs[i]) + " rejected: " : "command rejected: ";
       Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
-             "command rejected: could not decode (wrong type or size)");
+             which + kCommandRejectionText[i] + " (" + std::to_string(counts[i]) + " " +
+                 kCommandRejectionNames[i] + " so far)");
     }
-    if (nonfinite > nonfinite_seen_) {
-      commands_rejected_ += nonfinite - nonfinite_seen_;
-      nonfinite_seen_ = nonfinite;
-      Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
-             "command seq " + std::to_string(seq) + " rejected: non-finite torque (" +
-                 std::to_string(nonfinite) + " so far)");
+    if (pushes_undecodable != pushes_undecodable_) {
+      pushes_undecodable_ = pushes_undecodable;
+      Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodePushRejected,
+             "push rejected: could not decode (wrong type or size; " +
+                 std::to_string(pushes_undecodable) + " so far)");
+    }
+    if (pushes_overflowed != pushes_overflowed_) {
+      pushes_overflowed_ = pushes_overflowed;
+      Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodePushRejected,
+             "push rejected: more than " + std::to_string(kMaxQueuedPushes) +
+                 " pushes queued in one control period (" + std::to_string(pushes_overflowed) +
+                 " so far)");
     }
   }
 
@@ -354,8 +465,7 @@ class SimProcess {
           ++commands_late_;
           continue;
         }
-        if (c.seq != k) continue;
-        if (Apply(c)) answered = true;
+        if (Apply(c)) answered = true;  // the mailbox refuses seq > k
       }
       if (g_stop) return 0;
       if (!answered) {
@@ -436,13 +546,19 @@ class SimProcess {
                  "controller silent for " + std::to_string(opt_.command_timeout) + " s; stopping");
           return 3;
         }
-      } else if (sim_.time() - last_command_state_time > opt_.hold_time + 1e-12) {
-        SetZeroTorque();
-        ++hold_expired_steps_;
-        if (!said_expired) {
-          said_expired = true;
-          Status(mbc::lcmt_text_status::LEVEL_WARNING, kCodeHoldExpired,
-                 "last command older than the hold time: zero torque (joint damping only)");
+      } else {
+        // The age of the applied command is that of the state it answers.
+        const double age = sim_.time() - last_command_state_time;
+        if (age > opt_.hold_time + 1e-12) {
+          SetZeroTorque();
+          ++hold_expired_steps_;
+          if (!said_expired) {
+            said_expired = true;
+            Status(mbc::lcmt_text_status::LEVEL_WARNING, kCodeHoldExpired,
+                   "last command older than the hold time: zero torque (joint damping only)");
+          }
+        } else {
+          max_command_age_ = std::max(max_command_age_, age);
         }
         if (wall() - last_command_wall > opt_.command_timeout) {
           exit_reason_ = "command_timeout";
@@ -462,8 +578,9 @@ class SimProcess {
       return 2;
     }
     mailbox_.set_run_id(opt_.run_id);
-    lcm_.subscribe("MBC_COMMAND", &Mailbox::OnCommand, &mailbox_);
-    lcm_.subscribe("MBC_PUSH", &Mailbox::OnPush, &mailbox_);
+    mailbox_.set_effort_limits(sim_.effort_limits());
+    lcm_.subscribe(opt_.command_channel, &Mailbox::OnCommand, &mailbox_);
+    lcm_.subscribe(mbc::bus::kPushChannel, &Mailbox::OnPush, &mailbox_);
     std::atomic<bool> receiving{true};
     std::thread receiver([&] {
       while (receiving) lcm_.handleTimeout(20);
@@ -483,6 +600,7 @@ class SimProcess {
     receiving = false;
     mailbox_.Wake();
     receiver.join();
+    ReportRejections();
     Finish();
     return rc;
   }
@@ -503,9 +621,15 @@ class SimProcess {
     j["initial_trunk_height_m"] = sim_.initial_trunk_height();
     j["commands_received"] = mailbox_.received();
     j["commands_rejected"] = commands_rejected_;
+    nlohmann::json by = nlohmann::json::object();
+    for (int i = 0; i < kNumCommandRejections; ++i) by[kCommandRejectionNames[i]] = rejections_seen_[i];
+    j["commands_rejected_by"] = by;
+    j["pushes_undecodable"] = pushes_undecodable_;
+    j["pushes_overflowed"] = pushes_overflowed_;
     j["commands_other_run"] = mailbox_.commands_other_run();
     j["commands_late"] = commands_late_;
     j["hold_expired_steps"] = hold_expired_steps_;
+    j["max_command_age_s"] = max_command_age_;
     j["realtime_overruns"] = overruns_;
     j["scenario_pushes"] = scenario_.pushes.size();
     j["pushes_accepted"] = pushes_accepted_;
@@ -547,10 +671,13 @@ class SimProcess {
   double other_contact_time_ = 0.0;
   std::string other_contact_link_;
   int64_t commands_rejected_ = 0;
-  int64_t undecodable_seen_ = 0;
-  int64_t nonfinite_seen_ = 0;
+  std::array<int64_t, kNumCommandRejections> rejections_seen_{};
+  int64_t pushes_undecodable_ = 0;
+  int64_t pushes_overflowed_ = 0;
+  uint8_t state_buffer_[1024] = {};
   int64_t commands_late_ = 0;
   int64_t hold_expired_steps_ = 0;
+  double max_command_age_ = 0.0;  // realtime: oldest command applied, by the age of its state [s]
   int64_t overruns_ = 0;
   int64_t pushes_accepted_ = 0;
   int64_t pushes_rejected_ = 0;
@@ -567,14 +694,20 @@ int main(int argc, char** argv) {
   app.add_option("--clock", opt.clock, "override the scenario clock")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--lcm-url", opt.lcm_url, "LCM URL (default: $LCM_DEFAULT_URL, else the mbc bus)");
+  app.add_option("--command-channel", opt.command_channel,
+                 "channel to take commands from (MBC_COMMAND_FAULTED behind `mbc faults`)")
+      ->capture_default_str();
   app.add_option("--run-id", opt.run_id, "run id stamped on every message (default: random)");
   app.add_option("--duration", opt.duration, "override the scenario duration [s]");
   app.add_option("--command-timeout", opt.command_timeout,
                  "stop when the controller is silent this long [s]")
-      ->default_val(5.0);
+      ->default_val(5.0)
+      ->check(CLI::PositiveNumber);
   app.add_option("--hold-time", opt.hold_time,
-                 "realtime: longest a command is held before zero torque [s]")
-      ->default_val(0.02);
+                 "realtime: longest a command is held (by the age of the state it answers) "
+                 "before zero torque, i.e. joint damping only [s]")
+      ->default_val(0.02)
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--summary", opt.summary, "write the final JSON summary here instead of stdout");
   app.add_option("--integrator", opt.integrator, "rk3 | rk-merson | semi-explicit-euler2 | cpodes")
       ->default_val("rk3");
@@ -595,9 +728,14 @@ int main(int argc, char** argv) {
         static_cast<int64_t>((static_cast<uint64_t>(rd()) << 20) ^ rd()) & 0x7fffffffffffLL;
     if (opt.run_id == 0) opt.run_id = 1;
   }
-  if (opt.lcm_url.empty()) {
-    const char* env = std::getenv("LCM_DEFAULT_URL");
-    opt.lcm_url = env != nullptr ? env : kDefaultUrl;
+  if (opt.lcm_url.empty()) opt.lcm_url = mbc::bus::DefaultLcmUrl();
+  if (mbc::bus::IsMulticastUrl(opt.lcm_url) && !mbc::bus::IsLoopbackOnlyNetwork() &&
+      std::getenv("MBC_ALLOW_HOST_NETWORK") == nullptr) {
+    std::cerr << "mbc-sim: refusing to open multicast sockets in a network namespace with "
+                 "non-loopback interfaces (IGMP reports would leave the host). Run it through "
+                 "`mbc run`, inside `unshare -rn`, or set MBC_ALLOW_HOST_NETWORK=1 on a network of "
+                 "your own.\n";
+    return 2;
   }
   mbc::sim::SimConfig config = mbc::sim::ConfigFromScenario(scenario);
   config.visualize = opt.visualize;

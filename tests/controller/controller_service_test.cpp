@@ -19,6 +19,7 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/lcm_url.h"
+#include "mbc/bus/seal.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/lcmt_controller_status.hpp"
 #include "mbc/lcmt_joint_command.hpp"
@@ -98,6 +99,12 @@ struct Peer {
     }
     return true;
   }
+  /// Publishes a state with its crc32, as mbc-sim does.
+  void PublishState(lcmt_robot_state s) {
+    std::uint8_t buf[1024];
+    const int n = bus::EncodeSealed(&s, buf, sizeof(buf));
+    lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n));
+  }
   bool HasEvent(const std::string& part) const {
     for (const std::string& e : events) {
       if (e.find(part) != std::string::npos) return true;
@@ -120,7 +127,7 @@ lcmt_robot_state Standing(std::int64_t seq) {
 /// Publishes state seq and waits for the command answering it.
 bool Exchange(Peer* peer, const lcmt_robot_state& s) {
   const size_t before = peer->commands.size();
-  peer->lcm.publish(bus::kStateChannel, &s);
+  peer->PublishState(s);
   return peer->WaitFor(
       [&] {
         for (size_t i = before; i < peer->commands.size(); ++i) {
@@ -184,7 +191,7 @@ TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
   for (int k = 0; k < 100; ++k) {
     const lcmt_robot_state s = Standing(k);
-    peer.lcm.publish(bus::kStateChannel, &s);
+    peer.PublishState(s);
     peer.lcm.handleTimeout(2);
   }
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("safe mode"); }, 2000));
@@ -199,6 +206,89 @@ TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
     ExpectFiniteWithinLimits(c);
   }
   EXPECT_GT(balance, 10);
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
+TEST(ControllerServiceTest, CorruptedAndMistypedStatesAreCountedByReason) {
+  Peer peer;
+  ControllerProcess proc({"--clock", "sim", "--quiet", "--timeout", "20"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(Exchange(&peer, Standing(k))) << k;
+  // A state with one byte changed after sealing: its crc32 no longer matches.
+  lcmt_robot_state s = Standing(5);
+  std::uint8_t buf[1024];
+  const int n = bus::EncodeSealed(&s, buf, sizeof(buf));
+  buf[100] ^= 0x04;  // inside q
+  peer.lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n));
+  // Unsealed (crc32 0), truncated, and of another type.
+  s.crc32 = 0;
+  s.encode(buf, 0, sizeof(buf));
+  peer.lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n));
+  peer.lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n - 1));
+  lcmt_joint_command wrong{};
+  peer.lcm.publish(bus::kStateChannel, &wrong);
+  // Out of range, and a seq that jumps far ahead of its time stamp.
+  lcmt_robot_state far = Standing(5);
+  far.q[7 + 3] = 9.0;
+  ASSERT_TRUE(Exchange(&peer, far));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  far = Standing(5);
+  far.seq = std::int64_t{1} << 40;
+  ASSERT_TRUE(Exchange(&peer, far));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  // Good states go on being answered; the reasons show in the status.
+  ASSERT_TRUE(Exchange(&peer, Standing(5)));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
+  ASSERT_TRUE(peer.WaitFor(
+      [&] { return !peer.statuses.empty() && peer.statuses.back().seq == 5; }, 2000));
+  const lcmt_controller_status& st = peer.statuses.back();
+  EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_CORRUPTED], 2);
+  EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_UNDECODABLE], 2);
+  EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_INVALID], 1);
+  EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_BAD_TIME], 1);
+  EXPECT_EQ(st.states_rejected, 6);
+  EXPECT_TRUE(peer.HasEvent("crc32 does not match"));
+  EXPECT_TRUE(peer.HasEvent("joint angle out of range"));
+  EXPECT_TRUE(peer.HasEvent("seq and time stamp disagree"));
+  // Every command it sent carries its crc32.
+  for (const lcmt_joint_command& c : peer.commands) ExpectFiniteWithinLimits(c);
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
+TEST(ControllerServiceTest, StatesFromAnotherChannel) {
+  Peer peer;
+  ControllerProcess proc({"--clock", "sim", "--quiet", "--timeout", "20", "--state-channel", "OTHER_STATE"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  lcmt_robot_state s = Standing(0);
+  std::uint8_t buf[1024];
+  const int n = bus::EncodeSealed(&s, buf, sizeof(buf));
+  peer.lcm.publish("OTHER_STATE", buf, static_cast<unsigned>(n));
+  ASSERT_TRUE(peer.WaitFor([&] { return !peer.commands.empty(); }, 3000));
+  EXPECT_EQ(peer.commands.back().seq, 0);
+  peer.PublishState(Standing(1));  // MBC_STATE is not listened to
+  peer.WaitFor([] { return false; }, 200);
+  EXPECT_EQ(peer.commands.size(), 1u);
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
+TEST(ControllerServiceTest, WithoutTheStaleGuardItKeepsBalancingOnAnOldState) {
+  Peer peer;
+  ControllerProcess proc(
+      {"--clock", "wall", "--rate", "500", "--quiet", "--timeout", "20", "--no-stale-guard"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  for (int k = 0; k < 50; ++k) {
+    peer.PublishState(Standing(k));
+    peer.lcm.handleTimeout(2);
+  }
+  const size_t before = peer.commands.size();
+  peer.WaitFor([] { return false; }, 300);  // silence for 15 stale periods
+  EXPECT_FALSE(peer.HasEvent("safe mode"));
+  int stale = 0;
+  for (size_t i = before; i < peer.commands.size(); ++i) {
+    EXPECT_EQ(peer.commands[i].mode, lcmt_joint_command::MODE_BALANCE);
+    stale += peer.commands[i].seq == 49;
+  }
+  EXPECT_GT(stale, 100);  // 500 Hz for 0.3 s on state 49
   EXPECT_EQ(proc.Terminate(), 0);
 }
 

@@ -39,9 +39,10 @@ class Filler {
 
   void Fill(lcmt_robot_state& m) {
     Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.q); Fill(m.v); Fill(m.foot_contact);
+    Fill(m.crc32);
   }
   void Fill(lcmt_joint_command& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.tau); Fill(m.mode);
+    Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.tau); Fill(m.mode); Fill(m.crc32);
   }
   void Fill(lcmt_push_request& m) {
     Fill(m.utime); Fill(m.run_id); Fill(m.push_id); Fill(m.body); Fill(m.point); Fill(m.force);
@@ -53,7 +54,7 @@ class Filler {
     Fill(m.com_desired); Fill(m.ldot_desired); Fill(m.kdot_desired); Fill(m.ldot_admissible);
     Fill(m.kdot_admissible); Fill(m.foot_force); Fill(m.foot_cop); Fill(m.foot_normal_moment);
     Fill(m.tick_compute_us); Fill(m.deadline_misses); Fill(m.states_rejected);
-    Fill(m.solver_fallbacks);
+    Fill(m.solver_fallbacks); Fill(m.states_rejected_by);
   }
   void Fill(lcmt_sim_truth& m) {
     Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.foot_wrench); Fill(m.foot_cop);

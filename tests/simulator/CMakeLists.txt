@@ -3,7 +3,7 @@
 mbc_test(scenario_test SOURCES scenario_test.cpp LIBS mbc_scenario)
 
 add_executable(lcm_responder lcm_responder.cpp)
-target_link_libraries(lcm_responder PRIVATE mbc_lcmtypes)
+target_link_libraries(lcm_responder PRIVATE mbc_lcmtypes mbc_bus)
 mbc_warnings(lcm_responder)
 target_compile_options(lcm_responder PRIVATE -fno-strict-aliasing)  # see simulator/CMakeLists.txt
 

@@ -6,24 +6,58 @@
 // --idle-exit S (exit after S seconds without a state), --push-at SEQ with
 // --push-body NAME (publish one MBC_PUSH of 50 N along x for 20 ms),
 // --stop-after SEQ (answer no state after SEQ), --garbage-at SEQ (also send a
-// message of another type on MBC_COMMAND), --delay-us N (answer N us late).
+// message of another type on MBC_COMMAND), --delay-us N (answer N us late),
+// --bad KIND@SEQ (repeatable: also send a bad command with that state's
+// answer; KIND is nan, over_limit, mode, future, time, corrupt, unsealed,
+// old (the previous answer again, after this one) or repeat (this answer
+// twice)), --torque-at SEQ:JOINT:TAU (answer that state and every later one
+// with TAU on JOINT and zero elsewhere). Torques are clamped to the URDF's
+// effort limits; commands carry their crc32 (bus/seal.h).
 #include <lcm/lcm-cpp.hpp>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "mbc/bus/seal.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 
 namespace {
 
+// models/biped.urdf's effort limits in model order (hip yaw, hip roll, hip
+// pitch, knee, ankle pitch, ankle roll; left then right) [N m].
+constexpr double kEffort[12] = {80, 150, 150, 200, 120, 80, 80, 150, 150, 200, 120, 80};
+
 struct Responder {
   lcm::LCM* lcm = nullptr;
+  std::vector<std::pair<std::string, long>> bad;  // (kind, seq)
+  long torque_at = -1;
+  int torque_joint = 0;
+  double torque_value = 0;
+  mbc::lcmt_joint_command previous{};
+  bool have_previous = false;
+
+  void Send(mbc::lcmt_joint_command* c, bool seal = true, bool corrupt = false) {
+    std::uint8_t buf[512];
+    int n = seal ? mbc::bus::EncodeSealed(c, buf, sizeof(buf)) : c->encode(buf, 0, sizeof(buf));
+    if (n <= 0) return;
+    if (corrupt) buf[40] ^= 0x10;  // inside tau
+    lcm->publish("MBC_COMMAND", buf, static_cast<unsigned>(n));
+  }
+  bool Bad(const std::string& kind, long seq) const {
+    for (const auto& b : bad) {
+      if (b.first == kind && b.second == seq) return true;
+    }
+    return false;
+  }
   double kp = 500.0, kd = 5.0;
   long nan_at = -1;
   long push_at = -1;
@@ -68,10 +102,30 @@ struct Responder {
     if (s->seq == nan_at) {
       for (int i = 0; i < 12; ++i) c.tau[i] = 0.0;
       c.tau[3] = std::nan("");
-      lcm->publish("MBC_COMMAND", &c);
+      Send(&c);
     }
-    for (int i = 0; i < 12; ++i) c.tau[i] = kp * (q_ref[i] - s->q[7 + i]) - kd * s->v[6 + i];
-    lcm->publish("MBC_COMMAND", &c);
+    for (int i = 0; i < 12; ++i) {
+      const double t = kp * (q_ref[i] - s->q[7 + i]) - kd * s->v[6 + i];
+      c.tau[i] = std::max(-kEffort[i], std::min(kEffort[i], t));
+    }
+    if (torque_at >= 0 && s->seq >= torque_at) {
+      for (int i = 0; i < 12; ++i) c.tau[i] = 0;
+      c.tau[torque_joint] = torque_value;
+    }
+    const long k = s->seq;
+    mbc::lcmt_joint_command b = c;
+    if (Bad("nan", k)) { b.tau[0] = std::nan(""); Send(&b); b = c; }
+    if (Bad("over_limit", k)) { b.tau[3] = 1.5 * kEffort[3]; Send(&b); b = c; }
+    if (Bad("mode", k)) { b.mode = 7; Send(&b); b = c; }
+    if (Bad("future", k)) { b.seq = k + 5; b.utime = s->utime + 5000; Send(&b); b = c; }
+    if (Bad("time", k)) { b.utime = s->utime + 1; Send(&b); b = c; }
+    if (Bad("corrupt", k)) { Send(&b, true, true); b = c; }
+    if (Bad("unsealed", k)) { b.crc32 = 0; Send(&b, false); b = c; }
+    Send(&c);
+    if (Bad("repeat", k)) Send(&b);
+    if (Bad("old", k) && have_previous) Send(&previous);
+    previous = c;
+    have_previous = true;
   }
 };
 
@@ -102,6 +156,17 @@ int main(int argc, char** argv) {
       idle_exit = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--lcm-url"))
       url = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--bad")) {
+      const std::string spec = argv[i + 1];
+      const std::size_t at = spec.find('@');
+      if (at == std::string::npos) return 2;
+      r.bad.emplace_back(spec.substr(0, at), std::atol(spec.c_str() + at + 1));
+    } else if (!std::strcmp(argv[i], "--torque-at")) {
+      if (std::sscanf(argv[i + 1], "%ld:%d:%lf", &r.torque_at, &r.torque_joint, &r.torque_value) != 3 ||
+          r.torque_joint < 0 || r.torque_joint >= 12) {
+        return 2;
+      }
+    }
   }
   lcm::LCM lcm(url);
   if (!lcm.good()) return 2;

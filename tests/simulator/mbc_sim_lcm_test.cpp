@@ -162,7 +162,55 @@ TEST_F(MbcSimProcess, RealtimeHoldsACommandAtMostTheHoldTime) {
   // About 300 - 100 - 20 periods without a fresh enough command.
   EXPECT_GT(s["hold_expired_steps"].get<int>(), 150);
   EXPECT_LT(s["hold_expired_steps"].get<int>(), 200);
+  // No command answering a state older than the hold time was applied.
+  EXPECT_LE(s["max_command_age_s"].get<double>(), 0.02 + 1e-9);
   EXPECT_THAT(Stderr(), HasSubstr("older than the hold time: zero torque"));
+}
+
+TEST_F(MbcSimProcess, WithoutTheHoldLimitAStaleCommandGoesOnActing) {
+  // The same silent controller with the hold time out of reach: the last
+  // command, computed for a state long gone, drives the robot to the end.
+  ASSERT_EQ(RunWithResponder(kScenario + " --clock realtime --duration 0.3 --hold-time 10",
+                             "--stop-after 99"),
+            0)
+      << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["hold_expired_steps"].get<int>(), 0);
+  EXPECT_GT(s["max_command_age_s"].get<double>(), 0.15);
+}
+
+TEST_F(MbcSimProcess, EveryBadCommandIsRejectedWithItsReason) {
+  // Each bad command comes with the good answer to the same state; the run
+  // goes on with the good ones.
+  ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.05",
+                             "--bad nan@3 --bad old@5 --bad repeat@6 --bad future@7 --bad time@8 "
+                             "--bad corrupt@9 --bad unsealed@10 --bad over_limit@11 --bad mode@12 "
+                             "--garbage-at 13"),
+            0)
+      << Stderr();
+  const nlohmann::json s = Summary();
+  EXPECT_EQ(s["exit_reason"], "completed");
+  EXPECT_EQ(s["steps"], 50);
+  const nlohmann::json& by = s["commands_rejected_by"];
+  EXPECT_EQ(by["non_finite"], 1);
+  EXPECT_EQ(by["out_of_order"], 1);
+  EXPECT_EQ(by["repeated"], 1);
+  EXPECT_EQ(by["future_seq"], 1);
+  EXPECT_EQ(by["bad_time"], 1);
+  EXPECT_EQ(by["corrupted"], 2);
+  EXPECT_EQ(by["over_limit"], 1);
+  EXPECT_EQ(by["invalid_mode"], 1);
+  EXPECT_EQ(by["undecodable"], 1);
+  EXPECT_EQ(by["other_run"], 0);
+  EXPECT_EQ(s["commands_rejected"], 10);
+  EXPECT_EQ(s["commands_late"], 0);
+  for (const char* text : {"non-finite torque", "older than the newest command taken",
+                           "an exact copy", "answers a state not yet published",
+                           "time stamp is not that of the state", "crc32 does not match",
+                           "beyond the URDF effort limit", "mode is not one of",
+                           "could not decode"}) {
+    EXPECT_THAT(Stderr(), HasSubstr(text));
+  }
 }
 
 TEST_F(MbcSimProcess, BadScenarioIsAClearError) {

@@ -106,7 +106,7 @@ TEST(CsvExport, ValuesMatchTheLog) {
   const Csv st = ReadCsv(r.channels.at("MBC_STATE").path);
   ASSERT_EQ(st.rows.size(), states.size());
   EXPECT_EQ(st.header.front(), "log_time_s");
-  EXPECT_EQ(st.header.size(), 1u + 3 + 19 + 18 + 2);
+  EXPECT_EQ(st.header.size(), 1u + 3 + 19 + 18 + 2 + 1);  // ... foot_contact, crc32
   for (std::size_t k = 0; k < states.size(); ++k) {
     const auto& row = st.rows[k];
     EXPECT_NEAR(D(row.at("log_time_s")), 1e-3 * static_cast<double>(k), 1e-9);

@@ -92,7 +92,7 @@ TEST(MessageTypes, ValuesAndSequence) {
   ASSERT_NE(type, nullptr);
   std::vector<Field> fields;
   ASSERT_TRUE(type->flatten(bytes.data(), bytes.size(), &fields));
-  ASSERT_EQ(fields.size(), 3u + 19u + 18u + 2u);
+  ASSERT_EQ(fields.size(), 3u + 19u + 18u + 2u + 1u);
   for (int i = 0; i < 19; ++i) {
     EXPECT_EQ(fields[3 + i].kind, Field::Kind::kReal);
     EXPECT_EQ(fields[3 + i].real, s.q[i]);

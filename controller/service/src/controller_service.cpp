@@ -13,6 +13,7 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
+#include "mbc/bus/seal.h"
 #include "mbc/lcmt_text_status.hpp"
 
 namespace mbc {
@@ -31,7 +32,6 @@ timespec ToTimespec(std::int64_t ns) {
   return ts;
 }
 
-const std::string kStateChannel = bus::kStateChannel;
 const std::string kCommandChannel = bus::kCommandChannel;
 const std::string kStatusChannel = bus::kControllerStatusChannel;
 const std::string kEventsChannel = bus::kControllerEventsChannel;
@@ -43,7 +43,18 @@ enum EventCode : std::int32_t {
   kEventSafeModeLeave = 4,    // the integrated trajectory restarts from the measured one
   kEventResumedLockstep = 6,  // lockstep: no reset
   kEventTimeout = 5,
+  kEventTorqueSanitized = 7,
 };
+
+/// What an I/O-thread rejection means, for events.
+const char* RejectionText(StateRejection r) {
+  switch (r) {
+    case StateRejection::kUndecodable: return "state rejected: does not decode (wrong type or size)";
+    case StateRejection::kCorrupted: return "state rejected: crc32 does not match (corrupted on the way)";
+    case StateRejection::kOtherRun: return "state rejected: from another run";
+    default: return "state rejected";
+  }
+}
 
 }  // namespace
 
@@ -75,13 +86,17 @@ std::string RequestRealtime(int cpu) {
 
 ControllerService::ControllerService(const RobotModel& model, const BalanceParams& params,
                                      const ControllerServiceOptions& options, lcm::LCM* lcm)
-    : model_(model), params_(params), options_(options), lcm_(lcm), ws_(model, params) {
+    : model_(model),
+      params_(params),
+      options_(options),
+      lcm_(lcm),
+      ws_(model, params),
+      acceptor_(model, options.run_id) {
   sem_init(&state_ready_, 0, 0);
-  run_id_ = options.run_id;
   input_.friction = options.friction;
   // Large enough for any of our messages; publishing encodes into it.
   buffer_.resize(std::max(command_.getEncodedSize(), status_.getEncodedSize()) + 64);
-  lcm_->subscribe(kStateChannel, &ControllerService::HandleState, this);
+  lcm_->subscribe(options.state_channel, &ControllerService::HandleState, this);
   io_thread_ = std::thread([this] { IoLoop(); });
 }
 
@@ -95,17 +110,26 @@ void ControllerService::IoLoop() {
   while (!io_stop_) lcm_->handleTimeout(20);
 }
 
+void ControllerService::Reject(StateRejection why) {
+  counters_.rejected_by[index(why)].fetch_add(1, std::memory_order_relaxed);
+  counters_.states_rejected.fetch_add(1, std::memory_order_relaxed);
+}
+
 void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   if (!bus::DecodeExact(rbuf->data, rbuf->data_size, &scratch_.msg)) {
     counters_.decode_errors.fetch_add(1, std::memory_order_relaxed);
-    counters_.states_rejected.fetch_add(1, std::memory_order_relaxed);
+    Reject(StateRejection::kUndecodable);
     return;
   }
   counters_.states_received.fetch_add(1, std::memory_order_relaxed);
+  if (!bus::SealIntact(rbuf->data, rbuf->data_size)) {
+    Reject(StateRejection::kCorrupted);
+    return;
+  }
   // Another run's state on a shared bus must not displace ours from the
   // one-slot hand-over: drop it here (counted).
   if (options_.run_id != 0 && scratch_.msg.run_id != options_.run_id) {
-    counters_.states_rejected.fetch_add(1, std::memory_order_relaxed);
+    Reject(StateRejection::kOtherRun);
     return;
   }
   scratch_.received_ns = NowNs();
@@ -114,31 +138,34 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
 }
 
 bool ControllerService::Accept(const lcmt_robot_state& s) {
-  const char* why = nullptr;
-  if (run_id_ != 0 && s.run_id != run_id_) {
-    why = "state from another run";
-  } else if (s.seq <= last_seq_) {
-    why = "state out of order or repeated";
-  } else if (s.utime <= last_utime_) {
-    why = "state time stamp not increasing";
-  } else {
-    for (int i = 0; i < kNq; ++i) input_.q(i) = s.q[i];
-    for (int i = 0; i < kNv; ++i) input_.v(i) = s.v[i];
-    input_.contact = {s.foot_contact[0] != 0, s.foot_contact[1] != 0};
-    if (!IsValidBalanceInput(input_)) why = "state not finite or quaternion not unit";
-  }
-  if (why != nullptr) {
-    const std::int64_t n = counters_.states_rejected.fetch_add(1) + 1;
+  StateRejection why{};
+  const char* reason = nullptr;
+  if (!acceptor_.Accept(s, &input_, &why, &reason)) {
+    Reject(why);
+    last_rejection_reason_[index(why)] = reason;
     last_fault_flags_ |= lcmt_controller_status::FAULT_INVALID_STATE;
-    if (n == 1 || n % 1000 == 0) Event(lcmt_text_status::LEVEL_WARNING, kEventStateRejected, why);
     return false;
   }
-  if (run_id_ == 0) run_id_ = s.run_id;
-  last_seq_ = s.seq;
-  last_utime_ = s.utime;
   last_state_ = s;
   have_state_ = true;
   return true;
+}
+
+void ControllerService::ReportRejections() {
+  for (int i = 0; i < kNumStateRejections; ++i) {
+    const std::int64_t n = counters_.rejected_by[i].load(std::memory_order_relaxed);
+    const std::int64_t seen = rejections_reported_[i];
+    if (n == seen) continue;
+    rejections_reported_[i] = n;
+    if (seen != 0 && n / 1000 == seen / 1000) continue;
+    const auto r = static_cast<StateRejection>(i);
+    const char* text = last_rejection_reason_[i] != nullptr ? last_rejection_reason_[i] : RejectionText(r);
+    char line[160];
+    std::snprintf(line, sizeof(line), "%s%s (%lld %s so far)",
+                  last_rejection_reason_[i] != nullptr ? "state rejected: " : "", text,
+                  static_cast<long long>(n), name(r));
+    Event(lcmt_text_status::LEVEL_WARNING, kEventStateRejected, line);
+  }
 }
 
 void ControllerService::Control(const lcmt_robot_state& s, std::int64_t tick_start_ns) {
@@ -171,8 +198,23 @@ void ControllerService::PublishCommand(const lcmt_robot_state& s, std::int8_t mo
   command_.run_id = s.run_id;
   command_.seq = s.seq;
   command_.mode = mode;
-  for (int i = 0; i < kNumJoints; ++i) command_.tau[i] = tau_(i);
-  const int n = command_.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));
+  // The last line before the bus: finite and within the URDF limits whatever
+  // happened above (the balance tick and SendDamping clamp already).
+  std::int64_t sanitized = 0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double lim = model_.joint(i).effort_limit;
+    double t = tau_(i);
+    if (!std::isfinite(t)) {
+      t = 0;
+      ++sanitized;
+    } else if (t > lim || t < -lim) {
+      t = t > 0 ? lim : -lim;
+      ++sanitized;
+    }
+    command_.tau[i] = t;
+  }
+  if (sanitized != 0) counters_.torques_sanitized.fetch_add(sanitized, std::memory_order_relaxed);
+  const int n = bus::EncodeSealed(&command_, buffer_.data(), static_cast<int>(buffer_.size()));
   if (n > 0 && lcm_->publish(kCommandChannel, buffer_.data(), static_cast<unsigned>(n)) == 0) {
     counters_.commands_sent.fetch_add(1, std::memory_order_relaxed);
   }
@@ -221,6 +263,9 @@ void ControllerService::PublishStatus(const lcmt_robot_state& s, double tick_us)
   st.deadline_misses = counters_.deadline_misses.load(std::memory_order_relaxed);
   st.states_rejected = counters_.states_rejected.load(std::memory_order_relaxed);
   st.solver_fallbacks = ws_.solver_fallbacks;
+  for (int i = 0; i < kNumStateRejections; ++i) {
+    st.states_rejected_by[i] = counters_.rejected_by[i].load(std::memory_order_relaxed);
+  }
   const int n = st.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));
   if (n > 0) lcm_->publish(kStatusChannel, buffer_.data(), static_cast<unsigned>(n));
 }
@@ -228,8 +273,8 @@ void ControllerService::PublishStatus(const lcmt_robot_state& s, double tick_us)
 void ControllerService::Event(std::int8_t level, std::int32_t code, const char* text) {
   // Events are rare (mode changes, the first rejections): allocating here is fine.
   lcmt_text_status ev;
-  ev.utime = last_utime_ == INT64_MIN ? 0 : last_utime_;
-  ev.run_id = run_id_;
+  ev.utime = std::max<std::int64_t>(acceptor_.last_utime(), 0);
+  ev.run_id = acceptor_.run_id();
   ev.source = "mbc-controller";
   ev.level = level;
   ev.code = code;
@@ -265,6 +310,7 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
       return ts;
     }();
     if (sem_timedwait(&state_ready_, &until) != 0) {
+      ReportRejections();
       const std::int64_t silent = NowNs() - last_arrival;
       if (have_state_ && silent > stale_ns && !counters_.in_safe_mode) {
         counters_.in_safe_mode = true;
@@ -280,12 +326,15 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
       continue;
     }
     if (!latest_.TakeLatest(&st)) continue;  // already taken with an earlier post
-    if (run_id_ == 0 || st.msg.run_id == run_id_) last_arrival = st.received_ns;
-    if (!Accept(st.msg)) {
+    const std::int64_t run_id = acceptor_.run_id();
+    if (run_id == 0 || st.msg.run_id == run_id) last_arrival = st.received_ns;
+    const bool accepted = Accept(st.msg);
+    ReportRejections();
+    if (!accepted) {
       // Lockstep waits for an answer to every state of this run: answer a
       // bad one with damping. A state of another run on the same bus is not
       // ours to answer (its own controller does).
-      if (run_id_ == 0 || st.msg.run_id == run_id_) SendDamping(st.msg);
+      if (run_id == 0 || st.msg.run_id == run_id) SendDamping(st.msg);
       continue;
     }
     if (counters_.in_safe_mode) {
@@ -322,19 +371,21 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
       deadline += missed * period;
     }
     const bool fresh = latest_.TakeLatest(&st);
-    if (fresh) {
-      if (Accept(st.msg)) {
-        last_state_ns_ = st.received_ns;
-        if (counters_.in_safe_mode) {
-          counters_.in_safe_mode = false;
-          ws_.integrator_valid = false;
-          Event(lcmt_text_status::LEVEL_INFO, kEventSafeModeLeave, "fresh state again: balancing");
-        }
-        Control(st.msg, tick_start);
+    const bool accepted = fresh && Accept(st.msg);
+    ReportRejections();
+    if (accepted) {
+      last_state_ns_ = st.received_ns;
+      if (counters_.in_safe_mode) {
+        counters_.in_safe_mode = false;
+        ws_.integrator_valid = false;
+        Event(lcmt_text_status::LEVEL_INFO, kEventSafeModeLeave, "fresh state again: balancing");
       }
+      Control(st.msg, tick_start);
     } else if (have_state_) {
       const std::int64_t age = tick_start - last_state_ns_;
-      if (age > stale_ns) {
+      if (!options_.stale_guard) {
+        Control(last_state_, tick_start);
+      } else if (age > stale_ns) {
         if (!counters_.in_safe_mode) {
           counters_.in_safe_mode = true;
           counters_.safe_mode_entries.fetch_add(1);
@@ -369,6 +420,15 @@ std::string ControllerService::SummaryJson() const {
      << ", \"commands_sent\": " << counters_.commands_sent
      << ", \"deadline_misses\": " << counters_.deadline_misses
      << ", \"safe_mode_entries\": " << counters_.safe_mode_entries
+     << ", \"torques_sanitized\": " << counters_.torques_sanitized
+     << ", \"states_rejected_by\": {" << [this] {
+          std::string out;
+          for (int i = 0; i < kNumStateRejections; ++i) {
+            out += std::string(i == 0 ? "" : ", ") + "\"" + name(static_cast<StateRejection>(i)) +
+                   "\": " + std::to_string(counters_.rejected_by[i].load());
+          }
+          return out;
+        }() << "}"
      << ", \"solver_fallbacks\": " << ws_.solver_fallbacks
      << ", \"ticks\": " << stats_.count()
      << ", \"tick_us\": {\"p50\": " << stats_.Quantile(0.5) << ", \"p99\": " << stats_.Quantile(0.99)

@@ -65,6 +65,13 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", opt.realtime, "Ask for SCHED_FIFO and mlockall (says what was granted)");
   app.add_option("--cpu", opt.cpu, "Pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", opt.quiet, "No event lines on stderr");
+  app.add_option("--state-channel", opt.state_channel,
+                 "Channel to take states from (MBC_STATE_FAULTED behind `mbc faults`)")
+      ->capture_default_str();
+  bool no_stale_guard = false;
+  app.add_flag("--no-stale-guard", no_stale_guard,
+               "Wall clock, for tests of the guard: never enter the damping safe mode; tick the "
+               "balance controller on the newest state however old it is");
   std::string summary_file;
   app.add_option("--summary", summary_file,
                  "At exit, write counters, tick times and the command-stream hash here (JSON)");
@@ -93,6 +100,7 @@ int main(int argc, char** argv) {
     }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
     opt.zero_torque = mode == "zero_torque";
+    opt.stale_guard = !no_stale_guard;
     opt.friction = {params.default_friction, params.default_friction};
     if (friction.size() == 2) {
       for (double mu : friction) {

@@ -59,6 +59,7 @@ void Visit(const lcmt_robot_state& m, V& v) {
   MBC_F(q);
   MBC_F(v);
   MBC_F(foot_contact);
+  MBC_F(crc32);
 }
 template <class V>
 void Visit(const lcmt_joint_command& m, V& v) {
@@ -67,6 +68,7 @@ void Visit(const lcmt_joint_command& m, V& v) {
   MBC_F(seq);
   MBC_F(tau);
   MBC_F(mode);
+  MBC_F(crc32);
 }
 template <class V>
 void Visit(const lcmt_push_request& m, V& v) {
@@ -103,6 +105,7 @@ void Visit(const lcmt_controller_status& m, V& v) {
   MBC_F(deadline_misses);
   MBC_F(states_rejected);
   MBC_F(solver_fallbacks);
+  MBC_F(states_rejected_by);
 }
 template <class V>
 void Visit(const lcmt_sim_truth& m, V& v) {

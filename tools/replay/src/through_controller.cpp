@@ -11,6 +11,8 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
+#include "mbc/bus/seal.h"
+#include "mbc/controller_service/state_check.h"
 #include "mbc/controller/balance_controller.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/lcmt_joint_command.hpp"
@@ -74,9 +76,7 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
   BalanceInput input;
   input.friction = friction;
   JointVector tau = JointVector::Zero();
-  std::int64_t run_id = 0;
-  std::int64_t last_seq = -1;
-  std::int64_t last_utime = INT64_MIN;
+  StateAcceptor acceptor(model, 0);
   bool first = true;
   std::int64_t first_us = 0;
   lcmt_robot_state s{};
@@ -87,27 +87,21 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
     }
     if (ev->channel != bus::kStateChannel) continue;
     if (!bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &s)) continue;
-    // mbc-controller's acceptance rules (ControllerService::Accept).
-    if ((run_id != 0 && s.run_id != run_id) || s.seq <= last_seq || s.utime <= last_utime) {
+    // mbc-controller's acceptance rules (ControllerService::HandleState and Accept).
+    const std::int64_t last_seq = acceptor.last_seq();
+    StateRejection why{};
+    const char* reason = nullptr;
+    if (!bus::SealIntact(ev->data, static_cast<std::size_t>(ev->datalen)) ||
+        !acceptor.Accept(s, &input, &why, &reason)) {
       ++r.rejected;
       continue;
     }
-    for (int i = 0; i < kNq; ++i) input.q(i) = s.q[i];
-    for (int i = 0; i < kNv; ++i) input.v(i) = s.v[i];
-    input.contact = {s.foot_contact[0] != 0, s.foot_contact[1] != 0};
-    if (!IsValidBalanceInput(input)) {
-      ++r.rejected;
-      continue;
-    }
-    if (run_id != 0 && s.seq > last_seq + 1) {
+    if (last_seq >= 0 && s.seq > last_seq + 1) {
       r.incomplete = true;
       r.last_complete_seq = last_seq;
       r.missing_states = s.seq - last_seq - 1;
       return r;
     }
-    if (run_id == 0) run_id = s.run_id;
-    last_seq = s.seq;
-    last_utime = s.utime;
 
     const auto cmd = commands.find({s.run_id, s.seq});
     if (cmd != commands.end() && cmd->second.mode != lcmt_joint_command::MODE_BALANCE) {

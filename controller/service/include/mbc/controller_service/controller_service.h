@@ -13,6 +13,7 @@
 
 #include "mbc/bus/latest.h"
 #include "mbc/controller/balance_controller.h"
+#include "mbc/controller_service/state_check.h"
 #include "mbc/controller_service/tick_stats.h"
 #include "mbc/lcmt_controller_status.hpp"
 #include "mbc/lcmt_joint_command.hpp"
@@ -33,16 +34,26 @@ struct ControllerServiceOptions {
   bool realtime = false;                  ///< ask for SCHED_FIFO and mlockall
   int cpu = -1;                           ///< pin the control thread to this CPU; -1 = no
   bool quiet = false;                     ///< no progress lines on stderr
+  std::string state_channel = "MBC_STATE";  ///< where the states come (MBC_STATE_FAULTED behind `mbc faults`)
+  /// Wall clock: no fresh state for longer than the stale period enters the
+  /// damping safe mode, and leaving it restarts Eq. (17)'s integrator from
+  /// the measured state. Off (tests only): every tick runs the balance
+  /// controller on the newest state however old, as a naive fixed-rate loop would.
+  bool stale_guard = true;
 };
 
 /// What the service counted; readable from any thread.
 struct ControllerServiceCounters {
   std::atomic<std::int64_t> states_received{0};
-  std::atomic<std::int64_t> states_rejected{0};   ///< invalid, stale, out of order, other run
-  std::atomic<std::int64_t> decode_errors{0};
+  std::atomic<std::int64_t> states_rejected{0};   ///< every rejected state, the sum of rejected_by
+  std::array<std::atomic<std::int64_t>, kNumStateRejections> rejected_by{};  ///< by StateRejection
+  std::atomic<std::int64_t> decode_errors{0};     ///< = rejected_by[kUndecodable]
   std::atomic<std::int64_t> commands_sent{0};
   std::atomic<std::int64_t> deadline_misses{0};
   std::atomic<std::int64_t> safe_mode_entries{0};
+  /// Torques made finite or clamped to the URDF limit just before sending
+  /// (the balance tick clamps already: this is the last line).
+  std::atomic<std::int64_t> torques_sanitized{0};
   std::atomic<bool> in_safe_mode{false};
 };
 
@@ -83,6 +94,10 @@ class ControllerService {
   int RunWallClock(const std::atomic<bool>* stop);
   /// Validates a state; on success fills input_ and returns true.
   bool Accept(const lcmt_robot_state& s);
+  void Reject(StateRejection why);
+  /// Says on MBC_CONTROLLER_EVENTS when a kind of rejection first happens
+  /// and at every 1000th (the I/O thread only counts).
+  void ReportRejections();
   /// Runs the tick on input_ and publishes the command and the status.
   void Control(const lcmt_robot_state& s, std::int64_t tick_start_ns);
   void SendDamping(const lcmt_robot_state& s);
@@ -107,9 +122,9 @@ class ControllerService {
   lcmt_joint_command command_{};
   lcmt_controller_status status_{};
   std::vector<std::uint8_t> buffer_;
-  std::int64_t run_id_ = 0;
-  std::int64_t last_seq_ = -1;
-  std::int64_t last_utime_ = INT64_MIN;
+  StateAcceptor acceptor_;
+  std::array<std::int64_t, kNumStateRejections> rejections_reported_{};
+  const char* last_rejection_reason_[kNumStateRejections] = {};
   bool have_state_ = false;
   lcmt_robot_state last_state_{};
   std::int64_t last_state_ns_ = 0;
