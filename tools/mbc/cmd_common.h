@@ -31,6 +31,7 @@ Command AddReplayCommand(CLI::App* parent);
 Command AddMonitorCommand(CLI::App* parent);
 Command AddSpyCommand(CLI::App* parent);
 Command AddPlotCommand(CLI::App* parent);
+Command AddFaultsCommand(CLI::App* parent);
 
 /// `mbc run --plot`: the figures of the run just made (out_dir empty: runs/NAME).
 int PlotAfterRun(const std::string& scenario_path, const std::string& out_dir);

@@ -118,7 +118,8 @@ int main(int argc, char** argv) {
   const std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
       mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
-      mbc::cli::AddSpyCommand(&app), mbc::cli::AddPlotCommand(&app)};
+      mbc::cli::AddSpyCommand(&app), mbc::cli::AddPlotCommand(&app),
+      mbc::cli::AddFaultsCommand(&app)};
 
   try {
     app.parse(argc, argv);

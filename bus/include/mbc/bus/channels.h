@@ -9,5 +9,10 @@ inline constexpr const char* kControllerStatusChannel = "MBC_CONTROLLER_STATUS";
 inline constexpr const char* kSimTruthChannel = "MBC_SIM_TRUTH";
 inline constexpr const char* kSimStatusChannel = "MBC_SIM_STATUS";
 inline constexpr const char* kControllerEventsChannel = "MBC_CONTROLLER_EVENTS";
+/// What the fault injector (`mbc faults`, `mbc run --faults`) hands on: the
+/// controller then listens to the first, the simulator to the second.
+inline constexpr const char* kFaultedStateChannel = "MBC_STATE_FAULTED";
+inline constexpr const char* kFaultedCommandChannel = "MBC_COMMAND_FAULTED";
+inline constexpr const char* kFaultsEventsChannel = "MBC_FAULTS_EVENTS";
 
 }  // namespace mbc::bus

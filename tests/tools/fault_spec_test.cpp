@@ -1,0 +1,121 @@
+// The fault specification of `mbc faults` and `mbc run --faults`: the list
+// and YAML forms, units, and one clear error per bad item.
+#include "mbc/faults/fault_spec.h"
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace mbc::faults {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseFaultSpec(text);
+  } catch (const FaultSpecError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FaultSpec, ListForm) {
+  const FaultSpec s =
+      ParseFaultSpec("state.drop=0.1, command.jitter=0-5ms,state.blackout=2.0+0.05,seed=7,"
+                     "command.delay=2ms,state.duplicate=0.01,state.reorder=0.02,command.corrupt=1");
+  EXPECT_EQ(s.seed, 7u);
+  const LinkFaults& st = s.of(Link::kState);
+  const LinkFaults& cmd = s.of(Link::kCommand);
+  EXPECT_DOUBLE_EQ(st.drop, 0.1);
+  EXPECT_DOUBLE_EQ(st.duplicate, 0.01);
+  EXPECT_DOUBLE_EQ(st.reorder, 0.02);
+  ASSERT_EQ(st.blackouts.size(), 1u);
+  EXPECT_DOUBLE_EQ(st.blackouts[0].start_s, 2.0);
+  EXPECT_DOUBLE_EQ(st.blackouts[0].duration_s, 0.05);
+  EXPECT_DOUBLE_EQ(cmd.jitter_min_s, 0.0);
+  EXPECT_DOUBLE_EQ(cmd.jitter_max_s, 0.005);
+  EXPECT_DOUBLE_EQ(cmd.delay_s, 0.002);
+  EXPECT_DOUBLE_EQ(cmd.corrupt, 1.0);
+  EXPECT_EQ(cmd.drop, 0.0);
+  EXPECT_TRUE(s.any());
+  EXPECT_TRUE(s.loses());
+  EXPECT_FALSE(ParseFaultSpec("command.jitter=1ms").loses());
+}
+
+TEST(FaultSpec, UnitsAndRepeatedBlackouts) {
+  const FaultSpec s = ParseFaultSpec("state.blackout=2s+50ms,state.blackout=3+0.1,command.jitter=500us-0.002");
+  ASSERT_EQ(s.of(Link::kState).blackouts.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.of(Link::kState).blackouts[0].duration_s, 0.05);
+  EXPECT_DOUBLE_EQ(s.of(Link::kState).blackouts[1].start_s, 3.0);
+  EXPECT_DOUBLE_EQ(s.of(Link::kCommand).jitter_min_s, 0.0005);
+  EXPECT_DOUBLE_EQ(s.of(Link::kCommand).jitter_max_s, 0.002);
+  // A bare maximum is jitter from zero; "1-3ms" puts both ends in ms.
+  EXPECT_DOUBLE_EQ(ParseFaultSpec("state.jitter=3ms").of(Link::kState).jitter_max_s, 0.003);
+  EXPECT_DOUBLE_EQ(ParseFaultSpec("state.jitter=1-3ms").of(Link::kState).jitter_min_s, 0.001);
+  EXPECT_EQ(ParseFaultSpec("seed=18446744073709551615").seed, 18446744073709551615ull);
+}
+
+TEST(FaultSpec, CanonicalFormReadsBack) {
+  const FaultSpec s = ParseFaultSpec("seed=3,command.drop=0.1,command.jitter=0-5ms,state.blackout=2+0.05");
+  const std::string text = FormatFaultSpec(s);
+  EXPECT_EQ(text, "seed=3,state.blackout=2+0.05,command.drop=0.1,command.jitter=0-0.005");
+  EXPECT_EQ(FormatFaultSpec(ParseFaultSpec(text)), text);
+}
+
+TEST(FaultSpec, BadItemsNameTheItemAndTheValue) {
+  EXPECT_EQ(ErrorOf("state.dorp=0.1"),
+            "state.dorp: unknown fault 'dorp' (one of drop, duplicate, reorder, corrupt, delay, "
+            "jitter, blackout)");
+  EXPECT_EQ(ErrorOf("state.drop=1.5"), "state.drop: 1.5: expected a probability in [0, 1]");
+  EXPECT_EQ(ErrorOf("state.drop=-0.1"), "state.drop: -0.1: expected a probability in [0, 1]");
+  EXPECT_EQ(ErrorOf("state.drop=10%"), "state.drop: 10%: expected a probability in [0, 1]");
+  EXPECT_THAT(ErrorOf("command.jitter=5-1ms"), HasSubstr("command.jitter: 5-1ms: expected MIN-MAX"));
+  EXPECT_THAT(ErrorOf("command.delay=2min"), HasSubstr("command.delay: 2min: expected a duration"));
+  EXPECT_THAT(ErrorOf("state.blackout=2.0"), HasSubstr("state.blackout: 2.0: expected START+LENGTH"));
+  EXPECT_THAT(ErrorOf("state.blackout=2.0+0"), HasSubstr("LENGTH > 0"));
+  EXPECT_EQ(ErrorOf("seed=-1"), "seed: -1: expected an unsigned integer");
+  EXPECT_THAT(ErrorOf("plate.drop=0.1"), HasSubstr("plate.drop: unknown item"));
+  EXPECT_THAT(ErrorOf("state=0.1"), HasSubstr("state: expected state.FAULT"));
+  EXPECT_THAT(ErrorOf("state.drop"), HasSubstr("state.drop: expected ITEM=VALUE"));
+  EXPECT_THAT(ErrorOf("state.drop=0.1,,seed=2"), HasSubstr("two commas in a row"));
+  EXPECT_THAT(ErrorOf(""), HasSubstr("no faults given"));
+  EXPECT_THAT(ErrorOf("state.drop=nan"), HasSubstr("expected a probability"));
+}
+
+TEST(FaultSpec, YamlFile) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "faults_test.yaml";
+  std::ofstream(path) << "seed: 9\n"
+                         "state:\n"
+                         "  drop: 0.05\n"
+                         "  blackout: [2.0+0.05, 4+10ms]\n"
+                         "command: {jitter: 0-5ms, duplicate: 0.1}\n";
+  const FaultSpec s = ParseFaultSpec(path);
+  EXPECT_EQ(s.seed, 9u);
+  EXPECT_DOUBLE_EQ(s.of(Link::kState).drop, 0.05);
+  ASSERT_EQ(s.of(Link::kState).blackouts.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.of(Link::kState).blackouts[1].duration_s, 0.01);
+  EXPECT_DOUBLE_EQ(s.of(Link::kCommand).jitter_max_s, 0.005);
+  EXPECT_DOUBLE_EQ(s.of(Link::kCommand).duplicate, 0.1);
+
+  const std::string bad = dir + "faults_bad.yaml";
+  std::ofstream(bad) << "seed: 9\nstate:\n  drop: 0.05\n  dorp: 0.1\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":4: state.dorp: unknown fault 'dorp' (one of drop, duplicate, "
+                                "reorder, corrupt, delay, jitter, blackout)");
+  std::ofstream(bad) << "seed: 9\ncommand:\n  drop: 2\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":3: command.drop: 2: expected a probability in [0, 1]");
+  std::ofstream(bad) << "sead: 9\n";
+  EXPECT_THAT(ErrorOf(bad), HasSubstr(bad + ":1: sead: unknown key"));
+  std::ofstream(bad) << "state: [1, 2\n";
+  EXPECT_THAT(ErrorOf(bad), HasSubstr("YAML error"));
+  EXPECT_THAT(ErrorOf(dir + "missing.yaml"), HasSubstr("cannot open the fault file"));
+  std::filesystem::remove(path);
+  std::filesystem::remove(bad);
+}
+
+}  // namespace
+}  // namespace mbc::faults

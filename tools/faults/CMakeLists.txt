@@ -1,0 +1,7 @@
+# mbc faults: the seeded fault injector between the simulator and the controller.
+add_library(mbc_faults src/fault_spec.cpp src/fault_relay.cpp src/fault_injector.cpp)
+target_include_directories(mbc_faults PUBLIC include)
+target_link_libraries(mbc_faults
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE mbc_bus yaml-cpp)
+mbc_warnings(mbc_faults)

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mbc/faults/fault_relay.h"
+#include "mbc/faults/fault_spec.h"
+
+namespace mbc::faults {
+
+struct InjectorOptions {
+  std::string lcm_url;
+  FaultSpec spec;
+  /// Per link: the channel the sender publishes on and the one the receiver
+  /// listens to (mbc run starts the receivers with --state-channel and
+  /// --command-channel).
+  std::array<std::string, kNumLinks> in_channel;
+  std::array<std::string, kNumLinks> out_channel;
+  double duration_s = 0;     ///< stop after this long; 0 = until stopped [s]
+  std::string summary_path;  ///< counters as JSON at exit; empty = none
+  bool quiet = false;
+};
+
+/// Default channels: MBC_STATE -> MBC_STATE_FAULTED, MBC_COMMAND -> MBC_COMMAND_FAULTED.
+InjectorOptions DefaultInjectorOptions();
+
+/// The counters of a relay as JSON: {"spec", "seed", "state": {...}, "command": {...}}.
+nlohmann::json CountersJson(const FaultRelay& relay);
+
+/// Relays the two links through a FaultRelay on one thread (poll on the LCM
+/// socket, deliveries at their due time on CLOCK_MONOTONIC) until *stop or
+/// the duration. Announces itself on MBC_FAULTS_EVENTS ("started: SPEC") and
+/// at the end prints the counters on stderr. Returns 0, or 2 when LCM cannot
+/// be opened.
+int RunFaultInjector(const InjectorOptions& options, const std::atomic<bool>* stop);
+
+}  // namespace mbc::faults

@@ -1,0 +1,62 @@
+// mbc faults: the seeded fault injector between mbc-sim and mbc-controller.
+#include <memory>
+
+#include "cmd_common.h"
+#include "mbc/faults/fault_injector.h"
+
+namespace mbc::cli {
+
+Command AddFaultsCommand(CLI::App* parent) {
+  struct Options {
+    BusOptions bus;
+    std::string spec;
+    faults::InjectorOptions injector = faults::DefaultInjectorOptions();
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* app = parent->add_subcommand(
+      "faults",
+      "Relay MBC_STATE to MBC_STATE_FAULTED and MBC_COMMAND to MBC_COMMAND_FAULTED, dropping, "
+      "delaying, duplicating, reordering, corrupting and blacking out messages as SPEC says "
+      "(seeded); `mbc run --faults SPEC` starts it between the simulator and the controller");
+  app->add_option("spec", opt->spec,
+                  "Faults, e.g. state.drop=0.1,command.jitter=0-5ms,state.blackout=2.0+0.05,seed=7 "
+                  "(LINK.drop|duplicate|reorder|corrupt=P, LINK.delay=D, LINK.jitter=MIN-MAX, "
+                  "LINK.blackout=START+LENGTH of simulation time; LINK is state or command), or a "
+                  "YAML file with the same items")
+      ->required();
+  app->add_option("--state-in", opt->injector.in_channel[0], "Channel the states come on")
+      ->capture_default_str();
+  app->add_option("--state-out", opt->injector.out_channel[0], "Channel to hand the states on to")
+      ->capture_default_str();
+  app->add_option("--command-in", opt->injector.in_channel[1], "Channel the commands come on")
+      ->capture_default_str();
+  app->add_option("--command-out", opt->injector.out_channel[1],
+                  "Channel to hand the commands on to")
+      ->capture_default_str();
+  app->add_option("--duration", opt->injector.duration_s, "Stop after this long; 0 = until Ctrl-C [s]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--summary", opt->injector.summary_path, "At exit, write the counters here (JSON)");
+  app->add_flag("--quiet", opt->injector.quiet, "Only the counters at the end");
+  AddBusOptions(app, &opt->bus);
+  return {app, [opt]() {
+            try {
+              opt->injector.spec = faults::ParseFaultSpec(opt->spec);
+            } catch (const faults::FaultSpecError& e) {
+              throw UsageError(std::string("mbc faults: ") + e.what());
+            }
+            for (int i = 0; i < faults::kNumLinks; ++i) {
+              for (int j = 0; j < faults::kNumLinks; ++j) {
+                if (opt->injector.in_channel[i] == opt->injector.out_channel[j]) {
+                  throw UsageError("mbc faults: channel " + opt->injector.in_channel[i] +
+                                   " is both read and written (it would relay its own output)");
+                }
+              }
+            }
+            opt->injector.lcm_url = AttachBus(opt->bus, "mbc faults");
+            CatchInterrupts();
+            return faults::RunFaultInjector(opt->injector, InterruptFlag());
+          }};
+}
+
+}  // namespace mbc::cli
