@@ -110,6 +110,23 @@ int main(int argc, char** argv) {
                 "when the machine is busy)");
   bool run_plot = false;
   run->add_flag("--plot", run_plot, "Write the figures of `mbc plot` into DIR/plots at the end");
+  run->add_option("--faults", run_opt.faults,
+                  "Put the fault injector (`mbc faults SPEC`) between the simulator and the "
+                  "controller, e.g. command.drop=0.1,command.jitter=0-5ms,seed=7 or a YAML file; "
+                  "faults that lose messages need --realtime");
+  run->add_flag("--restart-controller", run_opt.restart_controller,
+                "Start mbc-controller again at once when it dies, instead of stopping the run");
+  run->add_option("--restart-delay", run_opt.restart_delay_s,
+                  "With --restart-controller: wait this long before each restart [s]")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--rt-priority", run_opt.rt_priority,
+                  "Run every process of the run SCHED_FIFO at this priority (needs root or an "
+                  "rtprio limit; says so when refused)")
+      ->check(CLI::Range(0, 99));
+  run->add_option("--controller-arg", run_opt.controller_args,
+                  "Extra argument for mbc-controller (repeatable; --controller-arg=--no-stale-guard)");
+  run->add_option("--sim-arg", run_opt.sim_args,
+                  "Extra argument for mbc-sim (repeatable; --sim-arg=--hold-time=1)");
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 

@@ -3,5 +3,5 @@ add_library(mbc_run src/private_bus.cpp src/program.cpp src/summary.cpp src/laun
 target_include_directories(mbc_run PUBLIC include)
 target_link_libraries(mbc_run
   PUBLIC mbc_controller mbc_bus nlohmann_json::nlohmann_json
-  PRIVATE mbc_scenario mbc_paths)
+  PRIVATE mbc_scenario mbc_paths mbc_faults)
 mbc_warnings(mbc_run)

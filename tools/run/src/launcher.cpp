@@ -1,6 +1,7 @@
 #include "mbc/run/launcher.h"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -24,6 +25,7 @@
 #include "mbc/bus/lcm_url.h"
 #include "mbc/controller/balance_params.h"
 #include "mbc/controller/robot_model.h"
+#include "mbc/faults/fault_spec.h"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
 #include "mbc/run/private_bus.h"
@@ -58,8 +60,10 @@ struct Child {
   bool exited = false;
   int status = 0;
 
+  int rt_priority = 0;  ///< SCHED_FIFO priority of the child; 0 = SCHED_OTHER
+
   bool Start(const std::vector<std::string>& argv, const std::string& log_file,
-             const std::vector<std::string>& env = {}) {
+             const std::vector<std::string>& env = {}, bool append = false) {
     const pid_t parent = getpid();
     pid = fork();
     if (pid < 0) return false;
@@ -67,12 +71,18 @@ struct Child {
       setpgid(0, 0);
       prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (getppid() != parent) _exit(1);
-      const int fd = open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      const int fd = open(log_file.c_str(),
+                          O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0644);
       if (fd >= 0) {
         dup2(fd, STDOUT_FILENO);
         dup2(fd, STDERR_FILENO);
       }
       for (const std::string& kv : env) putenv(const_cast<char*>(kv.c_str()));
+      // The launcher said whether it may (and gave up its own SCHED_FIFO
+      // when it may not).
+      sched_param sp{};
+      sp.sched_priority = rt_priority;
+      sched_setscheduler(0, rt_priority > 0 ? SCHED_FIFO : SCHED_OTHER, &sp);
       const int devnull = open("/dev/null", O_RDONLY);
       if (devnull >= 0) dup2(devnull, STDIN_FILENO);
       std::vector<char*> args;
@@ -105,7 +115,15 @@ struct Child {
   }
   std::string Describe() const {
     if (WIFSIGNALED(status)) return name + " was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-    return name + " exited with status " + std::to_string(WEXITSTATUS(status));
+    const int code = WEXITSTATUS(status);
+    std::string out = name + " exited with status " + std::to_string(code);
+    // What the exit statuses of our processes mean (docs/running.md).
+    const char* why = nullptr;
+    if (code == 2) why = "configuration or start-up error";
+    if (code == 3) why = name == "mbc-sim" ? "the controller was silent past --command-timeout"
+                                           : "no state past its --timeout";
+    if (code == 4 && name == "mbc-sim") why = "the integration failed";
+    return why == nullptr ? out : out + ": " + why;
   }
   bool Succeeded() const { return exited && WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 };
@@ -114,6 +132,7 @@ struct Child {
 struct Listener {
   double sim_time = 0;
   bool controller_started = false;
+  bool faults_started = false;
   bool collecting = true;  ///< false once the run has ended (the shutdown is not news)
   double end_time = 1e300;  ///< the scenario's end [s]
   std::vector<std::string> sim_messages;
@@ -125,6 +144,7 @@ struct Listener {
     lcmt_text_status e;
     if (!bus::DecodeExact(r->data, r->data_size, &e)) return;
     if (e.source == "mbc-controller" && e.text.rfind("started", 0) == 0) controller_started = true;
+    if (e.source == "mbc faults" && e.text.rfind("started", 0) == 0) faults_started = true;
     const bool finished = sim_time >= end_time;
     if (collecting && !finished && e.level >= lcmt_text_status::LEVEL_WARNING) {
       sim_messages.push_back(e.source + ": " + e.text);
@@ -159,6 +179,26 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   }
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
   const bool realtime = opt.realtime || sc.clock == ClockMode::kRealtime;
+  std::string faults_spec;
+  if (!opt.faults.empty()) {
+    try {
+      const faults::FaultSpec spec = faults::ParseFaultSpec(opt.faults);
+      faults_spec = faults::FormatFaultSpec(spec);
+      const bool reorders = spec.of(faults::Link::kState).reorder > 0 || spec.of(faults::Link::kCommand).reorder > 0;
+      if ((spec.loses() || reorders) && !realtime) {
+        std::fprintf(stderr,
+                     "mbc run: --faults %s: drop, corrupt, blackout and reorder need the realtime "
+                     "clock (add --realtime): in lockstep the simulator waits for the answer to "
+                     "every state, so one lost message stops the run and a held-back one has "
+                     "nothing to be reordered with\n",
+                     opt.faults.c_str());
+        return kRunConfigError;
+      }
+    } catch (const faults::FaultSpecError& e) {
+      std::fprintf(stderr, "mbc run: --faults: %s\n", e.what());
+      return kRunConfigError;
+    }
+  }
   std::random_device rd;
   const std::int64_t run_id =
       static_cast<std::int64_t>((static_cast<std::uint64_t>(rd()) << 31) ^ rd()) & 0x7fffffffffffLL;
@@ -177,14 +217,21 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   const std::string log_path = (out / "log.lcm").string();
   const std::string sim_summary_path = (out / "sim_summary.json").string();
   const std::string controller_summary_path = (out / "controller_summary.json").string();
+  const std::string faults_summary_path = (out / "faults_summary.json").string();
 
+  std::error_code self_ec;
+  std::string self = std::filesystem::read_symlink("/proc/self/exe", self_ec).string();
+  if (self.empty()) self = "mbc";
   std::vector<std::string> logger_cmd = {opt.logger_exe, "-q", "-f", "--lcm-url=" + url, log_path};
   if (!opt.use_lcm_logger) {
-    std::error_code self_ec;
-    const std::string self = std::filesystem::read_symlink("/proc/self/exe", self_ec).string();
-    logger_cmd = {self.empty() ? std::string("mbc") : self, "record", "--builtin", "--quiet",
-                  "--lcm-url", url, log_path};
+    logger_cmd = {self, "record", "--builtin", "--quiet", "--lcm-url", url, log_path};
     if (opt.bus == "host") logger_cmd.insert(logger_cmd.begin() + 2, {"--bus", "host"});
+  }
+  std::vector<std::string> faults_cmd;
+  if (!faults_spec.empty()) {
+    faults_cmd = {self, "faults", faults_spec, "--quiet", "--lcm-url", url, "--summary",
+                  faults_summary_path};
+    if (opt.bus == "host") faults_cmd.insert(faults_cmd.begin() + 2, {"--bus", "host"});
   }
   std::vector<std::string> controller_cmd = {
       opt.controller_exe, "--clock", realtime ? "wall" : "sim", "--lcm-url", url, "--params",
@@ -198,6 +245,12 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
                                       realtime ? "realtime" : "lockstep", "--lcm-url", url,
                                       "--run-id", std::to_string(run_id), "--summary",
                                       sim_summary_path};
+  if (!faults_cmd.empty()) {
+    controller_cmd.insert(controller_cmd.end(), {"--state-channel", bus::kFaultedStateChannel});
+    sim_cmd.insert(sim_cmd.end(), {"--command-channel", bus::kFaultedCommandChannel});
+  }
+  controller_cmd.insert(controller_cmd.end(), opt.controller_args.begin(), opt.controller_args.end());
+  sim_cmd.insert(sim_cmd.end(), opt.sim_args.begin(), opt.sim_args.end());
 
   const std::string bus_name = std::string("mbc-") + id_hex;
   if (opt.print_commands_only) {
@@ -205,8 +258,10 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     std::printf("# a private bus: ip netns add %s && ip -n %s link set lo up && "
                 "ip -n %s route add 224.0.0.0/4 dev lo\n",
                 bus_name.c_str(), bus_name.c_str(), bus_name.c_str());
-    std::printf("%s%s\n%s%s\n%s%s\n", prefix.c_str(), CommandLine(logger_cmd).c_str(), prefix.c_str(),
-                CommandLine(controller_cmd).c_str(), prefix.c_str(), CommandLine(sim_cmd).c_str());
+    std::printf("%s%s\n", prefix.c_str(), CommandLine(logger_cmd).c_str());
+    if (!faults_cmd.empty()) std::printf("%s%s\n", prefix.c_str(), CommandLine(faults_cmd).c_str());
+    std::printf("%s%s\n%s%s\n", prefix.c_str(), CommandLine(controller_cmd).c_str(), prefix.c_str(),
+                CommandLine(sim_cmd).c_str());
     return 0;
   }
 
@@ -224,9 +279,10 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   std::fprintf(stderr, "mbc run: scenario %s, %s clock, run id %s, output in %s\n", sc.name.c_str(),
                realtime ? "realtime" : "lockstep", id_hex, out.c_str());
   if (bus) std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(), bus->AttachHint().c_str());
-  std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n  %s\n  %s\n  %s\n", out.c_str(),
-               CommandLine(logger_cmd).c_str(), CommandLine(controller_cmd).c_str(),
-               CommandLine(sim_cmd).c_str());
+  std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n  %s\n", out.c_str(),
+               CommandLine(logger_cmd).c_str());
+  if (!faults_cmd.empty()) std::fprintf(stderr, "  %s\n", CommandLine(faults_cmd).c_str());
+  std::fprintf(stderr, "  %s\n  %s\n", CommandLine(controller_cmd).c_str(), CommandLine(sim_cmd).c_str());
 
   lcm::LCM lcm(url);
   if (!lcm.good()) {
@@ -238,9 +294,25 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   lcm.subscribe(bus::kSimTruthChannel, &Listener::OnTruth, &heard);
   lcm.subscribe(bus::kControllerEventsChannel, &Listener::OnEvent, &heard);
   lcm.subscribe(bus::kSimStatusChannel, &Listener::OnEvent, &heard);
+  lcm.subscribe(bus::kFaultsEventsChannel, &Listener::OnEvent, &heard);
 
   Child logger{opt.use_lcm_logger ? "lcm-logger" : "mbc record"}, controller{"mbc-controller"},
-      sim{"mbc-sim"};
+      sim{"mbc-sim"}, injector{"mbc faults"};
+  if (opt.rt_priority > 0) {
+    // The launcher takes the priority first, which tells whether its
+    // children may have it.
+    sched_param sp{};
+    sp.sched_priority = opt.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
+      controller.rt_priority = sim.rt_priority = injector.rt_priority = logger.rt_priority =
+          opt.rt_priority;
+      std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n", opt.rt_priority);
+    } else {
+      std::fprintf(stderr, "mbc run: --rt-priority %d refused (%s; needs root or an rtprio limit): running "
+                   "SCHED_OTHER\n", opt.rt_priority, std::strerror(errno));
+    }
+  }
+  std::vector<std::pair<std::string, double>> restarts;
   std::string failure;
   const auto t_start = Clock::now();
   auto pump = [&](double seconds) {
@@ -250,6 +322,15 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   if (!logger.Start(logger_cmd, (out / "logger.log").string())) failure = "cannot start the logger";
   pump(0.3);
   if (failure.empty() && logger.Poll()) failure = logger.Describe() + " at start (see logger.log)";
+  if (failure.empty() && !faults_cmd.empty()) {
+    if (!injector.Start(faults_cmd, (out / "faults.log").string())) failure = "cannot start mbc faults";
+    const auto faults_end = Clock::now() + std::chrono::seconds(10);
+    while (failure.empty() && !heard.faults_started && Clock::now() < faults_end) {
+      lcm.handleTimeout(10);
+      if (injector.Poll()) failure = injector.Describe() + " at start (see faults.log)";
+    }
+    if (failure.empty() && !heard.faults_started) failure = "mbc faults did not start within 10 s";
+  }
   if (failure.empty() && !controller.Start(controller_cmd, (out / "mbc-controller.log").string())) {
     failure = "cannot start mbc-controller";
   }
@@ -292,7 +373,29 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       break;
     }
     if (controller.Poll()) {
-      failure = controller.Describe() + " during the run (see mbc-controller.log)";
+      if (!opt.restart_controller) {
+        failure = controller.Describe() + " during the run (see mbc-controller.log)";
+        break;
+      }
+      // The watchdog: start it again at once; it takes its reference from
+      // the state it finds (the log of each start is appended).
+      const std::string why = controller.Describe();
+      restarts.emplace_back(why, heard.sim_time);
+      if (opt.restart_delay_s > 0) pump(opt.restart_delay_s);
+      const int rt_priority = controller.rt_priority;
+      controller = Child{"mbc-controller"};
+      controller.rt_priority = rt_priority;
+      if (!controller.Start(controller_cmd, (out / "mbc-controller.log").string(), {}, true)) {
+        failure = "cannot restart mbc-controller";
+        break;
+      }
+      if (!opt.quiet) {
+        std::fprintf(stderr, "%smbc run: %s at t = %.3f s; restarted\n", tty ? "\n" : "",
+                     why.c_str(), heard.sim_time);
+      }
+    }
+    if (injector.Poll()) {
+      failure = injector.Describe() + " during the run (see faults.log)";
       break;
     }
     if (logger.Poll()) {
@@ -322,8 +425,13 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   // A controller that lost its simulator says so (safe mode) before it stops.
   if (!failure.empty()) pump(0.2);
   controller.Stop(SIGTERM, 3.0);
+  injector.Stop(SIGTERM, 3.0);
   pump(0.2);
   logger.Stop(SIGINT, 5.0);
+  if (opt.rt_priority > 0) {
+    sched_param sp{};
+    sched_setscheduler(0, SCHED_OTHER, &sp);  // the summary is no real-time work
+  }
   if (!failure.empty()) std::fprintf(stderr, "mbc run: stopped: %s\n", failure.c_str());
   for (const std::string& m : heard.sim_messages) std::fprintf(stderr, "mbc run: heard %s\n", m.c_str());
 
@@ -334,6 +442,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   facts.control_period_s = sc.control_period_s;
   facts.wall_time_s = wall_time;
   facts.process_failure = failure;
+  facts.controller_restarts = restarts;
   for (const PushSpec& p : sc.pushes) facts.pushes.emplace_back(p.start_s, p.start_s + p.duration_s);
   std::ifstream sim_summary(sim_summary_path);
   if (sim_summary) {
@@ -349,6 +458,14 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       facts.controller_summary = nlohmann::json::parse(controller_summary);
     } catch (const nlohmann::json::exception&) {
       std::fprintf(stderr, "mbc run: %s is not valid JSON\n", controller_summary_path.c_str());
+    }
+  }
+  if (!faults_cmd.empty()) {
+    std::ifstream faults_summary(faults_summary_path);
+    try {
+      if (faults_summary) facts.faults_summary = nlohmann::json::parse(faults_summary);
+    } catch (const nlohmann::json::exception&) {
+      std::fprintf(stderr, "mbc run: %s is not valid JSON\n", faults_summary_path.c_str());
     }
   }
   nlohmann::json summary;

@@ -40,6 +40,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   std::map<std::string, std::int64_t> per_channel;
   std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0, other_runs = 0;
   std::int64_t last_state_seq = -1;
+  std::int64_t last_command_us = -1, max_command_gap_us = 0;
   bool have_q = false;
   ConfigVector q = ConfigVector::Zero();
   std::int64_t q_seq = -1;
@@ -83,6 +84,9 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       ++commands;
+      // The log's time stamps are the logger's wall clock.
+      if (last_command_us >= 0) max_command_gap_us = std::max(max_command_gap_us, ev->timestamp - last_command_us);
+      last_command_us = ev->timestamp;
     } else if (ev->channel == bus::kControllerStatusChannel) {
       lcmt_controller_status st;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &st)) {
@@ -184,7 +188,9 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"wall_time_s", facts.wall_time_s},
       {"real_time_factor", facts.wall_time_s > 0 ? sim_time / facts.wall_time_s : 0.0},
       // Ticks as the controller counted them (the log may have missed some).
-      {"ticks", facts.controller_summary.value("commands_sent", commands)},
+      // With restarts, the last controller counted only its own.
+      {"ticks", facts.controller_restarts.empty() ? facts.controller_summary.value("commands_sent", commands)
+                                                  : commands},
       {"max_com_error_m", max_err},
       {"initial_com_m", initial_com},
       {"final_com_error_m", final_err},
@@ -200,14 +206,25 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"command_stream_hash", facts.controller_summary.value("command_stream_hash", std::string())},
       {"commands_late", facts.sim_summary.value("commands_late", 0)},
       {"commands_rejected", facts.sim_summary.value("commands_rejected", 0)},
+      {"commands_rejected_by", facts.sim_summary.value("commands_rejected_by", nlohmann::json::object())},
+      {"hold_expired_steps", facts.sim_summary.value("hold_expired_steps", 0)},
       {"solver_fallbacks", solver_fallbacks},
       {"states_rejected", states_rejected},
+      {"states_rejected_by", facts.controller_summary.value("states_rejected_by", nlohmann::json::object())},
+      {"safe_mode_entries", facts.controller_summary.value("safe_mode_entries", 0)},
+      {"max_command_gap_s", static_cast<double>(max_command_gap_us) * 1e-6},
       {"min_trunk_height_ratio", min_trunk_ratio > 1e8 ? 1.0 : min_trunk_ratio},
       {"pushes", pushes},
       {"log", {{"messages", channels}, {"commands", commands}, {"states", states},
                {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors},
                {"other_runs", other_runs}}},
   };
+  if (!facts.faults_summary.empty()) out["faults"] = facts.faults_summary;
+  if (!facts.controller_restarts.empty()) {
+    nlohmann::json r = nlohmann::json::array();
+    for (const auto& [why, t] : facts.controller_restarts) r.push_back({{"reason", why}, {"sim_time_s", t}});
+    out["controller_restarts"] = r;
+  }
   return out;
 }
 

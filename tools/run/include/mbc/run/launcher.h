@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 namespace mbc::run {
 
@@ -23,6 +24,24 @@ struct LaunchOptions {
   /// (DIR/snapshots.png); 0 = none. The simulator then runs at real time.
   int snapshots = 0;
   std::string logger_exe = "lcm-logger";
+  /// A fault specification for `mbc faults` (tools/faults): when set, the
+  /// injector relays MBC_STATE and MBC_COMMAND, and the controller and the
+  /// simulator listen to MBC_STATE_FAULTED and MBC_COMMAND_FAULTED.
+  std::string faults;
+  /// Start mbc-controller again at once when it dies (a watchdog); without
+  /// it, either process dying stops the run.
+  bool restart_controller = false;
+  /// Wait this long before each restart [s] (tests: how long a gap the robot survives).
+  double restart_delay_s = 0;
+  /// SCHED_FIFO priority for every process of the run (simulator,
+  /// controller, fault injector, logger) and the launcher's own supervision
+  /// loop; 0 = none. On a busy machine a realtime run is otherwise a test of
+  /// the machine's load.
+  int rt_priority = 0;
+  /// Extra arguments for the controller and the simulator (tests of their
+  /// protections, e.g. --no-stale-guard or --hold-time).
+  std::vector<std::string> controller_args;
+  std::vector<std::string> sim_args;
 };
 
 /// Exit statuses of `mbc run` (DESIGN.md): survived, fell, usage or configuration error.
