@@ -721,9 +721,17 @@ bool Simulator::SchedulePush(const Push& push, std::string* why) {
     if (!std::isfinite(push.force_W[i])) return fail("force is not finite");
     if (!std::isfinite(push.point_B[i])) return fail("point is not finite");
   }
-  if (!std::isfinite(push.start_s) || !std::isfinite(push.duration_s) || !(push.duration_s > 0.0)) {
+  if (!std::isfinite(push.start_s)) return fail("start time is not finite");
+  if (!std::isfinite(push.duration_s) || !(push.duration_s > 0.0)) {
     return fail("duration must be finite and > 0");
   }
+  // Far beyond any push a person or a test gives, and enough to keep a
+  // forged request from driving the integration to failure.
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(push.force_W[i]) > kMaxPushForce_N) return fail("force beyond 10 kN per axis");
+    if (std::abs(push.point_B[i]) > kMaxPushPointOffset_m) return fail("point more than 2 m from the body");
+  }
+  if (push.duration_s > kMaxPushDuration_s) return fail("duration longer than 60 s");
   if (m.num_pending >= kMaxActivePushes) return fail("too many pending pushes");
   Push p = push;
   p.start_s = std::max(p.start_s, m.integ->getTime());

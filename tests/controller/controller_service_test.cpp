@@ -236,6 +236,13 @@ TEST(ControllerServiceTest, CorruptedAndMistypedStatesAreCountedByReason) {
   far.seq = std::int64_t{1} << 40;
   ASSERT_TRUE(Exchange(&peer, far));
   EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  // The damping that answers a refused state uses the last good state's
+  // rates (here zero), not the refused one's.
+  far = Standing(5);
+  far.v[6 + 3] = 1e6;
+  ASSERT_TRUE(Exchange(&peer, far));
+  EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  for (double t : peer.commands.back().tau) EXPECT_EQ(t, 0.0);
   // Good states go on being answered; the reasons show in the status.
   ASSERT_TRUE(Exchange(&peer, Standing(5)));
   EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
@@ -244,9 +251,9 @@ TEST(ControllerServiceTest, CorruptedAndMistypedStatesAreCountedByReason) {
   const lcmt_controller_status& st = peer.statuses.back();
   EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_CORRUPTED], 2);
   EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_UNDECODABLE], 2);
-  EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_INVALID], 1);
+  EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_INVALID], 2);
   EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_BAD_TIME], 1);
-  EXPECT_EQ(st.states_rejected, 6);
+  EXPECT_EQ(st.states_rejected, 7);
   EXPECT_TRUE(peer.HasEvent("crc32 does not match"));
   EXPECT_TRUE(peer.HasEvent("joint angle out of range"));
   EXPECT_TRUE(peer.HasEvent("seq and time stamp disagree"));

@@ -9,8 +9,8 @@
 // message of another type on MBC_COMMAND), --delay-us N (answer N us late),
 // --bad KIND@SEQ (repeatable: also send a bad command with that state's
 // answer; KIND is nan, over_limit, mode, future, time, corrupt, unsealed,
-// old (the previous answer again, after this one) or repeat (this answer
-// twice)), --torque-at SEQ:JOINT:TAU (answer that state and every later one
+// old (the previous answer again, after this one), repeat (this answer
+// twice) or push_garbage (a state on MBC_PUSH)), --torque-at SEQ:JOINT:TAU (answer that state and every later one
 // with TAU on JOINT and zero elsewhere). Torques are clamped to the URDF's
 // effort limits; commands carry their crc32 (bus/seal.h).
 #include <lcm/lcm-cpp.hpp>
@@ -121,6 +121,7 @@ struct Responder {
     if (Bad("time", k)) { b.utime = s->utime + 1; Send(&b); b = c; }
     if (Bad("corrupt", k)) { Send(&b, true, true); b = c; }
     if (Bad("unsealed", k)) { b.crc32 = 0; Send(&b, false); b = c; }
+    if (Bad("push_garbage", k)) lcm->publish("MBC_PUSH", s);  // wrong type
     Send(&c);
     if (Bad("repeat", k)) Send(&b);
     if (Bad("old", k) && have_previous) Send(&previous);

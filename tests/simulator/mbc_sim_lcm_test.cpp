@@ -185,7 +185,7 @@ TEST_F(MbcSimProcess, EveryBadCommandIsRejectedWithItsReason) {
   ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.05",
                              "--bad nan@3 --bad old@5 --bad repeat@6 --bad future@7 --bad time@8 "
                              "--bad corrupt@9 --bad unsealed@10 --bad over_limit@11 --bad mode@12 "
-                             "--garbage-at 13"),
+                             "--garbage-at 13 --bad push_garbage@14"),
             0)
       << Stderr();
   const nlohmann::json s = Summary();
@@ -204,6 +204,8 @@ TEST_F(MbcSimProcess, EveryBadCommandIsRejectedWithItsReason) {
   EXPECT_EQ(by["other_run"], 0);
   EXPECT_EQ(s["commands_rejected"], 10);
   EXPECT_EQ(s["commands_late"], 0);
+  EXPECT_EQ(s["pushes_undecodable"], 1);
+  EXPECT_THAT(Stderr(), HasSubstr("push rejected: could not decode"));
   for (const char* text : {"non-finite torque", "older than the newest command taken",
                            "an exact copy", "answers a state not yet published",
                            "time stamp is not that of the state", "crc32 does not match",

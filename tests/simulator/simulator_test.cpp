@@ -328,6 +328,24 @@ TEST(Simulator, BadInputIsRejected) {
   push.duration_s = 0.0;
   EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
   EXPECT_THAT(why, HasSubstr("duration"));
+  push.duration_s = 0.1;
+  push.start_s = std::nan("");
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("start time is not finite"));
+  push.start_s = 0;
+  push.force_W = {0, 2e4, 0};
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("force beyond 10 kN"));
+  push.force_W = {1, 0, 0};
+  push.point_L = {0, 0, 50};
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("point more than 2 m"));
+  push.point_L = {0, 0, 0};
+  push.duration_s = 100;
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("longer than 60 s"));
+  push.duration_s = 0.1;
+  EXPECT_TRUE(sim.SchedulePushOnLink(push, &why)) << why;
 
   // A NaN command is refused and the previous torques stay: the run equals
   // one that never saw it.

@@ -184,8 +184,10 @@ void ControllerService::Control(const lcmt_robot_state& s, std::int64_t tick_sta
 }
 
 void ControllerService::SendDamping(const lcmt_robot_state& s) {
+  // The rates of the last accepted state: s may be the state that was just
+  // refused (lockstep answers it), and its rates are not to be trusted.
   for (int i = 0; i < kNumJoints; ++i) {
-    const double rate = s.v[6 + i];
+    const double rate = have_state_ ? last_state_.v[6 + i] : 0.0;
     tau_(i) = std::isfinite(rate) ? -params_.safe_damping * rate : 0.0;
     const double lim = model_.joint(i).effort_limit;
     tau_(i) = std::max(-lim, std::min(lim, tau_(i)));

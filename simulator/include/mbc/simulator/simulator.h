@@ -21,6 +21,10 @@ constexpr int kNq = 19;
 constexpr int kNv = 18;
 constexpr int kNumJoints = 12;
 constexpr int kMaxActivePushes = 8;
+/// Pushes beyond these are refused (SchedulePush).
+constexpr double kMaxPushForce_N = 1e4;        ///< per world axis
+constexpr double kMaxPushPointOffset_m = 2.0;  ///< per body axis, from the body origin
+constexpr double kMaxPushDuration_s = 60.0;
 
 enum class IntegratorKind { kCPodes, kSemiExplicitEuler2, kRungeKuttaMerson, kRungeKutta3 };
 /// Parses "cpodes", "semi-explicit-euler2", "rk-merson", "rk3"; false when unknown.
@@ -132,8 +136,9 @@ class Simulator {
   bool failed() const;
 
   /// Validates and schedules a push (start_s < now means now). Returns false
-  /// and writes a reason when the body is unknown, the force non-finite or
-  /// the duration not positive, or too many pushes are pending.
+  /// and writes a reason when the body is unknown, a value is not finite,
+  /// the duration is not positive, a value is beyond the kMaxPush* bounds,
+  /// or too many pushes are pending.
   bool SchedulePush(const Push& push, std::string* why);
   /// As SchedulePush, for a push named by link; an unknown link is rejected.
   bool SchedulePushOnLink(const LinkPush& push, std::string* why);

@@ -100,6 +100,7 @@ class ControllerService {
   void ReportRejections();
   /// Runs the tick on input_ and publishes the command and the status.
   void Control(const lcmt_robot_state& s, std::int64_t tick_start_ns);
+  /// Joint damping on the last accepted state's rates, answering s.
   void SendDamping(const lcmt_robot_state& s);
   void PublishCommand(const lcmt_robot_state& s, std::int8_t mode);
   void PublishStatus(const lcmt_robot_state& s, double tick_us);
