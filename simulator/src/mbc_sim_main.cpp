@@ -53,7 +53,7 @@ enum class CommandRejection : int {
   kFutureSeq,        // answers a state not yet published
   kBadTime,          // utime is not that of the state it answers (or that state is too old)
   kOutOfOrder,       // older than the newest command taken
-  kRepeated,         // an exact copy of the newest command taken
+  kRepeated,         // a second answer to the state of the newest command taken
 };
 constexpr int kNumCommandRejections = 10;
 const char* const kCommandRejectionNames[kNumCommandRejections] = {
@@ -69,7 +69,7 @@ const char* const kCommandRejectionText[kNumCommandRejections] = {
     "answers a state not yet published",
     "time stamp is not that of the state it answers",
     "older than the newest command taken (out of order)",
-    "an exact copy of the newest command taken"};
+    "a second answer to a state already answered"};
 // States remembered for the check of a command's time stamp: about 1 s at 1 kHz.
 constexpr int kPublishedRing = 1024;
 
@@ -244,12 +244,12 @@ class Mailbox {
     if (msg_.seq > published_seq_ || msg_.seq < 0) return CommandRejection::kFutureSeq;
     const Published& p = published_[msg_.seq % kPublishedRing];
     if (p.seq != msg_.seq || p.utime != msg_.utime) return CommandRejection::kBadTime;
+    // The first answer to a state is the one: a later one is a duplicate, or
+    // the controller's damping answer to a duplicated state, and taking it
+    // could displace the real answer before the simulation thread saw it.
     if (command_.valid) {
       if (msg_.seq < command_.seq) return CommandRejection::kOutOfOrder;
-      if (msg_.seq == command_.seq && msg_.mode == command_.mode &&
-          std::memcmp(msg_.tau, command_.tau, sizeof(msg_.tau)) == 0) {
-        return CommandRejection::kRepeated;
-      }
+      if (msg_.seq == command_.seq) return CommandRejection::kRepeated;
     }
     return kAccepted;
   }

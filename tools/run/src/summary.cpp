@@ -40,7 +40,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   std::map<std::string, std::int64_t> per_channel;
   std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0, other_runs = 0;
   std::int64_t last_state_seq = -1;
-  std::int64_t last_command_us = -1, max_command_gap_us = 0;
+  std::vector<std::int64_t> command_us;  // log time of each command of the run
+  std::int64_t last_state_us = -1;
   bool have_q = false;
   ConfigVector q = ConfigVector::Zero();
   std::int64_t q_seq = -1;
@@ -68,6 +69,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       ++states;
+      last_state_us = ev->timestamp;
       if (last_state_seq >= 0 && s.seq != last_state_seq + 1) state_gaps += std::abs(s.seq - last_state_seq - 1);
       last_state_seq = s.seq;
       for (int i = 0; i < kNq; ++i) q(i) = s.q[i];
@@ -84,9 +86,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       ++commands;
-      // The log's time stamps are the logger's wall clock.
-      if (last_command_us >= 0) max_command_gap_us = std::max(max_command_gap_us, ev->timestamp - last_command_us);
-      last_command_us = ev->timestamp;
+      command_us.push_back(ev->timestamp);
     } else if (ev->channel == bus::kControllerStatusChannel) {
       lcmt_controller_status st;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &st)) {
@@ -157,6 +157,14 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
     char buf[96];
     std::snprintf(buf, sizeof(buf), "the run ended at t = %.3f s of %.3f s", sim_time, facts.duration_s);
     fall_reason = buf;
+  }
+
+  // The longest silence of the controller while the simulator ran (the log's
+  // time stamps are the logger's wall clock; after the last state the
+  // controller only waits to be stopped).
+  std::int64_t max_command_gap_us = 0;
+  for (std::size_t i = 1; i < command_us.size() && command_us[i] <= last_state_us; ++i) {
+    max_command_gap_us = std::max(max_command_gap_us, command_us[i] - command_us[i - 1]);
   }
 
   double max_err = 0, final_err = 0;
