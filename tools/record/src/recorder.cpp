@@ -92,7 +92,11 @@ int RecordBuiltin(const RecordOptions& opt, const std::atomic<bool>* interrupt) 
                      static_cast<long long>(writer.n));
       }
     }
-    for (int i = 0; i < 1000000 && lcm.handleTimeout(0) > 0; ++i) {
+    // Drain what is still queued or in the socket, until 100 ms pass without
+    // a message (at most 3 s, within the 5 s mbc run waits): a logger that
+    // was descheduled may be well behind the processes that just stopped.
+    const auto drain_end = Clock::now() + std::chrono::seconds(3);
+    while (Clock::now() < drain_end && lcm.handleTimeout(100) > 0) {
     }
     if (tty) std::fprintf(stderr, "\n");
     lcm.unsubscribe(sub);
