@@ -74,15 +74,19 @@ TEST(LogGaps, CountsMissingSequenceNumbersPerChannel) {
 TEST(LogGaps, CompleteLogAndMissingFile) {
   const std::string path = TempLog("complete");
   {
+    // The fault injector's output loses messages on purpose: reported, not counted.
     mbc::testing::LogWriter w(path);
     for (int k = 5; k < 1005; ++k) {
       lcmt_robot_state s{};
       s.seq = k;
       w.Write("MBC_STATE", 1000 * k, s);
+      if (k % 10 != 0) w.Write("MBC_STATE_FAULTED", 1000 * k + 10, s);
     }
   }
   const LogGapReport r = CheckLogGaps(path);
   EXPECT_TRUE(r.complete());
+  EXPECT_EQ(r.channels.at("MBC_STATE_FAULTED").missing, 100);
+  EXPECT_NE(FormatGapReport(r).find("the fault injector's output: not counted"), std::string::npos);
   EXPECT_EQ(r.channels.at("MBC_STATE").count, 1000);
   EXPECT_EQ(r.channels.at("MBC_STATE").first_seq, 5);
   EXPECT_EQ(r.channels.at("MBC_STATE").last_seq, 1004);

@@ -9,8 +9,15 @@
 
 namespace mbc::record {
 
+bool IsFaultedChannel(const std::string& channel) {
+  const std::string suffix = "_FAULTED";
+  return channel.size() > suffix.size() &&
+         channel.compare(channel.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 bool LogGapReport::complete() const {
   for (const auto& [name, c] : channels) {
+    if (IsFaultedChannel(name)) continue;
     if (c.missing != 0 || c.out_of_order != 0 || c.decode_errors != 0) return false;
   }
   return true;
@@ -66,12 +73,13 @@ std::string FormatGapReport(const LogGapReport& report) {
     std::snprintf(
         line, sizeof(line),
         "%-22s %8lld messages, seq %lld..%lld, %lld gaps, %lld missing, %lld out of order, "
-        "%lld undecodable%s\n",
+        "%lld undecodable%s%s\n",
         name.c_str(), static_cast<long long>(c.count), static_cast<long long>(c.first_seq),
         static_cast<long long>(c.last_seq), static_cast<long long>(c.gaps),
         static_cast<long long>(c.missing), static_cast<long long>(c.out_of_order),
         static_cast<long long>(c.decode_errors),
-        c.runs > 1 ? (" (" + std::to_string(c.runs) + " runs)").c_str() : "");
+        c.runs > 1 ? (" (" + std::to_string(c.runs) + " runs)").c_str() : "",
+        IsFaultedChannel(name) ? " (the fault injector's output: not counted)" : "");
     out += line;
   }
   if (report.channels.empty()) out += "no messages with sequence numbers in the log\n";

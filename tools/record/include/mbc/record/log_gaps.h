@@ -23,9 +23,13 @@ struct ChannelSequence {
 struct LogGapReport {
   std::map<std::string, ChannelSequence> channels;
   std::int64_t events = 0;  ///< all events of the log
-  /// True when no channel has missing or out-of-order messages.
+  /// True when no channel has missing or out-of-order messages (the fault
+  /// injector's *_FAULTED channels, which lose messages on purpose, aside).
   bool complete() const;
 };
+
+/// True for the fault injector's output channels (MBC_STATE_FAULTED, ...).
+bool IsFaultedChannel(const std::string& channel);
 
 /// Reads an LCM log and checks the sequence numbers of every channel whose
 /// messages are mbc types with a `seq` field (MBC_STATE, MBC_COMMAND,
