@@ -57,8 +57,8 @@ enum class CommandRejection : int {
 };
 constexpr int kNumCommandRejections = 10;
 const char* const kCommandRejectionNames[kNumCommandRejections] = {
-    "undecodable", "corrupted",  "other_run",   "invalid_mode", "non_finite",
-    "over_limit",  "future_seq", "bad_time",    "out_of_order", "repeated"};
+    "undecodable", "corrupted",  "other_run", "invalid_mode", "non_finite",
+    "over_limit",  "future_seq", "bad_time",  "out_of_order", "repeated"};
 const char* const kCommandRejectionText[kNumCommandRejections] = {
     "could not decode (wrong type or size)",
     "crc32 does not match (corrupted on the way)",
@@ -404,8 +404,9 @@ class SimProcess {
       if (i == static_cast<int>(CommandRejection::kOtherRun)) continue;  // not ours: counted only
       commands_rejected_ += counts[i] - seen;
       if (seen != 0 && counts[i] / 1000 == seen / 1000) continue;
-      const std::string which =
-          seqs[i] >= 0 ? "command seq " + std::to_string(seqs[i]) + " rejected: " : "command rejected: ";
+      const std::string which = seqs[i] >= 0
+                                    ? "command seq " + std::to_string(seqs[i]) + " rejected: "
+                                    : "command rejected: ";
       Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
              which + kCommandRejectionText[i] + " (" + std::to_string(counts[i]) + " " +
                  kCommandRejectionNames[i] + " so far)");
@@ -622,7 +623,9 @@ class SimProcess {
     j["commands_received"] = mailbox_.received();
     j["commands_rejected"] = commands_rejected_;
     nlohmann::json by = nlohmann::json::object();
-    for (int i = 0; i < kNumCommandRejections; ++i) by[kCommandRejectionNames[i]] = rejections_seen_[i];
+    for (int i = 0; i < kNumCommandRejections; ++i) {
+      by[kCommandRejectionNames[i]] = rejections_seen_[i];
+    }
     j["commands_rejected_by"] = by;
     j["pushes_undecodable"] = pushes_undecodable_;
     j["pushes_overflowed"] = pushes_overflowed_;

@@ -729,7 +729,9 @@ bool Simulator::SchedulePush(const Push& push, std::string* why) {
   // forged request from driving the integration to failure.
   for (int i = 0; i < 3; ++i) {
     if (std::abs(push.force_W[i]) > kMaxPushForce_N) return fail("force beyond 10 kN per axis");
-    if (std::abs(push.point_B[i]) > kMaxPushPointOffset_m) return fail("point more than 2 m from the body");
+    if (std::abs(push.point_B[i]) > kMaxPushPointOffset_m) {
+      return fail("point more than 2 m from the body");
+    }
   }
   if (push.duration_s > kMaxPushDuration_s) return fail("duration longer than 60 s");
   if (m.num_pending >= kMaxActivePushes) return fail("too many pending pushes");

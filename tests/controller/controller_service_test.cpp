@@ -246,8 +246,8 @@ TEST(ControllerServiceTest, CorruptedAndMistypedStatesAreCountedByReason) {
   // Good states go on being answered; the reasons show in the status.
   ASSERT_TRUE(Exchange(&peer, Standing(5)));
   EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
-  ASSERT_TRUE(peer.WaitFor(
-      [&] { return !peer.statuses.empty() && peer.statuses.back().seq == 5; }, 2000));
+  ASSERT_TRUE(
+      peer.WaitFor([&] { return !peer.statuses.empty() && peer.statuses.back().seq == 5; }, 2000));
   const lcmt_controller_status& st = peer.statuses.back();
   EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_CORRUPTED], 2);
   EXPECT_EQ(st.states_rejected_by[lcmt_controller_status::REJECT_UNDECODABLE], 2);
@@ -264,7 +264,8 @@ TEST(ControllerServiceTest, CorruptedAndMistypedStatesAreCountedByReason) {
 
 TEST(ControllerServiceTest, StatesFromAnotherChannel) {
   Peer peer;
-  ControllerProcess proc({"--clock", "sim", "--quiet", "--timeout", "20", "--state-channel", "OTHER_STATE"});
+  ControllerProcess proc(
+      {"--clock", "sim", "--quiet", "--timeout", "20", "--state-channel", "OTHER_STATE"});
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
   lcmt_robot_state s = Standing(0);
   std::uint8_t buf[1024];
@@ -295,7 +296,9 @@ TEST(ControllerServiceTest, WithoutTheStaleGuardItKeepsBalancingOnAnOldState) {
     EXPECT_EQ(peer.commands[i].mode, lcmt_joint_command::MODE_BALANCE);
     stale += peer.commands[i].seq == 49;
   }
-  EXPECT_GT(stale, 100);  // 500 Hz for 0.3 s on state 49
+  // 500 Hz for 0.3 s on state 49 (150 on a quiet machine), far past the
+  // 10 ticks of the stale period.
+  EXPECT_GT(stale, 30);
   EXPECT_EQ(proc.Terminate(), 0);
 }
 

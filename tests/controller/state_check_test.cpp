@@ -21,7 +21,8 @@ const RobotModel& Model() {
 
 lcmt_robot_state Standing(std::int64_t seq) {
   lcmt_robot_state s{};
-  const double q[kNq] = {0, 0, 0.85, 1, 0, 0, 0, 0, 0, -0.3, 0.6, -0.3, 0, 0, 0, -0.3, 0.6, -0.3, 0};
+  const double q[kNq] = {0,   0,    0.85, 1, 0, 0,    0,   0,    0, -0.3,
+                         0.6, -0.3, 0,    0, 0, -0.3, 0.6, -0.3, 0};
   for (int i = 0; i < kNq; ++i) s.q[i] = q[i];
   s.seq = seq;
   s.utime = 1000 * seq;

@@ -206,11 +206,11 @@ TEST_F(MbcSimProcess, EveryBadCommandIsRejectedWithItsReason) {
   EXPECT_EQ(s["commands_late"], 0);
   EXPECT_EQ(s["pushes_undecodable"], 1);
   EXPECT_THAT(Stderr(), HasSubstr("push rejected: could not decode"));
-  for (const char* text : {"non-finite torque", "older than the newest command taken",
-                           "a second answer to a state", "answers a state not yet published",
-                           "time stamp is not that of the state", "crc32 does not match",
-                           "beyond the URDF effort limit", "mode is not one of",
-                           "could not decode"}) {
+  for (const char* text :
+       {"non-finite torque", "older than the newest command taken", "a second answer to a state",
+        "answers a state not yet published", "time stamp is not that of the state",
+        "crc32 does not match", "beyond the URDF effort limit", "mode is not one of",
+        "could not decode"}) {
     EXPECT_THAT(Stderr(), HasSubstr(text));
   }
 }

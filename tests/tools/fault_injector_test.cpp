@@ -48,7 +48,9 @@ struct Peer {
   }
   void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
     lcmt_text_status e;
-    if (bus::DecodeExact(r->data, r->data_size, &e) && e.text.rfind("started", 0) == 0) started = true;
+    if (bus::DecodeExact(r->data, r->data_size, &e) && e.text.rfind("started", 0) == 0) {
+      started = true;
+    }
   }
   void Pump(int ms) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
@@ -93,8 +95,12 @@ TEST(FaultInjector, RelaysBothLinksAsTheSpecSays) {
   // What it said it delivered arrived, in order, byte for byte.
   EXPECT_EQ(static_cast<int>(peer.states.size()), j["state"]["delivered"].get<int>());
   EXPECT_EQ(peer.commands.size(), 800u);
-  for (std::size_t i = 1; i < peer.states.size(); ++i) EXPECT_LT(peer.states[i - 1], peer.states[i]);
-  for (std::size_t i = 0; i < peer.commands.size(); ++i) EXPECT_EQ(peer.commands[i], static_cast<int>(i / 2));
+  for (std::size_t i = 1; i < peer.states.size(); ++i) {
+    EXPECT_LT(peer.states[i - 1], peer.states[i]);
+  }
+  for (std::size_t i = 0; i < peer.commands.size(); ++i) {
+    EXPECT_EQ(peer.commands[i], static_cast<int>(i / 2));
+  }
   EXPECT_EQ(peer.intact, static_cast<int>(peer.states.size() + peer.commands.size()));
   // It says what it did.
   EXPECT_NE(injector.output().find("state: 400 in"), std::string::npos) << injector.output();

@@ -4,8 +4,8 @@
 #include "mbc/faults/fault_relay.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <vector>
@@ -28,7 +28,9 @@ std::vector<std::uint8_t> Message(std::int64_t k, double t_s) {
   std::vector<std::uint8_t> m(24, 0xAB);
   const auto u = static_cast<std::uint64_t>(std::llround(t_s * 1e6));
   for (int i = 0; i < 8; ++i) m[8 + i] = static_cast<std::uint8_t>(u >> (56 - 8 * i));
-  for (int i = 0; i < 8; ++i) m[16 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(k) >> (56 - 8 * i));
+  for (int i = 0; i < 8; ++i) {
+    m[16 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(k) >> (56 - 8 * i));
+  }
   return m;
 }
 

@@ -24,9 +24,9 @@ std::string ErrorOf(const std::string& text) {
 }
 
 TEST(FaultSpec, ListForm) {
-  const FaultSpec s =
-      ParseFaultSpec("state.drop=0.1, command.jitter=0-5ms,state.blackout=2.0+0.05,seed=7,"
-                     "command.delay=2ms,state.duplicate=0.01,state.reorder=0.02,command.corrupt=1");
+  const FaultSpec s = ParseFaultSpec(
+      "state.drop=0.1, command.jitter=0-5ms,state.blackout=2.0+0.05,seed=7,"
+      "command.delay=2ms,state.duplicate=0.01,state.reorder=0.02,command.corrupt=1");
   EXPECT_EQ(s.seed, 7u);
   const LinkFaults& st = s.of(Link::kState);
   const LinkFaults& cmd = s.of(Link::kCommand);
@@ -47,7 +47,8 @@ TEST(FaultSpec, ListForm) {
 }
 
 TEST(FaultSpec, UnitsAndRepeatedBlackouts) {
-  const FaultSpec s = ParseFaultSpec("state.blackout=2s+50ms,state.blackout=3+0.1,command.jitter=500us-0.002");
+  const FaultSpec s =
+      ParseFaultSpec("state.blackout=2s+50ms,state.blackout=3+0.1,command.jitter=500us-0.002");
   ASSERT_EQ(s.of(Link::kState).blackouts.size(), 2u);
   EXPECT_DOUBLE_EQ(s.of(Link::kState).blackouts[0].duration_s, 0.05);
   EXPECT_DOUBLE_EQ(s.of(Link::kState).blackouts[1].start_s, 3.0);
@@ -60,7 +61,8 @@ TEST(FaultSpec, UnitsAndRepeatedBlackouts) {
 }
 
 TEST(FaultSpec, CanonicalFormReadsBack) {
-  const FaultSpec s = ParseFaultSpec("seed=3,command.drop=0.1,command.jitter=0-5ms,state.blackout=2+0.05");
+  const FaultSpec s =
+      ParseFaultSpec("seed=3,command.drop=0.1,command.jitter=0-5ms,state.blackout=2+0.05");
   const std::string text = FormatFaultSpec(s);
   EXPECT_EQ(text, "seed=3,state.blackout=2+0.05,command.drop=0.1,command.jitter=0-0.005");
   EXPECT_EQ(FormatFaultSpec(ParseFaultSpec(text)), text);
@@ -73,9 +75,11 @@ TEST(FaultSpec, BadItemsNameTheItemAndTheValue) {
   EXPECT_EQ(ErrorOf("state.drop=1.5"), "state.drop: 1.5: expected a probability in [0, 1]");
   EXPECT_EQ(ErrorOf("state.drop=-0.1"), "state.drop: -0.1: expected a probability in [0, 1]");
   EXPECT_EQ(ErrorOf("state.drop=10%"), "state.drop: 10%: expected a probability in [0, 1]");
-  EXPECT_THAT(ErrorOf("command.jitter=5-1ms"), HasSubstr("command.jitter: 5-1ms: expected MIN-MAX"));
+  EXPECT_THAT(ErrorOf("command.jitter=5-1ms"),
+              HasSubstr("command.jitter: 5-1ms: expected MIN-MAX"));
   EXPECT_THAT(ErrorOf("command.delay=2min"), HasSubstr("command.delay: 2min: expected a duration"));
-  EXPECT_THAT(ErrorOf("state.blackout=2.0"), HasSubstr("state.blackout: 2.0: expected START+LENGTH"));
+  EXPECT_THAT(ErrorOf("state.blackout=2.0"),
+              HasSubstr("state.blackout: 2.0: expected START+LENGTH"));
   EXPECT_THAT(ErrorOf("state.blackout=2.0+0"), HasSubstr("LENGTH > 0"));
   EXPECT_EQ(ErrorOf("seed=-1"), "seed: -1: expected an unsigned integer");
   EXPECT_THAT(ErrorOf("plate.drop=0.1"), HasSubstr("plate.drop: unknown item"));
@@ -104,8 +108,9 @@ TEST(FaultSpec, YamlFile) {
 
   const std::string bad = dir + "faults_bad.yaml";
   std::ofstream(bad) << "seed: 9\nstate:\n  drop: 0.05\n  dorp: 0.1\n";
-  EXPECT_EQ(ErrorOf(bad), bad + ":4: state.dorp: unknown fault 'dorp' (one of drop, duplicate, "
-                                "reorder, corrupt, delay, jitter, blackout)");
+  EXPECT_EQ(ErrorOf(bad), bad +
+                              ":4: state.dorp: unknown fault 'dorp' (one of drop, duplicate, "
+                              "reorder, corrupt, delay, jitter, blackout)");
   std::ofstream(bad) << "seed: 9\ncommand:\n  drop: 2\n";
   EXPECT_EQ(ErrorOf(bad), bad + ":3: command.drop: 2: expected a probability in [0, 1]");
   std::ofstream(bad) << "sead: 9\n";

@@ -72,7 +72,8 @@ RunResult Finish(Subprocess* p, const fs::path& out) {
   return r;
 }
 
-RunResult MbcRun(const std::string& scenario, const fs::path& out, const std::vector<std::string>& extra) {
+RunResult MbcRun(const std::string& scenario, const fs::path& out,
+                 const std::vector<std::string>& extra) {
   Subprocess p(RunArgs(scenario, out, extra));
   return Finish(&p, out);
 }
@@ -92,7 +93,7 @@ struct Command {
 struct Logged {
   std::vector<Command> commands;
   std::vector<lcmt_controller_status> statuses;
-  std::vector<std::pair<double, std::string>> controller_events;  // (log time, text)
+  std::vector<std::pair<double, std::string>> controller_events;     // (log time, text)
   std::vector<std::pair<double, std::string>> controller_events_at;  // (time stamp [s], text)
 };
 
@@ -137,7 +138,8 @@ struct Resumption {
   const Command* last_before = nullptr;
   const Command* first_after = nullptr;
   const Command* first_damping = nullptr;
-  double torque_jump = 0;  ///< largest change of one joint's torque, first_after - last_before [N m]
+  double torque_jump =
+      0;  ///< largest change of one joint's torque, first_after - last_before [N m]
 };
 
 Resumption AroundBlackout(const Logged& log, double start_s, double length_s) {
@@ -146,7 +148,9 @@ Resumption AroundBlackout(const Logged& log, double start_s, double length_s) {
   const auto s1 = static_cast<std::int64_t>(std::llround((start_s + length_s) / kPeriod));
   for (const Command& c : log.commands) {
     if (c.mode == lcmt_joint_command::MODE_BALANCE && c.seq < s0) r.last_before = &c;
-    if (c.mode == lcmt_joint_command::MODE_BALANCE && c.seq >= s1 && r.first_after == nullptr) r.first_after = &c;
+    if (c.mode == lcmt_joint_command::MODE_BALANCE && c.seq >= s1 && r.first_after == nullptr) {
+      r.first_after = &c;
+    }
     // Damping answers the last state it had, the one before the blackout.
     if (c.mode == lcmt_joint_command::MODE_DAMPING && c.seq >= s0 - 1 && c.seq < s1 &&
         r.first_damping == nullptr) {
@@ -170,8 +174,9 @@ class Reliability : public ::testing::Test {
  protected:
   void SetUp() override {
     tmp_.dir = fs::temp_directory_path() /
-               ("mbc_reliability_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                "_" + std::to_string(getpid()));
+               ("mbc_reliability_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(getpid()));
     fs::create_directories(tmp_.dir);
     scenario_ = ShortForwardPush(tmp_.dir);
   }
@@ -195,16 +200,17 @@ TEST_F(Reliability, ForwardPushSurvivesTenPercentCommandLossAndJitter) {
   // Overtaken commands are refused by the simulator, not applied late.
   EXPECT_GT(r.summary["commands_rejected_by"]["out_of_order"].get<int>(), 0);
   EXPECT_EQ(r.summary["faults"]["state"]["dropped"].get<int>(), 0);
-  std::printf("10%% command loss + 0-5 ms jitter: survived, max CoM error %.4f m, %d of %d commands "
-              "dropped, %d refused out of order, %d late, hold expired %d steps\n",
-              r.summary["max_com_error_m"].get<double>(), f["dropped"].get<int>(),
-              f["received"].get<int>(), r.summary["commands_rejected_by"]["out_of_order"].get<int>(),
-              r.summary["commands_late"].get<int>(), r.summary["hold_expired_steps"].get<int>());
+  std::printf(
+      "10%% command loss + 0-5 ms jitter: survived, max CoM error %.4f m, %d of %d commands "
+      "dropped, %d refused out of order, %d late, hold expired %d steps\n",
+      r.summary["max_com_error_m"].get<double>(), f["dropped"].get<int>(), f["received"].get<int>(),
+      r.summary["commands_rejected_by"]["out_of_order"].get<int>(),
+      r.summary["commands_late"].get<int>(), r.summary["hold_expired_steps"].get<int>());
 
   // Without holding a command past its own period (hold time 0) nearly every
   // jittered command is too old on arrival: joint damping only, and it falls.
   const RunResult bare = MbcRun(scenario_, Out("loss_nohold"),
-                          Realtime({"--faults", spec, "--sim-arg=--hold-time=0"}));
+                                Realtime({"--faults", spec, "--sim-arg=--hold-time=0"}));
   EXPECT_EQ(bare.status, 1) << bare.output;
   EXPECT_FALSE(bare.summary["survived"].get<bool>());
   EXPECT_GT(bare.summary["hold_expired_steps"].get<int>(), 500);
@@ -223,7 +229,9 @@ TEST_F(Reliability, StateBlackoutEntersSafeModeAndResumesWithoutATorqueJump) {
   // more often only when the machine stalled the simulator for 20 ms).
   int entries = 0;
   for (const auto& [t, text] : log.controller_events_at) {
-    if (text.find("damping safe mode") != std::string::npos && std::abs(t - start) < 0.0015) ++entries;
+    if (text.find("damping safe mode") != std::string::npos && std::abs(t - start) < 0.0015) {
+      ++entries;
+    }
   }
   EXPECT_EQ(entries, 1);
   EXPECT_TRUE(HasEvent(log, "no fresh state for longer than the stale period: damping safe mode"));
@@ -254,7 +262,7 @@ TEST_F(Reliability, StateBlackoutEntersSafeModeAndResumesWithoutATorqueJump) {
   // Without the stale guard the controller goes on integrating on the last
   // state while the robot sags, and resumes with a jump of several times that.
   const RunResult off = MbcRun(scenario_, Out("blackout_noguard"),
-                         Realtime({"--faults", spec, "--controller-arg=--no-stale-guard"}));
+                               Realtime({"--faults", spec, "--controller-arg=--no-stale-guard"}));
   ASSERT_EQ(off.summary.is_object(), true) << off.output;
   EXPECT_LE(off.summary["safe_mode_entries"].get<int>(), 1);  // only at the end
   const Resumption bad = AroundBlackout(ReadLog(off.dir), start, length);
@@ -273,7 +281,9 @@ pid_t ControllerOf(pid_t parent) {
     std::string line;
     std::getline(stat, line);
     const std::size_t close = line.rfind(')');
-    if (close == std::string::npos || line.substr(1 + line.find('('), close - line.find('(') - 1) != "mbc-controller") continue;
+    if (close == std::string::npos ||
+        line.substr(1 + line.find('('), close - line.find('(') - 1) != "mbc-controller")
+      continue;
     std::istringstream rest(line.substr(close + 2));
     char state = 0;
     pid_t ppid = -1;
@@ -283,10 +293,11 @@ pid_t ControllerOf(pid_t parent) {
   return -1;
 }
 
-/// Starts a realtime run and kill -9s its controller at about sim time
-/// kill_at_s (after the push); returns the finished run.
+/// Starts a realtime run, kill -9s its controller 1.8 s after it appeared
+/// (about 1.7 s of simulation: after the push, the robot still recovering),
+/// and returns the finished run.
 RunResult RunAndKillController(const std::string& scenario, const fs::path& out,
-                         const std::vector<std::string>& extra) {
+                               const std::vector<std::string>& extra) {
   Subprocess p(RunArgs(scenario, out, Realtime(extra)));
   pid_t controller = -1;
   for (int i = 0; i < 400 && controller < 0; ++i) {
@@ -294,8 +305,6 @@ RunResult RunAndKillController(const std::string& scenario, const fs::path& out,
     controller = ControllerOf(p.pid());
   }
   EXPECT_GT(controller, 0) << "no mbc-controller under the launcher";
-  // The controller starts, then the simulator: 1.5 s later the push is over
-  // and the robot is still recovering from it.
   std::this_thread::sleep_for(std::chrono::milliseconds(1800));
   if (controller > 0) kill(controller, SIGKILL);
   return Finish(&p, out);
@@ -306,8 +315,9 @@ TEST_F(Reliability, KilledControllerRestartedAtOnceResumesAndTheRunSurvives) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["survived"].get<bool>());
   ASSERT_EQ(r.summary["controller_restarts"].size(), 1u) << r.summary.dump(2);
-  EXPECT_NE(r.summary["controller_restarts"][0]["reason"].get<std::string>().find("killed by signal 9"),
-            std::string::npos);
+  EXPECT_NE(
+      r.summary["controller_restarts"][0]["reason"].get<std::string>().find("killed by signal 9"),
+      std::string::npos);
   // Usually 7 to 9 ms from the kill to the new controller's first command;
   // a start-up delayed by the machine stays well below what the robot
   // survives (about 160 ms, ARestartAfter50ms...).
@@ -319,19 +329,19 @@ TEST_F(Reliability, KilledControllerRestartedAtOnceResumesAndTheRunSurvives) {
   int started = 0;
   for (const auto& [t, text] : log.controller_events) started += text.rfind("started", 0) == 0;
   EXPECT_EQ(started, 2);
-  std::printf("kill -9 and restart: command gap %.1f ms, survived, max CoM error %.4f m\n", gap * 1e3,
-              r.summary["max_com_error_m"].get<double>());
+  std::printf("kill -9 and restart: command gap %.1f ms, survived, max CoM error %.4f m\n",
+              gap * 1e3, r.summary["max_com_error_m"].get<double>());
 }
 
 TEST_F(Reliability, ARestartAfter50msStillSurvivesOneAfter300msFalls) {
   const RunResult slow = RunAndKillController(scenario_, Out("restart50"),
-                                        {"--restart-controller", "--restart-delay", "0.045"});
+                                              {"--restart-controller", "--restart-delay", "0.045"});
   ASSERT_EQ(slow.status, 0) << slow.output;
   EXPECT_TRUE(slow.summary["survived"].get<bool>());
   const double gap = slow.summary["max_command_gap_s"].get<double>();
   EXPECT_GE(gap, 0.045);  // 53 to 76 ms here
   const RunResult late = RunAndKillController(scenario_, Out("restart300"),
-                                        {"--restart-controller", "--restart-delay", "0.3"});
+                                              {"--restart-controller", "--restart-delay", "0.3"});
   EXPECT_EQ(late.status, 1) << late.output;
   EXPECT_FALSE(late.summary["survived"].get<bool>());
   std::printf("restart gap %.1f ms: survived; %.1f ms: fell (%s)\n", gap * 1e3,
@@ -346,16 +356,19 @@ TEST_F(Reliability, KilledControllerWithoutRestartStopsTheRunAndSaysWhich) {
             std::string::npos)
       << r.output;
   EXPECT_FALSE(r.summary["survived"].get<bool>());
-  EXPECT_NE(r.summary["fall_reason"].get<std::string>().find("mbc-controller was killed by signal 9"),
-            std::string::npos);
+  EXPECT_NE(
+      r.summary["fall_reason"].get<std::string>().find("mbc-controller was killed by signal 9"),
+      std::string::npos);
   // The simulator was stopped by the launcher, not left running.
-  const nlohmann::json sim = nlohmann::json::parse(std::ifstream(r.dir / "sim_summary.json"), nullptr, false);
+  const nlohmann::json sim =
+      nlohmann::json::parse(std::ifstream(r.dir / "sim_summary.json"), nullptr, false);
   EXPECT_EQ(sim["exit_reason"], "signal");
 }
 
 TEST_F(Reliability, CorruptedMessagesAreRefusedAndCounted) {
-  const RunResult r = MbcRun(scenario_, Out("corrupt"),
-                       Realtime({"--faults", "state.corrupt=0.02,command.corrupt=0.02,seed=3"}));
+  const RunResult r =
+      MbcRun(scenario_, Out("corrupt"),
+             Realtime({"--faults", "state.corrupt=0.02,command.corrupt=0.02,seed=3"}));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["survived"].get<bool>());
   const nlohmann::json& f = r.summary["faults"];
@@ -375,14 +388,15 @@ TEST_F(Reliability, CorruptedMessagesAreRefusedAndCounted) {
   const int commands_refused = c["corrupted"].get<int>() + c["undecodable"].get<int>();
   EXPECT_LE(commands_refused, commands_corrupted);
   EXPECT_GE(commands_refused, commands_corrupted - 5);
-  std::printf("corruption: %d states and %d commands changed, %d and %d refused\n", states_corrupted,
-              commands_corrupted, states_refused, commands_refused);
+  std::printf("corruption: %d states and %d commands changed, %d and %d refused\n",
+              states_corrupted, commands_corrupted, states_refused, commands_refused);
 }
 
 TEST_F(Reliability, DuplicatesAndDelayInLockstepChangeNothing) {
   const RunResult clean = MbcRun(scenario_, Out("clean"), {});
-  const RunResult dup = MbcRun(scenario_, Out("dup"),
-                         {"--faults", "state.duplicate=0.2,command.duplicate=0.2,command.delay=200us"});
+  const RunResult dup =
+      MbcRun(scenario_, Out("dup"),
+             {"--faults", "state.duplicate=0.2,command.duplicate=0.2,command.delay=200us"});
   ASSERT_EQ(clean.status, 0) << clean.output;
   ASSERT_EQ(dup.status, 0) << dup.output;
   EXPECT_GT(dup.summary["faults"]["state"]["duplicated"].get<int>(), 400);
@@ -395,7 +409,8 @@ TEST_F(Reliability, DuplicatesAndDelayInLockstepChangeNothing) {
   EXPECT_LE(refused, dup.summary["faults"]["state"]["duplicated"].get<int>());
   EXPECT_GE(dup.summary["commands_rejected_by"]["repeated"].get<int>(),
             dup.summary["faults"]["command"]["duplicated"].get<int>());
-  for (const char* key : {"max_com_error_m", "final_com_error_m", "min_cop_margin_m", "max_foot_slip_m"}) {
+  for (const char* key :
+       {"max_com_error_m", "final_com_error_m", "min_cop_margin_m", "max_foot_slip_m"}) {
     EXPECT_EQ(dup.summary[key], clean.summary[key]) << key;
   }
 }

@@ -33,10 +33,12 @@ Command AddFaultsCommand(CLI::App* parent) {
   app->add_option("--command-out", opt->injector.out_channel[1],
                   "Channel to hand the commands on to")
       ->capture_default_str();
-  app->add_option("--duration", opt->injector.duration_s, "Stop after this long; 0 = until Ctrl-C [s]")
+  app->add_option("--duration", opt->injector.duration_s,
+                  "Stop after this long; 0 = until Ctrl-C [s]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app->add_option("--summary", opt->injector.summary_path, "At exit, write the counters here (JSON)");
+  app->add_option("--summary", opt->injector.summary_path,
+                  "At exit, write the counters here (JSON)");
   app->add_flag("--quiet", opt->injector.quiet, "Only the counters at the end");
   AddBusOptions(app, &opt->bus);
   return {app, [opt]() {

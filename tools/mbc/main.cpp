@@ -123,8 +123,9 @@ int main(int argc, char** argv) {
                   "Run every process of the run SCHED_FIFO at this priority (needs root or an "
                   "rtprio limit; says so when refused)")
       ->check(CLI::Range(0, 99));
-  run->add_option("--controller-arg", run_opt.controller_args,
-                  "Extra argument for mbc-controller (repeatable; --controller-arg=--no-stale-guard)");
+  run->add_option(
+      "--controller-arg", run_opt.controller_args,
+      "Extra argument for mbc-controller (repeatable; --controller-arg=--no-stale-guard)");
   run->add_option("--sim-arg", run_opt.sim_args,
                   "Extra argument for mbc-sim (repeatable; --sim-arg=--hold-time=1)");
   run->add_flag("--print-commands", run_opt.print_commands_only,

@@ -49,10 +49,14 @@ enum EventCode : std::int32_t {
 /// What an I/O-thread rejection means, for events.
 const char* RejectionText(StateRejection r) {
   switch (r) {
-    case StateRejection::kUndecodable: return "state rejected: does not decode (wrong type or size)";
-    case StateRejection::kCorrupted: return "state rejected: crc32 does not match (corrupted on the way)";
-    case StateRejection::kOtherRun: return "state rejected: from another run";
-    default: return "state rejected";
+    case StateRejection::kUndecodable:
+      return "state rejected: does not decode (wrong type or size)";
+    case StateRejection::kCorrupted:
+      return "state rejected: crc32 does not match (corrupted on the way)";
+    case StateRejection::kOtherRun:
+      return "state rejected: from another run";
+    default:
+      return "state rejected";
   }
 }
 
@@ -159,7 +163,8 @@ void ControllerService::ReportRejections() {
     rejections_reported_[i] = n;
     if (seen != 0 && n / 1000 == seen / 1000) continue;
     const auto r = static_cast<StateRejection>(i);
-    const char* text = last_rejection_reason_[i] != nullptr ? last_rejection_reason_[i] : RejectionText(r);
+    const char* text =
+        last_rejection_reason_[i] != nullptr ? last_rejection_reason_[i] : RejectionText(r);
     char line[160];
     std::snprintf(line, sizeof(line), "%s%s (%lld %s so far)",
                   last_rejection_reason_[i] != nullptr ? "state rejected: " : "", text,
@@ -415,22 +420,20 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
 std::string ControllerService::SummaryJson() const {
   char hash[20];
   std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(command_hash_));
+  std::string by;
+  for (int i = 0; i < kNumStateRejections; ++i) {
+    by += std::string(i == 0 ? "" : ", ") + "\"" + name(static_cast<StateRejection>(i)) +
+          "\": " + std::to_string(counters_.rejected_by[i].load());
+  }
   std::ostringstream os;
   os << "{\"states_received\": " << counters_.states_received
      << ", \"states_rejected\": " << counters_.states_rejected
+     << ", \"states_rejected_by\": {" << by << "}"
      << ", \"decode_errors\": " << counters_.decode_errors
      << ", \"commands_sent\": " << counters_.commands_sent
      << ", \"deadline_misses\": " << counters_.deadline_misses
      << ", \"safe_mode_entries\": " << counters_.safe_mode_entries
      << ", \"torques_sanitized\": " << counters_.torques_sanitized
-     << ", \"states_rejected_by\": {" << [this] {
-          std::string out;
-          for (int i = 0; i < kNumStateRejections; ++i) {
-            out += std::string(i == 0 ? "" : ", ") + "\"" + name(static_cast<StateRejection>(i)) +
-                   "\": " + std::to_string(counters_.rejected_by[i].load());
-          }
-          return out;
-        }() << "}"
      << ", \"solver_fallbacks\": " << ws_.solver_fallbacks
      << ", \"ticks\": " << stats_.count()
      << ", \"tick_us\": {\"p50\": " << stats_.Quantile(0.5) << ", \"p99\": " << stats_.Quantile(0.99)

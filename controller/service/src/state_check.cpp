@@ -6,12 +6,18 @@ namespace mbc {
 
 const char* name(StateRejection r) {
   switch (r) {
-    case StateRejection::kUndecodable: return "undecodable";
-    case StateRejection::kCorrupted: return "corrupted";
-    case StateRejection::kOtherRun: return "other_run";
-    case StateRejection::kOutOfOrder: return "out_of_order";
-    case StateRejection::kBadTime: return "bad_time";
-    case StateRejection::kInvalid: return "invalid";
+    case StateRejection::kUndecodable:
+      return "undecodable";
+    case StateRejection::kCorrupted:
+      return "corrupted";
+    case StateRejection::kOtherRun:
+      return "other_run";
+    case StateRejection::kOutOfOrder:
+      return "out_of_order";
+    case StateRejection::kBadTime:
+      return "bad_time";
+    case StateRejection::kInvalid:
+      return "invalid";
   }
   return "unknown";
 }
@@ -35,16 +41,22 @@ bool StateAcceptor::Accept(const lcmt_robot_state& s, BalanceInput* input, State
     *reason = text;
     return false;
   };
-  if (run_id_ != 0 && s.run_id != run_id_) return reject(StateRejection::kOtherRun, "state from another run");
+  if (run_id_ != 0 && s.run_id != run_id_) {
+    return reject(StateRejection::kOtherRun, "state from another run");
+  }
   if (s.seq < 0 || s.seq <= last_seq_) {
     return reject(StateRejection::kOutOfOrder, "state out of order or repeated");
   }
   if (s.utime < 0) return reject(StateRejection::kBadTime, "state time stamp negative");
   if (have_state()) {
-    if (s.utime <= last_utime_) return reject(StateRejection::kBadTime, "state time stamp not increasing");
+    if (s.utime <= last_utime_) {
+      return reject(StateRejection::kBadTime, "state time stamp not increasing");
+    }
     const std::int64_t dt = s.utime - last_utime_;
     const std::int64_t dseq = s.seq - last_seq_;
-    if (dt > kMaxTimeGap_us) return reject(StateRejection::kBadTime, "state time stamp jumps ahead");
+    if (dt > kMaxTimeGap_us) {
+      return reject(StateRejection::kBadTime, "state time stamp jumps ahead");
+    }
     // Compared as doubles: a forged seq near INT64_MAX must not overflow.
     const double per_step = static_cast<double>(dt) / static_cast<double>(dseq);
     if (per_step < kMinStep_us || per_step > kMaxStep_us) {
@@ -82,7 +94,8 @@ bool StateAcceptor::Accept(const lcmt_robot_state& s, BalanceInput* input, State
       return reject(StateRejection::kInvalid, "state contact flag neither 0 nor 1");
     }
   }
-  const double qn = std::sqrt(s.q[3] * s.q[3] + s.q[4] * s.q[4] + s.q[5] * s.q[5] + s.q[6] * s.q[6]);
+  const double qn =
+      std::sqrt(s.q[3] * s.q[3] + s.q[4] * s.q[4] + s.q[5] * s.q[5] + s.q[6] * s.q[6]);
   if (qn < 0.9 || qn > 1.1) return reject(StateRejection::kInvalid, "state quaternion not unit");
   for (int i = 0; i < kNq; ++i) input->q(i) = s.q[i];
   for (int i = 0; i < kNv; ++i) input->v(i) = s.v[i];

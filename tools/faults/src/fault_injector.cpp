@@ -73,10 +73,10 @@ nlohmann::json CountersJson(const FaultRelay& relay) {
   nlohmann::json j = {{"spec", FormatFaultSpec(relay.spec())}, {"seed", relay.spec().seed}};
   for (Link l : kLinks) {
     const LinkCounters& c = relay.counters(l);
-    j[LinkName(l)] = {{"received", c.received},       {"delivered", c.delivered},
-                      {"dropped", c.dropped},         {"blacked_out", c.blacked_out},
-                      {"corrupted", c.corrupted},     {"duplicated", c.duplicated},
-                      {"reordered", c.reordered},     {"max_latency_s", c.max_latency_s}};
+    j[LinkName(l)] = {{"received", c.received},   {"delivered", c.delivered},
+                      {"dropped", c.dropped},     {"blacked_out", c.blacked_out},
+                      {"corrupted", c.corrupted}, {"duplicated", c.duplicated},
+                      {"reordered", c.reordered}, {"max_latency_s", c.max_latency_s}};
   }
   return j;
 }
@@ -93,7 +93,8 @@ int RunFaultInjector(const InjectorOptions& opt, const std::atomic<bool>* stop) 
     intake[index(l)] = Intake{&relay, l};
     // Unbounded: the loop below handles promptly, and a stall must not drop
     // messages the spec did not ask to drop.
-    lcm.subscribe(opt.in_channel[index(l)], &Intake::Handle, &intake[index(l)])->setQueueCapacity(0);
+    lcm.subscribe(opt.in_channel[index(l)], &Intake::Handle, &intake[index(l)])
+        ->setQueueCapacity(0);
   }
   const std::string spec = FormatFaultSpec(opt.spec);
   Announce(&lcm, lcmt_text_status::LEVEL_INFO, 1, "started: " + spec);

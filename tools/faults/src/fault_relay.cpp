@@ -7,7 +7,15 @@
 namespace mbc::faults {
 namespace {
 
-enum Decision : int { kDrop = 1, kCorrupt, kCorruptAt, kCorruptBits, kJitter, kDuplicate, kReorder };
+enum Decision : int {
+  kDrop = 1,
+  kCorrupt,
+  kCorruptAt,
+  kCorruptBits,
+  kJitter,
+  kDuplicate,
+  kReorder
+};
 
 std::uint64_t Mix(std::uint64_t x) {
   // SplitMix64's finalizer.
@@ -75,10 +83,11 @@ void FaultRelay::Offer(Link l, const std::uint8_t* data, std::size_t size, doubl
   p.link = l;
   p.bytes.assign(data, data + size);
   if (f.corrupt > 0 && size > 0 && Uniform(l, k, kCorrupt) < f.corrupt) {
-    const auto at = std::min(size - 1, static_cast<std::size_t>(Uniform(l, k, kCorruptAt) *
-                                                                static_cast<double>(size)));
+    const auto at = std::min(
+        size - 1, static_cast<std::size_t>(Uniform(l, k, kCorruptAt) * static_cast<double>(size)));
     // A non-zero XOR mask, so the byte really changes.
-    p.bytes[at] ^= static_cast<std::uint8_t>(1 + static_cast<int>(Uniform(l, k, kCorruptBits) * 255));
+    p.bytes[at] ^=
+        static_cast<std::uint8_t>(1 + static_cast<int>(Uniform(l, k, kCorruptBits) * 255));
     ++c.corrupted;
   }
   const double latency =

@@ -52,7 +52,8 @@ bool DurationPair(const std::string& text, char sep, bool share_unit, double* a,
   const std::size_t at = text.find(sep, 1);
   if (at == std::string::npos) return false;
   double x = 0, ux = 0, y = 0, uy = 0;
-  if (!NumberWithUnit(text.substr(0, at), &x, &ux) || !NumberWithUnit(text.substr(at + 1), &y, &uy)) {
+  if (!NumberWithUnit(text.substr(0, at), &x, &ux) ||
+      !NumberWithUnit(text.substr(at + 1), &y, &uy)) {
     return false;
   }
   if (uy == 0) uy = 1;
@@ -125,7 +126,8 @@ void SetItem(const Origin& o, const std::string& key, const std::string& value, 
     TimeWindow w;
     if (!DurationPair(value, '+', false, &w.start_s, &w.duration_s) || !(w.start_s >= 0) ||
         !(w.duration_s > 0)) {
-      o.Fail(key, value, "expected START+LENGTH of simulation time with LENGTH > 0 (e.g. 2.0+50ms)");
+      o.Fail(key, value,
+             "expected START+LENGTH of simulation time with LENGTH > 0 (e.g. 2.0+50ms)");
     }
     f.blackouts.push_back(w);
   } else {
@@ -175,12 +177,15 @@ FaultSpec ParseYaml(const std::string& path) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& value = kv.second;
     if (key == "seed") {
-      if (!value.IsScalar()) Origin{Location(path, value)}.Fail(key, "", "expected an unsigned integer");
+      if (!value.IsScalar()) {
+        Origin{Location(path, value)}.Fail(key, "", "expected an unsigned integer");
+      }
       SetItem(Origin{Location(path, value)}, key, value.Scalar(), &spec);
       continue;
     }
     if (key != "state" && key != "command") {
-      Origin{Location(path, kv.first)}.Fail(key, "", "unknown key (expected seed, state or command)");
+      Origin{Location(path, kv.first)}.Fail(key, "",
+                                            "unknown key (expected seed, state or command)");
     }
     if (!value.IsMap()) Origin{Location(path, value)}.Fail(key, "", "expected a mapping of faults");
     for (const auto& f : value) {
@@ -238,7 +243,9 @@ std::string FormatFaultSpec(const FaultSpec& spec) {
     if (f.reorder > 0) out += p + "reorder=" + Number(f.reorder);
     if (f.corrupt > 0) out += p + "corrupt=" + Number(f.corrupt);
     if (f.delay_s > 0) out += p + "delay=" + Number(f.delay_s);
-    if (f.jitter_max_s > 0) out += p + "jitter=" + Number(f.jitter_min_s) + "-" + Number(f.jitter_max_s);
+    if (f.jitter_max_s > 0) {
+      out += p + "jitter=" + Number(f.jitter_min_s) + "-" + Number(f.jitter_max_s);
+    }
     for (const TimeWindow& w : f.blackouts) {
       out += p + "blackout=" + Number(w.start_s) + "+" + Number(w.duration_s);
     }

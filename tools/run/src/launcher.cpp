@@ -120,8 +120,10 @@ struct Child {
     // What the exit statuses of our processes mean (docs/running.md).
     const char* why = nullptr;
     if (code == 2) why = "configuration or start-up error";
-    if (code == 3) why = name == "mbc-sim" ? "the controller was silent past --command-timeout"
-                                           : "no state past its --timeout";
+    if (code == 3) {
+      why = name == "mbc-sim" ? "the controller was silent past --command-timeout"
+                              : "no state past its --timeout";
+    }
     if (code == 4 && name == "mbc-sim") why = "the integration failed";
     return why == nullptr ? out : out + ": " + why;
   }
@@ -184,7 +186,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     try {
       const faults::FaultSpec spec = faults::ParseFaultSpec(opt.faults);
       faults_spec = faults::FormatFaultSpec(spec);
-      const bool reorders = spec.of(faults::Link::kState).reorder > 0 || spec.of(faults::Link::kCommand).reorder > 0;
+      const bool reorders =
+          spec.of(faults::Link::kState).reorder > 0 || spec.of(faults::Link::kCommand).reorder > 0;
       if ((spec.loses() || reorders) && !realtime) {
         std::fprintf(stderr,
                      "mbc run: --faults %s: drop, corrupt, blackout and reorder need the realtime "
@@ -229,8 +232,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   }
   std::vector<std::string> faults_cmd;
   if (!faults_spec.empty()) {
-    faults_cmd = {self, "faults", faults_spec, "--quiet", "--lcm-url", url, "--summary",
-                  faults_summary_path};
+    faults_cmd = {self,        "faults", faults_spec, "--quiet",
+                  "--lcm-url", url,      "--summary", faults_summary_path};
     if (opt.bus == "host") faults_cmd.insert(faults_cmd.begin() + 2, {"--bus", "host"});
   }
   std::vector<std::string> controller_cmd = {
@@ -249,7 +252,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     controller_cmd.insert(controller_cmd.end(), {"--state-channel", bus::kFaultedStateChannel});
     sim_cmd.insert(sim_cmd.end(), {"--command-channel", bus::kFaultedCommandChannel});
   }
-  controller_cmd.insert(controller_cmd.end(), opt.controller_args.begin(), opt.controller_args.end());
+  controller_cmd.insert(controller_cmd.end(), opt.controller_args.begin(),
+                        opt.controller_args.end());
   sim_cmd.insert(sim_cmd.end(), opt.sim_args.begin(), opt.sim_args.end());
 
   const std::string bus_name = std::string("mbc-") + id_hex;
@@ -282,7 +286,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n  %s\n", out.c_str(),
                CommandLine(logger_cmd).c_str());
   if (!faults_cmd.empty()) std::fprintf(stderr, "  %s\n", CommandLine(faults_cmd).c_str());
-  std::fprintf(stderr, "  %s\n  %s\n", CommandLine(controller_cmd).c_str(), CommandLine(sim_cmd).c_str());
+  std::fprintf(stderr, "  %s\n  %s\n", CommandLine(controller_cmd).c_str(),
+               CommandLine(sim_cmd).c_str());
 
   lcm::LCM lcm(url);
   if (!lcm.good()) {
@@ -306,10 +311,13 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
       controller.rt_priority = sim.rt_priority = injector.rt_priority = logger.rt_priority =
           opt.rt_priority;
-      std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n", opt.rt_priority);
+      std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n",
+                   opt.rt_priority);
     } else {
-      std::fprintf(stderr, "mbc run: --rt-priority %d refused (%s; needs root or an rtprio limit): running "
-                   "SCHED_OTHER\n", opt.rt_priority, std::strerror(errno));
+      std::fprintf(stderr,
+                   "mbc run: --rt-priority %d refused (%s; needs root or an rtprio limit): running "
+                   "SCHED_OTHER\n",
+                   opt.rt_priority, std::strerror(errno));
     }
   }
   std::vector<std::pair<std::string, double>> restarts;
@@ -323,7 +331,9 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   pump(0.3);
   if (failure.empty() && logger.Poll()) failure = logger.Describe() + " at start (see logger.log)";
   if (failure.empty() && !faults_cmd.empty()) {
-    if (!injector.Start(faults_cmd, (out / "faults.log").string())) failure = "cannot start mbc faults";
+    if (!injector.Start(faults_cmd, (out / "faults.log").string())) {
+      failure = "cannot start mbc faults";
+    }
     const auto faults_end = Clock::now() + std::chrono::seconds(10);
     while (failure.empty() && !heard.faults_started && Clock::now() < faults_end) {
       lcm.handleTimeout(10);

@@ -197,8 +197,9 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"real_time_factor", facts.wall_time_s > 0 ? sim_time / facts.wall_time_s : 0.0},
       // Ticks as the controller counted them (the log may have missed some).
       // With restarts, the last controller counted only its own.
-      {"ticks", facts.controller_restarts.empty() ? facts.controller_summary.value("commands_sent", commands)
-                                                  : commands},
+      {"ticks", facts.controller_restarts.empty()
+                    ? facts.controller_summary.value("commands_sent", commands)
+                    : commands},
       {"max_com_error_m", max_err},
       {"initial_com_m", initial_com},
       {"final_com_error_m", final_err},
@@ -214,11 +215,13 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"command_stream_hash", facts.controller_summary.value("command_stream_hash", std::string())},
       {"commands_late", facts.sim_summary.value("commands_late", 0)},
       {"commands_rejected", facts.sim_summary.value("commands_rejected", 0)},
-      {"commands_rejected_by", facts.sim_summary.value("commands_rejected_by", nlohmann::json::object())},
+      {"commands_rejected_by",
+       facts.sim_summary.value("commands_rejected_by", nlohmann::json::object())},
       {"hold_expired_steps", facts.sim_summary.value("hold_expired_steps", 0)},
       {"solver_fallbacks", solver_fallbacks},
       {"states_rejected", states_rejected},
-      {"states_rejected_by", facts.controller_summary.value("states_rejected_by", nlohmann::json::object())},
+      {"states_rejected_by",
+       facts.controller_summary.value("states_rejected_by", nlohmann::json::object())},
       {"safe_mode_entries", facts.controller_summary.value("safe_mode_entries", 0)},
       {"max_command_gap_s", static_cast<double>(max_command_gap_us) * 1e-6},
       {"min_trunk_height_ratio", min_trunk_ratio > 1e8 ? 1.0 : min_trunk_ratio},
@@ -230,7 +233,9 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   if (!facts.faults_summary.empty()) out["faults"] = facts.faults_summary;
   if (!facts.controller_restarts.empty()) {
     nlohmann::json r = nlohmann::json::array();
-    for (const auto& [why, t] : facts.controller_restarts) r.push_back({{"reason", why}, {"sim_time_s", t}});
+    for (const auto& [why, t] : facts.controller_restarts) {
+      r.push_back({{"reason", why}, {"sim_time_s", t}});
+    }
     out["controller_restarts"] = r;
   }
   return out;

@@ -34,7 +34,8 @@ struct ControllerServiceOptions {
   bool realtime = false;                  ///< ask for SCHED_FIFO and mlockall
   int cpu = -1;                           ///< pin the control thread to this CPU; -1 = no
   bool quiet = false;                     ///< no progress lines on stderr
-  std::string state_channel = "MBC_STATE";  ///< where the states come (MBC_STATE_FAULTED behind `mbc faults`)
+  /// Where the states come from (MBC_STATE_FAULTED behind `mbc faults`).
+  std::string state_channel = "MBC_STATE";
   /// Wall clock: no fresh state for longer than the stale period enters the
   /// damping safe mode, and leaving it restarts Eq. (17)'s integrator from
   /// the measured state. Off (tests only): every tick runs the balance

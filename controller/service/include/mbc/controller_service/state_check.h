@@ -30,10 +30,10 @@ const char* name(StateRejection r);
 struct StateLimits {
   JointVector q_min = JointVector::Zero();  ///< URDF lower limits - kJointMargin_rad [rad]
   JointVector q_max = JointVector::Zero();  ///< URDF upper limits + kJointMargin_rad [rad]
-  double max_joint_rate = 100;      ///< |theta_dot| [rad/s]
-  double max_base_position = 1000;  ///< |p| per axis [m]
-  double max_base_speed = 100;      ///< |v| per axis [m/s]
-  double max_base_rate = 100;       ///< |omega| per axis [rad/s]
+  double max_joint_rate = 100;              ///< |theta_dot| [rad/s]
+  double max_base_position = 1000;          ///< |p| per axis [m]
+  double max_base_speed = 100;              ///< |v| per axis [m/s]
+  double max_base_rate = 100;               ///< |omega| per axis [rad/s]
 
   static constexpr double kJointMargin_rad = 1.0;
   static StateLimits FromModel(const RobotModel& model);

@@ -20,7 +20,7 @@ struct RunFacts {
   std::vector<std::pair<double, double>> pushes;  ///< (start, end) of each push [s]
   nlohmann::json sim_summary = nlohmann::json::object();  ///< mbc-sim's --summary file
   nlohmann::json controller_summary = nlohmann::json::object();  ///< mbc-controller's --summary file
-  nlohmann::json faults_summary = nlohmann::json::object();  ///< mbc faults' --summary file
+  nlohmann::json faults_summary = nlohmann::json::object();      ///< mbc faults' --summary file
   std::string process_failure;       ///< set when a process died: the reason
   /// Each restart of the controller: why it died and the simulation time then.
   std::vector<std::pair<std::string, double>> controller_restarts;
