@@ -3,7 +3,7 @@
 objective (docs/results.md, "Tuning").
 
 Each candidate parameter file is config/controller.yaml with some keys
-replaced; each evaluation is `mbc envelope` over the objective's directions
+replaced (config/controller-paper.yaml is evaluated too, for reference); each evaluation is `mbc envelope` over the objective's directions
 (lockstep runs, so the search is reproducible: same start, same steps, same
 numbers). The objective is the smallest ratio impulse / target over the
 stances: forward in double support (target 20 N s) and leftward on the left
@@ -29,14 +29,13 @@ OBJECTIVES = [
     ("lateral-push-single-support.yaml", 90.0, 12.0),
 ]
 
-# Each knob: a YAML key path, the values tried, and the paper's value first.
+# Each knob: a YAML key path and the values tried, the shipped value first.
+# The horizontal CoM gains are not searched here: they were chosen so that a
+# push's CoM error settles below 1 cm within 3 s (docs/controller.md).
 KNOBS = [
-    ("momentum.gamma11", ["[40, 40, 20]", "[20, 20, 20]", "[60, 60, 20]"]),
-    ("momentum.gamma12", ["[8, 8, 3]", "[20, 20, 3]", "[40, 40, 3]"]),
-    ("momentum.gamma21", ["[20, 20, 20]", "[5, 5, 5]", "[40, 40, 40]"]),
     ("strategy", ["0.0", "0.25", "0.5"]),
+    ("momentum.gamma21", ["[20, 20, 20]", "[10, 10, 10]", "[40, 40, 40]"]),
     ("joint_accelerations.w", ["0.97", "0.9", "0.99"]),
-    ("joint_accelerations.posture_kp", ["100", "30", "300"]),
 ]
 
 
@@ -60,14 +59,15 @@ def params_text(settings):
     return "\n".join(out) + "\n"
 
 
-def evaluate(settings, out_dir, tolerance, cache):
-    key = json.dumps(settings, sort_keys=True)
+def evaluate(settings, out_dir, tolerance, cache, params=None):
+    key = json.dumps(settings, sort_keys=True) + (params or "")
     if key in cache:
         return cache[key]
     tag = f"eval_{len(cache)}"
-    params = os.path.join(out_dir, tag + ".yaml")
-    with open(params, "w") as f:
-        f.write(params_text(settings))
+    if params is None:
+        params = os.path.join(out_dir, tag + ".yaml")
+        with open(params, "w") as f:
+            f.write(params_text(settings))
     ratios, impulses = [], []
     for scenario, angle, target in OBJECTIVES:
         env_dir = os.path.join(out_dir, tag, scenario.replace(".yaml", ""))
@@ -81,7 +81,7 @@ def evaluate(settings, out_dir, tolerance, cache):
         d = min(env["directions"], key=lambda x: abs(x["angle_deg"] - angle))
         impulses.append(d["impulse_ns"])
         ratios.append(d["impulse_ns"] / target)
-    result = {"settings": settings, "impulses_ns": impulses, "objective": min(ratios), "tag": tag}
+    result = {"settings": settings, "params": params, "impulses_ns": impulses, "objective": min(ratios), "tag": tag}
     cache[key] = result
     print(f"tune: {tag} {settings} -> forward {impulses[0]:.2f} N s, lateral single {impulses[1]:.2f} N s,"
           f" objective {min(ratios):.3f}", file=sys.stderr, flush=True)
@@ -99,8 +99,10 @@ def main():
         return 2
     os.makedirs(args.out, exist_ok=True)
     cache = {}
+    paper = evaluate({}, args.out, args.tolerance, cache,
+                     params=os.path.join(ROOT, "config", "controller-paper.yaml"))
     best = evaluate({}, args.out, args.tolerance, cache)
-    paper = best
+    shipped = best
     for _ in range(args.rounds):
         for path, values in KNOBS:
             for v in values[1:] + values[:1]:
@@ -109,11 +111,11 @@ def main():
                 r = evaluate(cand, args.out, args.tolerance, cache)
                 if r["objective"] > best["objective"] + 1e-12:
                     best = r
-    report = {"paper": paper, "best": best, "evaluations": list(cache.values()),
+    report = {"paper": paper, "shipped": shipped, "best": best, "evaluations": list(cache.values()),
               "objectives": OBJECTIVES, "tolerance_ns": args.tolerance}
     with open(os.path.join(args.out, "tuning.json"), "w") as f:
         json.dump(report, f, indent=2)
-    print(json.dumps({"paper": paper["impulses_ns"], "best": best["impulses_ns"],
+    print(json.dumps({"paper": paper["impulses_ns"], "shipped": shipped["impulses_ns"], "best": best["impulses_ns"],
                       "best_settings": best["settings"]}))
     return 0
 
