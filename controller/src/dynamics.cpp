@@ -1,5 +1,6 @@
 #include "mbc/controller/dynamics.h"
 
+#include <cmath>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -13,40 +14,86 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& r) {
   return S;
 }
 
+using Eigen::Vector3d;
+
+// The hot loops below keep every spatial vector as its two 3-vector halves
+// (angular, linear), reading and writing each half as a whole. A 6-vector
+// written half by half and then read whole (or the reverse) costs a
+// store-forwarding stall per access on x86, which took about a third of the
+// time spent here. Each half sees the same floating-point operations in the
+// same order as the 6-vector formulas of spatial.h, so the numbers are the
+// same to the bit.
+
 /// Ground motion vector of the base for a v-layout base velocity (v_Bo, w):
 /// (w, v_Bo + p_WB x w). The base rows of v are the velocity of the base
 /// origin, not the velocity of the body point at the world origin.
-Vector6d BaseMotion(const Eigen::Vector3d& p_WB, const Eigen::Vector3d& lin,
-                    const Eigen::Vector3d& ang) {
-  Vector6d M;
-  M.head<3>() = ang;
-  M.tail<3>() = lin + p_WB.cross(ang);
-  return M;
+template <typename Lin, typename Ang>
+void SetBaseMotion(const Vector3d& p_WB, const Lin& lin, const Ang& ang, Vector6d* M) {
+  M->head<3>() = ang;
+  M->tail<3>() = lin + p_WB.cross(ang);
 }
 
 /// The base rows of S_base^T F for a ground force F: (force, torque about the
 /// base origin), the layout of v's first 6.
-void BaseGeneralizedForce(const Eigen::Vector3d& p_WB, const Vector6d& F,
-                          Eigen::Ref<Vector6d> out) {
-  out.head<3>() = F.tail<3>();
-  out.tail<3>() = F.head<3>() - p_WB.cross(F.tail<3>());
+template <typename Force, typename Out>
+void BaseGeneralizedForce(const Vector3d& p_WB, const Force& F, Out&& out) {
+  out.template head<3>() = F.template tail<3>();
+  out.template tail<3>() = F.template head<3>() - p_WB.cross(F.template tail<3>());
 }
 
 /// Shifts a ground momentum (or force) vector about the world origin to one
 /// about point p: (k_O - p x l, l).
-Vector6d ShiftToPoint(const Eigen::Vector3d& p, const Vector6d& F) {
-  Vector6d out;
-  out.head<3>() = F.head<3>() - p.cross(F.tail<3>());
-  out.tail<3>() = F.tail<3>();
-  return out;
+void ShiftToPoint(const Vector3d& p, const Vector6d& F, Vector6d* out) {
+  out->head<3>() = F.head<3>() - p.cross(F.tail<3>());
+  out->tail<3>() = F.tail<3>();
 }
 
-/// A foot wrench (torque about the ankle origin, force) as a ground force.
-Vector6d WrenchAtOrigin(const Eigen::Vector3d& p_WA, const Vector6d& w_A) {
-  Vector6d out;
-  out.head<3>() = w_A.head<3>() + p_WA.cross(w_A.tail<3>());
-  out.tail<3>() = w_A.tail<3>();
-  return out;
+/// I V for a motion vector V = (w, v_O) given by halves: the force (k, l) of
+/// SpatialInertia::operator*.
+template <typename W, typename V>
+EIGEN_ALWAYS_INLINE void InertiaTimesMotion(const SpatialInertia& I, const W& w, const V& v_O,
+                                            Vector3d* k, Vector3d* l) {
+  k->noalias() = I.I_O * w;
+  *k += I.h.cross(v_O);
+  *l = I.m * v_O - I.h.cross(w);
+}
+
+/// a . b for 6-vectors given by halves, summed in the order of Eigen's
+/// two-lane (SSE2) dot product of Vector6d: even and odd entries apart.
+template <typename A0, typename A1, typename B0, typename B1>
+EIGEN_ALWAYS_INLINE double Dot6(const A0& a0, const A1& a1, const B0& b0, const B1& b1) {
+  const double even = a0(0) * b0(0) + (a0(2) * b0(2) + a1(1) * b1(1));
+  const double odd = a0(1) * b0(1) + (a1(0) * b1(0) + a1(2) * b1(2));
+  return even + odd;
+}
+
+double Dot6(const Vector6d& a, const Vector6d& b) {
+  return Dot6(a.head<3>(), a.tail<3>(), b.head<3>(), b.tail<3>());
+}
+
+/// R_WB = R_WP Rot(e_k, angle) for a joint about the unit axis e_k of a frame
+/// aligned with the parent's. Rot has one zero in every row and column, so
+/// each entry is a sum of at most two products: the same numbers as the full
+/// product with Eigen's AngleAxis matrix, for a third of the work.
+void JointRotationAboutUnitAxis(const Eigen::Isometry3d& X_WP, int k, double angle,
+                                Eigen::Isometry3d* X_WB) {
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  const double s = std::sin(angle), c = std::cos(angle);
+  const auto R_WP = X_WP.linear();
+  auto R_WB = X_WB->linear();
+  R_WB.col(i) = R_WP.col(i) * c + R_WP.col(j) * s;
+  R_WB.col(j) = R_WP.col(i) * (-s) + R_WP.col(j) * c;
+  R_WB.col(k) = R_WP.col(k) * ((1 - c) + c);
+}
+
+/// X_AC = X_AB X_BC written in place: Eigen's product of two isometries builds
+/// a temporary and copies it, which costs as much again.
+void Compose(const Eigen::Isometry3d& X_AB, const Eigen::Isometry3d& X_BC,
+             Eigen::Isometry3d* X_AC) {
+  X_AC->linear().noalias() = X_AB.linear() * X_BC.linear();
+  X_AC->translation().noalias() = X_AB.linear() * X_BC.translation();
+  X_AC->translation() += X_AB.translation();
+  X_AC->makeAffine();
 }
 
 /// Forward pass of the acceleration-dependent part of RNEA and the body
@@ -55,15 +102,36 @@ Vector6d WrenchAtOrigin(const Eigen::Vector3d& p_WA, const Vector6d& w_A) {
 template <typename JointAccel>
 void ForwardForces(const RobotModel& model, const JointAccel& joint_qdd,
                    const std::array<Vector6d, kNumFeet>& foot_wrenches, DynamicsWorkspace* ws) {
-  ws->f[0].noalias() = ws->f_bias[0] + ws->I_B[0] * ws->a[0];
+  auto body_force = [ws](int i) {
+    Vector3d k, l;
+    InertiaTimesMotion(ws->I_B[i], ws->a[i].head<3>(), ws->a[i].tail<3>(), &k, &l);
+    ws->f[i].head<3>() = ws->f_bias[i].head<3>() + k;
+    ws->f[i].tail<3>() = ws->f_bias[i].tail<3>() + l;
+  };
+  body_force(0);
   for (int i = 1; i < kNumBodies; ++i) {
     const ModelBody& b = model.body(i);
-    ws->a[i].noalias() = ws->a[b.parent] + ws->S[i] * joint_qdd(b.joint);
-    ws->f[i].noalias() = ws->f_bias[i] + ws->I_B[i] * ws->a[i];
+    const double qdd_i = joint_qdd(b.joint);
+    ws->a[i].head<3>() = ws->a[b.parent].head<3>() + ws->S[i].head<3>() * qdd_i;
+    ws->a[i].tail<3>() = ws->a[b.parent].tail<3>() + ws->S[i].tail<3>() * qdd_i;
+    body_force(i);
   }
+  // A foot wrench (torque about the ankle origin, force) as a ground force.
   for (Foot ft : kFeet) {
     const int b = model.foot(ft).body;
-    ws->f[b] -= WrenchAtOrigin(ws->feet[index(ft)].X_WA.translation(), foot_wrenches[index(ft)]);
+    const Vector6d& w_A = foot_wrenches[index(ft)];
+    const Vector3d& p_WA = ws->feet[index(ft)].X_WA.translation();
+    ws->f[b].head<3>() -= w_A.head<3>() + p_WA.cross(w_A.tail<3>());
+    ws->f[b].tail<3>() -= w_A.tail<3>();
+  }
+}
+
+/// Backward pass of the subtree forces, f_parent += f_i, leaves to root.
+void AccumulateForces(const RobotModel& model, DynamicsWorkspace* ws) {
+  for (int i = kNumBodies - 1; i > 0; --i) {
+    const int p = model.body(i).parent;
+    ws->f[p].head<3>() += ws->f[i].head<3>();
+    ws->f[p].tail<3>() += ws->f[i].tail<3>();
   }
 }
 
@@ -92,15 +160,15 @@ DynamicsWorkspace::DynamicsWorkspace(const RobotModel& model) {
 void UpdateBodyKinematics(const RobotModel& model, const ConfigVector& q, const VelocityVector& v,
                           DynamicsWorkspace* ws) {
   // Base: pose, ground velocity and velocity-product acceleration.
-  const Eigen::Vector3d p_WB0 = q.head<3>();
+  const Vector3d p_WB0 = q.head<3>();
   const Eigen::Quaterniond quat_WB0 = Eigen::Quaterniond(q(3), q(4), q(5), q(6)).normalized();
-  const Eigen::Vector3d v_WB0 = v.head<3>();
-  const Eigen::Vector3d w_WB0 = v.segment<3>(3);
+  const Vector3d v_WB0 = v.head<3>();
+  const Vector3d w_WB0 = v.segment<3>(3);
   Eigen::Isometry3d& X0 = ws->X_WB[0];
   X0.linear() = quat_WB0.toRotationMatrix();
   X0.translation() = p_WB0;
   X0.makeAffine();
-  ws->V_WB[0] = BaseMotion(p_WB0, v_WB0, w_WB0);
+  SetBaseMotion(p_WB0, v_WB0, w_WB0, &ws->V_WB[0]);
   ws->a_bias[0].head<3>().setZero();  // d/dt(v_Bo + p x w) at qdd = 0 is v_Bo x w
   ws->a_bias[0].tail<3>() = v_WB0.cross(w_WB0);
 
@@ -111,82 +179,126 @@ void UpdateBodyKinematics(const RobotModel& model, const ConfigVector& q, const 
     const Eigen::Isometry3d& Xp = ws->X_WB[b.parent];
     const double qi = q(7 + b.joint);
     const double vi = v(6 + b.joint);
-    Eigen::Matrix3d R_WJ;
-    R_WJ.noalias() = Xp.linear() * b.X_PJ.linear();
-    Eigen::Vector3d p_WJ = Xp.translation();
+    Vector3d p_WJ = Xp.translation();
     p_WJ.noalias() += Xp.linear() * b.X_PJ.translation();
-    const Eigen::Vector3d axis_W = R_WJ * b.axis_J;
     Eigen::Isometry3d& X = ws->X_WB[i];
-    X.linear().noalias() = R_WJ * Eigen::AngleAxisd(qi, b.axis_J).toRotationMatrix();
+    Vector3d axis_W;
+    if (b.axis_index >= 0 && b.joint_frame_aligned) {
+      JointRotationAboutUnitAxis(Xp, b.axis_index, qi, &X);
+      axis_W = Xp.linear().col(b.axis_index);
+    } else {
+      Eigen::Matrix3d R_WJ;
+      R_WJ.noalias() = Xp.linear() * b.X_PJ.linear();
+      axis_W = R_WJ * b.axis_J;
+      X.linear().noalias() = R_WJ * Eigen::AngleAxisd(qi, b.axis_J).toRotationMatrix();
+    }
     X.translation() = p_WJ;
     X.makeAffine();
+    const Vector3d s_lin = p_WJ.cross(axis_W);
     ws->S[i].head<3>() = axis_W;
-    ws->S[i].tail<3>() = p_WJ.cross(axis_W);
-    ws->V_WB[i].noalias() = ws->V_WB[b.parent] + ws->S[i] * vi;
-    ws->a_bias[i].noalias() = ws->a_bias[b.parent] + CrossMotion(ws->V_WB[i], ws->S[i]) * vi;
+    ws->S[i].tail<3>() = s_lin;
+    const Vector6d& Vp = ws->V_WB[b.parent];
+    const Vector3d w = Vp.head<3>() + axis_W * vi;
+    const Vector3d v_O = Vp.tail<3>() + s_lin * vi;
+    ws->V_WB[i].head<3>() = w;
+    ws->V_WB[i].tail<3>() = v_O;
+    // a_p + (V x S) qd, CrossMotion of spatial.h.
+    const Vector6d& ap = ws->a_bias[b.parent];
+    ws->a_bias[i].head<3>() = ap.head<3>() + w.cross(axis_W) * vi;
+    ws->a_bias[i].tail<3>() = ap.tail<3>() + (w.cross(s_lin) + v_O.cross(axis_W)) * vi;
   }
 }
 
 void UpdateInertias(const RobotModel& model, DynamicsWorkspace* ws) {
   // Body inertias, momenta and velocity-product forces f = I a + V x* I V.
-  ws->h_O.setZero();
-  ws->hdot_O.setZero();
+  Vector3d k_O = Vector3d::Zero(), l_O = Vector3d::Zero();
+  Vector3d kdot_O = Vector3d::Zero(), ldot_O = Vector3d::Zero();
   for (int i = 0; i < kNumBodies; ++i) {
     const ModelBody& b = model.body(i);
     const Eigen::Isometry3d& X = ws->X_WB[i];
-    const Eigen::Vector3d p_WCm = X * b.p_BBcm;
+    const Vector3d p_WCm = X * b.p_BBcm;
     Eigen::Matrix3d I_Cm_W;
-    I_Cm_W.noalias() = X.linear() * b.I_BBcm * X.linear().transpose();
-    ws->I_B[i] = SpatialInertia::FromMassCom(b.mass, p_WCm, I_Cm_W);
-    const Vector6d h_i = ws->I_B[i] * ws->V_WB[i];
-    ws->f_bias[i].noalias() = ws->I_B[i] * ws->a_bias[i] + CrossForce(ws->V_WB[i], h_i);
-    ws->h_O += h_i;
-    ws->hdot_O += ws->f_bias[i];
-    ws->I_C[i] = ws->I_B[i];
+    if (b.inertia_diagonal) {
+      // R I, column by column: each entry of R I is then one product, as in the full product.
+      Eigen::Matrix3d RI;
+      for (int k = 0; k < 3; ++k) RI.col(k) = X.linear().col(k) * b.I_BBcm(k, k);
+      I_Cm_W.noalias() = RI * X.linear().transpose();
+    } else {
+      I_Cm_W.noalias() = X.linear() * b.I_BBcm * X.linear().transpose();
+    }
+    const SpatialInertia I = SpatialInertia::FromMassCom(b.mass, p_WCm, I_Cm_W);
+    const auto w = ws->V_WB[i].head<3>();
+    const auto v_O = ws->V_WB[i].tail<3>();
+    Vector3d k, l, fk, fl;
+    InertiaTimesMotion(I, w, v_O, &k, &l);
+    InertiaTimesMotion(I, ws->a_bias[i].head<3>(), ws->a_bias[i].tail<3>(), &fk, &fl);
+    // I a + V x* (k, l), CrossForce of spatial.h.
+    fk += w.cross(k) + v_O.cross(l);
+    fl += w.cross(l);
+    ws->f_bias[i].head<3>() = fk;
+    ws->f_bias[i].tail<3>() = fl;
+    k_O += k;
+    l_O += l;
+    kdot_O += fk;
+    ldot_O += fl;
+    ws->I_B[i] = I;
+    ws->I_C[i] = I;
   }
   // Composite inertias, leaves to root (Featherstone 2008, ch. 6).
   for (int i = kNumBodies - 1; i > 0; --i) ws->I_C[model.body(i).parent] += ws->I_C[i];
 
+  ws->h_O.head<3>() = k_O;
+  ws->h_O.tail<3>() = l_O;
+  ws->hdot_O.head<3>() = kdot_O;
+  ws->hdot_O.tail<3>() = ldot_O;
   const SpatialInertia& I_tot = ws->I_C[0];
   ws->mass = I_tot.m;
   ws->p_WCom = I_tot.h / I_tot.m;
-  ws->v_WCom = ws->h_O.tail<3>() / I_tot.m;
-  ws->h = ShiftToPoint(ws->p_WCom, ws->h_O);
+  ws->v_WCom = l_O / I_tot.m;
+  ShiftToPoint(ws->p_WCom, ws->h_O, &ws->h);
 }
 
 void UpdateCentroidalMomentumMatrix(const RobotModel& model, DynamicsWorkspace* ws) {
-  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
+  const Vector3d p_WB0 = ws->X_WB[0].translation();
   const SpatialInertia& I_tot = ws->I_C[0];
   // Centroidal momentum matrix, h = A qdot of Eq. (14) (Orin, Goswami, Lee
   // 2013): in ground coordinates column j of A_O is I^C_j S_j, the momentum
   // of the subtree that joint j moves; the base's columns use the whole
   // robot. Then every column is shifted from the world origin to the CoM.
+  const Vector3d& p_WCom = ws->p_WCom;
+  auto set_column = [&](int c, const SpatialInertia& I, const auto& w, const auto& v_O) {
+    Vector3d k, l;
+    InertiaTimesMotion(I, w, v_O, &k, &l);
+    ws->A_O.col(c).head<3>() = k;
+    ws->A_O.col(c).tail<3>() = l;
+    ws->A.col(c).head<3>() = k - p_WCom.cross(l);
+    ws->A.col(c).tail<3>() = l;
+  };
   for (int j = 0; j < 3; ++j) {
-    const Eigen::Vector3d e = Eigen::Vector3d::Unit(j);
-    ws->A_O.col(j) = I_tot * BaseMotion(p_WB0, e, Eigen::Vector3d::Zero());
-    ws->A_O.col(3 + j) = I_tot * BaseMotion(p_WB0, Eigen::Vector3d::Zero(), e);
+    Vector6d M;
+    SetBaseMotion(p_WB0, Vector3d::Unit(j), Vector3d::Zero(), &M);
+    set_column(j, I_tot, M.head<3>(), M.tail<3>());
+    SetBaseMotion(p_WB0, Vector3d::Zero(), Vector3d::Unit(j), &M);
+    set_column(3 + j, I_tot, M.head<3>(), M.tail<3>());
   }
   for (int i = 1; i < kNumBodies; ++i) {
-    ws->A_O.col(6 + model.body(i).joint) = ws->I_C[i] * ws->S[i];
-  }
-  for (int c = 0; c < kNv; ++c) {
-    ws->A.col(c) = ShiftToPoint(ws->p_WCom, ws->A_O.col(c));
+    set_column(6 + model.body(i).joint, ws->I_C[i], ws->S[i].head<3>(), ws->S[i].tail<3>());
   }
   // hdot = A qdd + Adot_v; at qdd = 0 the rate of the ground momentum is the
   // sum of the velocity-product forces, and d/dt(k_G) = d/dt(k_O) - c x ldot
   // because cdot x l = 0.
-  ws->Adot_v = ShiftToPoint(ws->p_WCom, ws->hdot_O);
+  ShiftToPoint(ws->p_WCom, ws->hdot_O, &ws->Adot_v);
 }
 
 void UpdateFeet(const RobotModel& model, DynamicsWorkspace* ws) {
-  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
+  const Vector3d p_WB0 = ws->X_WB[0].translation();
   for (Foot ft : kFeet) {
     const ModelFoot& mf = model.foot(ft);
     FootKinematics& fk = ws->feet[index(ft)];
     const Eigen::Isometry3d& X = ws->X_WB[mf.body];
-    fk.X_WA = X * mf.X_BA;
-    fk.X_WS = X * mf.X_BS;
-    const Eigen::Vector3d p_WA = fk.X_WA.translation();
+    Compose(X, mf.X_BA, &fk.X_WA);
+    Compose(X, mf.X_BS, &fk.X_WS);
+    const Vector3d p_WA = fk.X_WA.translation();
     const Vector6d& V = ws->V_WB[mf.body];
     fk.V_WA.head<3>() = V.head<3>();
     fk.V_WA.tail<3>() = V.tail<3>() + V.head<3>().cross(p_WA);
@@ -221,18 +333,19 @@ void UpdateKinematics(const RobotModel& model, const ConfigVector& q, const Velo
 void InverseDynamics(const RobotModel& model, const VelocityVector& qdd,
                      const std::array<Vector6d, kNumFeet>& foot_wrenches, DynamicsWorkspace* ws,
                      VelocityVector* tau) {
-  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
+  const Vector3d p_WB0 = ws->X_WB[0].translation();
   // Base ground acceleration from qdd's base rows (the v_Bo x w part is in
   // a_bias), minus gravity so that gravity acts on every body (Featherstone
   // 2008, ch. 5).
-  ws->a[0] = BaseMotion(p_WB0, qdd.head<3>(), qdd.segment<3>(3));
+  SetBaseMotion(p_WB0, qdd.head<3>(), qdd.segment<3>(3), &ws->a[0]);
   ws->a[0].tail<3>() -= model.gravity();
   ForwardForces(model, qdd.tail<kNumJoints>(), foot_wrenches, ws);
   // Backward pass: tau_i = S_i^T f_i, f_parent += f_i.
   for (int i = kNumBodies - 1; i > 0; --i) {
     const ModelBody& b = model.body(i);
-    (*tau)(6 + b.joint) = ws->S[i].dot(ws->f[i]);
-    ws->f[b.parent] += ws->f[i];
+    (*tau)(6 + b.joint) = Dot6(ws->S[i], ws->f[i]);
+    ws->f[b.parent].head<3>() += ws->f[i].head<3>();
+    ws->f[b.parent].tail<3>() += ws->f[i].tail<3>();
   }
   BaseGeneralizedForce(p_WB0, ws->f[0], tau->head<6>());
 }
@@ -245,29 +358,32 @@ void HybridInverseDynamics(const RobotModel& model, const JointVector& joint_qdd
   // cancels the net force on the whole robot, I^C_0 delta = -f_0. In ground
   // coordinates delta adds to every body's acceleration, so each subtree force
   // grows by I^C_i delta.
-  const Eigen::Vector3d p_WB0 = ws->X_WB[0].translation();
+  const Vector3d p_WB0 = ws->X_WB[0].translation();
   ws->a[0].setZero();
   ForwardForces(model, joint_qdd, foot_wrenches, ws);
-  for (int i = kNumBodies - 1; i > 0; --i) ws->f[model.body(i).parent] += ws->f[i];
+  AccumulateForces(model, ws);
 
   // Solve I^C_0 [w; v] = F through the centroidal inertia:
   // (I_O + [h]x[h]x / m) w = F_ang - h x F_lin / m, v = (F_lin + h x w) / m.
   const SpatialInertia& Ic = ws->I_C[0];
-  const Vector6d F = -ws->f[0];
+  const Vector3d F_ang = -ws->f[0].head<3>();
+  const Vector3d F_lin = -ws->f[0].tail<3>();
   const Eigen::Matrix3d I_G =
       Ic.I_O + (Ic.h * Ic.h.transpose() - Ic.h.squaredNorm() * Eigen::Matrix3d::Identity()) / Ic.m;
-  Vector6d delta;
-  delta.head<3>() = I_G.llt().solve(F.head<3>() - Ic.h.cross(F.tail<3>()) / Ic.m);
-  delta.tail<3>() = (F.tail<3>() + Ic.h.cross(delta.head<3>())) / Ic.m;
+  const Vector3d wdot = I_G.llt().solve(F_ang - Ic.h.cross(F_lin) / Ic.m);
+  const Vector3d a_O = (F_lin + Ic.h.cross(wdot)) / Ic.m;
 
   for (int i = 1; i < kNumBodies; ++i) {
-    (*joint_tau)(model.body(i).joint) = ws->S[i].dot(ws->f[i] + ws->I_C[i] * delta);
+    Vector3d k, l;
+    InertiaTimesMotion(ws->I_C[i], wdot, a_O, &k, &l);
+    const Vector6d& S = ws->S[i];
+    (*joint_tau)(model.body(i).joint) =
+        Dot6(S.head<3>(), S.tail<3>(), ws->f[i].head<3>() + k, ws->f[i].tail<3>() + l);
   }
   // Back from the ground acceleration (with gravity) to the v layout:
   // wdot = delta_ang, a_Bo = a_O + g - p x wdot.
-  const Eigen::Vector3d wdot = delta.head<3>();
   base_qdd->segment<3>(3) = wdot;
-  base_qdd->head<3>() = delta.tail<3>() + model.gravity() - p_WB0.cross(wdot);
+  base_qdd->head<3>() = a_O + model.gravity() - p_WB0.cross(wdot);
 }
 
 void ComputeMassMatrix(const RobotModel& model, const DynamicsWorkspace& ws, MassMatrix* M) {

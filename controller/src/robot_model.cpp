@@ -303,6 +303,13 @@ RobotModel RobotModel::Load(const std::string& urdf_path) {
     }
     model.mass_ += b.mass;
   }
+  for (ModelBody& b : model.bodies_) {
+    for (int k = 0; k < 3; ++k) {
+      if (b.axis_J == Eigen::Vector3d::Unit(k)) b.axis_index = k;
+    }
+    b.joint_frame_aligned = b.X_PJ.linear() == Eigen::Matrix3d::Identity();
+    b.inertia_diagonal = b.I_BBcm == Eigen::Matrix3d(b.I_BBcm.diagonal().asDiagonal());
+  }
 
   // Feet, by the naming convention of docs/model.md.
   const char* kAnkle[2] = {"l_foot", "r_foot"};

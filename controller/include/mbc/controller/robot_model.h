@@ -39,6 +39,11 @@ struct ModelBody {
   double mass = 0;                 ///< lumped mass [kg]
   Eigen::Vector3d p_BBcm = Eigen::Vector3d::Zero();         ///< lumped CoM, body frame [m]
   Eigen::Matrix3d I_BBcm = Eigen::Matrix3d::Zero();         ///< lumped inertia about the CoM, body axes [kg m^2]
+  // Structure the dynamics exploits where it holds (like Pinocchio's joint
+  // types RX, RY, RZ), set at load time; the general formulas serve otherwise.
+  int axis_index = -1;               ///< 0, 1, 2 when axis_J is exactly the unit x, y, z; else -1
+  bool joint_frame_aligned = false;  ///< X_PJ's rotation is exactly the identity
+  bool inertia_diagonal = false;     ///< I_BBcm's off-diagonal entries are exactly zero
 };
 
 /// A revolute joint in model order (the URDF's order of revolute joints).

@@ -43,7 +43,14 @@ struct SpatialInertia {
     I.m = mass;
     I.h = mass * p_WCm;
     const double c2 = p_WCm.squaredNorm();
-    I.I_O = I_Cm_W + mass * (c2 * Eigen::Matrix3d::Identity() - p_WCm * p_WCm.transpose());
+    // I_Cm_W + mass (c2 1 - p p^T) entry by entry; 0.0 - x as in c2 * 0 - x,
+    // so that the numbers equal those of the matrix expression.
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r) {
+        const double d = (r == c ? c2 : 0.0) - p_WCm(r) * p_WCm(c);
+        I.I_O(r, c) = I_Cm_W(r, c) + mass * d;
+      }
+    }
     return I;
   }
 
