@@ -146,6 +146,9 @@ void BM_FullUpdate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FullUpdate);
+// A fixed number of iterations, for instruction counts under
+//   valgrind --tool=callgrind dynamics_benchmark --benchmark_filter=BM_FullUpdate/iterations
+BENCHMARK(BM_FullUpdate)->Iterations(10000);
 
 /// The same, timed per iteration to give the tail: counters p50_us, p99_us,
 /// max_us over all iterations of the run.
