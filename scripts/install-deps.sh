@@ -23,6 +23,8 @@ packages=(
   libncurses-dev tmux
   # mbc plot
   python3 python3-matplotlib
+  # scripts/benchmarks.sh: instruction counts, machine facts, envelope shards
+  valgrind parallel
 )
 
 missing=()

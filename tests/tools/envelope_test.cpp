@@ -1,10 +1,13 @@
 // mbc envelope: the capture bound by hand, scenario generation checked by
-// parsing it back, and a coarse envelope that is reproducible and beats the
-// paper's forward push (and the uncontrolled robot).
+// parsing it back, a coarse envelope that is reproducible and beats the
+// paper's forward push (and the uncontrolled robot), and shards that merge
+// into the single run's result.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -43,11 +46,12 @@ TEST(EnvelopeTest, GeneratedScenarioParsesBack) {
   EXPECT_EQ(s.controller.params, base.controller.params);
 }
 
-nlohmann::json Envelope(const std::string& scenario, const std::string& out, int directions) {
+nlohmann::json Envelope(const std::string& scenario, const std::string& out, int directions,
+                        const std::string& options = "--tolerance 4 --max-impulse 40") {
   fs::remove_all(out);
-  const mbc::testing::CommandResult r = mbc::testing::RunMbc(
-      "envelope " + scenario + " --directions " + std::to_string(directions) +
-      " --tolerance 4 --max-impulse 40 --quiet --out " + out);
+  const mbc::testing::CommandResult r =
+      mbc::testing::RunMbc("envelope " + scenario + " --directions " + std::to_string(directions) +
+                           " " + options + " --quiet --out " + out);
   EXPECT_EQ(r.status, 0) << r.output;
   return nlohmann::json::parse(std::ifstream(out + "/envelope.json"), nullptr, false);
 }
@@ -67,6 +71,63 @@ TEST(EnvelopeTest, CoarseEnvelopeIsReproducibleAndBeatsThePaperForward) {
   const nlohmann::json none =
       Envelope(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml", ::testing::TempDir() + "envelope_none", 1);
   EXPECT_LT(none["directions"][0]["impulse_ns"].get<double>(), a["directions"][0]["impulse_ns"].get<double>());
+}
+
+nlohmann::json Shard(int k, int n, const std::vector<int>& indices) {
+  nlohmann::json dirs = nlohmann::json::array();
+  for (int i : indices) dirs.push_back({{"index", i}, {"impulse_ns", 10.0 + i}});
+  nlohmann::json j = {
+      {"scenario", "s.yaml"}, {"tolerance_ns", 1.0}, {"directions_total", 4}, {"directions", dirs}};
+  if (n > 1) j["shard"] = std::to_string(k) + "/" + std::to_string(n);
+  return j;
+}
+
+TEST(EnvelopeTest, MergeJoinsShardsInIndexOrderAndRejectsBadSets) {
+  const nlohmann::json merged =
+      mbc::envelope::MergeReports({Shard(1, 2, {1, 3}), Shard(0, 2, {0, 2})}, {"b", "a"});
+  EXPECT_EQ(merged, Shard(0, 1, {0, 1, 2, 3}));
+  EXPECT_THROW(mbc::envelope::MergeReports({Shard(0, 2, {0, 2})}, {"a"}), std::runtime_error)
+      << "1 and 3 missing";
+  EXPECT_THROW(
+      mbc::envelope::MergeReports({Shard(0, 2, {0, 2}), Shard(1, 2, {1, 2, 3})}, {"a", "b"}),
+      std::runtime_error)
+      << "2 twice";
+  nlohmann::json other = Shard(1, 2, {1, 3});
+  other["tolerance_ns"] = 2.0;
+  try {
+    mbc::envelope::MergeReports({Shard(0, 2, {0, 2}), other}, {"a", "b"});
+    FAIL() << "shards of different envelopes merged";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("b: tolerance_ns"), std::string::npos) << e.what();
+  }
+  mbc::envelope::EnvelopeOptions o;
+  EXPECT_TRUE(mbc::envelope::ParseShard("2/3", &o));
+  EXPECT_EQ(o.shard_index, 2);
+  EXPECT_EQ(o.shard_count, 3);
+  for (const char* bad : {"3/3", "1", "/2", "1/", "-1/2", "a/2", "1/0"}) {
+    EXPECT_FALSE(mbc::envelope::ParseShard(bad, &o)) << bad;
+  }
+}
+
+TEST(EnvelopeTest, ShardsMergeToTheSingleRun) {
+  // 4 directions, one trial each (the bisection is the other test's): one
+  // run, and two shards (directions 0, 2 and 1, 3) joined.
+  const std::string forward = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+  const std::string coarse = "--tolerance 20 --max-impulse 40 --jobs 2";
+  const std::string dir = ::testing::TempDir() + "envelope_shards";
+  const nlohmann::json single = Envelope(forward, dir + "/single", 4, coarse);
+  const nlohmann::json s0 = Envelope(forward, dir + "/shard-0", 4, coarse + " --shard 0/2");
+  const nlohmann::json s1 = Envelope(forward, dir + "/shard-1", 4, coarse + " --shard 1/2");
+  ASSERT_EQ(s0["directions"].size(), 2u);
+  EXPECT_EQ(s1["shard"], "1/2");
+  fs::remove_all(dir + "/merged");
+  const mbc::testing::CommandResult r =
+      mbc::testing::RunMbc("envelope --merge " + dir + "/shard-1/envelope.json " + dir +
+                           "/shard-0/envelope.json --out " + dir + "/merged");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json merged =
+      nlohmann::json::parse(std::ifstream(dir + "/merged/envelope.json"), nullptr, false);
+  EXPECT_EQ(merged, single) << merged.dump(1) << "\n" << single.dump(1);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "mbc/controller/dynamics.h"
@@ -44,11 +46,121 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
       ->capture_default_str();
   cmd_->add_option("--jobs", opt_.jobs, "Trials at once")->check(CLI::Range(1, 64))->capture_default_str();
   cmd_->add_flag("--quiet", quiet_, "No progress lines");
+  cmd_->add_option("--shard", shard_,
+                   "Compute only directions k with k % N == K (K/N, 0 <= K < N); join the shards' "
+                   "envelope.json files with --merge")
+      ->check([](const std::string& text) {
+        envelope::EnvelopeOptions o;
+        return envelope::ParseShard(text, &o) ? std::string() : "expected K/N with 0 <= K < N";
+      });
+  cmd_->add_option("--print-jobs", print_jobs_,
+                   "Print the commands of N shards of this envelope, one a line (outputs in "
+                   "DIR/shard-K), for GNU parallel or a job array, and exit")
+      ->check(CLI::Range(1, 72));
+  cmd_->add_option("--merge", merge_,
+                   "Join the envelope.json files of an envelope's shards into DIR/envelope.json "
+                   "(no simulation)")
+      ->check(CLI::ExistingFile);
+}
+
+namespace {
+
+void PrintTable(const nlohmann::json& report, const std::string& path) {
+  std::printf("%8s %12s %12s %14s\n", "dir[deg]", "impulse[Ns]", "force[N]", "capture[Ns]");
+  for (const nlohmann::json& d : report["directions"]) {
+    std::printf("%8.1f %12.2f %12.1f %14.2f\n", d["angle_deg"].get<double>(),
+                d["impulse_ns"].get<double>(), d["force_n"].get<double>(),
+                d["capture_bound_ns"].get<double>());
+  }
+  std::printf("envelope: %s\n", path.c_str());
+}
+
+/// A word for a POSIX shell: as it is when it is safe, else single-quoted.
+std::string ShellWord(const std::string& w) {
+  if (!w.empty() && w.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                        "0123456789_-+=./,:@%") == std::string::npos) {
+    return w;
+  }
+  std::string out = "'";
+  for (char c : w) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+int EnvelopeCommand::Merge() {
+  std::vector<nlohmann::json> shards;
+  for (const std::string& path : merge_) {
+    std::ifstream in(path);
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded()) {
+      std::fprintf(stderr, "mbc envelope: %s: not JSON\n", path.c_str());
+      return 2;
+    }
+    shards.push_back(std::move(j));
+  }
+  nlohmann::json report;
+  try {
+    report = envelope::MergeReports(shards, merge_);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbc envelope: --merge: %s\n", e.what());
+    return 2;
+  }
+  std::filesystem::create_directories(opt_.out_dir);
+  const std::string path = (std::filesystem::path(opt_.out_dir) / "envelope.json").string();
+  std::ofstream(path) << report.dump(2) << "\n";
+  PrintTable(report, path);
+  return 0;
+}
+
+int EnvelopeCommand::PrintJobs() const {
+  for (int k = 0; k < print_jobs_; ++k) {
+    std::vector<std::string> words = {opt_.mbc_exe, "envelope", opt_.scenario_path};
+    auto add = [&](const char* flag, const std::string& value) {
+      words.push_back(flag);
+      words.push_back(value);
+    };
+    auto number = [](double x) {  // the shortest text that reads back as x
+      std::ostringstream os;
+      for (int digits = 15; digits <= 17; ++digits) {
+        os.str("");
+        os.precision(digits);
+        os << x;
+        if (std::stod(os.str()) == x) break;
+      }
+      return os.str();
+    };
+    add("--directions", std::to_string(opt_.directions));
+    add("--push-duration", number(opt_.push_duration_s));
+    add("--push-start", number(opt_.push_start_s));
+    add("--body", opt_.body);
+    add("--max-impulse", number(opt_.max_impulse_ns));
+    add("--tolerance", number(opt_.tolerance_ns));
+    add("--jobs", std::to_string(opt_.jobs));
+    add("--shard", std::to_string(k) + "/" + std::to_string(print_jobs_));
+    add("--out", (std::filesystem::path(opt_.out_dir) / ("shard-" + std::to_string(k))).string());
+    if (quiet_) words.push_back("--quiet");
+    std::string line;
+    for (const std::string& w : words) line += (line.empty() ? "" : " ") + ShellWord(w);
+    std::printf("%s\n", line.c_str());
+  }
+  return 0;
 }
 
 int EnvelopeCommand::Execute() {
   std::error_code ec;
   opt_.mbc_exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (!merge_.empty()) return Merge();
+  if (!shard_.empty()) envelope::ParseShard(shard_, &opt_);
+  if (print_jobs_ > 0) {
+    if (!shard_.empty()) {
+      std::fprintf(stderr, "mbc envelope: --print-jobs makes the shards; give no --shard\n");
+      return 2;
+    }
+    opt_.scenario_path = std::filesystem::absolute(opt_.scenario_path).string();
+    opt_.out_dir = std::filesystem::absolute(opt_.out_dir).string();
+    return PrintJobs();
+  }
   Scenario base;
   try {
     base = LoadScenario(opt_.scenario_path);
@@ -77,7 +189,9 @@ int EnvelopeCommand::Execute() {
   const double half_x = sole_l / 2;
   const double half_y = base.stance == Stance::kDouble ? (spacing + sole_w) / 2 : sole_w / 2;
   double com_height = 0.9;
-  std::ifstream first(std::filesystem::path(opt_.out_dir) / "direction_0" / "run" / "summary.json");
+  const std::string first_dir =
+      "direction_" + std::to_string(results.empty() ? 0 : results[0].index);
+  std::ifstream first(std::filesystem::path(opt_.out_dir) / first_dir / "run" / "summary.json");
   if (first) {
     const nlohmann::json s = nlohmann::json::parse(first, nullptr, false);
     if (s.contains("initial_com_m")) com_height = s["initial_com_m"][2].get<double>();
@@ -86,12 +200,7 @@ int EnvelopeCommand::Execute() {
       envelope::EnvelopeReport(opt_, results, model.mass(), com_height, half_x, half_y);
   const std::string path = (std::filesystem::path(opt_.out_dir) / "envelope.json").string();
   std::ofstream(path) << report.dump(2) << "\n";
-  std::printf("%8s %12s %12s %14s\n", "dir[deg]", "impulse[Ns]", "force[N]", "capture[Ns]");
-  for (const nlohmann::json& d : report["directions"]) {
-    std::printf("%8.1f %12.2f %12.1f %14.2f\n", d["angle_deg"].get<double>(), d["impulse_ns"].get<double>(),
-                d["force_n"].get<double>(), d["capture_bound_ns"].get<double>());
-  }
-  std::printf("envelope: %s\n", path.c_str());
+  PrintTable(report, path);
   return 0;
 }
 

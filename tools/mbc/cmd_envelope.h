@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -16,9 +17,15 @@ class EnvelopeCommand {
   int Execute();
 
  private:
+  int Merge();
+  int PrintJobs() const;
+
   CLI::App* cmd_ = nullptr;
   envelope::EnvelopeOptions opt_;
   bool quiet_ = false;
+  std::string shard_;
+  std::vector<std::string> merge_;
+  int print_jobs_ = 0;
 };
 
 }  // namespace mbc::cli

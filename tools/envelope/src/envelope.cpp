@@ -73,15 +73,26 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
 std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
                                              const std::function<void(const std::string&)>& progress) {
   const Scenario base = LoadScenario(opt.scenario_path);
+  if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
+    throw std::runtime_error("shard " + std::to_string(opt.shard_index) + "/" +
+                             std::to_string(opt.shard_count) + ": need 0 <= K < N");
+  }
   fs::create_directories(opt.out_dir);
-  std::vector<DirectionResult> results(opt.directions);
+  std::vector<DirectionResult> results;
+  for (int k = opt.shard_index; k < opt.directions; k += opt.shard_count) {
+    DirectionResult r;
+    r.index = k;
+    r.angle_rad = 2 * M_PI * k / opt.directions;
+    results.push_back(r);
+  }
+  const int count = static_cast<int>(results.size());
   std::atomic<int> next{0};
   std::mutex mutex;
   std::string error;
   auto worker = [&] {
-    for (int k = next++; k < opt.directions; k = next++) {
-      DirectionResult& r = results[k];
-      r.angle_rad = 2 * M_PI * k / opt.directions;
+    for (int n = next++; n < count; n = next++) {
+      DirectionResult& r = results[n];
+      const int k = r.index;
       const fs::path dir = fs::path(opt.out_dir) / ("direction_" + std::to_string(k));
       fs::create_directories(dir);
       double lo = 0, hi = opt.max_impulse_ns;
@@ -132,22 +143,103 @@ nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
                               double com_height, double half_x, double half_y) {
   nlohmann::json dirs = nlohmann::json::array();
   for (const DirectionResult& r : results) {
-    dirs.push_back({{"angle_deg", r.angle_rad * 180 / M_PI},
-                    {"impulse_ns", r.impulse_ns},
-                    {"falls_at_ns", r.falls_at_ns},
-                    {"force_n", r.impulse_ns / options.push_duration_s},
-                    {"capture_bound_ns", CaptureBoundNs(mass, com_height, r.angle_rad, half_x, half_y)},
-                    {"trials", r.trials}});
+    dirs.push_back(
+        {{"index", r.index},
+         {"angle_deg", r.angle_rad * 180 / M_PI},
+         {"impulse_ns", r.impulse_ns},
+         {"falls_at_ns", r.falls_at_ns},
+         {"force_n", r.impulse_ns / options.push_duration_s},
+         {"capture_bound_ns", CaptureBoundNs(mass, com_height, r.angle_rad, half_x, half_y)},
+         {"trials", r.trials}});
   }
-  return {{"scenario", options.scenario_path},
-          {"push_duration_s", options.push_duration_s},
-          {"push_start_s", options.push_start_s},
-          {"body", options.body},
-          {"tolerance_ns", options.tolerance_ns},
-          {"mass_kg", mass},
-          {"com_height_m", com_height},
-          {"support_half_extents_m", {half_x, half_y}},
-          {"directions", dirs}};
+  nlohmann::json report = {{"scenario", options.scenario_path},
+                           {"push_duration_s", options.push_duration_s},
+                           {"push_start_s", options.push_start_s},
+                           {"body", options.body},
+                           {"tolerance_ns", options.tolerance_ns},
+                           {"max_impulse_ns", options.max_impulse_ns},
+                           {"directions_total", options.directions},
+                           {"mass_kg", mass},
+                           {"com_height_m", com_height},
+                           {"support_half_extents_m", {half_x, half_y}},
+                           {"directions", dirs}};
+  if (options.shard_count > 1) {
+    report["shard"] =
+        std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+  }
+  return report;
+}
+
+bool ParseShard(const std::string& text, EnvelopeOptions* options) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) return false;
+  const std::string k_text = text.substr(0, slash), n_text = text.substr(slash + 1);
+  for (const std::string* t : {&k_text, &n_text}) {
+    if (t->size() > 6 || t->find_first_not_of("0123456789") != std::string::npos) return false;
+  }
+  const int k = std::stoi(k_text), n = std::stoi(n_text);
+  if (n < 1 || k >= n) return false;
+  options->shard_index = k;
+  options->shard_count = n;
+  return true;
+}
+
+nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
+                            const std::vector<std::string>& names) {
+  if (shards.empty()) throw std::runtime_error("nothing to merge");
+  auto name = [&](std::size_t i) {
+    return i < names.size() ? names[i] : "shard " + std::to_string(i);
+  };
+  auto common = [](nlohmann::json j) {
+    if (!j.is_object()) return nlohmann::json();
+    j.erase("shard");
+    j.erase("directions");
+    return j;
+  };
+  const nlohmann::json first = common(shards[0]);
+  if (!first.contains("directions_total") || !first["directions_total"].is_number_integer()) {
+    throw std::runtime_error(name(0) + ": not an envelope report (no directions_total)");
+  }
+  const int total = first["directions_total"].get<int>();
+  std::vector<nlohmann::json> by_index(static_cast<std::size_t>(std::max(0, total)));
+  std::vector<std::string> owner(by_index.size());
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const nlohmann::json c = common(shards[i]);
+    for (auto it = first.begin(); it != first.end(); ++it) {
+      if (!c.contains(it.key()) || c[it.key()] != it.value()) {
+        throw std::runtime_error(name(i) + ": " + it.key() + " differs from " + name(0) + "'s (" +
+                                 (c.contains(it.key()) ? c[it.key()].dump() : "absent") + " vs " +
+                                 it.value().dump() + ")");
+      }
+    }
+    if (c.size() != first.size())
+      throw std::runtime_error(name(i) + ": other fields than " + name(0) + "'s");
+    if (!shards[i].contains("directions") || !shards[i]["directions"].is_array()) {
+      throw std::runtime_error(name(i) + ": no directions");
+    }
+    for (const nlohmann::json& d : shards[i]["directions"]) {
+      const int k = d.value("index", -1);
+      if (k < 0 || k >= total) {
+        throw std::runtime_error(name(i) + ": direction index " + std::to_string(k) +
+                                 " outside 0.." + std::to_string(total - 1));
+      }
+      if (!owner[k].empty()) {
+        throw std::runtime_error(name(i) + ": direction " + std::to_string(k) + " is also in " +
+                                 owner[k]);
+      }
+      owner[k] = name(i);
+      by_index[k] = d;
+    }
+  }
+  nlohmann::json merged = first;
+  nlohmann::json dirs = nlohmann::json::array();
+  for (int k = 0; k < total; ++k) {
+    if (owner[k].empty())
+      throw std::runtime_error("direction " + std::to_string(k) + " is in no shard");
+    dirs.push_back(by_index[k]);
+  }
+  merged["directions"] = dirs;
+  return merged;
 }
 
 }  // namespace mbc::envelope

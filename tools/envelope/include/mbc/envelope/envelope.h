@@ -21,9 +21,14 @@ struct EnvelopeOptions {
   double max_impulse_ns = 60;    ///< upper end of the search [N s]
   double tolerance_ns = 0.5;     ///< bisection stops when the bracket is this narrow [N s]
   int jobs = 2;                  ///< trials run at once (one direction each)
+  /// This run computes only the directions k with k % shard_count == shard_index,
+  /// so that shards of one envelope run anywhere and MergeReports joins them.
+  int shard_index = 0;
+  int shard_count = 1;
 };
 
 struct DirectionResult {
+  int index = 0;             ///< k of angle 2 pi k / directions
   double angle_rad = 0;      ///< push direction, 0 = forward (+x), pi/2 = left (+y)
   double impulse_ns = 0;     ///< largest impulse that survived [N s]
   double falls_at_ns = 0;    ///< smallest impulse that fell [N s]
@@ -35,11 +40,12 @@ struct DirectionResult {
 std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& force_n,
                              const std::string& body, double start_s, double duration_s);
 
-/// For each direction, the largest survivable push impulse by bisection on
+/// For each direction of the shard (all directions when shard_count is 1),
+/// in order of index, the largest survivable push impulse by bisection on
 /// [0, max_impulse], each trial a lockstep `mbc run` (deterministic, so the
-/// same options give the same numbers). `progress` is called after each
-/// trial. Throws std::runtime_error when the base scenario cannot be read or
-/// a trial cannot run.
+/// same options give the same numbers, whichever shard or machine runs
+/// them). `progress` is called after each trial. Throws std::runtime_error
+/// when the base scenario cannot be read or a trial cannot run.
 std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& options,
                                              const std::function<void(const std::string&)>& progress);
 
@@ -52,9 +58,22 @@ double CaptureBoundNs(double mass, double com_height, double angle_rad, double h
                       double half_y);
 
 /// envelope.json: the options, and per direction the bound found and the
-/// capture bound.
+/// capture bound. A shard's report says which shard it is ("shard": "K/N")
+/// and holds only its directions.
 nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
                               const std::vector<DirectionResult>& results, double mass,
                               double com_height, double half_x, double half_y);
+
+/// Parses "K/N" (0 <= K < N) into options->shard_index and shard_count.
+/// Returns false, leaving options unchanged, when text is not of that form.
+bool ParseShard(const std::string& text, EnvelopeOptions* options);
+
+/// The report of the whole envelope from the reports of its shards
+/// (`names` label them in errors): every field but "shard" and
+/// "directions" must agree, and the shards' directions must cover every
+/// index once. The result equals the report of a single run with the same
+/// options. Throws std::runtime_error naming the shard and the mismatch.
+nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
+                            const std::vector<std::string>& names);
 
 }  // namespace mbc::envelope
