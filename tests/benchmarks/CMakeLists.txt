@@ -9,3 +9,6 @@ mbc_benchmark(dynamics_benchmark SOURCES dynamics_benchmark.cpp LIBS mbc_control
 mbc_benchmark(tick_benchmark SOURCES tick_benchmark.cpp LIBS mbc_controller)
 mbc_benchmark(solvers_benchmark SOURCES solvers_benchmark.cpp LIBS mbc_controller)
 mbc_benchmark(sim_benchmark SOURCES sim_benchmark.cpp LIBS mbc_sim_core nlohmann_json::nlohmann_json)
+mbc_benchmark(roundtrip_benchmark SOURCES roundtrip_benchmark.cpp
+  LIBS mbc_bus mbc_sim_core nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(roundtrip_benchmark mbc-controller)
