@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# The speed record: the Google Benchmarks (JSON out), the state -> command
+# round trip over a private LCM bus, lockstep runs for the simulator's
+# real-time factor and a coarse envelope at 1 and 2 jobs, then the summary
+# in docs/performance.md (between its GENERATED markers) by
+# scripts/benchmarks_summary.py. About 5 minutes on an idle 2-core machine
+# (twice that when it is loaded twice over); --quick for a 1-minute try.
+#
+#   scripts/benchmarks.sh [--build DIR] [--out DIR] [--quick] [--no-doc]
+#
+# Needs a Release build (scripts/build.sh). valgrind (instruction counts)
+# and GNU parallel (the sharded envelope) are used when installed
+# (scripts/install-deps.sh installs both). Everything that opens an LCM
+# socket runs in a private loopback-only network namespace: mbc run makes
+# its own, roundtrip_benchmark enters one itself.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$root/build
+out=
+quick=0
+doc=1
+while (($#)); do
+  case $1 in
+    --build) build=$(cd "$2" && pwd); shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --quick) quick=1; shift ;;
+    --no-doc) doc=0; shift ;;
+    -h | --help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "benchmarks.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
+  esac
+done
+out=${out:-$build/benchmark-results}
+bench=$build/tests/benchmarks
+mbc=$build/tools/mbc
+for exe in "$bench"/{dynamics,tick,solvers,sim,roundtrip}_benchmark "$mbc" "$build/controller/mbc-controller"; do
+  [[ -x $exe ]] || { echo "benchmarks.sh: $exe missing; build first (scripts/build.sh)" >&2; exit 2; }
+done
+build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
+[[ $build_type == Release ]] || echo "benchmarks.sh: warning: $build is a '$build_type' build, not Release" >&2
+
+if ((quick)); then
+  reps=2 min_time=0.05 roundtrip_s=5 env_dirs=4 env_tol=20 run_count=1
+else
+  reps=5 min_time=0.2 roundtrip_s=60 env_dirs=4 env_tol=10 run_count=3
+fi
+scenarios=$root/config/scenarios
+rm -rf "$out"
+mkdir -p "$out"
+start=$(date +%s)
+sections=11
+n=0
+# One line of progress per step, and its start/end load in sections.jsonl.
+step() {
+  n=$((n + 1))
+  step_name=$1
+  step_start=$(date +%s.%N)
+  step_load=$(cut -d' ' -f1-3 /proc/loadavg)
+  printf '[%2d/%d] %-44s (%3d s so far, load %s)\n' "$n" "$sections" "$1" $(($(date +%s) - start)) "$step_load"
+}
+done_step() {
+  python3 - "$out/sections.jsonl" "$step_name" "$step_start" "$step_load" <<'EOF'
+import json, sys, time
+path, name, t0, load0 = sys.argv[1:5]
+load1 = open("/proc/loadavg").read().split()[:3]
+with open(path, "a") as f:
+    f.write(json.dumps({"step": name, "seconds": round(time.time() - float(t0), 1),
+                        "load_start": [float(x) for x in load0.split()],
+                        "load_end": [float(x) for x in load1]}) + "\n")
+EOF
+}
+gbench() {  # gbench NAME BINARY ARGS...: JSON to $out/NAME.json, console to NAME.txt
+  local name=$1 exe=$2
+  shift 2
+  "$exe" "$@" --benchmark_out="$out/$name.json" --benchmark_out_format=json >"$out/$name.txt" 2>&1
+}
+
+step "machine"
+{
+  echo "{"
+  echo "\"lscpu\": $(lscpu -J 2>/dev/null || echo null),"
+  echo "\"nproc\": $(nproc),"
+  echo "\"kernel\": \"$(uname -sr)\","
+  echo "\"mem_kib\": $(awk '/MemTotal/ {print $2}' /proc/meminfo),"
+  echo "\"compiler\": \"$($(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt") --version | head -1)\","
+  echo "\"cxx_flags\": \"$(sed -n 's/^CMAKE_CXX_FLAGS_RELEASE:[A-Z]*=//p' "$build/CMakeCache.txt")\","
+  echo "\"build_type\": \"$build_type\","
+  echo "\"commit\": \"$(git -C "$root" rev-parse --short HEAD)$(git -C "$root" diff --quiet HEAD -- . ':!docs/performance.md' || echo -dirty)\","
+  echo "\"date\": \"$(date -u +%Y-%m-%dT%H:%MZ)\","
+  echo "\"quick\": $quick"
+  echo "}"
+} >"$out/machine.json"
+done_step
+
+step "dynamics update (dynamics_benchmark)"
+gbench dynamics "$bench/dynamics_benchmark" --benchmark_filter='BM_[A-Za-z]+$|Percentiles' \
+  --benchmark_repetitions=$reps --benchmark_min_time=$min_time
+done_step
+
+step "dynamics instruction count (callgrind)"
+if command -v valgrind >/dev/null; then
+  valgrind --tool=callgrind --callgrind-out-file="$out/callgrind.out" \
+    --toggle-collect='mbc::UpdateKinematics*' --toggle-collect='mbc::InverseDynamics*' \
+    "$bench/dynamics_benchmark" --benchmark_filter='BM_FullUpdate/iterations' >/dev/null 2>"$out/callgrind.log"
+  callgrind_annotate --inclusive=yes "$out/callgrind.out" >"$out/callgrind.txt" 2>/dev/null
+else
+  echo "  valgrind not installed: no instruction counts"
+fi
+done_step
+
+step "controller tick and stages (tick_benchmark)"
+gbench tick "$bench/tick_benchmark" --benchmark_filter='BM_Tick|BM_Stage' \
+  --benchmark_repetitions=$reps --benchmark_min_time=$min_time
+done_step
+
+step "NNLS, bounded LSQ, CoP fit (solvers_benchmark)"
+gbench solvers "$bench/solvers_benchmark" \
+  --benchmark_filter='BM_Nnls|BM_BoundedLsq|BM_CopFit/feet:2/setting:(-1|11)$' \
+  --benchmark_repetitions=$reps --benchmark_min_time=$min_time
+done_step
+
+step "lockstep runs with the controller (mbc run)"
+for s in forward-push lateral-push-single-support; do
+  for k in $(seq 1 $run_count); do
+    rc=0
+    "$mbc" run "$scenarios/$s.yaml" --out "$out/runs/$s-$k" --quiet >/dev/null 2>"$out/runs-$s-$k.log" || rc=$?
+    ((rc <= 1)) || { echo "benchmarks.sh: mbc run $s failed (exit $rc), see $out/runs-$s-$k.log" >&2; exit 1; }
+  done
+done
+done_step
+
+step "simulator alone, in process (sim_benchmark)"
+gbench sim "$bench/sim_benchmark" --benchmark_filter='BM_Standing/rk3/1e-3/(flat|pitched10)/'
+done_step
+
+step "round trip over LCM, SCHED_OTHER (${roundtrip_s} s)"
+gbench roundtrip "$bench/roundtrip_benchmark" --roundtrip_seconds=$roundtrip_s \
+  --roundtrip_states="$out/runs/forward-push-1/log.lcm"
+done_step
+
+step "round trip over LCM, SCHED_FIFO (${roundtrip_s} s)"
+if chrt -f 1 true 2>/dev/null; then
+  gbench roundtrip_realtime "$bench/roundtrip_benchmark" --roundtrip_seconds=$roundtrip_s \
+    --roundtrip_states="$out/runs/forward-push-1/log.lcm" --roundtrip_realtime
+else
+  echo "  SCHED_FIFO refused here: skipped"
+fi
+done_step
+
+step "envelope: $env_dirs directions, --jobs 1 and --jobs 2"
+envelope() {  # envelope NAME ARGS...: wall time to $out/envelope-NAME.time
+  local name=$1
+  shift
+  local t0
+  t0=$(date +%s.%N)
+  "$mbc" envelope "$scenarios/forward-push.yaml" --directions $env_dirs --tolerance $env_tol \
+    --max-impulse 40 --quiet "$@" >"$out/envelope-$name.txt" 2>&1
+  echo "$t0 $(date +%s.%N)" >"$out/envelope-$name.time"
+}
+envelope jobs1 --jobs 1 --out "$out/envelope-jobs1"
+envelope jobs2 --jobs 2 --out "$out/envelope-jobs2"
+done_step
+
+step "envelope: 2 shards by GNU parallel -j 2, merged"
+if command -v parallel >/dev/null; then
+  t0=$(date +%s.%N)
+  "$mbc" envelope "$scenarios/forward-push.yaml" --directions $env_dirs --tolerance $env_tol \
+    --max-impulse 40 --quiet --jobs 1 --print-jobs 2 --out "$out/envelope-parallel" |
+    parallel --will-cite -j 2 >"$out/envelope-parallel.txt" 2>&1
+  "$mbc" envelope --merge "$out"/envelope-parallel/shard-*/envelope.json \
+    --out "$out/envelope-parallel" >>"$out/envelope-parallel.txt" 2>&1
+  echo "$t0 $(date +%s.%N)" >"$out/envelope-parallel.time"
+else
+  echo "  GNU parallel not installed: skipped"
+fi
+done_step
+
+echo "benchmarks.sh: results in $out ($(($(date +%s) - start)) s)"
+if ((doc)); then
+  python3 "$root/scripts/benchmarks_summary.py" "$out" "$root/docs/performance.md"
+else
+  python3 "$root/scripts/benchmarks_summary.py" "$out" -
+fi
