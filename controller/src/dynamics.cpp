@@ -8,12 +8,6 @@
 namespace mbc {
 namespace {
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& r) {
-  Eigen::Matrix3d S;
-  S << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-  return S;
-}
-
 using Eigen::Vector3d;
 
 // The hot loops below keep every spatial vector as its two 3-vector halves
@@ -306,7 +300,10 @@ void UpdateFeet(const RobotModel& model, DynamicsWorkspace* ws) {
     fk.J.setZero();
     fk.J.block<3, 3>(3, 0).setIdentity();
     fk.J.block<3, 3>(0, 3).setIdentity();
-    fk.J.block<3, 3>(3, 3) = -Skew(p_WA - p_WB0);
+    // -[p_WA - p_WB0]x, entry by entry (a matrix built by scalars and read
+    // back by packets stalls); -0.0 on the diagonal as the negated skew has.
+    const Vector3d d = p_WA - p_WB0;
+    fk.J.block<3, 3>(3, 3) << -0.0, d.z(), -d.y(), -d.z(), -0.0, d.x(), d.y(), -d.x(), -0.0;
     for (int i = mf.body; i > 0; i = model.body(i).parent) {
       const Vector6d& Si = ws->S[i];
       const int c = 6 + model.body(i).joint;
