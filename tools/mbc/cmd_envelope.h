@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -16,10 +17,16 @@ class EnvelopeCommand {
   int Execute();
 
  private:
+  int Merge();
+  int PrintJobs() const;
+
   CLI::App* cmd_ = nullptr;
   envelope::EnvelopeOptions opt_;
   bool quiet_ = false;
   bool no_plot_ = false;
+  std::string shard_;
+  std::vector<std::string> merge_;
+  int print_jobs_ = 0;
 };
 
 }  // namespace mbc::cli
