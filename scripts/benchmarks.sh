@@ -47,7 +47,7 @@ scenarios=$root/config/scenarios
 rm -rf "$out"
 mkdir -p "$out"
 start=$(date +%s)
-sections=11
+sections=10
 n=0
 # One line of progress per step, and its start/end load in sections.jsonl.
 step() {
@@ -146,32 +146,33 @@ else
 fi
 done_step
 
-step "envelope: $env_dirs directions, --jobs 1 and --jobs 2"
-envelope() {  # envelope NAME ARGS...: wall time to $out/envelope-NAME.time
-  local name=$1
-  shift
+step "envelope: $env_dirs directions: --jobs 1, --jobs 2, 2 shards by GNU parallel (x2)"
+envelope() {  # envelope NAME ROUND ARGS...: wall time to $out/envelope-NAME-ROUND.time
+  local name=$1 round=$2
+  shift 2
   local t0
   t0=$(date +%s.%N)
   "$mbc" envelope "$scenarios/forward-push.yaml" --directions $env_dirs --tolerance $env_tol \
-    --max-impulse 40 --quiet "$@" >"$out/envelope-$name.txt" 2>&1
-  echo "$t0 $(date +%s.%N)" >"$out/envelope-$name.time"
+    --max-impulse 40 --quiet "$@" >"$out/envelope-$name-$round.txt" 2>&1
+  echo "$t0 $(date +%s.%N)" >"$out/envelope-$name-$round.time"
 }
-envelope jobs1 --jobs 1 --out "$out/envelope-jobs1"
-envelope jobs2 --jobs 2 --out "$out/envelope-jobs2"
-done_step
-
-step "envelope: 2 shards by GNU parallel -j 2, merged"
-if command -v parallel >/dev/null; then
-  t0=$(date +%s.%N)
-  "$mbc" envelope "$scenarios/forward-push.yaml" --directions $env_dirs --tolerance $env_tol \
-    --max-impulse 40 --quiet --jobs 1 --print-jobs 2 --out "$out/envelope-parallel" |
-    parallel --will-cite -j 2 >"$out/envelope-parallel.txt" 2>&1
-  "$mbc" envelope --merge "$out"/envelope-parallel/shard-*/envelope.json \
-    --out "$out/envelope-parallel" >>"$out/envelope-parallel.txt" 2>&1
-  echo "$t0 $(date +%s.%N)" >"$out/envelope-parallel.time"
-else
-  echo "  GNU parallel not installed: skipped"
-fi
+# Two rounds, the three ways alternating, so that a change of the machine's
+# load hits all three alike; the summary takes each way's faster round.
+for round in 1 2; do
+  envelope jobs1 $round --jobs 1 --out "$out/envelope-jobs1-$round"
+  envelope jobs2 $round --jobs 2 --out "$out/envelope-jobs2-$round"
+  if command -v parallel >/dev/null; then
+    t0=$(date +%s.%N)
+    "$mbc" envelope "$scenarios/forward-push.yaml" --directions $env_dirs --tolerance $env_tol \
+      --max-impulse 40 --quiet --jobs 1 --print-jobs 2 --out "$out/envelope-parallel-$round" |
+      parallel --will-cite -j 2 >"$out/envelope-parallel-$round.txt" 2>&1
+    "$mbc" envelope --merge "$out"/envelope-parallel-$round/shard-*/envelope.json \
+      --out "$out/envelope-parallel-$round" >>"$out/envelope-parallel-$round.txt" 2>&1
+    echo "$t0 $(date +%s.%N)" >"$out/envelope-parallel-$round.time"
+  else
+    echo "  GNU parallel not installed: no sharded envelope"
+  fi
+done
 done_step
 
 echo "benchmarks.sh: results in $out ($(($(date +%s) - start)) s)"

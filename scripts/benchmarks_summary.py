@@ -237,28 +237,37 @@ def envelope_section(r, sections):
     lines = ["## Envelope scaling on one machine", "",
              "A coarse `mbc envelope` of forward-push (the same options in every row) with "
              "`--jobs 1`, `--jobs 2`, and as two shards run by GNU parallel (`--print-jobs 2 | "
-             "parallel -j 2`, then `--merge`). %s; %s." % (
-                 loads(sections, "envelope: "), loads(sections, "envelope: 2 shards")), "",
-             "| how | wall time | trials | speed-up | envelope.json equal to `--jobs 1`'s |", "|---|---|---|---|---|"]
-    ref = load_json(os.path.join(r, "envelope-jobs1", "envelope.json"))
+             "parallel -j 2`, then `--merge`); two rounds of the three, alternating, and the "
+             "speed-up from each way's faster round. %s." % loads(sections, "envelope: "), "",
+             "| how | wall time (rounds) | trials | speed-up | envelope.json equal to `--jobs 1`'s |",
+             "|---|---|---|---|---|"]
+    ref = load_json(os.path.join(r, "envelope-jobs1-1", "envelope.json"))
     base = None
     for label, name in [("one process, `--jobs 1`", "jobs1"), ("one process, `--jobs 2`", "jobs2"),
                         ("2 shards, `parallel -j 2`, merged", "parallel")]:
-        try:
-            t0, t1 = map(float, open(os.path.join(r, f"envelope-{name}.time")).read().split())
-        except (OSError, ValueError):
+        walls, same, rep = [], True, None
+        for rnd in (1, 2):
+            try:
+                t0, t1 = map(float, open(os.path.join(r, f"envelope-{name}-{rnd}.time")).read().split())
+            except (OSError, ValueError):
+                continue
+            rep = load_json(os.path.join(r, f"envelope-{name}-{rnd}", "envelope.json"))
+            if not rep:
+                continue
+            walls.append(t1 - t0)
+            same = same and rep == ref
+        if not walls:
             continue
-        rep = load_json(os.path.join(r, f"envelope-{name}", "envelope.json"))
-        if not rep:
-            continue
-        wall = t1 - t0
+        wall = min(walls)
         base = base or wall
         trials = sum(d["trials"] for d in rep["directions"])
+        rounds = " / ".join(f"{w:.1f}" for w in walls)
         if name == "jobs1":
-            lines.append(f"| {label} | {wall:.1f} s | {trials} | 1.00 | (the reference: "
-                         f"{len(rep['directions'])} directions, tolerance {rep['tolerance_ns']:g} N s) |")
-            continue
-        lines.append(f"| {label} | {wall:.1f} s | {trials} | {base / wall:.2f} | {'yes' if rep == ref else 'NO'} |")
+            equal = (f"(the reference: {len(rep['directions'])} directions, tolerance "
+                     f"{rep['tolerance_ns']:g} N s{'' if same else '; its rounds DIFFER'})")
+        else:
+            equal = "yes" if same else "NO"
+        lines.append(f"| {label} | {wall:.1f} s ({rounds} s) | {trials} | {base / wall:.2f} | {equal} |")
     return lines
 
 
