@@ -13,6 +13,7 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
+#include "mbc/controller_service/state_check.h"
 #include "mbc/lcmt_text_status.hpp"
 
 namespace mbc {
@@ -114,19 +115,7 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
 }
 
 bool ControllerService::Accept(const lcmt_robot_state& s) {
-  const char* why = nullptr;
-  if (run_id_ != 0 && s.run_id != run_id_) {
-    why = "state from another run";
-  } else if (s.seq <= last_seq_) {
-    why = "state out of order or repeated";
-  } else if (s.utime <= last_utime_) {
-    why = "state time stamp not increasing";
-  } else {
-    for (int i = 0; i < kNq; ++i) input_.q(i) = s.q[i];
-    for (int i = 0; i < kNv; ++i) input_.v(i) = s.v[i];
-    input_.contact = {s.foot_contact[0] != 0, s.foot_contact[1] != 0};
-    if (!IsValidBalanceInput(input_)) why = "state not finite or quaternion not unit";
-  }
+  const char* why = CheckState(s, run_id_, last_seq_, last_utime_, &input_);
   if (why != nullptr) {
     const std::int64_t n = counters_.states_rejected.fetch_add(1) + 1;
     last_fault_flags_ |= lcmt_controller_status::FAULT_INVALID_STATE;
