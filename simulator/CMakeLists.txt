@@ -17,9 +17,15 @@ mbc_warnings(mbc_sim_core)
 # GCC 12 at -O3 reports false -Warray-bounds inside Simbody's Vec/Mat templates.
 target_compile_options(mbc_sim_core PUBLIC -Wno-array-bounds)
 
+# The decoding and checking of incoming commands and pushes (LCM types, no bus).
+add_library(mbc_sim_messages src/command_check.cpp)
+target_include_directories(mbc_sim_messages PUBLIC include)
+target_link_libraries(mbc_sim_messages PUBLIC mbc_lcmtypes)
+mbc_warnings(mbc_sim_messages)
+
 # The process: LCM adapter and main.
 add_executable(mbc-sim src/mbc_sim_main.cpp)
-target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_lcmtypes CLI11::CLI11
+target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_sim_messages mbc_lcmtypes CLI11::CLI11
   nlohmann_json::nlohmann_json Threads::Threads)
 mbc_warnings(mbc-sim)
 # LCM 1.3's coretypes encode doubles through an int64_t* cast; with strict

@@ -22,10 +22,10 @@
 #include <thread>
 
 #include "mbc/lcmt_joint_command.hpp"
-#include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
+#include "mbc/simulator/command_check.h"
 #include "mbc/simulator/scenario.h"
 #include "mbc/simulator/simulator.h"
 
@@ -60,16 +60,7 @@ struct CommandMail {
   bool finite = true;
 };
 
-struct PushMail {
-  int64_t run_id = 0;
-  int64_t push_id = 0;
-  char body[64] = {};
-  bool body_too_long = false;
-  double point[3] = {};
-  double force[3] = {};
-  double start_time = -1.0;
-  double duration = 0.0;
-};
+using mbc::sim::PushMail;
 
 // Mailbox between the LCM receive thread and the simulation thread.
 class Mailbox {
@@ -84,24 +75,23 @@ class Mailbox {
     mbc::lcmt_joint_command msg{};
     std::lock_guard<std::mutex> lock(mutex_);
     ++commands_received_;
-    if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) {
-      ++commands_undecodable_;  // wrong size or type: never applied
-      cv_.notify_all();
-      return;
-    }
-    // A command of another run on a shared bus must not displace ours from
-    // the one-slot mailbox.
-    if (run_id_ != 0 && msg.run_id != run_id_) {
-      ++commands_other_run_;
-      return;
-    }
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (!std::isfinite(msg.tau[i])) {
+    switch (mbc::sim::CheckCommand(rbuf->data, rbuf->data_size, run_id_, &msg)) {
+      case mbc::sim::CommandVerdict::kUndecodable:
+        ++commands_undecodable_;  // wrong size or type: never applied
+        cv_.notify_all();
+        return;
+      case mbc::sim::CommandVerdict::kOtherRun:
+        // A command of another run on a shared bus must not displace ours
+        // from the one-slot mailbox.
+        ++commands_other_run_;
+        return;
+      case mbc::sim::CommandVerdict::kNonFinite:
         ++commands_nonfinite_;  // never applied, never replaces a good command
         last_nonfinite_seq_ = msg.seq;
         cv_.notify_all();
         return;
-      }
+      case mbc::sim::CommandVerdict::kAccepted:
+        break;
     }
     CommandMail& c = command_;
     c.valid = true;
@@ -114,22 +104,11 @@ class Mailbox {
   }
 
   void OnPush(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    mbc::lcmt_push_request msg{};
-    if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) return;
+    PushMail mail;
+    if (!mbc::sim::DecodePush(rbuf->data, rbuf->data_size, &mail)) return;
     std::lock_guard<std::mutex> lock(mutex_);
     if (num_pushes_ >= kMaxQueuedPushes) return;
-    PushMail& p = pushes_[num_pushes_++];
-    p = PushMail();
-    p.run_id = msg.run_id;
-    p.push_id = msg.push_id;
-    p.body_too_long = msg.body.size() >= sizeof(p.body);
-    msg.body.copy(p.body, sizeof(p.body) - 1);
-    for (int i = 0; i < 3; ++i) {
-      p.point[i] = msg.point[i];
-      p.force[i] = msg.force[i];
-    }
-    p.start_time = msg.start_time;
-    p.duration = msg.duration;
+    pushes_[num_pushes_++] = mail;
   }
 
   // Waits until a command newer than `version` arrives or the timeout passes.
