@@ -204,8 +204,11 @@ int RobotModel::FindFrame(const std::string& link_name) const {
 }
 
 RobotModel RobotModel::Load(const std::string& urdf_path) {
+  return Parse(Loader(urdf_path).ReadFile(), urdf_path);
+}
+
+RobotModel RobotModel::Parse(const std::string& xml, const std::string& urdf_path) {
   Loader ld(urdf_path);
-  const std::string xml = ld.ReadFile();
   ld.IndexXml(xml);
   const urdf::ModelInterfaceSharedPtr urdf = ld.Parse(xml);
 

@@ -1,6 +1,7 @@
 #include "mbc/push/push_script.h"
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -48,11 +49,17 @@ std::string CheckPush(const PushSpec& p) {
 }
 
 std::vector<PushSpec> LoadPushScript(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw PushScriptError(path + ": cannot open push script");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParsePushScript(text.str(), path);
+}
+
+std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw PushScriptError(path + ": cannot open push script");
+    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     throw PushScriptError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
   }

@@ -81,6 +81,8 @@ class RobotModel {
  public:
   /// Loads and checks a URDF. Throws ModelError naming the file and element.
   static RobotModel Load(const std::string& urdf_path);
+  /// The same from URDF text; `file_label` names the source in messages.
+  static RobotModel Parse(const std::string& urdf_xml, const std::string& file_label);
   /// models/biped.urdf of this source tree.
   static std::string DefaultUrdfPath();
 

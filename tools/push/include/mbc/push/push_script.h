@@ -28,6 +28,8 @@ struct PushSpec {
 /// (the keys of a scenario's pushes). Unknown keys and bad values are errors
 /// naming the file, line, key and value.
 std::vector<PushSpec> LoadPushScript(const std::string& path);
+/// Parses push script text; `file_label` names the source in messages.
+std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::string& file_label);
 
 /// Checks one push (finite force and point, positive duration, a body name).
 /// Returns an empty string when it is fine, else the reason.
