@@ -49,7 +49,9 @@ class Parser {
   void CheckKeys(const YAML::Node& node, const std::string& prefix,
                  std::initializer_list<const char*> allowed) const {
     for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
+      // A list or a mapping as a key ("? [a]: 1") has no name to check.
+      if (!kv.first.IsScalar()) Fail(kv.first, Join(prefix, "(key)"), "a key must be a plain name");
+      const std::string key = kv.first.Scalar();
       bool known = false;
       std::string list;
       for (const char* a : allowed) {

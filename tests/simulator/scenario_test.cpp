@@ -156,6 +156,16 @@ TEST(Scenario, BadValuesAreErrors) {
   EXPECT_THAT(Error("name: [\n"), HasSubstr("invalid YAML"));
 }
 
+// A list or a mapping used as a key once escaped as yaml-cpp's own "bad
+// conversion" exception, which named neither the file nor the key
+// (tests/fuzz/corpus/scenario/non_scalar_keys).
+TEST(Scenario, NonScalarKeysAreScenarioErrors) {
+  EXPECT_EQ(Error("name: t\nduration_s: 1.0\n? [x]\n: 1\n"),
+            "scenario.yaml:3: (key): [x]: a key must be a plain name");
+  EXPECT_EQ(Error("name: t\nduration_s: 1.0\nplates: {? {a: 1} : 2}\n"),
+            "scenario.yaml:3: plates.(key): {a: 1}: a key must be a plain name");
+}
+
 TEST(Scenario, MissingFileIsAnError) {
   EXPECT_THROW(LoadScenario("/nonexistent/scenario.yaml"), ScenarioError);
 }

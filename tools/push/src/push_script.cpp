@@ -66,7 +66,9 @@ std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::s
   if (!root.IsMap()) throw PushScriptError(path + ": expected a mapping with a 'pushes' list");
   std::vector<PushSpec> out;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    // A list or a mapping as a key ("? [a]: 1") has no name to check.
+    if (!kv.first.IsScalar()) Fail(path, kv.first, "(key)", "a key must be a plain name");
+    const std::string key = kv.first.Scalar();
     if (key != "pushes") Fail(path, kv.first, key, "unknown key (expected 'pushes')", false);
     const YAML::Node& list = kv.second;
     if (!list.IsSequence()) Fail(path, list, "pushes", "expected a list");
@@ -77,7 +79,8 @@ std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::s
       PushSpec p;
       bool have_force = false;
       for (const auto& f : item) {
-        const std::string k = f.first.as<std::string>();
+        if (!f.first.IsScalar()) Fail(path, f.first, where + ".(key)", "a key must be a plain name");
+        const std::string k = f.first.Scalar();
         const std::string name = where + "." + k;
         if (k == "start_s") {
           p.start_s = Number(path, f.second, name);
