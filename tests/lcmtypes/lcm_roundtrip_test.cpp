@@ -76,5 +76,23 @@ TEST(RoundTripTest, HighRateTypesAreTriviallyCopyable) {
   EXPECT_TRUE(std::is_trivially_copyable_v<lcmt_sim_truth>);
 }
 
+// A string length field of 0 or below made LCM's generated decoder throw
+// std::length_error out of the receive handler (found by fuzz_command on
+// MBC_PUSH): any process decoding text on the bus could be stopped by one
+// datagram. DecodeExact counts it as one more malformed message.
+TEST(RoundTripTest, StringLengthZeroOrNegativeRejected) {
+  lcmt_text_status text{};
+  text.source = "mbc-sim";
+  text.text = "started";
+  std::vector<std::uint8_t> bytes = Encode(text);
+  lcmt_text_status decoded{};
+  ASSERT_TRUE(bus::DecodeExact(bytes.data(), bytes.size(), &decoded));
+  // Fingerprint (8), utime (8), run_id (8), then source's length (big-endian int32).
+  for (const std::uint8_t fill : {std::uint8_t{0x00}, std::uint8_t{0xff}}) {
+    for (int i = 24; i < 28; ++i) bytes[i] = fill;
+    EXPECT_FALSE(bus::DecodeExact(bytes.data(), bytes.size(), &decoded)) << int(fill);
+  }
+}
+
 }  // namespace
 }  // namespace mbc::testing

@@ -1,6 +1,7 @@
 # Simulator tests: scenario parser, contact physics, the biped system, and one
 # multi-process LCM run inside a private network namespace.
 mbc_test(scenario_test SOURCES scenario_test.cpp LIBS mbc_scenario)
+mbc_test(command_check_test SOURCES command_check_test.cpp LIBS mbc_sim_messages)
 
 add_executable(lcm_responder lcm_responder.cpp)
 target_link_libraries(lcm_responder PRIVATE mbc_lcmtypes)
