@@ -1,5 +1,7 @@
 # Message schema: C++ headers and a Java jar generated at build time from the
-# .lcm files (nothing generated is committed).
+# .lcm files (nothing generated is committed). The C++ string decoders get
+# the lower bound on their length field that LCM 1.3.1 lacks
+# (guard_string_lengths.cmake).
 set(MBC_LCM_TYPES
   lcmt_robot_state
   lcmt_joint_command
@@ -23,7 +25,9 @@ add_custom_command(
   OUTPUT ${hpp_files}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${cpp_dir}
   COMMAND ${LCM_GEN} -x --cpp-std c++11 --cpp-hpath ${cpp_dir} ${lcm_files}
-  DEPENDS ${lcm_files}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${cpp_dir}/mbc
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/guard_string_lengths.cmake
+  DEPENDS ${lcm_files} ${CMAKE_CURRENT_SOURCE_DIR}/guard_string_lengths.cmake
   COMMENT "lcm-gen: C++ message types")
 add_custom_target(mbc_lcmtypes_cpp DEPENDS ${hpp_files})
 

@@ -2,7 +2,6 @@
 
 #include <climits>
 #include <cmath>
-#include <stdexcept>
 
 #include "mbc/lcmt_push_request.hpp"
 
@@ -26,11 +25,7 @@ CommandVerdict CheckCommand(const void* data, std::size_t size, std::int64_t run
 bool DecodePush(const void* data, std::size_t size, PushMail* out) {
   if (size > static_cast<std::size_t>(INT_MAX)) return false;
   lcmt_push_request msg{};
-  try {
-    if (msg.decode(data, 0, static_cast<int>(size)) < 0) return false;
-  } catch (const std::length_error&) {
-    return false;  // LCM's string decoder on a body length field <= 0
-  }
+  if (msg.decode(data, 0, static_cast<int>(size)) < 0) return false;
   PushMail& p = *out;
   p = PushMail();
   p.run_id = msg.run_id;

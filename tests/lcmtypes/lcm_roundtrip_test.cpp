@@ -77,9 +77,10 @@ TEST(RoundTripTest, HighRateTypesAreTriviallyCopyable) {
 }
 
 // A string length field of 0 or below made LCM's generated decoder throw
-// std::length_error out of the receive handler (found by fuzz_command on
-// MBC_PUSH): any process decoding text on the bus could be stopped by one
-// datagram. DecodeExact counts it as one more malformed message.
+// std::length_error out of the receive handler, and INT32_MIN overflowed into
+// a copy of 2 GiB past the datagram (found by fuzz_command on MBC_PUSH): any
+// process decoding text on the bus could be stopped by one datagram.
+// lcmtypes/guard_string_lengths.cmake makes it one more malformed message.
 TEST(RoundTripTest, StringLengthZeroOrNegativeRejected) {
   lcmt_text_status text{};
   text.source = "mbc-sim";
@@ -88,9 +89,9 @@ TEST(RoundTripTest, StringLengthZeroOrNegativeRejected) {
   lcmt_text_status decoded{};
   ASSERT_TRUE(bus::DecodeExact(bytes.data(), bytes.size(), &decoded));
   // Fingerprint (8), utime (8), run_id (8), then source's length (big-endian int32).
-  for (const std::uint8_t fill : {std::uint8_t{0x00}, std::uint8_t{0xff}}) {
-    for (int i = 24; i < 28; ++i) bytes[i] = fill;
-    EXPECT_FALSE(bus::DecodeExact(bytes.data(), bytes.size(), &decoded)) << int(fill);
+  for (const std::uint32_t length : {0u, 0xffffffffu, 0x80000000u}) {
+    for (int i = 0; i < 4; ++i) bytes[24 + i] = static_cast<std::uint8_t>(length >> (24 - 8 * i));
+    EXPECT_FALSE(bus::DecodeExact(bytes.data(), bytes.size(), &decoded)) << length;
   }
 }
 

@@ -75,16 +75,17 @@ TEST(DecodePush, CopiesTheRequest) {
 
 // A body length field of 0 or below made LCM's generated decoder throw
 // std::length_error out of mbc-sim's receive handler, which ended the
-// simulator (found by fuzz_command; tests/fuzz/corpus/command/push_zero_length_body).
+// simulator, and INT32_MIN overflowed into a copy of 2 GiB past the datagram
+// (found by fuzz_command; tests/fuzz/corpus/command/push_*_length_body).
 TEST(DecodePush, BodyLengthZeroOrNegativeIsUndecodable) {
   lcmt_push_request p{};
   p.body = "torso";
   std::vector<std::uint8_t> bytes = Encode(p);
   // Fingerprint (8), utime, run_id, push_id (24), then the body's length.
-  for (const std::uint8_t fill : {std::uint8_t{0x00}, std::uint8_t{0xff}}) {
-    for (int i = 32; i < 36; ++i) bytes[i] = fill;
+  for (const std::uint32_t length : {0u, 0xffffffffu, 0x80000000u}) {
+    for (int i = 0; i < 4; ++i) bytes[32 + i] = static_cast<std::uint8_t>(length >> (24 - 8 * i));
     PushMail mail;
-    EXPECT_FALSE(DecodePush(bytes.data(), bytes.size(), &mail)) << int(fill);
+    EXPECT_FALSE(DecodePush(bytes.data(), bytes.size(), &mail)) << length;
   }
 }
 

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <mutex>
 #include <optional>
-#include <stdexcept>
 #include <string>
 
 #include <lcm/lcm-cpp.hpp>
@@ -20,19 +19,13 @@ struct InboxCounters {
 };
 
 /// Decodes one LCM message of type Msg. Returns false for a message of
-/// another type (fingerprint mismatch), a truncated one, or trailing bytes.
-/// Never throws: LCM 1.3's generated decoder of a string field throws
-/// std::length_error for a length field <= 0, which is one more malformed
-/// message here.
+/// another type (fingerprint mismatch), a truncated one, or trailing bytes
+/// (and for a string length field <= 0: lcmtypes/guard_string_lengths.cmake).
 template <class Msg>
 bool DecodeExact(const void* data, std::size_t size, Msg* out) {
   if (size > static_cast<std::size_t>(INT32_MAX)) return false;
-  try {
-    const int n = out->decode(data, 0, static_cast<int>(size));
-    return n >= 0 && static_cast<std::size_t>(n) == size;
-  } catch (const std::length_error&) {
-    return false;
-  }
+  const int n = out->decode(data, 0, static_cast<int>(size));
+  return n >= 0 && static_cast<std::size_t>(n) == size;
 }
 
 /// Subscribes a channel and keeps the newest message of type Msg for a

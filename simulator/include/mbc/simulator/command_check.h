@@ -41,8 +41,8 @@ struct PushMail {
 
 /// Decodes one MBC_PUSH message into *out; false when it does not decode as
 /// lcmt_push_request (then *out is untouched), also for a body length field
-/// <= 0 (on which LCM's decoder throws). Never throws. The values are checked
-/// later, when the simulator schedules the push.
+/// <= 0 (lcmtypes/guard_string_lengths.cmake). The values are checked later,
+/// when the simulator schedules the push.
 bool DecodePush(const void* data, std::size_t size, PushMail* out);
 
 }  // namespace sim
