@@ -10,6 +10,26 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(MBC_WERROR "Treat warnings as errors on mbc targets" ON)
+# docs/reliability.md: MBC_FUZZ builds the libFuzzer targets of tests/fuzz
+# (clang only, with AddressSanitizer and UndefinedBehaviorSanitizer);
+# MBC_SANITIZE=address,undefined or thread instruments every target.
+option(MBC_FUZZ "Build tests/fuzz as libFuzzer targets (clang)" OFF)
+set(MBC_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+
+if(MBC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MBC_FUZZ=ON needs clang (CC=clang-14 CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MBC_SANITIZE)
+  add_compile_options(-fsanitize=${MBC_SANITIZE} -fno-omit-frame-pointer)
+  if(MBC_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  add_link_options(-fsanitize=${MBC_SANITIZE})
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(MbcHelpers)

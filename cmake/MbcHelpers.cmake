@@ -1,7 +1,7 @@
 # Warnings on our own targets, as errors unless MBC_WERROR is off.
 function(mbc_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-    $<$<BOOL:${MBC_WERROR}>:-Werror>)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+    $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> $<$<BOOL:${MBC_WERROR}>:-Werror>)
 endfunction()
 
 # mbc_test(NAME SOURCES file... LIBS lib... [NETNS] [SERIAL])

@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
+  # scripts/fuzz.sh: libFuzzer and the sanitizer runtimes of clang
+  clang-14 libclang-rt-14-dev
   # libraries
   libeigen3-dev
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
