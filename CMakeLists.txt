@@ -14,6 +14,7 @@ option(MBC_WERROR "Treat warnings as errors on mbc targets" ON)
 # (clang only, with AddressSanitizer and UndefinedBehaviorSanitizer);
 # MBC_SANITIZE=address,undefined or thread instruments every target.
 option(MBC_FUZZ "Build tests/fuzz as libFuzzer targets (clang)" OFF)
+option(MBC_BENCHMARKS "Build tests/benchmarks (not part of ctest)" ON)
 set(MBC_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
 
 if(MBC_FUZZ)
@@ -25,6 +26,9 @@ if(MBC_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 elseif(MBC_SANITIZE)
   add_compile_options(-fsanitize=${MBC_SANITIZE} -fno-omit-frame-pointer)
+  # GCC 12 with the sanitizers warns "may be used uninitialized" inside
+  # std::regex and std::function; the Release build keeps the warnings' gate.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   if(MBC_SANITIZE MATCHES "undefined")
     add_compile_options(-fno-sanitize-recover=undefined)
   endif()

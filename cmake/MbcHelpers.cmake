@@ -4,14 +4,15 @@ function(mbc_warnings target)
     $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> $<$<BOOL:${MBC_WERROR}>:-Werror>)
 endfunction()
 
-# mbc_test(NAME SOURCES file... LIBS lib... [NETNS] [SERIAL])
+# mbc_test(NAME SOURCES file... LIBS lib... [NETNS] [SERIAL] [LONG])
 # Adds a GoogleTest executable and registers its tests with CTest. NETNS links
 # the main that moves the whole test process into a private loopback-only
 # network namespace before any test runs (for tests that open LCM sockets).
 # SERIAL runs its tests alone (end-to-end runs and wall-clock measurements on
-# a 2-core machine).
+# a 2-core machine). LONG labels its tests `long`: whole scenarios run end to
+# end, which the sanitizer run leaves out (ctest -LE long).
 function(mbc_test name)
-  cmake_parse_arguments(ARG "NETNS;SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NETNS;SERIAL;LONG" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   mbc_warnings(${name})
   if(ARG_NETNS)
@@ -24,6 +25,10 @@ function(mbc_test name)
   if(ARG_SERIAL)
     set(serial TRUE)
   endif()
+  set(labels unit)
+  if(ARG_LONG)
+    set(labels long)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "MBC_TEST=1" RUN_SERIAL ${serial})
+    PROPERTIES ENVIRONMENT "MBC_TEST=1" RUN_SERIAL ${serial} LABELS ${labels})
 endfunction()

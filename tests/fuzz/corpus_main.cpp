@@ -25,7 +25,8 @@ int RunFile(const std::filesystem::path& path) {
   // A copy of exactly the file's size, so that a read past the end is seen
   // by AddressSanitizer in the sanitizer build.
   std::vector<std::uint8_t> copy(bytes.begin(), bytes.end());
-  LLVMFuzzerTestOneInput(copy.empty() ? nullptr : copy.data(), copy.size());
+  static const std::uint8_t kEmpty = 0;  // as libFuzzer, never a null pointer
+  LLVMFuzzerTestOneInput(copy.empty() ? &kEmpty : copy.data(), copy.size());
   return 0;
 }
 

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The test suite again under sanitizers (docs/reliability.md, Sanitizers):
+#  1. build-asan/: every target with AddressSanitizer + UndefinedBehaviorSanitizer
+#     (gcc, -O1), then ctest without the label `long` (the end-to-end runs of
+#     whole scenarios, which the main suite runs);
+#  2. build-tsan/: mbc-controller and controller_service_test with
+#     ThreadSanitizer, then that multi-process test (the service's I/O and
+#     control threads, with the test's LCM peer, in a private network namespace).
+# Any sanitizer report of any process, children included, fails the run: the
+# reports are written to build-*/sanitizer-logs/ and printed. Warnings are not
+# errors here (GCC warns falsely with the sanitizers); the Release build keeps
+# that gate.
+#   scripts/test-sanitizers.sh [asan|tsan]...   (default: both)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+jobs=$(nproc 2>/dev/null || echo 2)
+((jobs > 2)) && jobs=2
+which=("$@")
+((${#which[@]})) || which=(asan tsan)
+
+bash "$root/scripts/install-deps.sh"
+
+# Runs ctest in build dir $1 with the sanitizer options in the environment,
+# then fails when any process left a report.
+run_ctest() {
+  local build=$1
+  shift
+  local logs=$build/sanitizer-logs
+  rm -rf "$logs"
+  mkdir -p "$logs"
+  local rc=0
+  (
+    cd "$build"
+    export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$logs/asan"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
+    export TSAN_OPTIONS="halt_on_error=0:exitcode=66:second_deadlock_stack=1:log_path=$logs/tsan"
+    export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
+    ctest --output-on-failure --timeout 900 -j 2 "$@"
+  ) || rc=$?
+  if compgen -G "$logs/*" >/dev/null; then
+    echo "test-sanitizers: sanitizer reports in $logs:" >&2
+    for f in "$logs"/*; do
+      echo "--- $f" >&2
+      head -60 "$f" >&2
+    done
+    rc=1
+  fi
+  return $rc
+}
+
+for w in "${which[@]}"; do
+  case $w in
+    asan)
+      build=$root/build-asan
+      start=$(date +%s)
+      cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+        -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DCMAKE_C_FLAGS_RELEASE="-O1 -DNDEBUG" \
+        -DMBC_SANITIZE=address,undefined -DMBC_WERROR=OFF -DMBC_BENCHMARKS=OFF >/dev/null
+      cmake --build "$build" -j "$jobs"
+      built=$(date +%s)
+      run_ctest "$build" -LE long
+      echo "test-sanitizers: asan+ubsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
+      ;;
+    tsan)
+      build=$root/build-tsan
+      start=$(date +%s)
+      cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+        -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -DNDEBUG" -DCMAKE_C_FLAGS_RELEASE="-O1 -g -DNDEBUG" \
+        -DMBC_SANITIZE=thread -DMBC_WERROR=OFF -DMBC_BENCHMARKS=OFF >/dev/null
+      cmake --build "$build" -j "$jobs" --target mbc-controller controller_service_test
+      built=$(date +%s)
+      run_ctest "$build" -R '^ControllerServiceTest\.'
+      echo "test-sanitizers: tsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
+      ;;
+    *)
+      echo "usage: scripts/test-sanitizers.sh [asan|tsan]..." >&2
+      exit 2
+      ;;
+  esac
+done
