@@ -26,12 +26,19 @@ if(MBC_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 elseif(MBC_SANITIZE)
   add_compile_options(-fsanitize=${MBC_SANITIZE} -fno-omit-frame-pointer)
+  if(MBC_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+    # GCC 12's vptr, null and alignment checks break the pointer-to-member
+    # call through which LCM's C++ wrapper (lcm-cpp-impl.hpp) calls every
+    # subscriber: they report the live subscription as null or misaligned,
+    # and with the reports suppressed the handler ran on a wrong `this`
+    # (messages lost in lcm_bus_test). Those three checks stay off here; the
+    # fuzzing build (clang) keeps them.
+    add_compile_options($<$<CXX_COMPILER_ID:GNU>:-fno-sanitize=vptr,null,alignment>)
+  endif()
   # GCC 12 with the sanitizers warns "may be used uninitialized" inside
   # std::regex and std::function; the Release build keeps the warnings' gate.
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
-  if(MBC_SANITIZE MATCHES "undefined")
-    add_compile_options(-fno-sanitize-recover=undefined)
-  endif()
   add_link_options(-fsanitize=${MBC_SANITIZE})
 endif()
 

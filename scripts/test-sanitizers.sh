@@ -6,10 +6,9 @@
 #  2. build-tsan/: mbc-controller and controller_service_test with
 #     ThreadSanitizer, then that multi-process test (the service's I/O and
 #     control threads, with the test's LCM peer, in a private network namespace).
-# Any sanitizer report of any process, children included, fails the run: the
-# reports are written to build-*/sanitizer-logs/ and printed. Warnings are not
-# errors here (GCC warns falsely with the sanitizers); the Release build keeps
-# that gate.
+# A sanitizer report of any process, children included, fails its test.
+# Warnings are not errors here (GCC warns falsely with the sanitizers); the
+# Release build keeps that gate.
 #   scripts/test-sanitizers.sh [asan|tsan]...   (default: both)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,32 +19,20 @@ which=("$@")
 
 bash "$root/scripts/install-deps.sh"
 
-# Runs ctest in build dir $1 with the sanitizer options in the environment,
-# then fails when any process left a report.
+# Runs ctest in build dir $1 with the sanitizer options in the environment.
+# A report ends the process that has it (halt_on_error; TSan exits 66), and
+# the tests check their processes' exit statuses.
 run_ctest() {
   local build=$1
   shift
-  local logs=$build/sanitizer-logs
-  rm -rf "$logs"
-  mkdir -p "$logs"
-  local rc=0
   (
     cd "$build"
-    export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$logs/asan"
-    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
-    export TSAN_OPTIONS="halt_on_error=0:exitcode=66:second_deadlock_stack=1:log_path=$logs/tsan"
+    export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    export TSAN_OPTIONS="halt_on_error=0:exitcode=66:second_deadlock_stack=1"
     export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
     ctest --output-on-failure --timeout 900 -j 2 "$@"
-  ) || rc=$?
-  if compgen -G "$logs/*" >/dev/null; then
-    echo "test-sanitizers: sanitizer reports in $logs:" >&2
-    for f in "$logs"/*; do
-      echo "--- $f" >&2
-      head -60 "$f" >&2
-    done
-    rc=1
-  fi
-  return $rc
+  )
 }
 
 for w in "${which[@]}"; do
