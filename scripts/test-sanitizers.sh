@@ -2,7 +2,8 @@
 # The test suite again under sanitizers (docs/reliability.md, Sanitizers):
 #  1. build-asan/: every target with AddressSanitizer + UndefinedBehaviorSanitizer
 #     (gcc, -O1), then ctest without the label `long` (the end-to-end runs of
-#     whole scenarios, which the main suite runs);
+#     whole scenarios, which the main suite runs) and the 1 kHz lcm-logger
+#     throughput test;
 #  2. build-tsan/: mbc-controller and controller_service_test with
 #     ThreadSanitizer, then that multi-process test (the service's I/O and
 #     control threads, with the test's LCM peer, in a private network namespace).
@@ -45,7 +46,11 @@ for w in "${which[@]}"; do
         -DMBC_SANITIZE=address,undefined -DMBC_WERROR=OFF -DMBC_BENCHMARKS=OFF >/dev/null
       cmake --build "$build" -j "$jobs"
       built=$(date +%s)
-      run_ctest "$build" -LE long
+      # Record.OneKilohertzWithoutLoss measures the throughput of Debian's
+      # lcm-logger (not instrumented) at 1 kHz on the wall clock: a timing
+      # test, which the main suite runs.
+      run_ctest "$build" -LE long -E '^Record\.OneKilohertzWithoutLoss$'
+
       echo "test-sanitizers: asan+ubsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
       ;;
     tsan)
