@@ -6,8 +6,9 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
-  # scripts/fuzz.sh: libFuzzer and the sanitizer runtimes of clang
-  clang-14 libclang-rt-14-dev
+  # scripts/fuzz.sh: libFuzzer and the sanitizer runtimes of clang, and
+  # llvm-symbolizer for the stack traces of its reports
+  clang-14 libclang-rt-14-dev llvm-14
   # libraries
   libeigen3-dev
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
