@@ -10,6 +10,37 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(MBC_WERROR "Treat warnings as errors on mbc targets" ON)
+# docs/reliability.md: MBC_FUZZ builds the libFuzzer targets of tests/fuzz
+# (clang only, with AddressSanitizer and UndefinedBehaviorSanitizer);
+# MBC_SANITIZE=address,undefined or thread instruments every target.
+option(MBC_FUZZ "Build tests/fuzz as libFuzzer targets (clang)" OFF)
+option(MBC_BENCHMARKS "Build tests/benchmarks (not part of ctest)" ON)
+set(MBC_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+
+if(MBC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MBC_FUZZ=ON needs clang (CC=clang-14 CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MBC_SANITIZE)
+  add_compile_options(-fsanitize=${MBC_SANITIZE} -fno-omit-frame-pointer)
+  if(MBC_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+    # GCC 12's vptr, null and alignment checks break the pointer-to-member
+    # call through which LCM's C++ wrapper (lcm-cpp-impl.hpp) calls every
+    # subscriber: they report the live subscription as null or misaligned,
+    # and with the reports suppressed the handler ran on a wrong `this`
+    # (messages lost in lcm_bus_test). Those three checks stay off here; the
+    # fuzzing build (clang) keeps them.
+    add_compile_options($<$<CXX_COMPILER_ID:GNU>:-fno-sanitize=vptr,null,alignment>)
+  endif()
+  # GCC 12 with the sanitizers warns "may be used uninitialized" inside
+  # std::regex and std::function; the Release build keeps the warnings' gate.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  add_link_options(-fsanitize=${MBC_SANITIZE})
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(MbcHelpers)

@@ -29,10 +29,11 @@
 #include "mbc/bus/netns.h"
 #include "mbc/bus/seal.h"
 #include "mbc/lcmt_joint_command.hpp"
-#include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
+#include "mbc/simulator/command_check.h"
+#include "mbc/simulator/command_check.h"
 #include "mbc/simulator/scenario.h"
 #include "mbc/simulator/simulator.h"
 
@@ -42,36 +43,8 @@ using mbc::sim::kNumJoints;
 
 constexpr int kMaxQueuedPushes = 16;
 
-// Why a command was not taken; the keys of the summary's commands_rejected_by.
-enum class CommandRejection : int {
-  kUndecodable = 0,  // wrong type, truncated or padded
-  kCorrupted,        // crc32 does not match its bytes
-  kOtherRun,         // another run's run id
-  kInvalidMode,      // mode not one of MODE_*
-  kNonFinite,        // a torque is NaN or infinite
-  kOverLimit,        // a torque beyond the URDF effort limit
-  kFutureSeq,        // answers a state not yet published
-  kBadTime,          // utime is not that of the state it answers (or that state is too old)
-  kOutOfOrder,       // older than the newest command taken
-  kRepeated,         // a second answer to the state of the newest command taken
-};
-constexpr int kNumCommandRejections = 10;
-const char* const kCommandRejectionNames[kNumCommandRejections] = {
-    "undecodable", "corrupted",  "other_run", "invalid_mode", "non_finite",
-    "over_limit",  "future_seq", "bad_time",  "out_of_order", "repeated"};
-const char* const kCommandRejectionText[kNumCommandRejections] = {
-    "could not decode (wrong type or size)",
-    "crc32 does not match (corrupted on the way)",
-    "from another run",
-    "mode is not one of MODE_BALANCE, MODE_DAMPING, MODE_ZERO",
-    "non-finite torque",
-    "torque beyond the URDF effort limit",
-    "answers a state not yet published",
-    "time stamp is not that of the state it answers",
-    "older than the newest command taken (out of order)",
-    "a second answer to a state already answered"};
-// States remembered for the check of a command's time stamp: about 1 s at 1 kHz.
-constexpr int kPublishedRing = 1024;
+using mbc::sim::CommandRejection;
+using mbc::sim::kNumCommandRejections;
 
 enum StatusCode : int32_t {
   kCodeStarted = 1,
@@ -99,16 +72,7 @@ struct CommandMail {
   bool finite = true;
 };
 
-struct PushMail {
-  int64_t run_id = 0;
-  int64_t push_id = 0;
-  char body[64] = {};
-  bool body_too_long = false;
-  double point[3] = {};
-  double force[3] = {};
-  double start_time = -1.0;
-  double duration = 0.0;
-};
+using mbc::sim::PushMail;
 
 // Mailbox between the LCM receive thread and the simulation thread. The
 // handler checks every field of a command against what it can know (the run
@@ -117,13 +81,14 @@ struct PushMail {
 class Mailbox {
  public:
   /// Commands of other runs are counted and dropped on receipt.
-  void set_run_id(int64_t run_id) { run_id_ = run_id; }
-  void set_effort_limits(const std::array<double, kNumJoints>& limits) { effort_ = limits; }
+  void set_run_id(int64_t run_id) { checker_.set_run_id(run_id); }
+  void set_effort_limits(const std::array<double, kNumJoints>& limits) {
+    checker_.set_effort_limits(limits);
+  }
   /// Called before state seq is published, so that its answer can be checked.
   void NotePublished(int64_t seq, int64_t utime) {
     std::lock_guard<std::mutex> lock(mutex_);
-    published_seq_ = seq;
-    published_[seq % kPublishedRing] = {seq, utime};
+    checker_.NotePublished(seq, utime);
   }
   int64_t commands_other_run() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -132,8 +97,8 @@ class Mailbox {
   void OnCommand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++commands_received_;
-    const CommandRejection why = Check(rbuf->data, rbuf->data_size);
-    if (why != kAccepted) {
+    CommandRejection why{};
+    if (!checker_.Check(rbuf->data, rbuf->data_size, &msg_, &why)) {
       ++rejected_by_[static_cast<int>(why)];
       last_rejected_seq_[static_cast<int>(why)] = msg_.seq;
       cv_.notify_all();
@@ -152,8 +117,8 @@ class Mailbox {
   }
 
   void OnPush(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    mbc::lcmt_push_request msg{};
-    const bool decoded = mbc::bus::DecodeExact(rbuf->data, rbuf->data_size, &msg);
+    PushMail mail;
+    const bool decoded = mbc::sim::DecodePush(rbuf->data, rbuf->data_size, &mail);
     std::lock_guard<std::mutex> lock(mutex_);
     if (!decoded) {
       ++pushes_undecodable_;
@@ -163,18 +128,7 @@ class Mailbox {
       ++pushes_overflowed_;
       return;
     }
-    PushMail& p = pushes_[num_pushes_++];
-    p = PushMail();
-    p.run_id = msg.run_id;
-    p.push_id = msg.push_id;
-    p.body_too_long = msg.body.size() >= sizeof(p.body);
-    msg.body.copy(p.body, sizeof(p.body) - 1);
-    for (int i = 0; i < 3; ++i) {
-      p.point[i] = msg.point[i];
-      p.force[i] = msg.force[i];
-    }
-    p.start_time = msg.start_time;
-    p.duration = msg.duration;
+    pushes_[num_pushes_++] = mail;
   }
 
   // Waits until a command newer than `version` arrives or the timeout passes.
@@ -219,54 +173,11 @@ class Mailbox {
   void Wake() { cv_.notify_all(); }
 
  private:
-  static constexpr CommandRejection kAccepted = static_cast<CommandRejection>(-1);
-
-  // Decodes into msg_ and checks it; kAccepted when it may be taken.
-  CommandRejection Check(const void* data, std::size_t size) {
-    msg_ = mbc::lcmt_joint_command{};
-    msg_.seq = -1;
-    if (!mbc::bus::DecodeExact(data, size, &msg_)) return CommandRejection::kUndecodable;
-    if (!mbc::bus::SealIntact(data, size)) return CommandRejection::kCorrupted;
-    // A command of another run on a shared bus must not displace ours from
-    // the one-slot mailbox.
-    if (run_id_ != 0 && msg_.run_id != run_id_) return CommandRejection::kOtherRun;
-    if (msg_.mode != mbc::lcmt_joint_command::MODE_BALANCE &&
-        msg_.mode != mbc::lcmt_joint_command::MODE_DAMPING &&
-        msg_.mode != mbc::lcmt_joint_command::MODE_ZERO) {
-      return CommandRejection::kInvalidMode;
-    }
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (!std::isfinite(msg_.tau[i])) return CommandRejection::kNonFinite;
-    }
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (std::abs(msg_.tau[i]) > effort_[i]) return CommandRejection::kOverLimit;
-    }
-    if (msg_.seq > published_seq_ || msg_.seq < 0) return CommandRejection::kFutureSeq;
-    const Published& p = published_[msg_.seq % kPublishedRing];
-    if (p.seq != msg_.seq || p.utime != msg_.utime) return CommandRejection::kBadTime;
-    // The first answer to a state is the one: a later one is a duplicate, or
-    // the controller's damping answer to a duplicated state, and taking it
-    // could displace the real answer before the simulation thread saw it.
-    if (command_.valid) {
-      if (msg_.seq < command_.seq) return CommandRejection::kOutOfOrder;
-      if (msg_.seq == command_.seq) return CommandRejection::kRepeated;
-    }
-    return kAccepted;
-  }
-
-  struct Published {
-    int64_t seq = -1;
-    int64_t utime = 0;
-  };
-
   std::mutex mutex_;
   std::condition_variable cv_;
   CommandMail command_;
+  mbc::sim::CommandChecker checker_;
   mbc::lcmt_joint_command msg_;
-  int64_t run_id_ = 0;
-  std::array<double, kNumJoints> effort_{};
-  int64_t published_seq_ = -1;
-  std::array<Published, kPublishedRing> published_{};
   int64_t command_version_ = 0;
   int64_t commands_received_ = 0;
   std::array<int64_t, kNumCommandRejections> rejected_by_{};
@@ -407,9 +318,10 @@ class SimProcess {
       const std::string which = seqs[i] >= 0
                                     ? "command seq " + std::to_string(seqs[i]) + " rejected: "
                                     : "command rejected: ";
+      const auto why = static_cast<CommandRejection>(i);
       Status(mbc::lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
-             which + kCommandRejectionText[i] + " (" + std::to_string(counts[i]) + " " +
-                 kCommandRejectionNames[i] + " so far)");
+             which + mbc::sim::describe(why) + " (" + std::to_string(counts[i]) + " " +
+                 mbc::sim::name(why) + " so far)");
     }
     if (pushes_undecodable != pushes_undecodable_) {
       pushes_undecodable_ = pushes_undecodable;
@@ -624,7 +536,7 @@ class SimProcess {
     j["commands_rejected"] = commands_rejected_;
     nlohmann::json by = nlohmann::json::object();
     for (int i = 0; i < kNumCommandRejections; ++i) {
-      by[kCommandRejectionNames[i]] = rejections_seen_[i];
+      by[mbc::sim::name(static_cast<CommandRejection>(i))] = rejections_seen_[i];
     }
     j["commands_rejected_by"] = by;
     j["pushes_undecodable"] = pushes_undecodable_;

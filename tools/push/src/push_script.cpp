@@ -1,6 +1,7 @@
 #include "mbc/push/push_script.h"
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -48,18 +49,26 @@ std::string CheckPush(const PushSpec& p) {
 }
 
 std::vector<PushSpec> LoadPushScript(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw PushScriptError(path + ": cannot open push script");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParsePushScript(text.str(), path);
+}
+
+std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw PushScriptError(path + ": cannot open push script");
+    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     throw PushScriptError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
   }
   if (!root.IsMap()) throw PushScriptError(path + ": expected a mapping with a 'pushes' list");
   std::vector<PushSpec> out;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    // A list or a mapping as a key ("? [a]: 1") has no name to check.
+    if (!kv.first.IsScalar()) Fail(path, kv.first, "(key)", "a key must be a plain name");
+    const std::string key = kv.first.Scalar();
     if (key != "pushes") Fail(path, kv.first, key, "unknown key (expected 'pushes')", false);
     const YAML::Node& list = kv.second;
     if (!list.IsSequence()) Fail(path, list, "pushes", "expected a list");
@@ -70,7 +79,8 @@ std::vector<PushSpec> LoadPushScript(const std::string& path) {
       PushSpec p;
       bool have_force = false;
       for (const auto& f : item) {
-        const std::string k = f.first.as<std::string>();
+        if (!f.first.IsScalar()) Fail(path, f.first, where + ".(key)", "a key must be a plain name");
+        const std::string k = f.first.Scalar();
         const std::string name = where + "." + k;
         if (k == "start_s") {
           p.start_s = Number(path, f.second, name);

@@ -19,7 +19,8 @@ struct InboxCounters {
 };
 
 /// Decodes one LCM message of type Msg. Returns false for a message of
-/// another type (fingerprint mismatch), a truncated one, or trailing bytes.
+/// another type (fingerprint mismatch), a truncated one, or trailing bytes
+/// (and for a string length field <= 0: lcmtypes/guard_string_lengths.cmake).
 template <class Msg>
 bool DecodeExact(const void* data, std::size_t size, Msg* out) {
   if (size > static_cast<std::size_t>(INT32_MAX)) return false;
