@@ -187,17 +187,8 @@ class Parser {
     }
     if (node["mode"]) {
       const std::string mode = String(node["mode"], Join(prefix, "mode"));
-      if (mode == "balance") {
-        c.mode = ControllerMode::kBalance;
-      } else if (mode == "net_wrench") {
-        c.mode = ControllerMode::kNetWrench;
-      } else if (mode == "joint_pd") {
-        c.mode = ControllerMode::kJointPd;
-      } else if (mode == "zero_torque") {
-        c.mode = ControllerMode::kZeroTorque;
-      } else {
-        Fail(node["mode"], Join(prefix, "mode"),
-             "must be balance, net_wrench, joint_pd or zero_torque");
+      if (!ParseControllerMode(mode, &c.mode)) {
+        Fail(node["mode"], Join(prefix, "mode"), std::string("must be ") + kControllerModeNames);
       }
     }
     return c;
@@ -312,6 +303,19 @@ const char* ToString(ControllerMode mode) {
     case ControllerMode::kZeroTorque: return "zero_torque";
   }
   return "balance";
+}
+
+const char* const kControllerModeNames = "balance, net_wrench, joint_pd or zero_torque";
+
+bool ParseControllerMode(const std::string& name, ControllerMode* mode) {
+  for (ControllerMode m : {ControllerMode::kBalance, ControllerMode::kNetWrench,
+                           ControllerMode::kJointPd, ControllerMode::kZeroTorque}) {
+    if (name == ToString(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace mbc

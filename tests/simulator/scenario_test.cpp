@@ -165,6 +165,16 @@ TEST(Scenario, ControllerModesAndStrategyBlends) {
   EXPECT_EQ(ParseScenario(base + "controller: {mode: joint_pd}\n", "scenario.yaml").controller.mode,
             ControllerMode::kJointPd);
   EXPECT_STREQ(ToString(ControllerMode::kJointPd), "joint_pd");
+  for (ControllerMode m : {ControllerMode::kBalance, ControllerMode::kNetWrench,
+                           ControllerMode::kJointPd, ControllerMode::kZeroTorque}) {
+    ControllerMode parsed = ControllerMode::kZeroTorque;
+    if (m == ControllerMode::kZeroTorque) parsed = ControllerMode::kBalance;
+    ASSERT_TRUE(ParseControllerMode(ToString(m), &parsed)) << ToString(m);
+    EXPECT_EQ(parsed, m);
+  }
+  ControllerMode untouched = ControllerMode::kJointPd;
+  EXPECT_FALSE(ParseControllerMode("Balance", &untouched));
+  EXPECT_EQ(untouched, ControllerMode::kJointPd);
   EXPECT_THAT(Error(base + "controller: {strategy: 1.5}\n"),
               HasSubstr("scenario.yaml:3: controller.strategy: 1.5: must be linear_priority, "
                         "angular_priority or a number in [0, 1]"));

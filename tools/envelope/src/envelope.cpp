@@ -79,16 +79,9 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
   }
   if (!opt.strategy.empty()) base.controller.strategy = opt.strategy;
   if (!opt.params.empty()) base.controller.params = fs::absolute(opt.params).string();
-  if (!opt.mode.empty()) {
-    bool known = false;
-    for (ControllerMode m : {ControllerMode::kBalance, ControllerMode::kNetWrench,
-                             ControllerMode::kJointPd, ControllerMode::kZeroTorque}) {
-      if (opt.mode == ToString(m)) {
-        base.controller.mode = m;
-        known = true;
-      }
-    }
-    if (!known) throw std::runtime_error("unknown controller mode " + opt.mode);
+  if (!opt.mode.empty() && !ParseControllerMode(opt.mode, &base.controller.mode)) {
+    throw std::runtime_error("unknown controller mode " + opt.mode + ": must be " +
+                             kControllerModeNames);
   }
   fs::create_directories(opt.out_dir);
   std::vector<DirectionResult> results;

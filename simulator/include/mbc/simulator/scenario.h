@@ -75,5 +75,10 @@ Scenario LoadScenario(const std::string& path);
 const char* ToString(ClockMode clock);
 const char* ToString(Stance stance);
 const char* ToString(ControllerMode mode);
+/// The inverse of ToString(ControllerMode): false (and *mode untouched) for
+/// any other name.
+bool ParseControllerMode(const std::string& name, ControllerMode* mode);
+/// "balance, net_wrench, joint_pd or zero_torque", for messages.
+extern const char* const kControllerModeNames;
 
 }  // namespace mbc
