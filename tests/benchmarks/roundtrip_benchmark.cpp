@@ -42,6 +42,7 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/lcm_url.h"
+#include "mbc/bus/monotonic_clock.h"
 #include "mbc/bus/netns.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
@@ -79,19 +80,8 @@ bool MakeRealtime(int priority) {
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
 }
 
-std::int64_t NowNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-void SleepUntil(std::int64_t t_ns) {
-  timespec ts{};
-  ts.tv_sec = t_ns / 1000000000;
-  ts.tv_nsec = t_ns % 1000000000;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
+using mbc::bus::MonotonicNs;
+using mbc::bus::SleepUntilNs;
 
 /// Receipt times of MBC_COMMAND by state sequence number, written by the
 /// LCM thread. Slots are preallocated; a sequence number out of range is
@@ -102,7 +92,7 @@ class CommandClock {
     for (auto& t : received_ns_) t.store(0, std::memory_order_relaxed);
   }
   void Handle(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    const std::int64_t now = NowNs();
+    const std::int64_t now = MonotonicNs();
     if (!mbc::bus::DecodeExact(rbuf->data, rbuf->data_size, &msg_)) return;
     if (msg_.run_id != run_id || msg_.seq < 0 ||
         static_cast<std::size_t>(msg_.seq) >= received_ns_.size()) {
@@ -198,10 +188,10 @@ void StateCommandRoundTrip(benchmark::State& bm) {
   // Until the controller answers (it may not have subscribed yet), one state
   // per 10 ms; the sequence numbers of the unanswered ones are simply skipped.
   std::int64_t seq = 0;
-  const std::int64_t give_up = NowNs() + 10000000000LL;
-  while (NowNs() < give_up && seq < warmup && clock.received_ns(seq > 0 ? seq - 1 : 0) == 0) {
+  const std::int64_t give_up = MonotonicNs() + 10000000000LL;
+  while (MonotonicNs() < give_up && seq < warmup && clock.received_ns(seq > 0 ? seq - 1 : 0) == 0) {
     publish(seq++);
-    SleepUntil(NowNs() + 10000000);
+    SleepUntilNs(MonotonicNs() + 10000000);
   }
   if (seq > 0 && clock.received_ns(seq - 1) == 0) {
     kill(controller, SIGINT);
@@ -215,11 +205,11 @@ void StateCommandRoundTrip(benchmark::State& bm) {
   std::vector<std::int64_t> sent_ns(static_cast<std::size_t>(warmup + measured), 0);
   std::int64_t skipped = 0;
   for (auto _ : bm) {
-    const std::int64_t t0 = NowNs();
+    const std::int64_t t0 = MonotonicNs();
     for (std::int64_t k = 0; seq < warmup + measured; ++k, ++seq) {
       const std::int64_t deadline = t0 + k * period_ns;
-      SleepUntil(deadline);
-      const std::int64_t now = NowNs();
+      SleepUntilNs(deadline);
+      const std::int64_t now = MonotonicNs();
       if (now - deadline > period_ns) {  // woken too late: no burst, this state is not sent
         if (seq >= first) ++skipped;
         continue;
@@ -227,8 +217,8 @@ void StateCommandRoundTrip(benchmark::State& bm) {
       sent_ns[seq] = now;
       publish(seq);
     }
-    SleepUntil(NowNs() + 200000000);  // answers still on their way
-    bm.SetIterationTime(static_cast<double>(NowNs() - t0) * 1e-9);
+    SleepUntilNs(MonotonicNs() + 200000000);  // answers still on their way
+    bm.SetIterationTime(static_cast<double>(MonotonicNs() - t0) * 1e-9);
   }
   kill(controller, SIGINT);
   int wstatus = 0;

@@ -13,24 +13,14 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
+#include "mbc/bus/monotonic_clock.h"
 #include "mbc/bus/seal.h"
 #include "mbc/lcmt_text_status.hpp"
 
 namespace mbc {
 namespace {
 
-std::int64_t NowNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-timespec ToTimespec(std::int64_t ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(ns / 1000000000);
-  ts.tv_nsec = static_cast<long>(ns % 1000000000);
-  return ts;
-}
+using bus::MonotonicNs;
 
 const std::string kCommandChannel = bus::kCommandChannel;
 const std::string kStatusChannel = bus::kControllerStatusChannel;
@@ -136,7 +126,7 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
     Reject(StateRejection::kOtherRun);
     return;
   }
-  scratch_.received_ns = NowNs();
+  scratch_.received_ns = MonotonicNs();
   latest_.Publish(scratch_);
   sem_post(&state_ready_);
 }
@@ -182,7 +172,7 @@ void ControllerService::Control(const lcmt_robot_state& s, std::int64_t tick_sta
   } else {
     ComputeBalanceTorques(model_, params_, input_, &ws_, &tau_);
   }
-  const double tick_us = static_cast<double>(NowNs() - tick_start_ns) / 1000.0;
+  const double tick_us = static_cast<double>(MonotonicNs() - tick_start_ns) / 1000.0;
   stats_.Record(tick_us);
   PublishCommand(s, mode);
   PublishStatus(s, tick_us);
@@ -298,13 +288,13 @@ int ControllerService::Run(const std::atomic<bool>* stop) {
 }
 
 int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
-  const std::int64_t start = NowNs();
+  const std::int64_t start = MonotonicNs();
   std::int64_t last_arrival = start;
   const std::int64_t stale_ns = static_cast<std::int64_t>(params_.stale_period_s * 1e9);
   const std::int64_t timeout_ns = static_cast<std::int64_t>(options_.state_timeout_s * 1e9);
   StampedState st{};
   while (!stop->load(std::memory_order_relaxed)) {
-    const std::int64_t now = NowNs();
+    const std::int64_t now = MonotonicNs();
     if (options_.duration_s > 0 && now - start > static_cast<std::int64_t>(options_.duration_s * 1e9)) break;
     const timespec until = [&] {
       timespec ts{};
@@ -318,7 +308,7 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
     }();
     if (sem_timedwait(&state_ready_, &until) != 0) {
       ReportRejections();
-      const std::int64_t silent = NowNs() - last_arrival;
+      const std::int64_t silent = MonotonicNs() - last_arrival;
       if (have_state_ && silent > stale_ns && !counters_.in_safe_mode) {
         counters_.in_safe_mode = true;
         counters_.safe_mode_entries.fetch_add(1);
@@ -352,7 +342,7 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
       Event(lcmt_text_status::LEVEL_INFO, kEventResumedLockstep,
             "fresh state again: balancing (lockstep: control state kept)");
     }
-    Control(st.msg, NowNs());
+    Control(st.msg, MonotonicNs());
   }
   return 0;
 }
@@ -361,15 +351,13 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
   const std::int64_t period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
   const std::int64_t stale_ns = static_cast<std::int64_t>(params_.stale_period_s * 1e9);
   const std::int64_t timeout_ns = static_cast<std::int64_t>(options_.state_timeout_s * 1e9);
-  const std::int64_t start = NowNs();
+  const std::int64_t start = MonotonicNs();
   std::int64_t deadline = start;
   StampedState st{};
   while (!stop->load(std::memory_order_relaxed)) {
     deadline += period;
-    const timespec wake = ToTimespec(deadline);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) {
-    }
-    const std::int64_t tick_start = NowNs();
+    bus::SleepUntilNs(deadline);
+    const std::int64_t tick_start = MonotonicNs();
     if (options_.duration_s > 0 && tick_start - start > static_cast<std::int64_t>(options_.duration_s * 1e9)) break;
     // Woke more than a period late: those ticks were missed.
     if (tick_start - deadline > period) {
@@ -412,7 +400,7 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
             "no state from the simulator: timed out (is mbc-sim running on this bus?)");
       return 3;
     }
-    if (NowNs() > deadline + period) counters_.deadline_misses.fetch_add(1);
+    if (MonotonicNs() > deadline + period) counters_.deadline_misses.fetch_add(1);
   }
   return 0;
 }
