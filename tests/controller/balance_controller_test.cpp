@@ -104,6 +104,11 @@ struct Tick {
   BalanceWorkspace ws;
   JointVector tau;
   explicit Tick(const BalanceParams& p) : ws(Model(), p) {}
+  /// One tick on `in` from a reference reset at `reference`.
+  Tick(const BalanceParams& p, const BalanceInput& reference, const BalanceInput& in) : Tick(p) {
+    ResetBalanceReference(Model(), p, reference, &ws);
+    ComputeBalanceTorques(Model(), p, in, &ws, &tau);
+  }
 };
 
 /// The CoP of a foot wrench (ankle torque tau_A, force f) on the sole plane,
@@ -460,9 +465,7 @@ TEST(BalanceControllerTest, ForceRegularizationSplitsTheLoadWhateverTheFriction)
     p.force_w = 0;
     p.force_w_yaw = 0.0;
     p.force_regularization = reg;
-    Tick t(p);
-    ResetBalanceReference(Model(), p, Standing(), &t.ws);
-    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    Tick t(p, Standing(), in);
     EXPECT_EQ(t.ws.status, TickStatus::kOk);
     EXPECT_GT(std::abs(t.ws.feet[0].force_W.x() + t.ws.feet[1].force_W.x()), 5.0);
     return std::abs(t.ws.feet[0].force_W.x() - t.ws.feet[1].force_W.x());
@@ -492,9 +495,7 @@ TEST(BalanceControllerTest, YawRowWeightKeepsTheForcesYawMomentOnTarget) {
     BalanceParams p = Params();
     p.force_w = 0.5;
     p.force_w_yaw = w_yaw;
-    Tick t(p);
-    ResetBalanceReference(Model(), p, Standing(), &t.ws);
-    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    Tick t(p, Standing(), in);
     EXPECT_EQ(t.ws.status, TickStatus::kOk);
     double yaw = 0;
     for (Foot f : kFeet) {
@@ -519,9 +520,7 @@ TEST(BalanceBaselineTest, NetWrenchSplitRealisesTheNetWrenchAndSplitsByDistance)
   in.v(0) = 0.03;
   in.v(1) = 0.01;
   StationaryFeet(&in);
-  Tick t(p);
-  ResetBalanceReference(Model(), p, Standing(), &t.ws);
-  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+  Tick t(p, Standing(), in);
   ASSERT_EQ(t.ws.status, TickStatus::kOk);
   const double mg = Model().mass() * 9.81;
   EXPECT_LT((t.ws.ldot_admissible - t.ws.ldot_desired).norm(), 1e-9 * mg);
@@ -550,9 +549,7 @@ TEST(BalanceBaselineTest, NetWrenchIgnoresEachFootsFrictionCone) {
   auto worst_ratio = [&](BalanceMethod method) {
     BalanceParams p = Params();
     p.method = method;
-    Tick t(p);
-    ResetBalanceReference(Model(), p, Standing(), &t.ws);
-    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    Tick t(p, Standing(), in);
     EXPECT_EQ(t.ws.status, TickStatus::kOk);
     double worst = 0;
     for (const FootOutput& f : t.ws.feet) {
@@ -573,9 +570,7 @@ TEST(BalanceBaselineTest, JointPdIsGravityCompensationPlusStiffness) {
   BalanceParams p = Params();
   p.method = BalanceMethod::kJointPd;
   BalanceInput in = Standing();
-  Tick t(p);
-  ResetBalanceReference(Model(), p, in, &t.ws);
-  ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+  Tick t(p, in, in);
   ASSERT_EQ(t.ws.status, TickStatus::kOk);
   const JointVector tau0 = t.tau;
   // Tolerance 5 % + 5 N m: the quasi-static J^T f leaves out the legs' own
