@@ -10,7 +10,9 @@
 #   periods; every state, truth and command message that was sent in the log
 #   (and no gap in the state sequence, mbc record --check).
 #   scripts/soak.sh [--minutes M (30)] [--seed S (1)] [--out DIR (runs/soak)]
-#                   [--max-force N (60)] [--no-build]
+#                   [--max-force N (60)] [--rt-priority P] [--no-build]
+# --rt-priority P runs both processes' loops at SCHED_FIFO priority P
+# (mbc run --rt-priority; needs root or CAP_SYS_NICE).
 # Not part of the test suite (30 minutes by default).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,6 +20,7 @@ minutes=30
 seed=1
 out=$root/runs/soak
 max_force=60
+rt_args=()
 build=1
 while (($#)); do
   case $1 in
@@ -25,8 +28,9 @@ while (($#)); do
     --seed) seed=${2:?}; shift 2 ;;
     --out) out=${2:?}; shift 2 ;;
     --max-force) max_force=${2:?}; shift 2 ;;
+    --rt-priority) rt_args=(--rt-priority "${2:?}"); shift 2 ;;
     --no-build) build=0; shift ;;
-    *) echo "usage: scripts/soak.sh [--minutes M] [--seed S] [--out DIR] [--max-force N] [--no-build]" >&2; exit 2 ;;
+    *) echo "usage: scripts/soak.sh [--minutes M] [--seed S] [--out DIR] [--max-force N] [--rt-priority P] [--no-build]" >&2; exit 2 ;;
   esac
 done
 ((build)) && bash "$root/scripts/build.sh"
@@ -47,8 +51,8 @@ control_period_s: 0.001
 controller: {params: config/controller.yaml, strategy: linear_priority}
 YAML
 
-echo "soak: $minutes min realtime, seed $seed, pushes up to $max_force N for 0.1 s every 3-6 s, output in $out"
-"$mbc" run "$out/soak.yaml" --out "$out" --realtime --quiet >"$out/run.out" 2>"$out/run.err" &
+echo "soak: $minutes min realtime${rt_args:+ at SCHED_FIFO ${rt_args[1]}}, seed $seed, pushes up to $max_force N for 0.1 s every 3-6 s, output in $out"
+"$mbc" run "$out/soak.yaml" --out "$out" --realtime "${rt_args[@]}" --quiet >"$out/run.out" 2>"$out/run.err" &
 run_pid=$!
 trap 'kill "$run_pid" 2>/dev/null || true' EXIT
 
