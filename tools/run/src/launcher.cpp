@@ -274,6 +274,13 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     setenv("MBC_ALLOW_HOST_NETWORK", "1", 1);
   } else {
     try {
+      const std::vector<std::string> stale = RemoveStaleBuses();
+      if (!stale.empty()) {
+        std::string names;
+        for (const std::string& n : stale) names += " " + n;
+        std::fprintf(stderr, "mbc run: removed %zu stale private bus%s of killed runs:%s\n",
+                     stale.size(), stale.size() == 1 ? "" : "es", names.c_str());
+      }
       bus = std::make_unique<PrivateBus>(bus_name);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mbc run: %s\n", e.what());

@@ -1,13 +1,18 @@
 #include "mbc/run/private_bus.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sched.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <set>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "mbc/bus/netns.h"
@@ -25,10 +30,92 @@ void SetNs(const std::string& path, int type) {
   if (rc != 0) throw std::runtime_error("cannot join " + path + ": " + std::strerror(err));
 }
 
+/// flock on /run/mbc-bus.lock for the lifetime of the object (none when it
+/// cannot be opened: the sweep is then skipped, creation goes on).
+class BusLock {
+ public:
+  BusLock() {
+    fd_ = open("/run/mbc-bus.lock", O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ >= 0 && flock(fd_, LOCK_EX) != 0) {
+      close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~BusLock() {
+    if (fd_ >= 0) close(fd_);  // releases the lock
+  }
+  BusLock(const BusLock&) = delete;
+  BusLock& operator=(const BusLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+bool IsNumber(const char* s) {
+  if (*s == '\0') return false;
+  for (; *s != '\0'; ++s) {
+    if (*s < '0' || *s > '9') return false;
+  }
+  return true;
+}
+
+/// The network namespaces (device, inode) of every thread of every process.
+std::set<std::pair<dev_t, ino_t>> NamespacesInUse() {
+  std::set<std::pair<dev_t, ino_t>> used;
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return used;
+  while (const dirent* p = readdir(proc)) {
+    if (!IsNumber(p->d_name)) continue;
+    const std::string tasks = std::string("/proc/") + p->d_name + "/task";
+    DIR* task = opendir(tasks.c_str());
+    if (task == nullptr) continue;  // the process ended meanwhile
+    while (const dirent* t = readdir(task)) {
+      if (!IsNumber(t->d_name)) continue;
+      struct stat st {};
+      if (stat((tasks + "/" + t->d_name + "/ns/net").c_str(), &st) == 0) {
+        used.insert({st.st_dev, st.st_ino});
+      }
+    }
+    closedir(task);
+  }
+  closedir(proc);
+  return used;
+}
+
+std::vector<std::string> RemoveStaleBusesLocked(const std::string& prefix) {
+  std::vector<std::string> removed;
+  DIR* dir = opendir("/run/netns");
+  if (dir == nullptr) return removed;
+  std::vector<std::string> candidates;
+  while (const dirent* e = readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.compare(0, prefix.size(), prefix) == 0) candidates.push_back(name);
+  }
+  closedir(dir);
+  if (candidates.empty()) return removed;
+  const std::set<std::pair<dev_t, ino_t>> used = NamespacesInUse();
+  for (const std::string& name : candidates) {
+    struct stat st {};
+    if (stat(("/run/netns/" + name).c_str(), &st) != 0) continue;
+    if (used.count({st.st_dev, st.st_ino}) != 0) continue;
+    if (RunProgram({"ip", "netns", "delete", name}) == 0) removed.push_back(name);
+  }
+  return removed;
+}
+
 }  // namespace
+
+std::vector<std::string> RemoveStaleBuses(const std::string& prefix) {
+  if (geteuid() != 0) return {};
+  BusLock lock;
+  if (!lock.held()) return {};
+  return RemoveStaleBusesLocked(prefix);
+}
 
 PrivateBus::PrivateBus(const std::string& name) {
   if (geteuid() == 0) {
+    BusLock lock;  // until this process is in the namespace (RemoveStaleBuses)
     if (RunProgram({"ip", "netns", "add", name}) != 0) {
       throw std::runtime_error("`ip netns add " + name + "` failed (is iproute2 installed?)");
     }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace mbc::run {
 
@@ -27,6 +28,13 @@ class PrivateBus {
   std::string id_;
   std::string netns_name_;  // empty when not a named namespace
 };
+
+/// Deletes the named namespaces /run/netns/PREFIX* that no process is in:
+/// the buses of `mbc run`s that were killed with SIGKILL (which skips the
+/// destructor that deletes them). Root only; returns the names removed.
+/// Creating a bus holds the same lock (/run/mbc-bus.lock) from `ip netns add`
+/// until its creator is in it, so a bus being set up is never taken for stale.
+std::vector<std::string> RemoveStaleBuses(const std::string& prefix = "mbc-");
 
 /// Moves the calling process into the bus `id` ("NAME" or "pid:PID"), before
 /// any thread starts. "host" leaves it where it is. Throws std::runtime_error.
