@@ -70,8 +70,10 @@ class Loader {
       if (std::strcmp(e->Value(), "joint") == 0) {
         index_.joint_line[n] = e->Row();
         index_.joint_order.push_back(n);
+        NoteTreeEdge(n, *e);
       }
     }
+    CheckTree();
   }
 
   urdf::ModelInterfaceSharedPtr Parse(const std::string& xml) const {
@@ -90,6 +92,49 @@ class Loader {
   const XmlIndex& index() const { return index_; }
 
  private:
+  struct Edge {
+    std::string parent, joint;
+    int line = 0;
+  };
+
+  // One joint's <parent link> -> <child link>. A link that is the child of
+  // two joints is refused here, before urdfdom sees it: urdfdom links such a
+  // graph into a cycle of shared pointers, which it leaks when it then
+  // rejects the model (found by fuzz_urdf).
+  void NoteTreeEdge(const char* joint, const TiXmlElement& e) {
+    const TiXmlElement* parent = e.FirstChildElement("parent");
+    const TiXmlElement* child = e.FirstChildElement("child");
+    const char* p = parent ? parent->Attribute("link") : nullptr;
+    const char* c = child ? child->Attribute("link") : nullptr;
+    if (p == nullptr || c == nullptr) return;  // urdfdom names what is missing
+    auto [it, fresh] = parent_of_.emplace(c, Edge{p, joint, e.Row()});
+    if (!fresh) {
+      Fail(std::string("joint '") + joint + "': link '" + c + "' is already the child of joint '" +
+               it->second.joint + "' (line " + std::to_string(it->second.line) +
+               "): a kinematic tree has one parent per link",
+           e.Row());
+    }
+  }
+
+  // Refuses a loop of joints (each link with one parent, but a link its own
+  // ancestor), which urdfdom would leak in the same way.
+  void CheckTree() const {
+    for (const auto& start : parent_of_) {
+      std::string at = start.first;
+      for (std::size_t steps = 0;; ++steps) {
+        auto up = parent_of_.find(at);
+        if (up == parent_of_.end()) break;
+        if (steps > parent_of_.size()) {  // more steps than joints: `at` is on the loop
+          Fail("joint '" + up->second.joint + "': link '" + at +
+                   "' is its own ancestor (the joints form a loop)",
+               up->second.line);
+        }
+        at = up->second.parent;
+      }
+    }
+  }
+
+  std::map<std::string, Edge> parent_of_;  // child link -> its joint
   static int Lookup(const std::map<std::string, int>& m, const std::string& n) {
     auto it = m.find(n);
     return it == m.end() ? 0 : it->second;

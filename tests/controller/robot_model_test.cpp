@@ -174,5 +174,30 @@ TEST(RobotModelLoadErrors, MassMissingOnMovingBody) {
       << err;
 }
 
+// A link with two parents, or a loop of joints: urdfdom links such a graph
+// into a cycle of shared pointers and leaks it when it rejects the model
+// (found by fuzz_urdf; tests/fuzz/corpus/urdf/two_parents). The loader
+// refuses both first, naming the joint.
+TEST(RobotModelLoadErrors, ALinkWithTwoParents) {
+  const std::string text = Replace(ReadDefault(), "<parent link=\"r_shank\"/><child link=\"r_ankle_link\"/>",
+                                   "<parent link=\"r_shank\"/><child link=\"r_hip_roll_link\"/>");
+  const std::string err = LoadError(WriteTemp("two_parents.urdf", text));
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("two_parents\\.urdf:[0-9]+: joint 'r_ankle_pitch': link 'r_hip_roll_link' is "
+                      "already the child of joint 'r_hip_roll' \\(line [0-9]+\\): a kinematic tree "
+                      "has one parent per link")))
+      << err;
+}
+
+TEST(RobotModelLoadErrors, ALoopOfJoints) {
+  const std::string text = Replace(ReadDefault(), "<parent link=\"torso\"/><child link=\"head\"/>",
+                                   "<parent link=\"l_sole\"/><child link=\"torso\"/>");
+  const std::string err = LoadError(WriteTemp("loop.urdf", text));
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("loop\\.urdf:[0-9]+: joint '[a-z_]+': link '[a-z_]+' is its own ancestor "
+                      "\\(the joints form a loop\\)")))
+      << err;
+}
+
 }  // namespace
 }  // namespace mbc
