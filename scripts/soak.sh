@@ -174,6 +174,10 @@ line("logger losses", f"MBC_STATE {lost_states}, MBC_SIM_TRUTH {lost_truth}, MBC
      f"(of {sim.get('steps', 0) + 1}, {sim.get('steps', 0) + 1}, {ctl.get('commands_sent', 0)} sent); "
      f"record --check: {' '.join(state_line.split())}",
      lost_states == 0 and lost_truth == 0 and lost_commands == 0 and " 0 gaps" in state_line)
+# Not a bound of the soak, but what a long run shows first: the feet's
+# slide on the ground, which the pushes add up (docs/reliability.md, Soak).
+print(f"soak: {'foot slip':<22} largest {1000 * summary.get('max_foot_slip_m', float('nan')):.1f} mm "
+      f"(reported, not bounded); final CoM error {1000 * summary.get('final_com_error_m', float('nan')):.1f} mm")
 print("soak: PASSED" if ok else "soak: FAILED")
 sys.exit(0 if ok else 1)
 PY
