@@ -4,6 +4,8 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -57,6 +59,20 @@ class Reader {
     Eigen::Vector3d v;
     for (int i = 0; i < 3; ++i) v(i) = Number(n[i], lo, hi);
     return v;
+  }
+
+  /// The value named by a scalar that is one of `names`; otherwise an error
+  /// "expected A or B".
+  template <class E>
+  E Choice(const YAML::Node& n, const std::vector<std::pair<std::string, E>>& names) const {
+    const std::string s = n.IsScalar() ? n.Scalar() : "";
+    std::string expected;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (s == names[i].first) return names[i].second;
+      if (i > 0) expected += i + 1 == names.size() ? " or " : ", ";
+      expected += names[i].first;
+    }
+    Fail(n, current_key_, "expected " + expected);
   }
 
   Reader Sub(const YAML::Node& n) const { return Reader(file_, n, prefix_ + current_key_ + "."); }
@@ -127,14 +143,8 @@ BalanceParams LoadBalanceParams(const std::string& path) {
               [&](const YAML::Node& m) { p.nnls_max_iterations = static_cast<int>(r.Number(m, 1, 10000)); }},
              {"regularize",
               [&](const YAML::Node& m) {
-                const std::string s = m.IsScalar() ? m.Scalar() : "";
-                if (s == "rho") {
-                  p.force_regularization = ForceRegularization::kRho;
-                } else if (s == "force") {
-                  p.force_regularization = ForceRegularization::kForce;
-                } else {
-                  r.Fail(m, "regularize", "expected rho or force");
-                }
+                p.force_regularization = r.Choice<ForceRegularization>(
+                    m, {{"rho", ForceRegularization::kRho}, {"force", ForceRegularization::kForce}});
               }},
          });
        }},
@@ -148,14 +158,8 @@ BalanceParams LoadBalanceParams(const std::string& path) {
               [&](const YAML::Node& m) { p.torsion_radius_m = r.Number(m, 1e-4, 1.0); }},
              {"solver",
               [&](const YAML::Node& m) {
-                const std::string s = m.IsScalar() ? m.Scalar() : "";
-                if (s == "ceres") {
-                  p.cop_solver = CopSolver::kCeres;
-                } else if (s == "active_set") {
-                  p.cop_solver = CopSolver::kActiveSet;
-                } else {
-                  r.Fail(m, "solver", "expected ceres or active_set");
-                }
+                p.cop_solver = r.Choice<CopSolver>(
+                    m, {{"ceres", CopSolver::kCeres}, {"active_set", CopSolver::kActiveSet}});
               }},
          });
        }},
