@@ -1,6 +1,7 @@
 #include "mbc/controller/balance_params.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -89,6 +90,15 @@ constexpr double kInf = 1e12;
 }  // namespace
 
 std::string DefaultBalanceParamsPath() { return std::string(MBC_CONFIG_DIR) + "/controller.yaml"; }
+
+std::optional<double> ParseStrategy(const std::string& text) {
+  if (text == "linear_priority") return 0.0;
+  if (text == "angular_priority") return 1.0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(v >= 0 && v <= 1)) return std::nullopt;
+  return v;
+}
 
 BalanceParams LoadBalanceParams(const std::string& path) {
   YAML::Node root;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <regex>
 #include <thread>
 
@@ -40,17 +41,14 @@ struct ReplayCli {
   std::string strategy;
 };
 
-/// The strategy option of mbc-controller: a name or a number in [0, 1].
-double ParseStrategy(const std::string& s) {
-  if (s == "linear_priority") return 0;
-  if (s == "angular_priority") return 1;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !(v >= 0 && v <= 1)) {
+/// The strategy option of mbc-controller (mbc::ParseStrategy).
+double StrategyOption(const std::string& s) {
+  const std::optional<double> v = ParseStrategy(s);
+  if (!v) {
     throw UsageError("mbc replay: --strategy " + s +
                      ": expected linear_priority, angular_priority or a number in [0, 1]");
   }
-  return v;
+  return *v;
 }
 
 /// A scenario's params path as `mbc run` resolves it: absolute, in the
@@ -86,7 +84,7 @@ int ThroughController(const ReplayCli& o) {
   }
   if (!o.params.empty()) params_path = o.params;
   BalanceParams params = LoadBalanceParams(params_path);
-  if (!strategy.empty()) params.strategy = ParseStrategy(strategy);
+  if (!strategy.empty()) params.strategy = StrategyOption(strategy);
   std::array<double, kNumFeet> friction{params.default_friction, params.default_friction};
   if (friction_opt.size() == 2) friction = {friction_opt[0], friction_opt[1]};
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());

@@ -2,6 +2,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <cstdio>
 #include <string>
 
@@ -83,22 +84,15 @@ int main(int argc, char** argv) {
     const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
     mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
     if (!strategy.empty()) {
-      if (strategy == "linear_priority") {
-        params.strategy = 0;
-      } else if (strategy == "angular_priority") {
-        params.strategy = 1;
-      } else {
-        char* end = nullptr;
-        const double s = std::strtod(strategy.c_str(), &end);
-        if (end == strategy.c_str() || *end != '\0' || !(s >= 0 && s <= 1)) {
-          std::fprintf(stderr,
-                       "mbc-controller: --strategy %s: expected linear_priority, angular_priority "
-                       "or a number in [0, 1]\n",
-                       strategy.c_str());
-          return 2;
-        }
-        params.strategy = s;
+      const std::optional<double> s = mbc::ParseStrategy(strategy);
+      if (!s) {
+        std::fprintf(stderr,
+                     "mbc-controller: --strategy %s: expected linear_priority, angular_priority "
+                     "or a number in [0, 1]\n",
+                     strategy.c_str());
+        return 2;
       }
+      params.strategy = *s;
     }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
     opt.zero_torque = mode == "zero_torque";

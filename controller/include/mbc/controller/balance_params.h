@@ -82,4 +82,8 @@ BalanceParams LoadBalanceParams(const std::string& path);
 /// config/controller.yaml of this source tree.
 std::string DefaultBalanceParamsPath();
 
+/// A Fig. 4 strategy as the command lines take it: linear_priority (0),
+/// angular_priority (1) or a number in [0, 1]. nullopt for anything else.
+std::optional<double> ParseStrategy(const std::string& text);
+
 }  // namespace mbc
