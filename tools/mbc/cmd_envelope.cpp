@@ -49,7 +49,11 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
   cmd_->add_option("--mode", opt_.mode,
                    "Override the scenario's controller.mode (balance, net_wrench, joint_pd, "
                    "zero_torque)")
-      ->check(CLI::IsMember({"balance", "net_wrench", "joint_pd", "zero_torque"}));
+      ->check([](const std::string& text) {
+        ControllerMode mode;
+        return ParseControllerMode(text, &mode) ? std::string()
+                                                : std::string("must be ") + kControllerModeNames;
+      });
   cmd_->add_option("--strategy", opt_.strategy,
                    "Override the scenario's controller.strategy (linear_priority, "
                    "angular_priority or a number in [0, 1])");
@@ -99,6 +103,19 @@ std::string ShellWord(const std::string& w) {
 
 }  // namespace
 
+void EnvelopeCommand::Write(const nlohmann::json& report) const {
+  const std::string path = (std::filesystem::path(opt_.out_dir) / "envelope.json").string();
+  std::ofstream(path) << report.dump(2) << "\n";
+  PrintTable(report, path);
+  if (no_plot_) return;
+  const std::string png = (std::filesystem::path(opt_.out_dir) / "envelope.png").string();
+  if (plot::PlotEnvelopes({path}, png) == 0) {
+    std::printf("polar plot: %s\n", png.c_str());
+  } else {
+    std::fprintf(stderr, "mbc envelope: the polar plot failed (envelope.json is written)\n");
+  }
+}
+
 int EnvelopeCommand::Merge() {
   std::vector<nlohmann::json> shards;
   for (const std::string& path : merge_) {
@@ -118,13 +135,7 @@ int EnvelopeCommand::Merge() {
     return 2;
   }
   std::filesystem::create_directories(opt_.out_dir);
-  const std::string path = (std::filesystem::path(opt_.out_dir) / "envelope.json").string();
-  std::ofstream(path) << report.dump(2) << "\n";
-  PrintTable(report, path);
-  if (!no_plot_) {
-    const std::string png = (std::filesystem::path(opt_.out_dir) / "envelope.png").string();
-    if (plot::PlotEnvelopes({path}, png) == 0) std::printf("polar plot: %s\n", png.c_str());
-  }
+  Write(report);
   return 0;
 }
 
@@ -217,17 +228,7 @@ int EnvelopeCommand::Execute() {
   }
   const nlohmann::json report =
       envelope::EnvelopeReport(opt_, results, model.mass(), com_height, half_x, half_y);
-  const std::string path = (std::filesystem::path(opt_.out_dir) / "envelope.json").string();
-  std::ofstream(path) << report.dump(2) << "\n";
-  PrintTable(report, path);
-  if (!no_plot_) {
-    const std::string png = (std::filesystem::path(opt_.out_dir) / "envelope.png").string();
-    if (plot::PlotEnvelopes({path}, png) == 0) {
-      std::printf("polar plot: %s\n", png.c_str());
-    } else {
-      std::fprintf(stderr, "mbc envelope: the polar plot failed (envelope.json is written)\n");
-    }
-  }
+  Write(report);
   return 0;
 }
 

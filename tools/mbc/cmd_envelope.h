@@ -17,6 +17,9 @@ class EnvelopeCommand {
   int Execute();
 
  private:
+  /// Writes DIR/envelope.json, prints its table, and draws DIR/envelope.png
+  /// unless --no-plot.
+  void Write(const nlohmann::json& report) const;
   int Merge();
   int PrintJobs() const;
 
