@@ -35,7 +35,7 @@ mbc::lcmt_robot_state Standing() {
 }
 
 void CheckAgainst(const mbc::lcmt_robot_state& s, mbc::StateAcceptor* acceptor) {
-  const mbc::StateLimits limits = mbc::StateLimits::FromModel(Model());
+  static const mbc::StateLimits limits = mbc::StateLimits::FromModel(Model());
   const std::int64_t run_id = acceptor->run_id();
   const std::int64_t last_seq = acceptor->last_seq();
   const std::int64_t last_utime = acceptor->last_utime();
