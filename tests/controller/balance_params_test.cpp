@@ -110,5 +110,15 @@ TEST(BalanceParamsTest, MalformedYaml) {
   EXPECT_EQ(Error("/nonexistent.yaml"), "/nonexistent.yaml: cannot open parameter file");
 }
 
+TEST(BalanceParamsTest, StrategyNamesAndNumbers) {
+  EXPECT_EQ(ParseStrategy("linear_priority"), 0.0);
+  EXPECT_EQ(ParseStrategy("angular_priority"), 1.0);
+  EXPECT_EQ(ParseStrategy("0.25"), 0.25);
+  EXPECT_EQ(ParseStrategy("1"), 1.0);
+  for (const char* bad : {"", "1.5", "-0.1", "0.5x", "nan", "fast"}) {
+    EXPECT_FALSE(ParseStrategy(bad).has_value()) << bad;
+  }
+}
+
 }  // namespace
 }  // namespace mbc
