@@ -70,6 +70,14 @@ target_compile_definitions(mbc_paths INTERFACE
   MBC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   MBC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# The virtual environment of PyPI packages that scripts/install-deps.sh makes.
+if(DEFINED ENV{MBC_VENV})
+  set(mbc_venv_default $ENV{MBC_VENV})
+else()
+  set(mbc_venv_default /var/cache/mbc/venv)
+endif()
+set(MBC_VENV ${mbc_venv_default} CACHE PATH "Virtual environment of mbc's PyPI packages")
+
 enable_testing()
 include(GoogleTest)
 find_package(GTest REQUIRED)

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages that mbc builds, tests and runs with.
+# Installs the Debian 12 packages and the PyPI packages (in a virtual
+# environment of its own) that mbc builds, tests and runs with.
 # Idempotent: when every package is present it only checks and returns.
 set -euo pipefail
 
@@ -24,8 +25,8 @@ packages=(
   xvfb x11-apps imagemagick libgl1-mesa-dri
   # mbc monitor (terminal view) and its test in a terminal multiplexer
   libncurses-dev tmux
-  # mbc plot
-  python3 python3-matplotlib
+  # mbc plot; the virtual environment of PyPI packages below
+  python3 python3-matplotlib python3-venv
   # scripts/benchmarks.sh: instruction counts, machine facts, envelope shards
   valgrind parallel
 )
@@ -36,17 +37,33 @@ for p in "${packages[@]}"; do
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
 
-if ((${#missing[@]} == 0)); then
-  exit 0
+if ((${#missing[@]} > 0)); then
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "install-deps: missing packages: ${missing[*]}" >&2
+    echo "install-deps: run as root (or: sudo apt-get install --no-install-recommends ${missing[*]})" >&2
+    exit 1
+  fi
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-if [[ $(id -u) -ne 0 ]]; then
-  echo "install-deps: missing packages: ${missing[*]}" >&2
-  echo "install-deps: run as root (or: sudo apt-get install --no-install-recommends ${missing[*]})" >&2
-  exit 1
+# PyPI packages, in a virtual environment of mbc's own outside the checkout
+# (MBC_VENV, default /var/cache/mbc/venv) on Debian's python3 with its
+# system packages (numpy, matplotlib) visible. Pinned; the check is one
+# interpreter start when all are present.
+#   lcm: the Python reader of LCM logs (docs/tools.md, "Logs in Python")
+venv=${MBC_VENV:-/var/cache/mbc/venv}
+pypi=(lcm==1.5.3)
+if ! "$venv/bin/python3" - "${pypi[@]}" 2>/dev/null <<'PY'
+import sys
+from importlib.metadata import version
+sys.exit(any(version(n) != v for n, v in (a.split("==") for a in sys.argv[1:])))
+PY
+then
+  echo "install-deps: PyPI packages ${pypi[*]} into $venv"
+  mkdir -p "$(dirname "$venv")"
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+  "$venv/bin/python3" -m pip install -q --disable-pip-version-check "${pypi[@]}"
 fi
-
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
