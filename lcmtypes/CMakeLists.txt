@@ -1,5 +1,5 @@
-# Message schema: C++ headers and a Java jar generated at build time from the
-# .lcm files (nothing generated is committed). The C++ string decoders get
+# Message schema: C++ headers, a Java jar (lcm-spy) and a Python package
+# (docs/tools.md, "Logs in Python") generated at build time from the .lcm files (nothing generated is committed). The C++ string decoders get
 # the lower bound on their length field that LCM 1.3.1 lacks
 # (guard_string_lengths.cmake).
 set(MBC_LCM_TYPES
@@ -53,3 +53,20 @@ add_custom_command(
   DEPENDS ${lcm_files}
   COMMENT "lcm-gen: Java message types for lcm-spy")
 add_custom_target(mbc_lcmtypes_jar ALL DEPENDS ${MBC_TYPES_JAR})
+
+# Python: the package `mbc` in build/python (MBC_PYTHON_TYPES_DIR), for
+# reading logs with PyPI's lcm (tools/python/mbc_log.py).
+set(python_dir ${CMAKE_BINARY_DIR}/python)
+set(MBC_PYTHON_TYPES_DIR ${python_dir} PARENT_SCOPE)
+set(py_files ${python_dir}/mbc/__init__.py)
+foreach(t ${MBC_LCM_TYPES})
+  list(APPEND py_files ${python_dir}/mbc/${t}.py)
+endforeach()
+add_custom_command(
+  OUTPUT ${py_files}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${python_dir}/mbc
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${python_dir}
+  COMMAND ${LCM_GEN} -p --ppath ${python_dir} ${lcm_files}
+  DEPENDS ${lcm_files}
+  COMMENT "lcm-gen: Python message types")
+add_custom_target(mbc_lcmtypes_python ALL DEPENDS ${py_files})
