@@ -12,6 +12,15 @@ mbc_test(push_test SOURCES push_test.cpp LIBS mbc_push mbc_test_support SERIAL)
 target_compile_definitions(push_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(push_test mbc mbc-sim mbc-controller)
 
+mbc_test(python_log_test SOURCES python_log_test.cpp LIBS mbc_lcmtypes nlohmann_json::nlohmann_json mbc_test_support)
+target_include_directories(python_log_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/lcmtypes)
+target_compile_definitions(python_log_test PRIVATE
+  MBC_CLI="$<TARGET_FILE:mbc>"
+  MBC_VENV_PYTHON="${MBC_VENV}/bin/python3"
+  MBC_LOG_SCRIPT="${PROJECT_SOURCE_DIR}/tools/python/mbc_log.py"
+  MBC_PYTHON_TYPES_DIR="${MBC_PYTHON_TYPES_DIR}")
+add_dependencies(python_log_test mbc_lcmtypes_python)
+
 mbc_test(message_types_test SOURCES message_types_test.cpp LIBS mbc_msgs)
 target_include_directories(message_types_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/lcmtypes)
 mbc_test(log_gaps_test SOURCES log_gaps_test.cpp LIBS mbc_record)
