@@ -81,11 +81,14 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
 namespace {
 
 void PrintTable(const nlohmann::json& report, const std::string& path) {
-  std::printf("%8s %12s %12s %14s\n", "dir[deg]", "impulse[Ns]", "force[N]", "capture[Ns]");
+  std::printf("%8s %12s %12s %12s %14s %12s\n", "dir[deg]", "impulse[Ns]", "falls[Ns]",
+              "force[N]", "capture[Ns]", "ankle[Ns]");
   for (const nlohmann::json& d : report["directions"]) {
-    std::printf("%8.1f %12.2f %12.1f %14.2f\n", d["angle_deg"].get<double>(),
-                d["impulse_ns"].get<double>(), d["force_n"].get<double>(),
-                d["capture_bound_ns"].get<double>());
+    std::printf("%8.1f %12.2f %12.2f %12.1f %14.2f %12.2f%s\n", d["angle_deg"].get<double>(),
+                d["impulse_ns"].get<double>(), d["falls_at_ns"].get<double>(),
+                d["force_n"].get<double>(), d["capture_bound_ns"].get<double>(),
+                d["ankle_bound_ns"].get<double>(),
+                d["monotonic"].get<bool>() ? "" : "  (survived above a fall)");
   }
   std::printf("envelope: %s\n", path.c_str());
 }

@@ -2,9 +2,11 @@
 """Polar plot of push-recovery envelopes (envelope.json files of `mbc envelope`).
 
 Each envelope is drawn as the largest survivable impulse [N s] per push
-direction (0 deg = forward, +x; 90 deg = left, +y), with the LIPM
-capture-point bound of the ankle strategy (dv = edge distance * sqrt(g / z))
-of the first file drawn dashed for reference.
+direction (0 deg = forward, +x; 90 deg = left, +y). The first file's LIPM
+bounds are drawn for reference: dashed, the ankle strategy's bound for a push
+of that file's duration T (m w d * wT / (1 - exp(-wT)), w = sqrt(g / z), d the
+CoM's distance to the support edge); dotted, the instantaneous capture bound
+m d w that it tends to as T goes to zero.
 
 usage: mbc_envelope_plot.py OUT.png ENVELOPE.json[=LABEL] [ENVELOPE.json[=LABEL] ...]
 """
@@ -42,8 +44,12 @@ def main():
         impulse = closed([d["impulse_ns"] for d in dirs])
         ax.plot(theta, impulse, marker="o", markersize=3, label=label or path)
         if first is None:
-            first = (theta, closed([d["capture_bound_ns"] for d in dirs]))
-    ax.plot(first[0], first[1], "k--", linewidth=1, label="ankle-strategy capture bound (LIPM)")
+            first = (theta, closed([d["capture_bound_ns"] for d in dirs]),
+                     closed([d.get("ankle_bound_ns", d["capture_bound_ns"]) for d in dirs]),
+                     env.get("push_duration_s", 0))
+    ax.plot(first[0], first[2], "k--", linewidth=1,
+            label="ankle-strategy bound for a %.2f s push (LIPM)" % first[3])
+    ax.plot(first[0], first[1], "k:", linewidth=1, label="instantaneous capture bound (LIPM)")
     ax.set_theta_zero_location("N")  # forward up
     ax.set_theta_direction(1)         # counter-clockwise: left is 90 deg
     ax.set_title("largest survivable push impulse [N s]\n(0 deg forward, 90 deg left)")

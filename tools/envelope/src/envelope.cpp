@@ -2,6 +2,7 @@
 
 #include "mbc/run/program.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -101,34 +104,28 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
       const int k = r.index;
       const fs::path dir = fs::path(opt.out_dir) / ("direction_" + std::to_string(k));
       fs::create_directories(dir);
-      double lo = 0, hi = opt.max_impulse_ns;
-      while (hi - lo > opt.tolerance_ns) {
-        const double impulse = 0.5 * (lo + hi);
+      auto trial = [&](double impulse) {
         const double f = impulse / opt.push_duration_s;
         const std::string yaml = (dir / "trial.yaml").string();
         std::ofstream(yaml) << ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
                                                 opt.body, opt.push_start_s, opt.push_duration_s);
         const std::string run = (dir / "run").string();
         const int rc = run::RunProgram({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, (dir / "trial.log").string());
-        ++r.trials;
-        if (rc == 0) {
-          lo = impulse;
-        } else if (rc == 1) {
-          hi = impulse;
-        } else {
-          std::lock_guard<std::mutex> lock(mutex);
-          error = "a trial of direction " + std::to_string(k) + " could not run (exit " + std::to_string(rc) +
-                  "; see " + (dir / "trial.log").string() + ")";
-          return;
-        }
+        if (rc == 0 || rc == 1) return rc == 0 ? 1 : 0;
+        std::lock_guard<std::mutex> lock(mutex);
+        error = "a trial of direction " + std::to_string(k) + " could not run (exit " + std::to_string(rc) +
+                "; see " + (dir / "trial.log").string() + ")";
+        return -1;
+      };
+      auto report = [&](const SearchResult& s) {
         std::ostringstream os;
         os << "direction " << k << " (" << std::lround(r.angle_rad * 180 / M_PI) << " deg): survives "
-           << lo << " N s, falls " << hi << " N s";
+           << s.impulse_ns << " N s, falls " << s.falls_at_ns << " N s";
+        if (!s.monotonic) os << " (survived " << s.largest_survived_ns << " N s above a fall)";
         std::lock_guard<std::mutex> lock(mutex);
         if (progress) progress(os.str());
-      }
-      r.impulse_ns = lo;
-      r.falls_at_ns = hi;
+      };
+      if (!SearchLargestSurvived(opt.max_impulse_ns, opt.tolerance_ns, trial, report, &r)) return;
     }
   };
   std::vector<std::thread> threads;
@@ -138,10 +135,78 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
   return results;
 }
 
-double CaptureBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y) {
+bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
+                           const std::function<int(double)>& survives,
+                           const std::function<void(const SearchResult&)>& progress,
+                           SearchResult* result, int max_restarts) {
+  SearchResult& r = *result;
+  r = SearchResult{};
+  r.falls_at_ns = max_impulse_ns;
+  std::vector<std::pair<double, bool>> tried;  // (impulse, survived)
+  double lo = 0, hi = max_impulse_ns;
+  auto run = [&](double impulse) {
+    const int outcome = survives(impulse);
+    if (outcome != 0 && outcome != 1) return false;
+    ++r.trials;
+    tried.emplace_back(impulse, outcome == 1);
+    if (outcome == 1) {
+      r.largest_survived_ns = std::max(r.largest_survived_ns, impulse);
+    } else {
+      hi = std::min(hi, impulse);
+    }
+    // lo: the largest survivor below every fall tried so far.
+    lo = 0;
+    for (const auto& [x, ok] : tried) {
+      if (ok && x < hi) lo = std::max(lo, x);
+    }
+    r.impulse_ns = lo;
+    r.falls_at_ns = hi;
+    r.monotonic = r.largest_survived_ns < hi;
+    if (progress) progress(r);
+    return true;
+  };
+  for (int restart = 0; restart <= max_restarts; ++restart) {
+    while (hi - lo > tolerance_ns) {
+      if (!run(0.5 * (lo + hi))) return false;
+    }
+    const double before = hi;
+    for (double fraction : kProbeFractions) {
+      const double x = fraction * lo;
+      if (x <= 0 || x >= lo) continue;
+      bool seen = false;
+      for (const auto& t : tried) seen = seen || t.first == x;
+      if (seen) continue;
+      if (!run(x)) return false;
+      if (hi < before) break;  // a probe fell: bisect again below it
+    }
+    if (hi == before) break;
+  }
+  return true;
+}
+
+namespace {
+
+/// Distance from the CoM's ground point to the support rectangle's edge in direction angle.
+double EdgeDistance(double angle_rad, double half_x, double half_y) {
   const double c = std::abs(std::cos(angle_rad)), s = std::abs(std::sin(angle_rad));
-  const double d = std::min(c > 1e-12 ? half_x / c : 1e300, s > 1e-12 ? half_y / s : 1e300);
-  return mass * d * std::sqrt(9.81 / com_height);
+  return std::min(c > 1e-12 ? half_x / c : 1e300, s > 1e-12 ? half_y / s : 1e300);
+}
+
+constexpr double kGravity = 9.81;
+
+}  // namespace
+
+double CaptureBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y) {
+  return mass * EdgeDistance(angle_rad, half_x, half_y) * std::sqrt(kGravity / com_height);
+}
+
+double AnkleBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y,
+                    double duration_s) {
+  const double omega = std::sqrt(kGravity / com_height);
+  const double wt = omega * duration_s;
+  // ωT / (1 − e^(−ωT)), with its series 1 + ωT/2 + (ωT)²/12 where ωT is tiny.
+  const double gain = wt > 1e-6 ? wt / -std::expm1(-wt) : 1 + wt / 2 + wt * wt / 12;
+  return mass * omega * EdgeDistance(angle_rad, half_x, half_y) * gain;
 }
 
 nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
@@ -154,8 +219,12 @@ nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
          {"angle_deg", r.angle_rad * 180 / M_PI},
          {"impulse_ns", r.impulse_ns},
          {"falls_at_ns", r.falls_at_ns},
+         {"largest_survived_ns", r.largest_survived_ns},
+         {"monotonic", r.monotonic},
          {"force_n", r.impulse_ns / options.push_duration_s},
          {"capture_bound_ns", CaptureBoundNs(mass, com_height, r.angle_rad, half_x, half_y)},
+         {"ankle_bound_ns", AnkleBoundNs(mass, com_height, r.angle_rad, half_x, half_y,
+                                         options.push_duration_s)},
          {"trials", r.trials}});
   }
   nlohmann::json report = {{"scenario", options.scenario_path},

@@ -30,13 +30,36 @@ struct EnvelopeOptions {
   int shard_count = 1;
 };
 
-struct DirectionResult {
-  int index = 0;             ///< k of angle 2 pi k / directions
-  double angle_rad = 0;      ///< push direction, 0 = forward (+x), pi/2 = left (+y)
-  double impulse_ns = 0;     ///< largest impulse that survived [N s]
-  double falls_at_ns = 0;    ///< smallest impulse that fell [N s]
+/// What a search for the largest survivable impulse found, from the trials it made.
+struct SearchResult {
+  double impulse_ns = 0;         ///< largest impulse survived with every smaller trial survived [N s]
+  double falls_at_ns = 0;        ///< smallest impulse that fell (the search's upper end if none did) [N s]
+  double largest_survived_ns = 0;  ///< largest impulse survived by any trial [N s]
+  bool monotonic = true;         ///< false when a trial survived above one that fell
   int trials = 0;
 };
+
+struct DirectionResult : SearchResult {
+  int index = 0;             ///< k of angle 2 pi k / directions
+  double angle_rad = 0;      ///< push direction, 0 = forward (+x), pi/2 = left (+y)
+};
+
+/// Fractions of the bracket's lower end that SearchLargestSurvived tries once
+/// the bisection has closed, so that a fall below the bisection's answer is
+/// found (survival is not monotonic near the limit).
+inline constexpr double kProbeFractions[] = {0.97, 0.94, 0.9, 0.8};
+
+/// The largest impulse in [0, max_impulse_ns] that survives, by bisection
+/// until the bracket is `tolerance_ns` wide, then trials at
+/// kProbeFractions of its lower end; a probe that falls becomes the new
+/// upper end and the bisection resumes below it (at most `max_restarts`
+/// times). `survives(impulse)` runs one trial; it returns 1 survived, 0 fell,
+/// anything else stops the search (returned as false). `progress` (may be
+/// empty) sees the bracket after every trial.
+bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
+                           const std::function<int(double)>& survives,
+                           const std::function<void(const SearchResult&)>& progress,
+                           SearchResult* result, int max_restarts = 8);
 
 /// The scenario with its pushes replaced by one push of `force_n` (world) on
 /// `body` at its CoM from `start_s` for `duration_s`, as YAML text.
@@ -52,7 +75,7 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
 std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& options,
                                              const std::function<void(const std::string&)>& progress);
 
-/// The ankle-strategy capture bound (LIPM, Hof's capture point) for an
+/// The instantaneous capture bound (LIPM, Hof's capture point) for an
 /// impulse in direction angle: the CoM may gain at most dv = d sqrt(g / z),
 /// d the distance from the CoM's ground point to the edge of the support
 /// rectangle (half extents half_x, half_y around it) in that direction, so
@@ -60,8 +83,20 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& options,
 double CaptureBoundNs(double mass, double com_height, double angle_rad, double half_x,
                       double half_y);
 
-/// envelope.json: the options, and per direction the bound found and the
-/// capture bound. A shard's report says which shard it is ("shard": "K/N")
+/// The ankle-strategy bound for a push of constant force lasting
+/// `duration_s`: with the CoP held at the support's edge d from the start of
+/// the push, the LIPM's divergent component of motion ξ = x + ẋ/ω obeys
+/// ξ̇ = ω(ξ − d) + F/(m ω) and must end the push at most at d, which bounds
+/// the impulse F T by m ω d · ωT / (1 − e^(−ωT)), ω = √(g/z) [N s]. It tends
+/// to CaptureBoundNs as the duration goes to zero (1.18× it at 0.1 s on the
+/// biped).
+double AnkleBoundNs(double mass, double com_height, double angle_rad, double half_x,
+                    double half_y, double duration_s);
+
+/// envelope.json: the options, and per direction what the search found
+/// (impulse_ns, falls_at_ns, largest_survived_ns, monotonic), the
+/// instantaneous capture bound and the ankle-strategy bound for the push's
+/// duration. A shard's report says which shard it is ("shard": "K/N")
 /// and holds only its directions.
 nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
                               const std::vector<DirectionResult>& results, double mass,
