@@ -10,6 +10,8 @@ packages=(
   # scripts/fuzz.sh: libFuzzer and the sanitizer runtimes of clang, and
   # llvm-symbolizer for the stack traces of its reports
   clang-14 libclang-rt-14-dev llvm-14
+  # scripts/check-format.sh (run by scripts/test.sh) and scripts/lint.sh
+  clang-format-14 clang-tidy-14
   # libraries
   libeigen3-dev
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
