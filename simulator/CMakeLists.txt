@@ -1,4 +1,4 @@
-# The simulator: scenario parser, Simbody core (no LCM), and the mbc-sim process.
+# The simulator: scenario parser, Simbody core (no LCM), and the mbc-sim service and process.
 
 add_library(mbc_scenario src/scenario.cpp)
 target_include_directories(mbc_scenario PUBLIC include)
@@ -23,14 +23,19 @@ target_include_directories(mbc_sim_messages PUBLIC include)
 target_link_libraries(mbc_sim_messages PUBLIC mbc_lcmtypes mbc_bus)
 mbc_warnings(mbc_sim_messages)
 
-# The process: LCM adapter and main.
-add_executable(mbc-sim src/mbc_sim_main.cpp)
-target_link_libraries(mbc-sim PRIVATE mbc_sim_core mbc_sim_messages mbc_lcmtypes mbc_bus CLI11::CLI11
-  nlohmann_json::nlohmann_json Threads::Threads)
+# The LCM service around the core (mailbox, lockstep and realtime loops,
+# summary): mbc_sim_service and mbc-sim.
+add_library(mbc_sim_service service/src/command_mailbox.cpp service/src/sim_service.cpp)
+target_include_directories(mbc_sim_service PUBLIC service/include)
+target_link_libraries(mbc_sim_service
+  PUBLIC mbc_sim_core mbc_sim_messages mbc_lcmtypes mbc_bus Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)
+mbc_warnings(mbc_sim_service)
+
+add_executable(mbc-sim service/src/main.cpp)
+target_link_libraries(mbc-sim PRIVATE mbc_sim_service CLI11::CLI11)
 mbc_warnings(mbc-sim)
-# LCM 1.3's coretypes encode doubles through an int64_t* cast; with strict
-# aliasing GCC 12 drops the stores (a 12-double array decoded as zeros).
-target_compile_options(mbc-sim PRIVATE -fno-strict-aliasing)
+
 # Debian's Simbody looks for the visualizer as simbody-visualizer_d next to
 # the executable first.
 set(MBC_SIMBODY_VISUALIZER /usr/lib/x86_64-linux-gnu/simbody/libexec/simbody-visualizer)

@@ -1,0 +1,128 @@
+#pragma once
+// mbc-sim's service around the Simbody core: publishes MBC_STATE and
+// MBC_SIM_TRUTH every control period, applies MBC_COMMAND, takes pushes from
+// MBC_PUSH, reports on MBC_SIM_STATUS and sums the run up (docs/simulator.md).
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sim_truth.hpp"
+#include "mbc/sim_service/command_mailbox.h"
+#include "mbc/simulator/scenario.h"
+#include "mbc/simulator/simulator.h"
+
+namespace mbc {
+namespace sim {
+
+struct SimServiceOptions {
+  std::int64_t run_id = 1;       ///< stamped on every message; commands of other runs refused
+  bool lockstep = true;          ///< false: realtime, against the wall clock
+  double duration_s = 10.0;      ///< the run ends at this simulated time [s]
+  double command_timeout_s = 5;  ///< stop when the controller is silent this long [s]
+  double hold_time_s = 0.02;     ///< realtime: longest a command is held, by its state's age [s]
+  /// Where the commands come from (MBC_COMMAND_FAULTED behind `mbc faults`).
+  std::string command_channel = "MBC_COMMAND";
+};
+
+/// One lockstep exchange's outcome (TakeCommandAndStep).
+enum class LockstepStep {
+  kStepped,  ///< the command answering the state was applied and one period integrated
+  kWaiting,  ///< no command answering the state yet
+  kFailed,   ///< the integration failed (exit_reason integration_failed)
+};
+
+/// The simulator as an LCM service. Run() is the process: an LCM receive
+/// thread hands commands and pushes to a CommandMailbox, and the caller's
+/// thread runs the lockstep or realtime loop. The lockstep exchange is also
+/// callable on its own, without threads: PublishLockstepState(k), then (after
+/// the LCM has delivered the answer, e.g. handle() on a memq:// LCM)
+/// TakeCommandAndStep(k).
+class SimService {
+ public:
+  /// Subscribes the command channel and MBC_PUSH on *lcm; both *sim and *lcm
+  /// must outlive the service. The scenario's own pushes are already
+  /// scheduled on *sim.
+  SimService(const Scenario& scenario, const SimServiceOptions& options, Simulator* sim,
+             lcm::LCM* lcm);
+  ~SimService();
+  SimService(const SimService&) = delete;
+  SimService& operator=(const SimService&) = delete;
+
+  /// Runs the loop of options.lockstep until the duration, *stop, a command
+  /// timeout or a failed integration. Returns 0 (completed or stopped), 3 (the
+  /// controller was silent past the command timeout) or 4 (the integration
+  /// failed).
+  int Run(const std::atomic<bool>* stop);
+
+  /// Publishes state k and its truth (seq k, utime of the simulated time)
+  /// and schedules the pushes received since the last period. Returns false
+  /// when the duration is reached: state k is then the last and needs no answer.
+  bool PublishLockstepState(std::int64_t k);
+  /// Takes the newest command if the mailbox has a new one; when it answers
+  /// state k, applies it and integrates one period. Never waits.
+  LockstepStep TakeCommandAndStep(std::int64_t k);
+
+  /// The summary of the run as one JSON object (docs/simulator.md, End).
+  std::string SummaryJson() const;
+  /// Says the run's end in one line on stderr and MBC_SIM_STATUS.
+  void Finish();
+
+  const std::string& exit_reason() const { return exit_reason_; }
+  const CommandMailbox& mailbox() const { return mailbox_; }
+
+ private:
+  void HandleCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void HandlePush(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  int RunLockstep(const std::atomic<bool>* stop);
+  int RunRealtime(const std::atomic<bool>* stop);
+  void Status(std::int8_t level, std::int32_t code, const std::string& text);
+  std::int64_t Utime() const;
+  void Publish(std::int64_t seq);
+  void HandlePushes();
+  /// Says on MBC_SIM_STATUS why commands and pushes were refused in the
+  /// handler (the first of each kind and every 1000th).
+  void ReportRejections();
+  bool Apply(const CommandMail& c);
+  void SetZeroTorque();
+  bool Step();
+  /// Commands refused: by the mailbox (other runs' apart) and by the simulator.
+  std::int64_t commands_rejected(const MailboxRejections& r) const;
+
+  const Scenario& scenario_;
+  const SimServiceOptions options_;
+  Simulator& sim_;
+  lcm::LCM& lcm_;
+  CommandMailbox mailbox_;
+  lcm::Subscription* command_subscription_ = nullptr;
+  lcm::Subscription* push_subscription_ = nullptr;
+
+  RobotState state_;
+  SimTruth truth_;
+  lcmt_robot_state state_msg_;
+  lcmt_sim_truth truth_msg_;
+  std::uint8_t state_buffer_[1024] = {};
+  std::int64_t version_ = 0;  ///< the mailbox version of the newest command looked at
+  MailboxRejections reported_;
+
+  std::string exit_reason_ = "completed";
+  double wall_time_s_ = 0.0;
+  double min_trunk_ratio_ = 1e9;
+  bool other_contact_seen_ = false;
+  double other_contact_time_s_ = 0.0;
+  std::string other_contact_link_;
+  std::int64_t commands_not_applied_ = 0;  ///< taken but refused by Simulator::SetJointTorques
+  std::int64_t commands_late_ = 0;
+  std::int64_t hold_expired_steps_ = 0;
+  double max_command_age_s_ = 0.0;  ///< realtime: oldest command applied, by the age of its state
+  std::int64_t overruns_ = 0;
+  std::int64_t pushes_accepted_ = 0;
+  std::int64_t pushes_rejected_ = 0;
+};
+
+}  // namespace sim
+}  // namespace mbc
