@@ -5,10 +5,11 @@
 #     whole scenarios, which the main suite runs) and the 1 kHz lcm-logger
 #     throughput test;
 #  2. build-tsan/: mbc-controller, mbc-sim and their multi-process tests
-#     (controller_service_test, mbc_sim_lcm_test) with ThreadSanitizer: the
-#     controller service's I/O and control threads and the simulator's receive
-#     and simulation threads, each against the test's LCM peer in a private
-#     network namespace.
+#     (controller_service_test, mbc_sim_lcm_test) and sim_service_test with
+#     ThreadSanitizer: the controller service's I/O and control threads and the
+#     simulator's receive and simulation threads, each against the test's LCM
+#     peer in a private network namespace (sim_service_test: in process, over
+#     memq://).
 # A sanitizer report of any process, children included, fails its test.
 # Warnings are not errors here (GCC warns falsely with the sanitizers); the
 # Release build keeps that gate.
@@ -62,12 +63,13 @@ for w in "${which[@]}"; do
         -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -DNDEBUG" -DCMAKE_C_FLAGS_RELEASE="-O1 -g -DNDEBUG" \
         -DMBC_SANITIZE=thread -DMBC_WERROR=OFF -DMBC_BENCHMARKS=OFF >/dev/null
       cmake --build "$build" -j "$jobs" --target mbc-controller controller_service_test \
-        mbc-sim mbc_sim_lcm_test lcm_responder
+        mbc-sim mbc_sim_lcm_test lcm_responder sim_service_test
       built=$(date +%s)
       # mbc-sim's LCM receive thread and simulation thread (the mailbox),
-      # against the test responder; the timing tests of the realtime clock
+      # against the test responder and in process over memq://
+      # (SimServiceTest.Run*); the timing tests of the realtime clock
       # (MbcSimProcess.Realtime*) stay in the main suite.
-      run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess)\.' -E '^MbcSimProcess\.Realtime'
+      run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess|SimServiceTest)\.' -E '^MbcSimProcess\.Realtime'
       echo "test-sanitizers: tsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
       ;;
     *)
