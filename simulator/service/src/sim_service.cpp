@@ -303,13 +303,6 @@ int SimService::RunRealtime(const std::atomic<bool>* stop) {
         Status(lcmt_text_status::LEVEL_WARNING, kCodeNoCommand,
                "no command yet on MBC_COMMAND: holding zero torque (joint damping only)");
       }
-      if (now_ns - start_ns > timeout_ns) {
-        exit_reason_ = "command_timeout";
-        Status(lcmt_text_status::LEVEL_ERROR, kCodeCommandTimeout,
-               "controller silent for " + std::to_string(options_.command_timeout_s) +
-                   " s; stopping");
-        return 3;
-      }
     } else {
       // The age of the applied command is that of the state it answers.
       const double age = sim_.time() - last_command_state_time;
@@ -324,13 +317,14 @@ int SimService::RunRealtime(const std::atomic<bool>* stop) {
       } else {
         max_command_age_s_ = std::max(max_command_age_s_, age);
       }
-      if (now_ns - last_command_ns > timeout_ns) {
-        exit_reason_ = "command_timeout";
-        Status(lcmt_text_status::LEVEL_ERROR, kCodeCommandTimeout,
-               "controller silent for " + std::to_string(options_.command_timeout_s) +
-                   " s; stopping");
-        return 3;
-      }
+    }
+    // Silent since the start, or since the newest command applied.
+    if (now_ns - (last_command_ns < 0 ? start_ns : last_command_ns) > timeout_ns) {
+      exit_reason_ = "command_timeout";
+      Status(lcmt_text_status::LEVEL_ERROR, kCodeCommandTimeout,
+             "controller silent for " + std::to_string(options_.command_timeout_s) +
+                 " s; stopping");
+      return 3;
     }
     if (!Step()) return 4;
   }
