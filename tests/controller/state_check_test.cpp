@@ -159,6 +159,25 @@ TEST(StateCheck, EveryValueIsChecked) {
   EXPECT_TRUE(Check(&a, s).accepted);
 }
 
+TEST(StateCheck, NamesAndDescriptionsFromOneTable) {
+  EXPECT_STREQ(name(StateRejection::kUndecodable), "undecodable");
+  EXPECT_STREQ(name(StateRejection::kInvalid), "invalid");
+  EXPECT_STREQ(describe(StateRejection::kCorrupted), "crc32 does not match (corrupted on the way)");
+  EXPECT_STREQ(describe(StateRejection::kOtherRun), "from another run");
+  // Every reason has its own name and its own text.
+  for (int i = 0; i < kNumStateRejections; ++i) {
+    const auto r = static_cast<StateRejection>(i);
+    EXPECT_STRNE(name(r), "unknown") << i;
+    EXPECT_STRNE(describe(r), "unknown") << i;
+    for (int j = 0; j < i; ++j) {
+      EXPECT_STRNE(name(r), name(static_cast<StateRejection>(j))) << i << " " << j;
+      EXPECT_STRNE(describe(r), describe(static_cast<StateRejection>(j))) << i << " " << j;
+    }
+  }
+  EXPECT_STREQ(name(static_cast<StateRejection>(kNumStateRejections)), "unknown");
+  EXPECT_STREQ(describe(static_cast<StateRejection>(-1)), "unknown");
+}
+
 TEST(StateCheck, AllocatesNothing) {
   StateAcceptor a = Started();
   BalanceInput input;

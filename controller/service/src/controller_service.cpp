@@ -36,20 +36,6 @@ enum EventCode : std::int32_t {
   kEventTorqueSanitized = 7,
 };
 
-/// What an I/O-thread rejection means, for events.
-const char* RejectionText(StateRejection r) {
-  switch (r) {
-    case StateRejection::kUndecodable:
-      return "state rejected: does not decode (wrong type or size)";
-    case StateRejection::kCorrupted:
-      return "state rejected: crc32 does not match (corrupted on the way)";
-    case StateRejection::kOtherRun:
-      return "state rejected: from another run";
-    default:
-      return "state rejected";
-  }
-}
-
 }  // namespace
 
 std::string RequestRealtime(int cpu) {
@@ -154,10 +140,9 @@ void ControllerService::ReportRejections() {
     if (seen != 0 && n / 1000 == seen / 1000) continue;
     const auto r = static_cast<StateRejection>(i);
     const char* text =
-        last_rejection_reason_[i] != nullptr ? last_rejection_reason_[i] : RejectionText(r);
+        last_rejection_reason_[i] != nullptr ? last_rejection_reason_[i] : describe(r);
     char line[160];
-    std::snprintf(line, sizeof(line), "%s%s (%lld %s so far)",
-                  last_rejection_reason_[i] != nullptr ? "state rejected: " : "", text,
+    std::snprintf(line, sizeof(line), "state rejected: %s (%lld %s so far)", text,
                   static_cast<long long>(n), name(r));
     Event(lcmt_text_status::LEVEL_WARNING, kEventStateRejected, line);
   }

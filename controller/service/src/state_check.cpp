@@ -4,22 +4,38 @@
 
 namespace mbc {
 
+namespace {
+
+struct RejectionEntry {
+  const char* name;
+  const char* text;
+};
+
+// One row per StateRejection, in its order.
+constexpr RejectionEntry kRejections[kNumStateRejections] = {
+    {"undecodable", "does not decode (wrong type or size)"},
+    {"corrupted", "crc32 does not match (corrupted on the way)"},
+    {"other_run", "from another run"},
+    {"out_of_order", "seq not above the last accepted one"},
+    {"bad_time", "time stamp negative, not increasing or inconsistent with seq"},
+    {"invalid", "a value not finite or out of range"},
+};
+
+const RejectionEntry* Entry(StateRejection r) {
+  const int i = index(r);
+  return i >= 0 && i < kNumStateRejections ? &kRejections[i] : nullptr;
+}
+
+}  // namespace
+
 const char* name(StateRejection r) {
-  switch (r) {
-    case StateRejection::kUndecodable:
-      return "undecodable";
-    case StateRejection::kCorrupted:
-      return "corrupted";
-    case StateRejection::kOtherRun:
-      return "other_run";
-    case StateRejection::kOutOfOrder:
-      return "out_of_order";
-    case StateRejection::kBadTime:
-      return "bad_time";
-    case StateRejection::kInvalid:
-      return "invalid";
-  }
-  return "unknown";
+  const RejectionEntry* e = Entry(r);
+  return e != nullptr ? e->name : "unknown";
+}
+
+const char* describe(StateRejection r) {
+  const RejectionEntry* e = Entry(r);
+  return e != nullptr ? e->text : "unknown";
 }
 
 StateLimits StateLimits::FromModel(const RobotModel& model) {

@@ -23,6 +23,9 @@ inline constexpr int kNumStateRejections = 6;
 inline constexpr int index(StateRejection r) { return static_cast<int>(r); }
 /// Short name for summaries: "undecodable", "corrupted", "other_run", ...
 const char* name(StateRejection r);
+/// One line for people: "crc32 does not match (corrupted on the way)", ...
+/// (the events' text when the check gave no reason of its own).
+const char* describe(StateRejection r);
 
 /// Ranges a measured state must lie in: what the robot can physically do,
 /// far wider than what balancing does. The simulator does not enforce joint
