@@ -229,7 +229,8 @@ bool BlendSingleSupport(const BalanceParams& params, double mass, const Eigen::V
   FootOutput& out = ws->feet[i];
   const Eigen::Vector3d f = out.force_W;
   const double fz = f.dot(n);
-  const double tau_n_max = ws->cop_input.feet[i].mu * std::max(fz, 0.0);
+  // The same bound as the fit's, for the new force.
+  const double tau_n_max = ws->cop_fit.params().NormalMomentLimit(ws->cop_input.feet[i].mu, fz);
   out.normal_moment = std::clamp(tau_n, -tau_n_max, tau_n_max);
   out.ankle_torque_W = (p - fk.X_WA.translation()).cross(f) + n * out.normal_moment;  // Eq. (12)
   return true;

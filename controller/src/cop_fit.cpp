@@ -218,7 +218,7 @@ bool CopFit::Build(const CopFitInput& input) {
 
     const double half_l = 0.5 * geom.sole_length;
     const double half_w = 0.5 * geom.sole_width;
-    const double tau_n_max = foot.mu * f_S.z() * params_.torsion_radius;
+    const double tau_n_max = params_.NormalMomentLimit(foot.mu, f_S.z());
     lo_.segment<3>(k) << -half_l, -half_w, -tau_n_max;
     hi_.segment<3>(k) << half_l, half_w, tau_n_max;
     // eta_d: the sole point on the line through the ankle along f (tau_i = 0

@@ -161,11 +161,11 @@ TEST(BalanceControllerTest, EveryRealisedContactIsAdmissible) {
       // Inside the 4-edge pyramid (a diamond section), hence inside the cone.
       EXPECT_GE(f_S.z(), -tol) << trial;
       EXPECT_LE(std::abs(f_S.x()) + std::abs(f_S.y()), mu * f_S.z() + tol) << trial;
-      // CoP inside the sole rectangle and |tau_n| <= mu f_z.
+      // CoP inside the sole rectangle and |tau_n| <= mu f_z r.
       const ModelFoot& mf = Model().foot(f);
       EXPECT_LE(std::abs(fo.cop_S.x()), mf.sole_length / 2 + 1e-9) << trial;
       EXPECT_LE(std::abs(fo.cop_S.y()), mf.sole_width / 2 + 1e-9) << trial;
-      EXPECT_LE(std::abs(fo.normal_moment), mu * f_S.z() + tol) << trial;
+      EXPECT_LE(std::abs(fo.normal_moment), mu * f_S.z() * Params().torsion_radius_m + tol) << trial;
       // The reported CoP is where the wrench's tangential moment vanishes.
       if (f_S.z() > 1.0) {
         EXPECT_LT((CopOfWrench(fk, fo.ankle_torque_W, fo.force_W) - fo.cop_W).norm(), 1e-7) << trial;
@@ -250,6 +250,40 @@ TEST(BalanceControllerTest, LinearPriorityKeepsLinearMomentumAngularGivesWay) {
   // Angular priority does the opposite.
   EXPECT_LT(k_err_ang, 0.2 * k_err_lin);
   EXPECT_GT(l_err_ang, 10.0);
+}
+
+TEST(BalanceControllerTest, StrategyBlendKeepsTheNormalMomentWithinMuFzR) {
+  // Single support, between and at the extremes of Fig. 4: the blend
+  // re-solves the force with the CoP and the normal moment of the
+  // linear-priority fit, and a smaller normal force lowers the torsion
+  // bound |tau_n| <= mu f_z r (r = cop.torsion_radius_m, 0.05 m) below the
+  // moment the fit chose. Yaw rates make the fit use torsion.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int saturated = 0, tested = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const Foot support = trial % 2 == 0 ? Foot::kLeft : Foot::kRight;
+    const BalanceInput reference = SingleSupport(support);
+    BalanceInput in = reference;
+    for (int k = 0; k < 6; ++k) in.v(k) = 0.3 * u(rng);
+    in.v(5) = 2.0 * u(rng);  // base yaw rate [rad/s]
+    StationaryFeet(&in);
+    in.friction = {0.5 + 0.4 * u(rng), 0.5 + 0.4 * u(rng)};
+    BalanceParams p = Params();
+    p.strategy = trial % 3 == 0 ? 1.0 : 0.5;
+    Tick t(p, reference, in);
+    if (t.ws.status != TickStatus::kOk) continue;
+    ++tested;
+    const int i = index(support);
+    const FootOutput& fo = t.ws.feet[i];
+    const Eigen::Vector3d n = t.ws.dynamics.feet[i].X_WS.linear().col(2);
+    const double bound = in.friction[i] * std::max(fo.force_W.dot(n), 0.0) * p.torsion_radius_m;
+    EXPECT_LE(std::abs(fo.normal_moment), bound * (1 + 1e-12) + 1e-12)
+        << trial << ": f_z " << fo.force_W.dot(n) << ", mu " << in.friction[i];
+    if (bound > 0 && std::abs(fo.normal_moment) >= bound * (1 - 1e-9)) ++saturated;
+  }
+  EXPECT_GT(tested, 100);
+  EXPECT_GT(saturated, 10) << "the sample must reach the torsion bound";
 }
 
 TEST(BalanceControllerTest, DoubleSupportPushLinearPriority) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -59,6 +60,14 @@ struct CopFitParams {
 
   /// Geometry from the model's feet (X_AS translation, sole size).
   static CopFitParams FromModel(const RobotModel& model);
+
+  /// The bound on a foot's normal moment, |tau_n| <= mu f_z r (Fig. 6, with
+  /// r = torsion_radius), for friction coefficient mu and normal force f_z [N];
+  /// 0 when f_z <= 0 [N m]. The one formula for it: the CoP fit's bounds and
+  /// the single-support strategy blend both use it.
+  double NormalMomentLimit(double mu, double f_z) const {
+    return mu * std::max(f_z, 0.0) * torsion_radius;
+  }
 };
 
 /// One foot's input: its fixed ground reaction force and orientation.
@@ -105,7 +114,7 @@ struct CopFitResult {
 /// The foot CoP and normal-moment fit of Eq. (12)-(13): given each loaded
 /// foot's force, find the CoPs d_i in the soles and the normal moments tau_n,i
 /// whose ankle torques best make k̇m,d, close to eta_d (zero ankle torque),
-/// within the sole rectangles and |tau_n,i| <= mu f_z,i. An unloaded foot's
+/// within the sole rectangles and |tau_n,i| <= mu f_z,i r. An unloaded foot's
 /// variables are 0. The Ceres problem is built once here; Fit allocates
 /// nothing with kActiveSet (Ceres allocates inside its Solve).
 class CopFit {
