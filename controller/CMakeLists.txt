@@ -7,6 +7,7 @@ add_library(mbc_controller
   src/dynamics.cpp
   src/momentum.cpp
   src/nnls.cpp
+  src/priority_nnls.cpp
   src/robot_model.cpp
   src/se3.cpp)
 target_include_directories(mbc_controller PUBLIC include)

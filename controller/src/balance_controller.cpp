@@ -75,40 +75,15 @@ void ClampTorques(const RobotModel& model, JointVector* tau, std::int32_t* flags
   }
 }
 
-/// Strict linear-momentum priority: within the pyramid edges the NNLS
-/// solution uses, moves rho by the smallest step (minimum-norm least squares,
-/// so rank deficiency is fine) that makes the linear rows of Eq. (11) exact,
-/// as far as rho >= 0 allows. Eq. (9) weighs the angular term by w rather
-/// than ordering the two, so without this step the realised ldot differs from
-/// an admissible desired one by about 0.05 N on the standing robot (the ankle
-/// torques of Eq. (12) take up the angular residual either way).
-void PolishLinearRows(int cols, BalanceWorkspace* ws) {
-  // A step that would take a magnitude below zero stops there; the next pass
-  // goes on without that column (at most one pass per column).
-  for (int pass = 0; pass < cols; ++pass) {
-    Eigen::Matrix<double, 3, kForceCols> P = Eigen::Matrix<double, 3, kForceCols>::Zero();
-    for (int j = 0; j < cols; ++j) {
-      if (ws->rho(j) > 0) P.col(j) = ws->Phi.block<3, 1>(0, j);
-    }
-    const Eigen::Vector3d r = ws->xi.head<3>() - ws->Phi.topLeftCorner(3, cols) * ws->rho;
-    if (r.norm() <= 1e-12 * (1.0 + ws->xi.head<3>().norm())) return;
-    ws->polish.compute(P);
-    const Eigen::Matrix<double, kForceCols, 1> delta = ws->polish.solve(r);
-    if (!delta.allFinite()) return;
-    double t = 1.0;
-    for (int j = 0; j < cols; ++j) {
-      if (delta(j) < 0) t = std::min(t, -ws->rho(j) / delta(j));
-    }
-    for (int j = 0; j < cols; ++j) ws->rho(j) = std::max(0.0, ws->rho(j) + t * delta(j));
-    if (t >= 1.0) return;
-  }
-}
-
 /// Solves Eq. (11) for the loaded feet's pyramid magnitudes; writes ws->Phi,
 /// ws->xi, ws->rho and each loaded foot's force. angular_weight 0 leaves out
 /// the angular rows' influence (single support, stage A). p_W_moment is the
 /// point about which each foot's force acts in the angular rows (the ankle in
 /// double support, Eq. (7)), and kdot_target the angular target.
+/// linear_priority makes the priority strict: Eq. (9) weighs the angular term
+/// by w rather than ordering it after the linear one, so the linear rows are
+/// solved first (their own NNLS optimum) and the angular and regularisation
+/// rows then only choose among the rho that keep that optimum (PriorityNnls).
 bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d& gravity,
                  const Eigen::Vector3d& p_WCom, const std::array<Eigen::Vector3d, kNumFeet>& p_Wact,
                  const std::array<Eigen::Matrix<double, 3, 4>, kNumFeet>& beta,
@@ -156,10 +131,21 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
     ws->Phi.row(5) *= k;
     ws->xi(5) *= k;
   }
-  ws->nnls_result = ws->nnls.Solve(ws->Phi, ws->xi, &ws->rho);
-  if (ws->nnls_result.status == NnlsStatus::kIterationLimit) ws->fault_flags |= kFaultNnlsIterations;
-  if (ws->nnls_result.status != NnlsStatus::kConverged) return false;
-  if (linear_priority) PolishLinearRows(cols, ws);
+  if (linear_priority) {
+    ws->priority_result = ws->priority_nnls.Solve(ws->Phi.topRows(3), ws->xi.head<3>(),
+                                                  ws->Phi.bottomRows(rows - 3),
+                                                  ws->xi.tail(rows - 3), &ws->rho);
+    ws->nnls_result = ws->priority_result.primary;
+    if (ws->priority_result.status == PriorityNnlsStatus::kIterationLimit) {
+      ws->fault_flags |= kFaultNnlsIterations;
+    }
+    if (ws->priority_result.status != PriorityNnlsStatus::kConverged) return false;
+  } else {
+    ws->priority_result = PriorityNnlsResult{};
+    ws->nnls_result = ws->nnls.Solve(ws->Phi, ws->xi, &ws->rho);
+    if (ws->nnls_result.status == NnlsStatus::kIterationLimit) ws->fault_flags |= kFaultNnlsIterations;
+    if (ws->nnls_result.status != NnlsStatus::kConverged) return false;
+  }
   c = 0;
   for (Foot f : kFeet) {
     const int i = index(f);
@@ -402,6 +388,7 @@ void Fallback(const RobotModel& model, const BalanceParams& params, const Balanc
 BalanceWorkspace::BalanceWorkspace(const RobotModel& model, const BalanceParams& params)
     : dynamics(model),
       nnls(Nnls::Options{params.nnls_max_iterations}),
+      priority_nnls(PriorityNnls::Options{params.nnls_max_iterations}),
       cop_fit(MakeCopFitParams(model, params)) {
   for (auto& a : foot_accel_desired) a.setZero();
 }

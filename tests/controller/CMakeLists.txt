@@ -5,6 +5,7 @@ mbc_test(constrained_lsq_test SOURCES constrained_lsq_test.cpp LIBS mbc_controll
 mbc_test(se3_test SOURCES se3_test.cpp LIBS mbc_controller)
 mbc_test(momentum_test SOURCES momentum_test.cpp LIBS mbc_controller)
 mbc_test(nnls_test SOURCES nnls_test.cpp LIBS mbc_controller mbc_test_support)
+mbc_test(priority_nnls_test SOURCES priority_nnls_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(bounded_lsq_test SOURCES bounded_lsq_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(dynamics_test SOURCES dynamics_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(dynamics_simbody_test SOURCES dynamics_simbody_test.cpp simbody_reference.cpp

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
+#include "lexicographic_reference.h"
 
 namespace mbc {
 namespace {
@@ -284,6 +285,48 @@ TEST(BalanceControllerTest, StrategyBlendKeepsTheNormalMomentWithinMuFzR) {
   }
   EXPECT_GT(tested, 100);
   EXPECT_GT(saturated, 10) << "the sample must reach the torsion bound";
+}
+
+TEST(BalanceControllerTest, StrictLinearPriorityIsExact) {
+  // Linear priority (strategy 0) on random states, many of which ask for
+  // more than the pyramids allow: (a) the linear rows' residual
+  // ||sum beta rho - (ldot_d - m g)|| is their own optimum over rho >= 0
+  // (a plain NNLS on those three rows), and (b) among the rho that reach it,
+  // the rest of Eq. (11) is as small as brute-force enumeration finds.
+  std::mt19937 rng(2024);
+  const BalanceParams p = Params();
+  int tested = 0, inadmissible = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const BalanceInput in = RandomState(&rng, trial % 2 == 0 ? 3.0 : 1.0);
+    Tick t(p);
+    ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
+    if (t.ws.support == Support::kNone || t.ws.status != TickStatus::kOk) continue;
+    ++tested;
+    const int rows = static_cast<int>(t.ws.Phi.rows()), cols = static_cast<int>(t.ws.Phi.cols());
+    const Eigen::MatrixXd B = t.ws.Phi.topRows(3), C = t.ws.Phi.bottomRows(rows - 3);
+    const Eigen::VectorXd b = t.ws.xi.head(3), d = t.ws.xi.tail(rows - 3);
+    const Eigen::VectorXd rho = t.ws.rho;
+    ASSERT_EQ(rho.size(), cols);
+    // The realised forces are beta rho.
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (const FootOutput& fo : t.ws.feet) f += fo.force_W;
+    EXPECT_LT((f - B * rho).norm(), 1e-9 * (1 + f.norm())) << trial;
+    const double weight = Model().mass() * 9.81;
+    EXPECT_LT((b - (t.ws.ldot_desired - Model().mass() * Model().gravity())).norm(), 1e-9 * weight);
+    Nnls nnls;
+    Nnls::Vector rho_linear;
+    ASSERT_EQ(nnls.Solve(B, b, &rho_linear).status, NnlsStatus::kConverged);
+    const double optimum = (B * Eigen::VectorXd(rho_linear) - b).norm();
+    const double residual = (B * rho - b).norm();
+    EXPECT_NEAR(residual, optimum, 1e-9 * b.norm()) << trial << ": optimum " << optimum;
+    const testing::LexicographicReference ref = testing::SolveLexicographicByEnumeration(B, b, C, d);
+    ASSERT_TRUE(ref.found) << trial;
+    EXPECT_NEAR(residual, ref.primary_residual, 1e-9 * b.norm()) << trial;
+    EXPECT_NEAR((C * rho - d).norm(), ref.secondary, 1e-9 * (1 + d.norm() + ref.secondary)) << trial;
+    if (optimum > 1e-3) ++inadmissible;
+  }
+  EXPECT_GT(tested, 40);
+  EXPECT_GT(inadmissible, 10) << "the sample must include inadmissible linear requests";
 }
 
 TEST(BalanceControllerTest, DoubleSupportPushLinearPriority) {

@@ -12,6 +12,7 @@
 #include "mbc/controller/cop_fit.h"
 #include "mbc/controller/dynamics.h"
 #include "mbc/controller/nnls.h"
+#include "mbc/controller/priority_nnls.h"
 #include "mbc/controller/robot_model.h"
 
 namespace mbc {
@@ -75,6 +76,7 @@ struct BalanceWorkspace {
 
   DynamicsWorkspace dynamics;
   Nnls nnls;
+  PriorityNnls priority_nnls;  ///< Eq. (11) with strict linear priority
   CopFit cop_fit;
   ConstrainedLeastSquares<kNv, 6 + kNumJoints, 12> accel_double;
   ConstrainedLeastSquares<kNv, 6 + kNumJoints, 6> accel_single;
@@ -92,7 +94,8 @@ struct BalanceWorkspace {
   ForceMatrix Phi;                                            ///< Eq. (11)
   ForceVector xi;                                             ///< Eq. (11)
   Nnls::Vector rho;                                           ///< Eq. (10)-(11), loaded feet in order
-  NnlsResult nnls_result;
+  NnlsResult nnls_result;                                     ///< the (first-level) NNLS
+  PriorityNnlsResult priority_result;                         ///< strict priority only
   CopFitInput cop_input;
   CopFitResult cop_result;
   std::array<FootOutput, kNumFeet> feet;
@@ -121,7 +124,6 @@ struct BalanceWorkspace {
 
   // --- scratch ---
   MassMatrix mass_matrix = MassMatrix::Zero();
-  Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 3, kForceCols>> polish{3, kForceCols};
   Eigen::Matrix<double, 6 + kNumJoints, kNv> accel_C;
   Eigen::Matrix<double, 6 + kNumJoints, 1> accel_d;
   Eigen::Matrix<double, 12, kNv> accel_E;
