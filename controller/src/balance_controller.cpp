@@ -174,6 +174,7 @@ bool FitCops(const BalanceInput& input, const std::array<bool, kNumFeet>& loaded
   }
   ws->cop_input.kdot_m_desired = ws->kdot_desired - kdot_f;  // k_m,d = k_d - k_f
   ws->cop_fit.Fit(ws->cop_input, &ws->cop_result);
+  if (ws->cop_result.ceres_failed) ++ws->cop_ceres_failures;
   if (ws->cop_result.status != CopFitStatus::kConverged || !ws->cop_result.kkt_ok) {
     ws->fault_flags |= kFaultCopSolver;
     return false;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 namespace mbc {
 
@@ -93,7 +94,14 @@ struct CeresBlockProblem {
 struct CopFit::CeresBackend {
   CeresBackend(const Matrix* C, const RowVector* d, const SingleMatrix* C1,
                const SingleRowVector* d1)
-      : both(C, d), single(C1, d1) {}
+      : both(C, d), single(C1, d1) {
+    // logging_type = SILENT does not reach every line: Ceres' trust-region
+    // loop LOG(ERROR)s "Terminating: Number of consecutive invalid steps ..."
+    // when it gives up, from inside the tick. Only glog's own threshold stops
+    // that (set here, at start-up; FATAL still prints). The condition is
+    // counted in CopFitResult::ceres_failed instead.
+    if (FLAGS_minloglevel < google::GLOG_FATAL) FLAGS_minloglevel = google::GLOG_FATAL;
+  }
 
   void SetOptions(const CopCeresOptions& o) {
     if (!(o.max_iterations >= 1) || !(o.function_tolerance >= 0) || !(o.gradient_tolerance >= 0) ||
@@ -286,6 +294,7 @@ bool CopFit::SolveBox(CopSolver solver, Problem* problem, const Mat& C, const Ve
   EtaType x_ceres;
   result->ceres_iterations =
       problem->Solve(ceres_->options, start, lo, hi, &ceres_->summary, &x_ceres);
+  result->ceres_failed = ceres_->summary.termination_type == ceres::FAILURE;
   *x = x_ceres;
   if (!ceres_->polish) return ceres_->summary.IsSolutionUsable();
   const BoundedLsqResult r = active_set_.SolveFrom(C, d, lo, hi, kBoundTolerance, x);

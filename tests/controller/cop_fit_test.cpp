@@ -1,11 +1,15 @@
 #include "mbc/controller/cop_fit.h"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <random>
 
 #include <Eigen/Dense>
+#include <glog/logging.h>
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
@@ -270,6 +274,53 @@ TEST(CopFitTest, KktCheckFlagsCeresWithoutPolish) {
     flagged += !r.kkt_ok;
   }
   EXPECT_GT(flagged, 20);
+}
+
+/// Everything written to stderr (fd 2) while f runs.
+template <typename F>
+std::string CapturedStderr(F f) {
+  std::fflush(stderr);
+  std::FILE* tmp = std::tmpfile();
+  const int saved = dup(2);
+  dup2(fileno(tmp), 2);
+  f();
+  std::fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  std::string text;
+  std::rewind(tmp);
+  for (int c = std::fgetc(tmp); c != EOF; c = std::fgetc(tmp)) text.push_back(static_cast<char>(c));
+  std::fclose(tmp);
+  return text;
+}
+
+// Ceres' trust-region loop reports giving up with LOG(ERROR) whatever its
+// logging_type; a CopFit raises glog's threshold so that no such line comes
+// out of the tick, and counts the condition in ceres_failed.
+TEST(CopFitTest, CeresWritesNothingAndItsFailuresAreCounted) {
+  CopFit fit(BipedParams());
+  const std::string logged = CapturedStderr([] {
+    LOG(ERROR) << "Terminating: Number of consecutive invalid steps more than "
+                  "Solver::Options::max_num_consecutive_invalid_steps: 5";
+    LOG(WARNING) << "a warning";
+  });
+  EXPECT_EQ(logged, "");
+  std::mt19937 rng(61);
+  int failed = 0;
+  const std::string solver_output = CapturedStderr([&] {
+    for (int trial = 0; trial < 2000; ++trial) {
+      // From large requests to none (Ceres then starts at or next to the optimum).
+      const double scale = trial % 3 == 0 ? 15.0 : trial % 3 == 1 ? 1e-3 : 1e-9;
+      const CopFitInput in = RandomInput(&rng, trial % 4 == 0 ? 1 : 2, scale);
+      CopFitResult r;
+      fit.Fit(in, CopSolver::kCeres, &r);
+      EXPECT_EQ(r.status, CopFitStatus::kConverged) << trial;
+      failed += r.ceres_failed;
+    }
+  });
+  EXPECT_EQ(solver_output, "");
+  // (Ceres has not given up on this pool; the count is printed, not required.)
+  std::cout << "Ceres gave up in " << failed << " of 2000 fits\n";
 }
 
 TEST(CopFitTest, InteriorOptimumIsTheUnconstrainedSolution) {

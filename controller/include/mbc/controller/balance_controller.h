@@ -121,6 +121,7 @@ struct BalanceWorkspace {
   JointVector last_good_tau = JointVector::Zero();
   std::int64_t ticks = 0;
   std::int64_t solver_fallbacks = 0;
+  std::int64_t cop_ceres_failures = 0;  ///< CoP fits in which Ceres gave up (CopFitResult::ceres_failed)
 
   // --- scratch ---
   MassMatrix mass_matrix = MassMatrix::Zero();

@@ -103,6 +103,11 @@ struct CopFitResult {
   bool kkt_ok = false;         ///< KKT of Eq. (13) hold to params.kkt_tolerance
   double kkt_violation = 0;    ///< BoxKktViolation of the final eta
   int ceres_iterations = 0;    ///< Ceres trust-region steps (0 for kActiveSet)
+  /// Ceres gave up (termination FAILURE, e.g. more consecutive invalid steps
+  /// than it allows); the active-set finish still makes the result exact, and
+  /// without the finish the fit is kNotConverged. Ceres' own report of it is
+  /// silenced (glog's minloglevel is raised when a CopFit is built).
+  bool ceres_failed = false;
   int active_set_iterations = 0;
   double cost = 0;             ///< ||Psi eta + c - k̇m,d||^2 + eps^2 ||eta - eta_d||^2
   /// eta = [d_l,x d_l,y tau_n,l d_r,x d_r,y tau_n,r]: left foot first (index(Foot)).
