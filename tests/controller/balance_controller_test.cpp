@@ -548,7 +548,6 @@ TEST(BalanceControllerTest, ForceRegularizationSplitsTheLoadWhateverTheFriction)
     return std::abs(t.ws.feet[0].force_W.x() - t.ws.feet[1].force_W.x());
   };
   const double by_force = split(ForceRegularization::kForce), by_rho = split(ForceRegularization::kRho);
-  // (the linear rows' minimum-norm polish moves the forces by about 1 mN)
   EXPECT_LT(by_force, 0.01) << by_force << " vs " << by_rho;
   EXPECT_GT(by_rho, 2.0) << by_force << " vs " << by_rho;
 }
