@@ -83,6 +83,22 @@ void BM_StageNnls(benchmark::State& state) {
 }
 BENCHMARK(BM_StageNnls);
 
+// The strict linear priority of the tick (strategy 0): both levels.
+void BM_StagePriorityNnls(benchmark::State& state) {
+  BalanceParams params = LoadBalanceParams(DefaultBalanceParamsPath());
+  BalanceWorkspace ws(Model(), params);
+  JointVector tau;
+  ComputeBalanceTorques(Model(), params, PushedStanding(), &ws, &tau);
+  const int rows = static_cast<int>(ws.Phi.rows());
+  PriorityNnls solver;
+  PriorityNnls::Vector rho;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.Solve(ws.Phi.topRows(3), ws.xi.head<3>(), ws.Phi.bottomRows(rows - 3),
+                                          ws.xi.tail(rows - 3), &rho));
+  }
+}
+BENCHMARK(BM_StagePriorityNnls);
+
 void BM_StageCopFit(benchmark::State& state) {
   BalanceParams params = LoadBalanceParams(DefaultBalanceParamsPath());
   BalanceWorkspace ws(Model(), params);
