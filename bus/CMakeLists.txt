@@ -1,10 +1,10 @@
 # LCM transport helpers shared by the processes and tools: the private
 # loopback-only network namespace, the default URL, channel names, and the
-# typed lock-free inbox that decodes and counts.
+# typed lock-free inbox that decodes and counts, and the crc32 seal (zlib's).
 add_library(mbc_bus
   src/netns.cpp
   src/lcm_url.cpp
   src/seal.cpp)
 target_include_directories(mbc_bus PUBLIC include)
-target_link_libraries(mbc_bus PUBLIC mbc_lcmtypes PkgConfig::LCM Threads::Threads)
+target_link_libraries(mbc_bus PUBLIC mbc_lcmtypes PkgConfig::LCM Threads::Threads PRIVATE ZLIB::ZLIB)
 mbc_warnings(mbc_bus)

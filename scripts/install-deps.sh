@@ -17,7 +17,7 @@ packages=(
   liburdfdom-dev libtinyxml-dev libconsole-bridge-dev
   libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
   # private network namespaces for the LCM bus
   iproute2 util-linux procps
   # mbc run --snapshots: Simbody's visualizer on a virtual screen

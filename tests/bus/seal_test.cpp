@@ -2,6 +2,10 @@
 #include "mbc/bus/seal.h"
 
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -16,6 +20,26 @@ TEST(Seal, Crc32OfTheCheckString) {
   // The standard check value of CRC-32/ISO-HDLC (zlib's crc32).
   EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);
   EXPECT_EQ(Crc32("", 0), 0u);
+  EXPECT_EQ(Crc32("The quick brown fox jumps over the lazy dog", 43), 0x414FA339u);
+  const unsigned char zeros[32] = {};
+  EXPECT_EQ(Crc32(zeros, sizeof(zeros)), 0x190A55ADu);
+}
+
+std::vector<std::uint8_t> ReadCorpus(const std::string& name) {
+  std::ifstream in(std::string(MBC_SOURCE_DIR) + "/tests/fuzz/corpus/" + name, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Seal, SealsWrittenByPythonsZlibCheck) {
+  // tests/fuzz/make_seeds.py sealed these with Python's zlib.crc32.
+  for (const char* name : {"state/standing", "state/moving", "command/valid", "command/damping"}) {
+    const std::vector<std::uint8_t> bytes = ReadCorpus(name);
+    ASSERT_GT(bytes.size(), 4u) << name;
+    EXPECT_TRUE(SealIntact(bytes.data(), bytes.size())) << name;
+  }
+  const std::vector<std::uint8_t> corrupted = ReadCorpus("state/corrupted");
+  ASSERT_GT(corrupted.size(), 4u);
+  EXPECT_FALSE(SealIntact(corrupted.data(), corrupted.size()));
 }
 
 TEST(Seal, SealedMessagesDecodeAndCheck) {
