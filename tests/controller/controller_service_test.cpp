@@ -50,6 +50,7 @@ class ControllerProcess {
       waitpid(pid_, nullptr, 0);
     }
   }
+  void Signal(int sig) { kill(pid_, sig); }
   /// Sends SIGTERM and returns the exit status (-1 when killed by a signal).
   int Terminate() {
     kill(pid_, SIGTERM);
@@ -182,6 +183,11 @@ TEST(ControllerServiceTest, SimClockAnswersRejectsAndRecovers) {
   ASSERT_TRUE(peer.WaitFor(
       [&] { return !peer.statuses.empty() && peer.statuses.back().seq == 51; }, 2000));
   EXPECT_EQ(peer.statuses.back().states_rejected, 3);
+  // The sim clock has no deadline to miss.
+  for (const lcmt_controller_status& st : peer.statuses) {
+    EXPECT_EQ(st.fault_flags & lcmt_controller_status::FAULT_DEADLINE_MISS, 0);
+    EXPECT_EQ(st.deadline_misses, 0);
+  }
   EXPECT_EQ(proc.Terminate(), 0);
 }
 
@@ -206,6 +212,46 @@ TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
     ExpectFiniteWithinLimits(c);
   }
   EXPECT_GT(balance, 10);
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
+TEST(ControllerServiceTest, WallClockDeadlineMissesShowInTheStatusFaultBits) {
+  Peer peer;
+  ControllerProcess proc({"--clock", "wall", "--rate", "1000", "--quiet", "--timeout", "20"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  for (int k = 0; k < 30; ++k) {
+    peer.PublishState(Standing(k));
+    peer.lcm.handleTimeout(1);
+  }
+  // Stopped for 100 ms, the 1 kHz loop wakes at least 100 periods late.
+  proc.Signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  proc.Signal(SIGCONT);
+  for (int k = 30; k < 200; ++k) {
+    peer.PublishState(Standing(k));
+    peer.lcm.handleTimeout(1);
+  }
+  // A status after the stop has the bit and counts those periods.
+  ASSERT_TRUE(peer.WaitFor(
+      [&] {
+        for (const lcmt_controller_status& st : peer.statuses) {
+          if ((st.fault_flags & lcmt_controller_status::FAULT_DEADLINE_MISS) != 0 &&
+              st.deadline_misses >= 99) {
+            return true;
+          }
+        }
+        return false;
+      },
+      3000));
+  // The bit says that the count went up since the status before (a status
+  // lost on the way may hide the converse).
+  for (std::size_t i = 1; i < peer.statuses.size(); ++i) {
+    const lcmt_controller_status& st = peer.statuses[i];
+    EXPECT_GE(st.deadline_misses, peer.statuses[i - 1].deadline_misses) << i;
+    if ((st.fault_flags & lcmt_controller_status::FAULT_DEADLINE_MISS) != 0) {
+      EXPECT_GT(st.deadline_misses, peer.statuses[i - 1].deadline_misses) << i;
+    }
+  }
   EXPECT_EQ(proc.Terminate(), 0);
 }
 

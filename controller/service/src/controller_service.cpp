@@ -364,6 +364,7 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
       const std::int64_t missed = (tick_start - deadline) / period;
       counters_.deadline_misses.fetch_add(missed);
       deadline += missed * period;
+      last_fault_flags_ |= lcmt_controller_status::FAULT_DEADLINE_MISS;
     }
     const bool fresh = latest_.TakeLatest(&st);
     const bool accepted = fresh && Accept(st.msg);
@@ -400,7 +401,11 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
             "no state from the simulator: timed out (is mbc-sim running on this bus?)");
       return 3;
     }
-    if (MonotonicNs() > deadline + period) counters_.deadline_misses.fetch_add(1);
+    // This tick overran into the next period: the next status says so.
+    if (MonotonicNs() > deadline + period) {
+      counters_.deadline_misses.fetch_add(1);
+      last_fault_flags_ |= lcmt_controller_status::FAULT_DEADLINE_MISS;
+    }
   }
   return 0;
 }

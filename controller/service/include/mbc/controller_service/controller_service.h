@@ -130,7 +130,7 @@ class ControllerService {
   bool have_state_ = false;
   lcmt_robot_state last_state_{};
   std::int64_t last_state_ns_ = 0;
-  std::int32_t last_fault_flags_ = 0;
+  std::int32_t last_fault_flags_ = 0;  ///< the service's FAULT_* bits since the last status
   std::uint64_t command_hash_ = 14695981039346656037ull;  // FNV-1a offset basis
   ControllerServiceCounters counters_;
   TickStats stats_;
