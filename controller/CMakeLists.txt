@@ -18,7 +18,8 @@ target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
 mbc_warnings(mbc_controller)
 
 # The LCM service around the core: mbc_controller_service and mbc-controller.
-add_library(mbc_controller_service service/src/controller_service.cpp service/src/state_check.cpp)
+add_library(mbc_controller_service service/src/controller_service.cpp service/src/schema_check.cpp
+  service/src/state_check.cpp)
 target_include_directories(mbc_controller_service PUBLIC service/include)
 target_link_libraries(mbc_controller_service PUBLIC mbc_controller mbc_bus Threads::Threads)
 mbc_warnings(mbc_controller_service)

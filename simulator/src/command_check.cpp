@@ -10,9 +10,6 @@
 namespace mbc {
 namespace sim {
 
-static_assert(sizeof(lcmt_joint_command::tau) / sizeof(double) == kCommandJoints,
-              "one torque per joint");
-
 const char* name(CommandRejection r) {
   static const char* const kNames[kNumCommandRejections] = {
       "undecodable", "corrupted",  "other_run", "invalid_mode", "non_finite",

@@ -16,22 +16,28 @@
 
 namespace mbc {
 
-/// Outcome of one tick.
+/// Outcome of one tick (same values as lcmt_controller_status.STATUS_*).
 enum class TickStatus : std::uint8_t {
   kOk = 0,              ///< every stage solved
   kSolverFallback = 1,  ///< a stage failed; the last good torques were used
   kInvalidInput = 2,    ///< the state was rejected; torques are zero
 };
 
+/// Feet in contact (same values as lcmt_controller_status.SUPPORT_*).
 enum class Support : std::uint8_t { kDouble = 0, kLeft = 1, kRight = 2, kNone = 3 };
 
-/// Fault bits (same values as lcmt_controller_status.FAULT_*).
+/// Fault bits of BalanceWorkspace::fault_flags (same values as
+/// lcmt_controller_status.FAULT_*; controller/service static_asserts it).
+/// Bits 1, 2 and 32 are the service's (stale state, rejected state, deadline miss).
 enum FaultFlag : std::int32_t {
-  kFaultNnlsIterations = 4,
-  kFaultCopSolver = 8,
-  kFaultTorqueClamped = 16,
-  kFaultJointAccelerations = 64,
+  kFaultNnlsIterations = 4,       ///< the force NNLS hit its iteration cap
+  kFaultCopSolver = 8,            ///< the CoP fit failed its KKT check
+  kFaultTorqueClamped = 16,       ///< a torque was clamped to its URDF limit
+  kFaultJointAccelerations = 64,  ///< Eq. (14)'s constrained least squares failed
 };
+/// Every bit the tick can set in BalanceWorkspace::fault_flags.
+inline constexpr std::array<FaultFlag, 4> kFaultFlags = {
+    kFaultNnlsIterations, kFaultCopSolver, kFaultTorqueClamped, kFaultJointAccelerations};
 
 /// What the robot measures, and what perception gives (friction).
 struct BalanceInput {

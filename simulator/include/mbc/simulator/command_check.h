@@ -6,13 +6,24 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/simulator/simulator.h"
 
 namespace mbc {
 namespace sim {
 
-constexpr int kCommandJoints = 12;
+constexpr int kCommandJoints = lcmt_joint_command::NUM_JOINTS;
+
+// The simulator's sizes against the message schema (the core knows no LCM).
+static_assert(kCommandJoints == kNumJoints && kNumJoints == lcmt_robot_state::NUM_JOINTS);
+static_assert(kCommandJoints == static_cast<int>(std::extent_v<decltype(lcmt_joint_command::tau)>));
+static_assert(kNq == lcmt_robot_state::NUM_Q &&
+              kNq == static_cast<int>(std::extent_v<decltype(lcmt_robot_state::q)>));
+static_assert(kNv == lcmt_robot_state::NUM_V &&
+              kNv == static_cast<int>(std::extent_v<decltype(lcmt_robot_state::v)>));
 
 /// Why a command was not taken; the keys of the summary's commands_rejected_by.
 enum class CommandRejection : int {
