@@ -12,12 +12,8 @@ inline Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
   return S;
 }
 
-/// Logarithm of a rotation: the rotation vector (axis times angle, |angle| <= pi).
+/// Logarithm of a rotation: the rotation vector (axis times angle, 0 <= angle <= pi),
+/// by Eigen::AngleAxisd. Allocates nothing. At angle pi the sign of the axis is either.
 Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R);
-
-/// Logarithm of a rigid transform T = (R, p): the twist (omega, v) with
-/// exp([omega, v]) = T, omega = LogSO3(R) and v = V(omega)^-1 p (Murray, Li and
-/// Sastry 1994, ch. 2), both in the frame T is expressed in.
-Eigen::Matrix<double, 6, 1> LogSE3(const Eigen::Isometry3d& T);
 
 }  // namespace mbc
