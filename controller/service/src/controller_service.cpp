@@ -11,6 +11,8 @@
 #include <cstring>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/monotonic_clock.h"
@@ -413,26 +415,25 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
 std::string ControllerService::SummaryJson() const {
   char hash[20];
   std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(command_hash_));
-  std::string by;
+  nlohmann::ordered_json by = nlohmann::ordered_json::object();
   for (int i = 0; i < kNumStateRejections; ++i) {
-    by += std::string(i == 0 ? "" : ", ") + "\"" + name(static_cast<StateRejection>(i)) +
-          "\": " + std::to_string(counters_.rejected_by[i].load());
+    by[name(static_cast<StateRejection>(i))] = counters_.rejected_by[i].load();
   }
-  std::ostringstream os;
-  os << "{\"states_received\": " << counters_.states_received
-     << ", \"states_rejected\": " << counters_.states_rejected
-     << ", \"states_rejected_by\": {" << by << "}"
-     << ", \"decode_errors\": " << counters_.decode_errors
-     << ", \"commands_sent\": " << counters_.commands_sent
-     << ", \"deadline_misses\": " << counters_.deadline_misses
-     << ", \"safe_mode_entries\": " << counters_.safe_mode_entries
-     << ", \"torques_sanitized\": " << counters_.torques_sanitized
-     << ", \"solver_fallbacks\": " << ws_.solver_fallbacks
-     << ", \"ticks\": " << stats_.count()
-     << ", \"tick_us\": {\"p50\": " << stats_.Quantile(0.5) << ", \"p99\": " << stats_.Quantile(0.99)
-     << ", \"max\": " << stats_.max_us() << "}"
-     << ", \"command_stream_hash\": \"" << hash << "\"}";
-  return os.str();
+  const nlohmann::ordered_json j = {
+      {"states_received", counters_.states_received.load()},
+      {"states_rejected", counters_.states_rejected.load()},
+      {"states_rejected_by", by},
+      {"decode_errors", counters_.decode_errors.load()},
+      {"commands_sent", counters_.commands_sent.load()},
+      {"deadline_misses", counters_.deadline_misses.load()},
+      {"safe_mode_entries", counters_.safe_mode_entries.load()},
+      {"torques_sanitized", counters_.torques_sanitized.load()},
+      {"solver_fallbacks", ws_.solver_fallbacks},
+      {"ticks", stats_.count()},
+      {"tick_us", {{"p50", stats_.Quantile(0.5)}, {"p99", stats_.Quantile(0.99)}, {"max", stats_.max_us()}}},
+      {"command_stream_hash", hash},
+  };
+  return j.dump();
 }
 
 std::string ControllerService::SummaryLine() const {

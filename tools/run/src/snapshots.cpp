@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 namespace mbc::run {
 namespace {
 
@@ -111,10 +113,10 @@ std::string SnapshotCamera::Finish() {
   std::vector<std::string> strip = {"convert"};
   for (const auto& frame : frames_) strip.push_back(frame.first);
   // The frames' simulation times, in order, beside the strip.
-  std::ofstream times((fs::path(dir_) / "snapshots.json").string());
-  times << "{\"times_s\": [";
-  for (std::size_t i = 0; i < frames_.size(); ++i) times << (i ? ", " : "") << frames_[i].second;
-  times << "]}\n";
+  nlohmann::json times_s = nlohmann::json::array();
+  for (const auto& frame : frames_) times_s.push_back(frame.second);
+  std::ofstream((fs::path(dir_) / "snapshots.json").string())
+      << nlohmann::json{{"times_s", times_s}}.dump() << "\n";
   const std::string out = (fs::path(dir_) / "snapshots.png").string();
   strip.push_back("+append");
   strip.push_back(out);
