@@ -157,5 +157,17 @@ TEST(ChannelTable, TypesByFingerprintAndDecodeErrors) {
   EXPECT_EQ(table.Snapshot(101'000)[2].count, 0);
 }
 
+TEST(ChannelTable, LcmsSelfTestIsNeitherAChannelNorAnError) {
+  ChannelTable table(1.0);
+  const char text[] = "lcm self test";
+  table.OnMessage("LCM_SELF_TEST", 0, text, sizeof(text) - 1);
+  EXPECT_TRUE(table.Snapshot(1000).empty());
+  // A channel of that name with a prefix or suffix is someone's channel.
+  table.OnMessage("LCM_SELF_TEST_2", 0, text, sizeof(text) - 1);
+  const std::vector<ChannelSnapshot> snap = table.Snapshot(1000);
+  ASSERT_EQ(snap.size(), 1u);
+  EXPECT_EQ(snap[0].decode_errors, 1);
+}
+
 }  // namespace
 }  // namespace mbc::monitor

@@ -61,6 +61,36 @@ TEST(MonitorOnce, CountsTypesAndDecodeErrors) {
   EXPECT_GE(st["age_s"].get<double>(), 0.0);
 }
 
+TEST(MonitorOnce, LcmsSelfTestIsNotCounted) {
+  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--json", "--duration", "2.0"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // it subscribes at start
+  // A process that starts receiving sends LCM's self-test message
+  // (LCM_SELF_TEST, not an LCM type) to the group: the monitor hears it.
+  lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
+  ASSERT_TRUE(lcm.good());
+  struct Sink {
+    void On(const lcm::ReceiveBuffer*, const std::string&) {}
+  } sink;
+  lcm.subscribe("MBC_STATE", &Sink::On, &sink);
+  lcm.handleTimeout(50);
+  mbc::lcmt_robot_state s{};
+  s.q[3] = 1;
+  for (int k = 0; k < 20; ++k) {
+    s.seq = k;
+    lcm.publish("MBC_STATE", &s);
+    lcm.handleTimeout(5);
+  }
+  const nlohmann::json j = Snapshot(&mon);
+  ASSERT_TRUE(j.contains("channels")) << mon.output();
+  for (const auto& c : j["channels"]) {
+    EXPECT_NE(c["channel"], "LCM_SELF_TEST") << j.dump(2);
+    EXPECT_EQ(c["decode_errors"], 0) << j.dump(2);
+  }
+  ASSERT_EQ(j["channels"].size(), 1u) << j.dump(2);
+  EXPECT_EQ(j["channels"][0]["channel"], "MBC_STATE");
+  EXPECT_GT(j["channels"][0]["count"].get<int>(), 0);
+}
+
 TEST(MonitorOnce, UnknownBusIsAUsageError) {
   mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--bus", "mbc-no-such-bus"});
   EXPECT_EQ(mon.Wait(30), 2) << mon.output();

@@ -1,7 +1,7 @@
 # mbc monitor: channel statistics (tested library) and the terminal view.
 add_library(mbc_monitor src/channel_stats.cpp)
 target_include_directories(mbc_monitor PUBLIC include)
-target_link_libraries(mbc_monitor PUBLIC mbc_msgs nlohmann_json::nlohmann_json)
+target_link_libraries(mbc_monitor PUBLIC mbc_msgs nlohmann_json::nlohmann_json PRIVATE mbc_bus)
 mbc_warnings(mbc_monitor)
 
 set(CURSES_NEED_WIDE TRUE)

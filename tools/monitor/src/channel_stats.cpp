@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mbc/bus/channels.h"
+
 namespace mbc::monitor {
 
 ChannelStats::ChannelStats(double window_s, std::size_t capacity)
@@ -71,6 +73,7 @@ void ChannelStats::Fill(std::int64_t now_us, ChannelSnapshot* out) const {
 
 void ChannelTable::OnMessage(const std::string& channel, std::int64_t recv_us, const void* data,
                              std::size_t size) {
+  if (channel == bus::kLcmSelfTestChannel) return;  // LCM's, not a channel of the run
   auto it = channels_.find(channel);
   if (it == channels_.end()) it = channels_.emplace(channel, Entry(window_s_)).first;
   Entry& e = it->second;

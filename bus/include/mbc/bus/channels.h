@@ -14,5 +14,8 @@ inline constexpr const char* kControllerEventsChannel = "MBC_CONTROLLER_EVENTS";
 inline constexpr const char* kFaultedStateChannel = "MBC_STATE_FAULTED";
 inline constexpr const char* kFaultedCommandChannel = "MBC_COMMAND_FAULTED";
 inline constexpr const char* kFaultsEventsChannel = "MBC_FAULTS_EVENTS";
+/// LCM's own: its UDP multicast provider sends one message here (not an
+/// LCM type) when a process starts receiving, to test the loopback.
+inline constexpr const char* kLcmSelfTestChannel = "LCM_SELF_TEST";
 
 }  // namespace mbc::bus

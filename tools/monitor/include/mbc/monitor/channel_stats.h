@@ -71,7 +71,8 @@ class ChannelTable {
 
   /// One message as received: its type is looked up by its first 8 bytes
   /// (the fingerprint); a message of no known type, or one that does not
-  /// decode exactly, counts as a decode error of its channel.
+  /// decode exactly, counts as a decode error of its channel. LCM's own
+  /// LCM_SELF_TEST is ignored.
   void OnMessage(const std::string& channel, std::int64_t recv_us, const void* data,
                  std::size_t size);
 
