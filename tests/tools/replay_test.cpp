@@ -3,14 +3,24 @@
 #include "mbc/replay/replay.h"
 
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
 
 #include "log_test_util.h"
+#include "subprocess.h"
 
 namespace mbc::replay {
 namespace {
+
+struct RemoveOnExit {
+  std::string path;
+  ~RemoveOnExit() {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+  }
+};
 
 class Replay : public ::testing::Test {
  protected:
@@ -142,6 +152,41 @@ TEST_F(Replay, PauseAndSingleSteps) {
   control.paused = false;  // resume: the rest follows
   t.join();
   EXPECT_EQ(published.load(), 100);
+}
+
+TEST_F(Replay, AFileThatIsNotAnLcmLogIsRefusedByName) {
+  EXPECT_NO_THROW(CheckLcmLog(path_));
+  const std::string text = path_ + ".yaml";
+  const RemoveOnExit cleanup{text};
+  std::ofstream(text) << "name: forward-push\nduration: 3.0\n";
+  try {
+    CheckLcmLog(text);
+    ADD_FAILURE() << "no error for a YAML file";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find(text + ": not an LCM log"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadReplayEvents(text, {}), LogError);
+  // Three bytes of the sync word are not a log either; nothing at all is an empty log.
+  std::ofstream(text, std::ios::binary | std::ios::trunc) << "\xED\xA1\xDA";
+  EXPECT_THROW(CheckLcmLog(text), LogError);
+  std::ofstream(text, std::ios::trunc).close();
+  EXPECT_NO_THROW(CheckLcmLog(text));
+  EXPECT_TRUE(LoadReplayEvents(text, {}).empty());
+  EXPECT_THROW(CheckLcmLog(text + ".missing"), LogError);
+}
+
+TEST_F(Replay, TheCommandSaysSoAndFails) {
+  const std::string text = path_ + ".txt";
+  const RemoveOnExit cleanup{text};
+  std::ofstream(text) << "not a log\n";
+  for (const bool through : {false, true}) {
+    std::vector<std::string> argv = {MBC_CLI, "replay", text, "--speed", "0"};
+    if (through) argv.push_back("--through-controller");
+    mbc::testing::Subprocess replay(argv);
+    EXPECT_EQ(replay.Wait(60), 2) << replay.output();
+    EXPECT_NE(replay.output().find("mbc replay: " + text + ": not an LCM log"), std::string::npos)
+        << replay.output();
+  }
 }
 
 }  // namespace

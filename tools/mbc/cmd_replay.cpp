@@ -275,7 +275,13 @@ Command AddReplayCommand(CLI::App* parent) {
       ->expected(2);
   app->add_option("--strategy", o->strategy,
                   "Fig. 4 strategy as mbc-controller --strategy (default: the params' value)");
-  return {app, [o]() { return o->through_controller ? ThroughController(*o) : OntoBus(*o); }};
+  return {app, [o]() {
+            try {
+              return o->through_controller ? ThroughController(*o) : OntoBus(*o);
+            } catch (const replay::LogError& e) {
+              throw UsageError(std::string("mbc replay: ") + e.what());
+            }
+          }};
 }
 
 }  // namespace mbc::cli

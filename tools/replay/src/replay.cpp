@@ -4,6 +4,8 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <regex>
 #include <stdexcept>
 
@@ -40,9 +42,23 @@ bool SleepUntilNs(std::int64_t deadline_ns, const std::atomic<bool>* interrupt,
 
 }  // namespace
 
+void CheckLcmLog(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LogError(path + ": cannot open: " + std::strerror(errno));
+  unsigned char head[4] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  const std::streamsize n = in.gcount();
+  if (n == 0) return;
+  constexpr unsigned char kSync[4] = {0xED, 0xA1, 0xDA, 0x01};
+  if (n < 4 || std::memcmp(head, kSync, sizeof(kSync)) != 0) {
+    throw LogError(path + ": not an LCM log (it does not start with LCM's event sync word EDA1DA01)");
+  }
+}
+
 std::vector<ReplayEvent> LoadReplayEvents(const std::string& path, const ReplaySelection& sel) {
+  CheckLcmLog(path);
   lcm::LogFile log(path, "r");
-  if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
+  if (!log.good()) throw LogError(path + ": cannot open as an LCM log");
   const bool all = sel.channels_regex.empty();
   const std::regex pattern(all ? ".*" : sel.channels_regex);
   const std::int64_t from_us = std::llround(sel.from_s * 1e6);

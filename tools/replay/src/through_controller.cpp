@@ -18,6 +18,7 @@
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_text_status.hpp"
+#include "mbc/replay/replay.h"
 
 namespace mbc::replay {
 namespace {
@@ -46,9 +47,10 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
   // which the controller left its safe mode, by (run id, utime).
   std::map<std::pair<std::int64_t, std::int64_t>, LoggedCommand> commands;
   std::set<std::pair<std::int64_t, std::int64_t>> safe_mode_leaves;
+  CheckLcmLog(log_path);
   {
     lcm::LogFile log(log_path, "r");
-    if (!log.good()) throw std::runtime_error("cannot open LCM log " + log_path);
+    if (!log.good()) throw LogError(log_path + ": cannot open as an LCM log");
     lcmt_joint_command c{};
     lcmt_text_status text;
     for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
@@ -71,7 +73,7 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
   // Pass 2: the states through one workspace, in log order.
   ControllerReplayResult r;
   lcm::LogFile log(log_path, "r");
-  if (!log.good()) throw std::runtime_error("cannot open LCM log " + log_path);
+  if (!log.good()) throw LogError(log_path + ": cannot open as an LCM log");
   auto ws = std::make_unique<BalanceWorkspace>(model, params);
   BalanceInput input;
   input.friction = friction;

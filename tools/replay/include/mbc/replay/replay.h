@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,20 @@ struct ReplaySelection {
   std::string channels_regex;                             ///< whole channel name; empty = all
 };
 
-/// Reads the selected events of an LCM log, in log order. Throws
-/// std::runtime_error when the log cannot be opened, std::regex_error for a
-/// bad pattern.
+/// A file that cannot be read or is not an LCM log; what() names the file.
+class LogError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Throws LogError unless path is readable and starts as an LCM event log
+/// does: with LCM's sync word 0xEDA1DA01 (an empty file is a log of no events).
+/// LCM's reader would skip anything else as noise and find no events.
+void CheckLcmLog(const std::string& path);
+
+/// Reads the selected events of an LCM log, in log order. Throws LogError
+/// when the log cannot be opened or is not an LCM log (CheckLcmLog),
+/// std::regex_error for a bad pattern.
 std::vector<ReplayEvent> LoadReplayEvents(const std::string& path,
                                           const ReplaySelection& selection);
 

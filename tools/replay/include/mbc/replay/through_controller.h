@@ -54,8 +54,8 @@ struct ControllerReplayResult {
 /// controller left its damping safe mode (a lockstep simulator silent for
 /// longer than the stale period, e.g. on a loaded machine), the replay
 /// resets the integrator of Eq. (17) before that state's tick, as the
-/// controller did. Throws std::runtime_error when the log cannot
-/// be read.
+/// controller did. Throws LogError (replay.h) when the log cannot be read
+/// or is not an LCM log.
 ControllerReplayResult ReplayThroughController(const RobotModel& model, const BalanceParams& params,
                                                const std::array<double, kNumFeet>& friction,
                                                const std::string& log_path);
