@@ -1,3 +1,4 @@
+add_subdirectory(process)
 add_subdirectory(inspect)
 add_subdirectory(push)
 add_subdirectory(envelope)
