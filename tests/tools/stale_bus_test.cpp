@@ -4,9 +4,7 @@
 #include "mbc/run/private_bus.h"
 
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,9 +15,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mbc/run/program.h"
-
-extern char** environ;
+#include "mbc/process/spawn.h"
 
 namespace mbc::run {
 namespace {
@@ -44,12 +40,12 @@ class StaleBusTest : public ::testing::Test {
   }
   void TearDown() override {
     for (const std::string& n : made_) {
-      if (Exists(n)) RunProgram({"ip", "netns", "delete", n});
+      if (Exists(n)) process::Run({"ip", "netns", "delete", n});
     }
   }
   std::string Make(const std::string& suffix) {
     const std::string name = prefix_ + suffix;
-    EXPECT_EQ(RunProgram({"ip", "netns", "add", name}), 0);
+    EXPECT_EQ(process::Run({"ip", "netns", "add", name}), 0);
     made_.push_back(name);
     return name;
   }
@@ -67,9 +63,8 @@ TEST_F(StaleBusTest, ABusNoProcessIsInIsRemoved) {
 
 TEST_F(StaleBusTest, ABusAProcessIsInStays) {
   const std::string live = Make("b");
-  const char* argv[] = {"ip", "netns", "exec", live.c_str(), "sleep", "30", nullptr};
-  pid_t pid = -1;
-  ASSERT_EQ(posix_spawnp(&pid, "ip", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  process::Child sleeper = process::Spawn({"ip", "netns", "exec", live, "sleep", "30"});
+  const pid_t pid = sleeper.pid();
   // `ip netns exec` enters the namespace, then execs sleep in the same process.
   for (int i = 0; i < 500 && !SameNamespace(pid, live); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -78,9 +73,8 @@ TEST_F(StaleBusTest, ABusAProcessIsInStays) {
   const std::string stale = Make("c");
   EXPECT_THAT(RemoveStaleBuses(prefix_), ::testing::ElementsAre(stale));
   EXPECT_TRUE(Exists(live));
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  sleeper.Signal(SIGTERM);
+  sleeper.Wait();
   EXPECT_THAT(RemoveStaleBuses(prefix_), ::testing::ElementsAre(live));
   EXPECT_FALSE(Exists(live));
 }

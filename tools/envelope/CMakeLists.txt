@@ -2,5 +2,5 @@
 add_library(mbc_envelope src/envelope.cpp)
 target_include_directories(mbc_envelope PUBLIC include)
 target_link_libraries(mbc_envelope PUBLIC mbc_scenario nlohmann_json::nlohmann_json
-  PRIVATE mbc_run yaml-cpp Threads::Threads)
+  PRIVATE mbc_process yaml-cpp Threads::Threads)
 mbc_warnings(mbc_envelope)

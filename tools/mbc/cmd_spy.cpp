@@ -1,13 +1,10 @@
 // mbc spy: lcm-spy (Java, graphical) with the mbc types inside a bus.
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 
 #include "cmd_common.h"
 #include "mbc/bus/lcm_url.h"
+#include "mbc/process/spawn.h"
 #include "mbc/spy/spy.h"
 
 namespace mbc::cli {
@@ -41,13 +38,14 @@ Command AddSpyCommand(CLI::App* parent) {
               return kUsageError;
             }
             const std::string url = AttachBus(o->bus, "mbc spy");
-            std::vector<std::string> argv = spy::SpyCommandLine(url);
-            std::vector<char*> args;
-            for (std::string& a : argv) args.push_back(a.data());
-            args.push_back(nullptr);
-            execvp(args[0], args.data());
-            std::fprintf(stderr, "mbc spy: cannot start %s: %s\n", args[0], std::strerror(errno));
-            return 1;
+            // A child in the same process group: Ctrl-C ends both.
+            try {
+              const int rc = process::Run(spy::SpyCommandLine(url));
+              return rc < 0 ? 1 : rc;
+            } catch (const process::SpawnError& e) {
+              std::fprintf(stderr, "mbc spy: %s\n", e.what());
+              return 1;
+            }
           }};
 }
 

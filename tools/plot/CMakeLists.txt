@@ -6,7 +6,7 @@ if(NOT MBC_PYTHON3)
 endif()
 add_library(mbc_plot src/plot.cpp)
 target_include_directories(mbc_plot PUBLIC include)
-target_link_libraries(mbc_plot PUBLIC mbc_controller mbc_export mbc_bus)
+target_link_libraries(mbc_plot PUBLIC mbc_controller mbc_export mbc_bus PRIVATE mbc_process)
 target_compile_definitions(mbc_plot PRIVATE
   MBC_PYTHON3="${MBC_PYTHON3}"
   MBC_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_plot.py"

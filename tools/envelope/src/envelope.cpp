@@ -1,6 +1,6 @@
 #include "mbc/envelope/envelope.h"
 
-#include "mbc/run/program.h"
+#include "mbc/process/spawn.h"
 
 #include <atomic>
 #include <cmath>
@@ -109,7 +109,17 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
         std::ofstream(yaml) << ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
                                                 opt.body, opt.push_start_s, opt.push_duration_s);
         const std::string run = (dir / "run").string();
-        const int rc = run::RunProgram({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, (dir / "trial.log").string());
+        process::SpawnOptions trial;
+        trial.stdout_to = process::Redirect::File((dir / "trial.log").string());
+        trial.stderr_to = process::Redirect::Stdout();
+        int rc = -1;
+        try {
+          rc = process::Run({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, trial);
+        } catch (const process::SpawnError& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          error = e.what();
+          return;
+        }
         ++r.trials;
         if (rc == 0) {
           lo = impulse;

@@ -1,9 +1,5 @@
 #include "mbc/plot/plot.h"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -19,6 +15,7 @@
 #include "mbc/controller/dynamics.h"
 #include "mbc/export/csv_export.h"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/process/spawn.h"
 
 namespace mbc::plot {
 
@@ -96,21 +93,14 @@ int PlotEnvelopes(const std::vector<std::string>& envelope_jsons, const std::str
   return RunPlotScript(argv);
 }
 
-int RunPlotScript(std::vector<std::string> argv) {
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    std::vector<char*> args;
-    for (std::string& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "mbc plot: cannot start %s: %s\n", args[0], std::strerror(errno));
-    _exit(127);
+int RunPlotScript(const std::vector<std::string>& argv) {
+  try {
+    const int rc = process::Run(argv);
+    return rc < 0 ? 1 : rc;  // killed by a signal: a failure
+  } catch (const process::SpawnError& e) {
+    std::fprintf(stderr, "mbc plot: %s\n", e.what());
+    return 127;
   }
-  int st = 0;
-  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 1;
 }
 
 }  // namespace mbc::plot

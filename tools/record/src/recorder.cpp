@@ -1,27 +1,22 @@
 #include "mbc/record/recorder.h"
 
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <thread>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "mbc/process/spawn.h"
 #include "mbc/record/log_gaps.h"
 
 namespace mbc::record {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-bool Exited(pid_t pid, int* status) { return waitpid(pid, status, WNOHANG) == pid; }
 
 /// The sequence check of the recorded log on stdout; the exit status.
 int Report(const std::string& path, bool recorder_failed) {
@@ -110,33 +105,23 @@ int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
   if (opt.builtin) return RecordBuiltin(opt, interrupt);
   std::vector<std::string> argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + opt.lcm_url,
                                    opt.out_path};
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    std::fprintf(stderr, "mbc record: fork: %s\n", std::strerror(errno));
+  // Its own process group: Ctrl-C reaches mbc record only, which stops the
+  // logger in order (SIGINT makes lcm-logger flush and close the file).
+  process::SpawnOptions spawn;
+  spawn.new_process_group = true;
+  process::Child logger;
+  try {
+    logger = process::Spawn(argv, spawn);
+  } catch (const process::SpawnError& e) {
+    std::fprintf(stderr, "mbc record: %s\n", e.what());
     return 2;
   }
-  if (pid == 0) {
-    setpgid(0, 0);  // Ctrl-C reaches mbc record only; it stops the logger in order
-    prctl(PR_SET_PDEATHSIG, SIGINT);
-    if (getppid() != parent) _exit(1);
-    std::vector<char*> args;
-    for (std::string& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    std::fprintf(stderr, "mbc record: cannot start %s: %s\n", args[0], std::strerror(errno));
-    _exit(127);
-  }
-  int status = 0;
   const auto start = Clock::now();
   // lcm-logger has joined the group once it has run for a moment without failing.
-  while (Clock::now() - start < std::chrono::milliseconds(300)) {
-    if (Exited(pid, &status)) {
-      std::fprintf(stderr, "mbc record: %s stopped at start (status %d)\n", opt.logger_exe.c_str(),
-                   WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-      return 2;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (logger.WaitFor(0.3)) {
+    std::fprintf(stderr, "mbc record: %s stopped at start (status %d)\n", opt.logger_exe.c_str(),
+                 logger.exit_code());
+    return 2;
   }
   std::fprintf(
       stderr, "mbc record: recording %s to %s (%s)\n", opt.lcm_url.c_str(), opt.out_path.c_str(),
@@ -148,7 +133,7 @@ int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
     if (interrupt != nullptr && interrupt->load()) break;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (opt.duration_s > 0 && elapsed >= opt.duration_s + 0.3) break;
-    if (Exited(pid, &status)) {
+    if (logger.Poll()) {
       logger_died = true;
       break;
     }
@@ -160,19 +145,10 @@ int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
   }
   if (!opt.quiet && tty) std::fprintf(stderr, "\n");
   if (!logger_died) {
-    kill(pid, SIGINT);
-    const auto end = Clock::now() + std::chrono::seconds(5);
-    while (!Exited(pid, &status)) {
-      if (Clock::now() > end) {
-        kill(pid, SIGKILL);
-        waitpid(pid, &status, 0);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    logger.Stop(SIGINT, 5.0);
   } else {
     std::fprintf(stderr, "mbc record: %s stopped during the recording (status %d)\n",
-                 opt.logger_exe.c_str(), WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+                 opt.logger_exe.c_str(), logger.exit_code());
   }
   return Report(opt.out_path, logger_died);
 }

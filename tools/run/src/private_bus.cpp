@@ -16,10 +16,20 @@
 #include <vector>
 
 #include "mbc/bus/netns.h"
-#include "mbc/run/program.h"
+#include "mbc/process/spawn.h"
 
 namespace mbc::run {
 namespace {
+
+/// `ip ARGS`; its exit status, 127 when ip cannot be started (iproute2 missing).
+int Ip(std::vector<std::string> args) {
+  args.insert(args.begin(), "ip");
+  try {
+    return process::Run(args);
+  } catch (const process::SpawnError&) {
+    return 127;
+  }
+}
 
 void SetNs(const std::string& path, int type) {
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -99,7 +109,7 @@ std::vector<std::string> RemoveStaleBusesLocked(const std::string& prefix) {
     struct stat st {};
     if (stat(("/run/netns/" + name).c_str(), &st) != 0) continue;
     if (used.count({st.st_dev, st.st_ino}) != 0) continue;
-    if (RunProgram({"ip", "netns", "delete", name}) == 0) removed.push_back(name);
+    if (Ip({"netns", "delete", name}) == 0) removed.push_back(name);
   }
   return removed;
 }
@@ -116,13 +126,13 @@ std::vector<std::string> RemoveStaleBuses(const std::string& prefix) {
 PrivateBus::PrivateBus(const std::string& name) {
   if (geteuid() == 0) {
     BusLock lock;  // until this process is in the namespace (RemoveStaleBuses)
-    if (RunProgram({"ip", "netns", "add", name}) != 0) {
+    if (Ip({"netns", "add", name}) != 0) {
       throw std::runtime_error("`ip netns add " + name + "` failed (is iproute2 installed?)");
     }
     netns_name_ = name;
-    if (RunProgram({"ip", "-n", name, "link", "set", "lo", "up"}) != 0 ||
-        RunProgram({"ip", "-n", name, "route", "add", "224.0.0.0/4", "dev", "lo"}) != 0) {
-      RunProgram({"ip", "netns", "delete", name});
+    if (Ip({"-n", name, "link", "set", "lo", "up"}) != 0 ||
+        Ip({"-n", name, "route", "add", "224.0.0.0/4", "dev", "lo"}) != 0) {
+      Ip({"netns", "delete", name});
       throw std::runtime_error("cannot set up loopback multicast in network namespace " + name);
     }
     SetNs("/run/netns/" + name, CLONE_NEWNET);
@@ -140,7 +150,7 @@ PrivateBus::PrivateBus(const std::string& name) {
 }
 
 PrivateBus::~PrivateBus() {
-  if (!netns_name_.empty()) RunProgram({"ip", "netns", "delete", netns_name_});
+  if (!netns_name_.empty()) Ip({"netns", "delete", netns_name_});
 }
 
 std::string PrivateBus::AttachHint() const {

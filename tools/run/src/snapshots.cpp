@@ -1,13 +1,13 @@
 #include "mbc/run/snapshots.h"
 
-#include "mbc/run/program.h"
+#include "mbc/process/spawn.h"
 
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +19,16 @@ namespace mbc::run {
 namespace {
 
 namespace fs = std::filesystem;
+
+/// Runs a tool of the camera (xwd, convert); its exit status, 127 when it cannot start.
+int Tool(const std::vector<std::string>& argv) {
+  try {
+    return process::Run(argv);
+  } catch (const process::SpawnError& e) {
+    std::fprintf(stderr, "mbc run: %s\n", e.what());
+    return 127;
+  }
+}
 
 /// A frame smaller than this is a black screen (the window not up yet).
 constexpr std::uintmax_t kMinFrameBytes = 5000;
@@ -64,38 +74,27 @@ SnapshotCamera::SnapshotCamera(const std::string& dir) : dir_(dir) {
     ++n;
   }
   display_ = ":" + std::to_string(n);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("cannot start Xvfb");
-  if (pid == 0) {
-    setpgid(0, 0);
-    const std::string log = (fs::path(dir_) / "xvfb.log").string();
-    if (freopen(log.c_str(), "w", stdout) == nullptr || freopen(log.c_str(), "a", stderr) == nullptr) {
-      _exit(126);
-    }
-    execlp("Xvfb", "Xvfb", display_.c_str(), "-screen", "0", "1280x800x24", "+extension", "GLX",
-           "-nolisten", "tcp", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  xvfb_pid_ = pid;
+  process::SpawnOptions xvfb;
+  xvfb.new_process_group = true;
+  xvfb.stdout_to = process::Redirect::File((fs::path(dir_) / "xvfb.log").string());
+  xvfb.stderr_to = process::Redirect::Stdout();
+  xvfb_ = process::Spawn(
+      {"Xvfb", display_, "-screen", "0", "1280x800x24", "+extension", "GLX", "-nolisten", "tcp"},
+      xvfb);  // a SpawnError is the std::runtime_error the header promises
   for (int i = 0; i < 100 && !fs::exists("/tmp/.X11-unix/X" + std::to_string(n)); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 
-SnapshotCamera::~SnapshotCamera() {
-  if (xvfb_pid_ > 0) {
-    kill(xvfb_pid_, SIGTERM);
-    waitpid(xvfb_pid_, nullptr, 0);
-  }
-}
+SnapshotCamera::~SnapshotCamera() { xvfb_.Stop(SIGTERM, 5.0); }
 
 bool SnapshotCamera::Take(int k, double t) {
   const std::string base = (fs::path(dir_) / ("snapshot_" + std::to_string(k))).string();
   const std::string xwd = base + ".xwd", png = base + ".png";
-  if (RunProgram({"xwd", "-root", "-silent", "-display", display_, "-out", xwd}) != 0) return false;
+  if (Tool({"xwd", "-root", "-silent", "-display", display_, "-out", xwd}) != 0) return false;
   // The visualizer's window on the black root: trimmed and scaled. Before the
   // window is up the screen is black and trims to almost nothing.
-  const int rc = RunProgram({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
+  const int rc = Tool({"convert", "xwd:" + xwd, "-trim", "+repage", "-resize", "320x", png});
   std::error_code ec;
   fs::remove(xwd, ec);
   if (rc != 0 || !fs::exists(png) || fs::file_size(png) < kMinFrameBytes) {
@@ -118,7 +117,7 @@ std::string SnapshotCamera::Finish() {
   const std::string out = (fs::path(dir_) / "snapshots.png").string();
   strip.push_back("+append");
   strip.push_back(out);
-  return RunProgram(strip) == 0 ? out : "";
+  return Tool(strip) == 0 ? out : "";
 }
 
 }  // namespace mbc::run

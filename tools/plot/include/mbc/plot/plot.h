@@ -27,7 +27,8 @@ int PlotLog(const RobotModel& model, const std::string& log_path, const std::str
 /// mbc_envelope_plot.py. Returns the script's exit status.
 int PlotEnvelopes(const std::vector<std::string>& envelope_jsons, const std::string& out_png);
 
-/// Runs a plotting script (argv[0] the interpreter) and waits for it.
-int RunPlotScript(std::vector<std::string> argv);
+/// Runs a plotting script (argv[0] the interpreter) and waits for it: its
+/// exit status, 1 when it was killed, 127 (with a message) when it cannot start.
+int RunPlotScript(const std::vector<std::string>& argv);
 
 }  // namespace mbc::plot

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "mbc/process/spawn.h"
+
 namespace mbc::run {
 
 /// Frames of a run through Simbody's visualizer on a virtual screen (Xvfb),
@@ -30,7 +32,7 @@ class SnapshotCamera {
  private:
   std::string dir_;
   std::string display_;
-  int xvfb_pid_ = -1;
+  process::Child xvfb_;
   std::vector<std::pair<std::string, double>> frames_;
 };
 
