@@ -15,6 +15,7 @@
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/monotonic_clock.h"
 #include "mbc/bus/seal.h"
+#include "mbc/controller_service/events.h"
 #include "mbc/lcmt_text_status.hpp"
 
 namespace mbc {
@@ -25,16 +26,6 @@ using bus::MonotonicNs;
 const std::string kCommandChannel = bus::kCommandChannel;
 const std::string kStatusChannel = bus::kControllerStatusChannel;
 const std::string kEventsChannel = bus::kControllerEventsChannel;
-
-enum EventCode : std::int32_t {
-  kEventStarted = 1,
-  kEventStateRejected = 2,
-  kEventSafeModeEnter = 3,
-  kEventSafeModeLeave = 4,    // the integrated trajectory restarts from the measured one
-  kEventResumedLockstep = 6,  // lockstep: no reset
-  kEventTimeout = 5,
-  kEventTorqueSanitized = 7,
-};
 
 /// What an I/O-thread rejection means, for events.
 const char* RejectionText(StateRejection r) {

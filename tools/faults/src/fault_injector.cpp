@@ -97,7 +97,7 @@ int RunFaultInjector(const InjectorOptions& opt, const std::atomic<bool>* stop) 
         ->setQueueCapacity(0);
   }
   const std::string spec = FormatFaultSpec(opt.spec);
-  Announce(&lcm, lcmt_text_status::LEVEL_INFO, 1, "started: " + spec);
+  Announce(&lcm, lcmt_text_status::LEVEL_INFO, kFaultsEventStarted, "started: " + spec);
   if (!opt.quiet) {
     std::fprintf(stderr, "mbc faults: %s -> %s, %s -> %s: %s\n", opt.in_channel[0].c_str(),
                  opt.out_channel[0].c_str(), opt.in_channel[1].c_str(), opt.out_channel[1].c_str(),
@@ -122,7 +122,7 @@ int RunFaultInjector(const InjectorOptions& opt, const std::atomic<bool>* stop) 
     if (r < 0 && errno != EINTR) break;
   }
   const std::string line = CountersLine(relay);
-  Announce(&lcm, lcmt_text_status::LEVEL_INFO, 2, "stopped: " + line);
+  Announce(&lcm, lcmt_text_status::LEVEL_INFO, kFaultsEventStopped, "stopped: " + line);
   if (!opt.quiet) std::fprintf(stderr, "mbc faults: %s\n", line.c_str());
   if (!opt.summary_path.empty()) {
     std::ofstream out(opt.summary_path);

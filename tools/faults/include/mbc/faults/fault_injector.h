@@ -2,6 +2,7 @@
 
 #include <array>
 #include <atomic>
+#include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -10,6 +11,12 @@
 #include "mbc/faults/fault_spec.h"
 
 namespace mbc::faults {
+
+/// The `code` of the injector's events on MBC_FAULTS_EVENTS (source "mbc faults").
+enum FaultsEventCode : std::int32_t {
+  kFaultsEventStarted = 1,  ///< relaying (sent once, at the start; text "started: SPEC")
+  kFaultsEventStopped = 2,  ///< the end, with the counters ("stopped: ...")
+};
 
 struct InjectorOptions {
   std::string lcm_url;
@@ -32,7 +39,7 @@ nlohmann::json CountersJson(const FaultRelay& relay);
 
 /// Relays the two links through a FaultRelay on one thread (poll on the LCM
 /// socket, deliveries at their due time on CLOCK_MONOTONIC) until *stop or
-/// the duration. Announces itself on MBC_FAULTS_EVENTS ("started: SPEC") and
+/// the duration. Announces itself on MBC_FAULTS_EVENTS (kFaultsEventStarted, "started: SPEC") and
 /// at the end prints the counters on stderr. Returns 0, or 2 when LCM cannot
 /// be opened.
 int RunFaultInjector(const InjectorOptions& options, const std::atomic<bool>* stop);
