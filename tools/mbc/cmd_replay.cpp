@@ -20,6 +20,7 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/replay/replay.h"
 #include "mbc/replay/through_controller.h"
+#include "mbc/run/controller_config.h"
 #include "mbc/simulator/scenario.h"
 
 namespace mbc::cli {
@@ -51,16 +52,6 @@ double StrategyOption(const std::string& s) {
   return *v;
 }
 
-/// A scenario's params path as `mbc run` resolves it: absolute, in the
-/// source tree, or next to the scenario.
-std::string ScenarioParamsPath(const std::string& params, const std::string& scenario_path) {
-  namespace fs = std::filesystem;
-  if (fs::path(params).is_absolute()) return params;
-  const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / params;
-  if (fs::exists(in_tree)) return in_tree.string();
-  return (fs::path(scenario_path).parent_path() / params).string();
-}
-
 int ThroughController(const ReplayCli& o) {
   // What mbc run gave mbc-controller: the scenario's params, strategy and
   // plate friction; explicit options override them.
@@ -68,19 +59,15 @@ int ThroughController(const ReplayCli& o) {
   std::string strategy = o.strategy;
   std::vector<double> friction_opt = o.friction;
   if (!o.scenario.empty()) {
-    Scenario sc;
+    run::ControllerConfig config;
     try {
-      sc = LoadScenario(o.scenario);
+      config = run::ControllerConfigOf(LoadScenario(o.scenario), o.scenario);
     } catch (const ScenarioError& e) {
       throw UsageError(std::string("mbc replay: ") + e.what());
     }
-    params_path = ScenarioParamsPath(sc.controller.params, o.scenario);
-    if (strategy.empty()) strategy = sc.controller.strategy;
-    // mbc run passes the friction as text with six decimals (std::to_string).
-    if (friction_opt.empty()) {
-      friction_opt = {std::stod(std::to_string(sc.plates[0].friction)),
-                      std::stod(std::to_string(sc.plates[1].friction))};
-    }
+    params_path = config.params_path;
+    if (strategy.empty()) strategy = config.strategy;
+    if (friction_opt.empty()) friction_opt = {config.friction[0], config.friction[1]};
   }
   if (!o.params.empty()) params_path = o.params;
   BalanceParams params = LoadBalanceParams(params_path);

@@ -1,9 +1,7 @@
 #include "mbc/run/launcher.h"
 
-#include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,9 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
-#include <sstream>
-#include <thread>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -25,99 +22,36 @@
 #include "mbc/bus/lcm_url.h"
 #include "mbc/controller/balance_params.h"
 #include "mbc/controller/robot_model.h"
+#include "mbc/controller_service/events.h"
+#include "mbc/faults/fault_injector.h"
 #include "mbc/faults/fault_spec.h"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
+#include "mbc/process/spawn.h"
 #include "mbc/run/private_bus.h"
 #include "mbc/run/snapshots.h"
 #include "mbc/run/summary.h"
-#include "mbc/simulator/scenario.h"
 
 namespace mbc::run {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
 
-std::string Quote(const std::string& s) {
-  if (s.find_first_of(" \t'\"$&;|<>*?()") == std::string::npos && !s.empty()) return s;
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string CommandLine(const std::vector<std::string>& argv) {
-  std::string out;
-  for (const std::string& a : argv) out += (out.empty() ? "" : " ") + Quote(a);
-  return out;
-}
-
-/// One child process: its own process group (Ctrl-C reaches only the
-/// launcher, which stops the children in order), killed if the launcher dies,
-/// output to a log file.
-struct Child {
+/// A started process of the run and what it is called.
+struct Running {
   std::string name;
-  pid_t pid = -1;
-  bool exited = false;
-  int status = 0;
+  process::Child child;
 
-  int rt_priority = 0;  ///< SCHED_FIFO priority of the child; 0 = SCHED_OTHER
-
-  bool Start(const std::vector<std::string>& argv, const std::string& log_file,
-             const std::vector<std::string>& env = {}, bool append = false) {
-    const pid_t parent = getpid();
-    pid = fork();
-    if (pid < 0) return false;
-    if (pid == 0) {
-      setpgid(0, 0);
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (getppid() != parent) _exit(1);
-      const int fd = open(log_file.c_str(),
-                          O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0644);
-      if (fd >= 0) {
-        dup2(fd, STDOUT_FILENO);
-        dup2(fd, STDERR_FILENO);
-      }
-      for (const std::string& kv : env) putenv(const_cast<char*>(kv.c_str()));
-      // The launcher said whether it may (and gave up its own SCHED_FIFO
-      // when it may not).
-      sched_param sp{};
-      sp.sched_priority = rt_priority;
-      sched_setscheduler(0, rt_priority > 0 ? SCHED_FIFO : SCHED_OTHER, &sp);
-      const int devnull = open("/dev/null", O_RDONLY);
-      if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-      std::vector<char*> args;
-      for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      std::fprintf(stderr, "cannot start %s: %s\n", args[0], std::strerror(errno));
-      _exit(127);
-    }
-    return true;
-  }
-  /// True once the process has exited (reaps it).
-  bool Poll() {
-    if (pid <= 0 || exited) return exited;
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) exited = true;
-    return exited;
-  }
-  /// Sends sig, waits up to timeout, then SIGKILL.
-  void Stop(int sig, double timeout_s) {
-    if (pid <= 0 || Poll()) return;
-    kill(pid, sig);
-    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
-    while (!Poll() && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    if (!Poll()) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      exited = true;
-    }
-  }
+  bool Poll() { return child.started() && child.Poll(); }
+  /// Why it ended, with what our processes' exit statuses mean (docs/running.md).
   std::string Describe() const {
-    if (WIFSIGNALED(status)) return name + " was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-    const int code = WEXITSTATUS(status);
+    if (child.term_signal() != 0) {
+      return name + " was killed by signal " + std::to_string(child.term_signal()) + " (" +
+             strsignal(child.term_signal()) + ")";
+    }
+    const int code = child.exit_code();
     std::string out = name + " exited with status " + std::to_string(code);
-    // What the exit statuses of our processes mean (docs/running.md).
     const char* why = nullptr;
     if (code == 2) why = "configuration or start-up error";
     if (code == 3) {
@@ -127,15 +61,35 @@ struct Child {
     if (code == 4 && name == "mbc-sim") why = "the integration failed";
     return why == nullptr ? out : out + ": " + why;
   }
-  bool Succeeded() const { return exited && WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 };
+
+/// Starts p in a process group of its own (Ctrl-C reaches only the launcher,
+/// which stops the children in order), stdin from /dev/null, stdout and
+/// stderr to its log file. Returns an empty string, or why it did not start.
+std::string Start(const ProcessPlan& p, int rt_priority, bool append,
+                  const std::vector<std::string>& env, Running* out) {
+  process::SpawnOptions o;
+  o.new_process_group = true;
+  o.stdin_from = process::Redirect::Null();
+  o.stdout_to = append ? process::Redirect::Append(p.log_file) : process::Redirect::File(p.log_file);
+  o.stderr_to = process::Redirect::Stdout();
+  o.rt_priority = rt_priority;
+  o.env = env;
+  out->name = p.name;
+  try {
+    out->child = process::Spawn(p.argv, o);
+  } catch (const process::SpawnError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// What the launcher hears on the bus.
 struct Listener {
   double sim_time = 0;
   bool controller_started = false;
   bool faults_started = false;
-  bool collecting = true;  ///< false once the run has ended (the shutdown is not news)
+  bool collecting = true;   ///< false once the run has ended (the shutdown is not news)
   double end_time = 1e300;  ///< the scenario's end [s]
   std::vector<std::string> sim_messages;
   void OnTruth(const lcm::ReceiveBuffer* r, const std::string&) {
@@ -145,8 +99,8 @@ struct Listener {
   void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
     lcmt_text_status e;
     if (!bus::DecodeExact(r->data, r->data_size, &e)) return;
-    if (e.source == "mbc-controller" && e.text.rfind("started", 0) == 0) controller_started = true;
-    if (e.source == "mbc faults" && e.text.rfind("started", 0) == 0) faults_started = true;
+    if (e.source == "mbc-controller" && e.code == kEventStarted) controller_started = true;
+    if (e.source == "mbc faults" && e.code == faults::kFaultsEventStarted) faults_started = true;
     const bool finished = sim_time >= end_time;
     if (collecting && !finished && e.level >= lcmt_text_status::LEVEL_WARNING) {
       sim_messages.push_back(e.source + ": " + e.text);
@@ -154,172 +108,58 @@ struct Listener {
   }
 };
 
-std::string ResolveParams(const std::string& path, const std::string& scenario_path) {
-  namespace fs = std::filesystem;
-  if (fs::path(path).is_absolute()) return path;
-  const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / path;
-  if (fs::exists(in_tree)) return in_tree.string();
-  return (fs::path(scenario_path).parent_path() / path).string();
+/// The faults specification in its canonical form, checked against the clock.
+std::string PlanFaults(const std::string& text, bool realtime) {
+  if (text.empty()) return "";
+  faults::FaultSpec spec;
+  try {
+    spec = faults::ParseFaultSpec(text);
+  } catch (const faults::FaultSpecError& e) {
+    throw PlanError(std::string("--faults: ") + e.what());
+  }
+  const bool reorders =
+      spec.of(faults::Link::kState).reorder > 0 || spec.of(faults::Link::kCommand).reorder > 0;
+  if ((spec.loses() || reorders) && !realtime) {
+    throw PlanError("--faults " + text +
+                    ": drop, corrupt, blackout and reorder need the realtime clock (add "
+                    "--realtime): in lockstep the simulator waits for the answer to every state, "
+                    "so one lost message stops the run and a held-back one has nothing to be "
+                    "reordered with");
+  }
+  return faults::FormatFaultSpec(spec);
 }
 
-}  // namespace
+/// What supervision saw.
+struct Supervision {
+  std::string failure;  ///< empty: the simulator ran to its end and every process lived
+  std::vector<std::pair<std::string, double>> restarts;  ///< (why, sim time) per controller restart
+  double wall_time_s = 0;
+  std::string snapshots;  ///< the strip of --snapshots; empty: none taken
+  bool took_snapshots = false;
+};
 
-int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
-  Scenario sc;
-  BalanceParams params;
-  std::string params_path;
-  try {
-    sc = LoadScenario(opt.scenario_path);
-    params_path = ResolveParams(sc.controller.params, opt.scenario_path);
-    params = LoadBalanceParams(params_path);
-  } catch (const ScenarioError& e) {
-    std::fprintf(stderr, "mbc run: %s\n", e.what());
-    return kRunConfigError;
-  } catch (const ParamsError& e) {
-    std::fprintf(stderr, "mbc run: %s\n", e.what());
-    return kRunConfigError;
-  }
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
-  const bool realtime = opt.realtime || sc.clock == ClockMode::kRealtime;
-  std::string faults_spec;
-  if (!opt.faults.empty()) {
-    try {
-      const faults::FaultSpec spec = faults::ParseFaultSpec(opt.faults);
-      faults_spec = faults::FormatFaultSpec(spec);
-      const bool reorders =
-          spec.of(faults::Link::kState).reorder > 0 || spec.of(faults::Link::kCommand).reorder > 0;
-      if ((spec.loses() || reorders) && !realtime) {
-        std::fprintf(stderr,
-                     "mbc run: --faults %s: drop, corrupt, blackout and reorder need the realtime "
-                     "clock (add --realtime): in lockstep the simulator waits for the answer to "
-                     "every state, so one lost message stops the run and a held-back one has "
-                     "nothing to be reordered with\n",
-                     opt.faults.c_str());
-        return kRunConfigError;
-      }
-    } catch (const faults::FaultSpecError& e) {
-      std::fprintf(stderr, "mbc run: --faults: %s\n", e.what());
-      return kRunConfigError;
-    }
-  }
-  std::random_device rd;
-  const std::int64_t run_id =
-      static_cast<std::int64_t>((static_cast<std::uint64_t>(rd()) << 31) ^ rd()) & 0x7fffffffffffLL;
-  char id_hex[32];
-  std::snprintf(id_hex, sizeof(id_hex), "%llx", static_cast<unsigned long long>(run_id));
-
-  namespace fs = std::filesystem;
-  const fs::path out = opt.out_dir.empty() ? fs::path("runs") / sc.name : fs::path(opt.out_dir);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) {
-    std::fprintf(stderr, "mbc run: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
-    return kRunConfigError;
-  }
-  const std::string url = opt.lcm_url.empty() ? bus::kDefaultLcmUrl : opt.lcm_url;
-  const std::string log_path = (out / "log.lcm").string();
-  const std::string sim_summary_path = (out / "sim_summary.json").string();
-  const std::string controller_summary_path = (out / "controller_summary.json").string();
-  const std::string faults_summary_path = (out / "faults_summary.json").string();
-
-  std::error_code self_ec;
-  std::string self = std::filesystem::read_symlink("/proc/self/exe", self_ec).string();
-  if (self.empty()) self = "mbc";
-  std::vector<std::string> logger_cmd = {opt.logger_exe, "-q", "-f", "--lcm-url=" + url, log_path};
-  if (!opt.use_lcm_logger) {
-    logger_cmd = {self, "record", "--builtin", "--quiet", "--lcm-url", url, log_path};
-    if (opt.bus == "host") logger_cmd.insert(logger_cmd.begin() + 2, {"--bus", "host"});
-  }
-  std::vector<std::string> faults_cmd;
-  if (!faults_spec.empty()) {
-    faults_cmd = {self,        "faults", faults_spec, "--quiet",
-                  "--lcm-url", url,      "--summary", faults_summary_path};
-    if (opt.bus == "host") faults_cmd.insert(faults_cmd.begin() + 2, {"--bus", "host"});
-  }
-  std::vector<std::string> controller_cmd = {
-      opt.controller_exe, "--clock", realtime ? "wall" : "sim", "--lcm-url", url, "--params",
-      params_path, "--strategy", sc.controller.strategy, "--friction",
-      std::to_string(sc.plates[0].friction) + "," + std::to_string(sc.plates[1].friction),
-      "--run-id", std::to_string(run_id), "--timeout", "10", "--summary", controller_summary_path};
-  if (sc.controller.mode != ControllerMode::kBalance) {
-    controller_cmd.insert(controller_cmd.end(), {"--mode", ToString(sc.controller.mode)});
-  }
-  std::vector<std::string> sim_cmd = {opt.sim_exe, opt.scenario_path, "--clock",
-                                      realtime ? "realtime" : "lockstep", "--lcm-url", url,
-                                      "--run-id", std::to_string(run_id), "--summary",
-                                      sim_summary_path};
-  if (!faults_cmd.empty()) {
-    controller_cmd.insert(controller_cmd.end(), {"--state-channel", bus::kFaultedStateChannel});
-    sim_cmd.insert(sim_cmd.end(), {"--command-channel", bus::kFaultedCommandChannel});
-  }
-  controller_cmd.insert(controller_cmd.end(), opt.controller_args.begin(),
-                        opt.controller_args.end());
-  sim_cmd.insert(sim_cmd.end(), opt.sim_args.begin(), opt.sim_args.end());
-
-  const std::string bus_name = std::string("mbc-") + id_hex;
-  if (opt.print_commands_only) {
-    const std::string prefix = opt.bus == "host" ? "" : "ip netns exec " + bus_name + " ";
-    std::printf("# a private bus: ip netns add %s && ip -n %s link set lo up && "
-                "ip -n %s route add 224.0.0.0/4 dev lo\n",
-                bus_name.c_str(), bus_name.c_str(), bus_name.c_str());
-    std::printf("%s%s\n", prefix.c_str(), CommandLine(logger_cmd).c_str());
-    if (!faults_cmd.empty()) std::printf("%s%s\n", prefix.c_str(), CommandLine(faults_cmd).c_str());
-    std::printf("%s%s\n%s%s\n", prefix.c_str(), CommandLine(controller_cmd).c_str(), prefix.c_str(),
-                CommandLine(sim_cmd).c_str());
-    return 0;
-  }
-
-  std::unique_ptr<PrivateBus> bus;
-  if (opt.bus == "host") {
-    setenv("MBC_ALLOW_HOST_NETWORK", "1", 1);
-  } else {
-    try {
-      const std::vector<std::string> stale = RemoveStaleBuses();
-      if (!stale.empty()) {
-        std::string names;
-        for (const std::string& n : stale) names += " " + n;
-        std::fprintf(stderr, "mbc run: removed %zu stale private bus%s of killed runs:%s\n",
-                     stale.size(), stale.size() == 1 ? "" : "es", names.c_str());
-      }
-      bus = std::make_unique<PrivateBus>(bus_name);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "mbc run: %s\n", e.what());
-      return kRunConfigError;
-    }
-  }
-  std::fprintf(stderr, "mbc run: scenario %s, %s clock, run id %s, output in %s\n", sc.name.c_str(),
-               realtime ? "realtime" : "lockstep", id_hex, out.c_str());
-  if (bus) std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(), bus->AttachHint().c_str());
-  std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n  %s\n", out.c_str(),
-               CommandLine(logger_cmd).c_str());
-  if (!faults_cmd.empty()) std::fprintf(stderr, "  %s\n", CommandLine(faults_cmd).c_str());
-  std::fprintf(stderr, "  %s\n  %s\n", CommandLine(controller_cmd).c_str(),
-               CommandLine(sim_cmd).c_str());
-
-  lcm::LCM lcm(url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "mbc run: cannot open LCM at %s\n", url.c_str());
-    return kRunConfigError;
-  }
+/// Starts the processes of `plan` in order on the current network
+/// namespace, follows the run through `lcm` (open on plan.url), stops them in order.
+Supervision Supervise(const RunPlan& plan, const LaunchOptions& opt, lcm::LCM* lcm_bus,
+                      const std::atomic<bool>* interrupt) {
+  Supervision s;
+  lcm::LCM& lcm = *lcm_bus;
   Listener heard;
-  heard.end_time = sc.duration_s - 1.5 * sc.control_period_s;
+  heard.end_time = plan.scenario.duration_s - 1.5 * plan.scenario.control_period_s;
   lcm.subscribe(bus::kSimTruthChannel, &Listener::OnTruth, &heard);
   lcm.subscribe(bus::kControllerEventsChannel, &Listener::OnEvent, &heard);
   lcm.subscribe(bus::kSimStatusChannel, &Listener::OnEvent, &heard);
   lcm.subscribe(bus::kFaultsEventsChannel, &Listener::OnEvent, &heard);
 
-  Child logger{opt.use_lcm_logger ? "lcm-logger" : "mbc record"}, controller{"mbc-controller"},
-      sim{"mbc-sim"}, injector{"mbc faults"};
+  int rt = 0;  // the children's SCHED_FIFO priority
   if (opt.rt_priority > 0) {
     // The launcher takes the priority first, which tells whether its
     // children may have it.
     sched_param sp{};
     sp.sched_priority = opt.rt_priority;
     if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
-      controller.rt_priority = sim.rt_priority = injector.rt_priority = logger.rt_priority =
-          opt.rt_priority;
-      std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n",
-                   opt.rt_priority);
+      rt = opt.rt_priority;
+      std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n", rt);
     } else {
       std::fprintf(stderr,
                    "mbc run: --rt-priority %d refused (%s; needs root or an rtprio limit): running "
@@ -327,54 +167,53 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
                    opt.rt_priority, std::strerror(errno));
     }
   }
-  std::vector<std::pair<std::string, double>> restarts;
-  std::string failure;
+  Running logger, controller, sim, injector;
+  std::string& failure = s.failure;
   const auto t_start = Clock::now();
   auto pump = [&](double seconds) {
     const auto end = Clock::now() + std::chrono::duration<double>(seconds);
     while (Clock::now() < end) lcm.handleTimeout(10);
   };
-  if (!logger.Start(logger_cmd, (out / "logger.log").string())) failure = "cannot start the logger";
-  pump(0.3);
-  if (failure.empty() && logger.Poll()) failure = logger.Describe() + " at start (see logger.log)";
-  if (failure.empty() && !faults_cmd.empty()) {
-    if (!injector.Start(faults_cmd, (out / "faults.log").string())) {
-      failure = "cannot start mbc faults";
-    }
-    const auto faults_end = Clock::now() + std::chrono::seconds(10);
-    while (failure.empty() && !heard.faults_started && Clock::now() < faults_end) {
+  // Waits for *flag (an event heard), or the process's end, for 10 s.
+  auto await_start = [&](const bool* flag, Running* r, const ProcessPlan& p) {
+    const auto end = Clock::now() + std::chrono::seconds(10);
+    while (failure.empty() && !*flag && Clock::now() < end) {
       lcm.handleTimeout(10);
-      if (injector.Poll()) failure = injector.Describe() + " at start (see faults.log)";
+      if (r->Poll()) failure = r->Describe() + " at start (see " + fs::path(p.log_file).filename().string() + ")";
     }
-    if (failure.empty() && !heard.faults_started) failure = "mbc faults did not start within 10 s";
+    if (failure.empty() && !*flag) failure = p.name + " did not start within 10 s";
+  };
+
+  failure = Start(plan.logger, rt, false, {}, &logger);
+  if (failure.empty()) {
+    pump(0.3);
+    if (logger.Poll()) failure = logger.Describe() + " at start (see logger.log)";
   }
-  if (failure.empty() && !controller.Start(controller_cmd, (out / "mbc-controller.log").string())) {
-    failure = "cannot start mbc-controller";
+  if (failure.empty() && !plan.faults.argv.empty()) {
+    failure = Start(plan.faults, rt, false, {}, &injector);
+    await_start(&heard.faults_started, &injector, plan.faults);
   }
-  const auto wait_end = Clock::now() + std::chrono::seconds(10);
-  while (failure.empty() && !heard.controller_started && Clock::now() < wait_end) {
-    lcm.handleTimeout(10);
-    if (controller.Poll()) failure = controller.Describe() + " at start (see mbc-controller.log)";
+  if (failure.empty()) {
+    failure = Start(plan.controller, rt, false, {}, &controller);
+    await_start(&heard.controller_started, &controller, plan.controller);
   }
-  if (failure.empty() && !heard.controller_started) failure = "mbc-controller did not start within 10 s";
   std::unique_ptr<SnapshotCamera> camera;
   std::vector<double> snapshot_times;
+  ProcessPlan sim_plan = plan.sim;
   std::vector<std::string> sim_env;
   if (failure.empty() && opt.snapshots > 0) {
     try {
-      camera = std::make_unique<SnapshotCamera>(out.string());
+      camera = std::make_unique<SnapshotCamera>(plan.out_dir);
       std::vector<double> starts;
-      for (const PushSpec& p : sc.pushes) starts.push_back(p.start_s);
-      snapshot_times = SnapshotTimes(sc.duration_s, starts, opt.snapshots);
-      sim_cmd.push_back("--visualize");
+      for (const PushSpec& p : plan.scenario.pushes) starts.push_back(p.start_s);
+      snapshot_times = SnapshotTimes(plan.scenario.duration_s, starts, opt.snapshots);
+      sim_plan.argv.push_back("--visualize");
       sim_env.push_back("DISPLAY=" + camera->display());
     } catch (const std::exception& e) {
       failure = e.what();
     }
   }
-  if (failure.empty() && !sim.Start(sim_cmd, (out / "mbc-sim.log").string(), sim_env)) {
-    failure = "cannot start mbc-sim";
-  }
+  if (failure.empty()) failure = Start(sim_plan, rt, false, sim_env, &sim);
   std::size_t next_snapshot = 0;
 
   const bool tty = isatty(STDERR_FILENO) != 0;
@@ -386,7 +225,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       break;
     }
     if (sim.Poll()) {
-      if (!sim.Succeeded()) failure = sim.Describe() + " (see mbc-sim.log)";
+      if (!sim.child.succeeded()) failure = sim.Describe() + " (see mbc-sim.log)";
       break;
     }
     if (controller.Poll()) {
@@ -397,13 +236,11 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       // The watchdog: start it again at once; it takes its reference from
       // the state it finds (the log of each start is appended).
       const std::string why = controller.Describe();
-      restarts.emplace_back(why, heard.sim_time);
+      s.restarts.emplace_back(why, heard.sim_time);
       if (opt.restart_delay_s > 0) pump(opt.restart_delay_s);
-      const int rt_priority = controller.rt_priority;
-      controller = Child{"mbc-controller"};
-      controller.rt_priority = rt_priority;
-      if (!controller.Start(controller_cmd, (out / "mbc-controller.log").string(), {}, true)) {
-        failure = "cannot restart mbc-controller";
+      const std::string error = Start(plan.controller, rt, true, {}, &controller);
+      if (!error.empty()) {
+        failure = "cannot restart mbc-controller: " + error;
         break;
       }
       if (!opt.quiet) {
@@ -428,75 +265,78 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
       last_progress = now;
       const double wall = std::chrono::duration<double>(now - t_start).count();
       std::fprintf(stderr, "%ssim %6.2f / %.2f s   real-time factor %5.2f%s", tty ? "\r" : "",
-                   heard.sim_time, sc.duration_s, wall > 0 ? heard.sim_time / wall : 0.0,
+                   heard.sim_time, plan.scenario.duration_s, wall > 0 ? heard.sim_time / wall : 0.0,
                    tty ? "   " : "\n");
     }
   }
   if (!opt.quiet && tty) std::fprintf(stderr, "\n");
-  const double wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  s.wall_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   if (failure.empty()) heard.collecting = false;
 
   // Stop in order: the simulator, then the controller, then the logger
   // (SIGINT makes lcm-logger flush and close the file).
-  sim.Stop(SIGTERM, 3.0);
+  sim.child.Stop(SIGTERM, 3.0);
   // A controller that lost its simulator says so (safe mode) before it stops.
   if (!failure.empty()) pump(0.2);
-  controller.Stop(SIGTERM, 3.0);
-  injector.Stop(SIGTERM, 3.0);
+  controller.child.Stop(SIGTERM, 3.0);
+  injector.child.Stop(SIGTERM, 3.0);
   pump(0.2);
-  logger.Stop(SIGINT, 5.0);
+  logger.child.Stop(SIGINT, 5.0);
   if (opt.rt_priority > 0) {
     sched_param sp{};
     sched_setscheduler(0, SCHED_OTHER, &sp);  // the summary is no real-time work
   }
   if (!failure.empty()) std::fprintf(stderr, "mbc run: stopped: %s\n", failure.c_str());
   for (const std::string& m : heard.sim_messages) std::fprintf(stderr, "mbc run: heard %s\n", m.c_str());
+  if (camera) {
+    s.took_snapshots = true;
+    s.snapshots = camera->Finish();
+  }
+  return s;
+}
 
+/// A process's --summary file as JSON; an empty object when it is absent or not JSON.
+nlohmann::json ReadSummary(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nlohmann::json::object();
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    std::fprintf(stderr, "mbc run: %s is not valid JSON\n", path.c_str());
+    return nlohmann::json::object();
+  }
+}
+
+/// DIR/summary.json and the lines on stdout; the exit status of the run.
+int Report(const RunPlan& plan, const Supervision& s) {
   RunFacts facts;
+  const Scenario& sc = plan.scenario;
   facts.scenario = sc.name;
-  facts.run_id = run_id;
+  facts.run_id = plan.run_id;
   facts.duration_s = sc.duration_s;
   facts.control_period_s = sc.control_period_s;
-  facts.wall_time_s = wall_time;
-  facts.process_failure = failure;
-  facts.controller_restarts = restarts;
+  facts.wall_time_s = s.wall_time_s;
+  facts.process_failure = s.failure;
+  facts.controller_restarts = s.restarts;
   for (const PushSpec& p : sc.pushes) facts.pushes.emplace_back(p.start_s, p.start_s + p.duration_s);
-  std::ifstream sim_summary(sim_summary_path);
-  if (sim_summary) {
-    try {
-      facts.sim_summary = nlohmann::json::parse(sim_summary);
-    } catch (const nlohmann::json::exception&) {
-      std::fprintf(stderr, "mbc run: %s is not valid JSON\n", sim_summary_path.c_str());
-    }
-  }
-  std::ifstream controller_summary(controller_summary_path);
-  if (controller_summary) {
-    try {
-      facts.controller_summary = nlohmann::json::parse(controller_summary);
-    } catch (const nlohmann::json::exception&) {
-      std::fprintf(stderr, "mbc run: %s is not valid JSON\n", controller_summary_path.c_str());
-    }
-  }
-  if (!faults_cmd.empty()) {
-    std::ifstream faults_summary(faults_summary_path);
-    try {
-      if (faults_summary) facts.faults_summary = nlohmann::json::parse(faults_summary);
-    } catch (const nlohmann::json::exception&) {
-      std::fprintf(stderr, "mbc run: %s is not valid JSON\n", faults_summary_path.c_str());
-    }
-  }
+  facts.sim_summary = ReadSummary(plan.sim_summary_path);
+  facts.controller_summary = ReadSummary(plan.controller_summary_path);
+  if (!plan.faults.argv.empty()) facts.faults_summary = ReadSummary(plan.faults_summary_path);
   nlohmann::json summary;
   try {
-    summary = SummarizeLog(model, log_path, facts);
+    const RobotModel model = RobotModel::Load(plan.urdf_path);
+    summary = SummarizeLog(model, plan.log_path, facts);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbc run: %s\n", e.what());
     return kRunFell;
   }
-  std::ofstream((out / "summary.json").string()) << summary.dump(2) << "\n";
-  std::printf("%s: %s%s\n", sc.name.c_str(), summary["survived"].get<bool>() ? "survived" : "FELL",
+  const std::string summary_path = (fs::path(plan.out_dir) / "summary.json").string();
+  std::ofstream(summary_path) << summary.dump(2) << "\n";
+  const bool survived = summary["survived"].get<bool>();
+  std::printf("%s: %s%s\n", sc.name.c_str(), survived ? "survived" : "FELL",
               summary["fall_reason"].is_null() ? "" : (" (" + summary["fall_reason"].get<std::string>() + ")").c_str());
   std::printf("  sim %.2f s in %.2f s wall (real-time factor %.1f), %lld ticks\n",
-              summary["sim_time_s"].get<double>(), wall_time,
+              summary["sim_time_s"].get<double>(), s.wall_time_s,
               summary["real_time_factor"].get<double>(), static_cast<long long>(summary["ticks"].get<std::int64_t>()));
   std::printf("  CoM error max %.4f m, final %.4f m; min CoP margin %.4f m; max foot slip %.4f m\n",
               summary["max_com_error_m"].get<double>(), summary["final_com_error_m"].get<double>(),
@@ -506,12 +346,152 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
               summary["tick_us"]["max"].get<double>(),
               static_cast<long long>(summary["deadline_misses"].get<std::int64_t>()),
               static_cast<long long>(summary["commands_late"].get<std::int64_t>()));
-  std::printf("  summary: %s\n", (out / "summary.json").c_str());
-  if (camera) {
-    const std::string strip = camera->Finish();
-    std::printf("  snapshots: %s\n", strip.empty() ? "none taken" : strip.c_str());
+  std::printf("  summary: %s\n", summary_path.c_str());
+  if (s.took_snapshots) {
+    std::printf("  snapshots: %s\n", s.snapshots.empty() ? "none taken" : s.snapshots.c_str());
   }
-  return summary["survived"].get<bool>() ? kRunSurvived : kRunFell;
+  return survived ? kRunSurvived : kRunFell;
+}
+
+void PrintCommands(const RunPlan& plan, bool host_bus) {
+  const std::string prefix = host_bus ? "" : "ip netns exec " + plan.bus_name + " ";
+  std::printf("# a private bus: ip netns add %s && ip -n %s link set lo up && "
+              "ip -n %s route add 224.0.0.0/4 dev lo\n",
+              plan.bus_name.c_str(), plan.bus_name.c_str(), plan.bus_name.c_str());
+  for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
+    if (!p->argv.empty()) std::printf("%s%s\n", prefix.c_str(), process::CommandLine(p->argv).c_str());
+  }
+}
+
+}  // namespace
+
+RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string& self) {
+  RunPlan plan;
+  plan.scenario_path = opt.scenario_path;
+  try {
+    plan.scenario = LoadScenario(opt.scenario_path);
+    plan.controller_config = ControllerConfigOf(plan.scenario, opt.scenario_path);
+    LoadBalanceParams(plan.controller_config.params_path);  // checked here, read by the controller
+  } catch (const ScenarioError& e) {
+    throw PlanError(e.what());
+  } catch (const ParamsError& e) {
+    throw PlanError(e.what());
+  }
+  const Scenario& sc = plan.scenario;
+  plan.urdf_path = RobotModel::DefaultUrdfPath();
+  plan.realtime = opt.realtime || sc.clock == ClockMode::kRealtime;
+  const std::string faults_spec = PlanFaults(opt.faults, plan.realtime);
+
+  plan.run_id = run_id;
+  char id_hex[32];
+  std::snprintf(id_hex, sizeof(id_hex), "%llx", static_cast<unsigned long long>(run_id));
+  plan.run_id_hex = id_hex;
+  plan.bus_name = std::string("mbc-") + id_hex;
+  plan.out_dir = (opt.out_dir.empty() ? fs::path("runs") / sc.name : fs::path(opt.out_dir)).string();
+  const fs::path out(plan.out_dir);
+  plan.url = opt.lcm_url.empty() ? bus::kDefaultLcmUrl : opt.lcm_url;
+  plan.log_path = (out / "log.lcm").string();
+  plan.sim_summary_path = (out / "sim_summary.json").string();
+  plan.controller_summary_path = (out / "controller_summary.json").string();
+  plan.faults_summary_path = (out / "faults_summary.json").string();
+  const bool host = opt.bus == "host";
+
+  plan.logger.log_file = (out / "logger.log").string();
+  if (opt.use_lcm_logger) {
+    plan.logger.name = "lcm-logger";
+    plan.logger.argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + plan.url, plan.log_path};
+  } else {
+    plan.logger.name = "mbc record";
+    plan.logger.argv = {self, "record", "--builtin", "--quiet", "--lcm-url", plan.url, plan.log_path};
+    if (host) plan.logger.argv.insert(plan.logger.argv.begin() + 2, {"--bus", "host"});
+  }
+  plan.faults.name = "mbc faults";
+  plan.faults.log_file = (out / "faults.log").string();
+  if (!faults_spec.empty()) {
+    plan.faults.argv = {self,        "faults", faults_spec, "--quiet",
+                        "--lcm-url", plan.url, "--summary", plan.faults_summary_path};
+    if (host) plan.faults.argv.insert(plan.faults.argv.begin() + 2, {"--bus", "host"});
+  }
+  const std::string id = std::to_string(run_id);
+  plan.controller.name = "mbc-controller";
+  plan.controller.log_file = (out / "mbc-controller.log").string();
+  plan.controller.argv = {opt.controller_exe, "--clock", plan.realtime ? "wall" : "sim",
+                          "--lcm-url", plan.url};
+  const std::vector<std::string> config = ControllerArgs(plan.controller_config);
+  plan.controller.argv.insert(plan.controller.argv.end(), config.begin(), config.end());
+  plan.controller.argv.insert(plan.controller.argv.end(),
+                              {"--run-id", id, "--timeout", "10", "--summary", plan.controller_summary_path});
+  plan.sim.name = "mbc-sim";
+  plan.sim.log_file = (out / "mbc-sim.log").string();
+  plan.sim.argv = {opt.sim_exe, opt.scenario_path, "--clock", plan.realtime ? "realtime" : "lockstep",
+                   "--lcm-url", plan.url, "--run-id", id, "--summary", plan.sim_summary_path};
+  if (!plan.faults.argv.empty()) {
+    plan.controller.argv.insert(plan.controller.argv.end(), {"--state-channel", bus::kFaultedStateChannel});
+    plan.sim.argv.insert(plan.sim.argv.end(), {"--command-channel", bus::kFaultedCommandChannel});
+  }
+  plan.controller.argv.insert(plan.controller.argv.end(), opt.controller_args.begin(),
+                              opt.controller_args.end());
+  plan.sim.argv.insert(plan.sim.argv.end(), opt.sim_args.begin(), opt.sim_args.end());
+  return plan;
+}
+
+int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
+  std::random_device rd;
+  const std::int64_t run_id =
+      static_cast<std::int64_t>((static_cast<std::uint64_t>(rd()) << 31) ^ rd()) & 0x7fffffffffffLL;
+  std::error_code self_ec;
+  std::string self = fs::read_symlink("/proc/self/exe", self_ec).string();
+  if (self.empty()) self = "mbc";
+  RunPlan plan;
+  try {
+    plan = PlanRun(opt, run_id, self);
+  } catch (const PlanError& e) {
+    std::fprintf(stderr, "mbc run: %s\n", e.what());
+    return kRunConfigError;
+  }
+  const bool host = opt.bus == "host";
+  if (opt.print_commands_only) {
+    PrintCommands(plan, host);
+    return 0;
+  }
+  std::error_code ec;
+  fs::create_directories(plan.out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "mbc run: cannot create %s: %s\n", plan.out_dir.c_str(), ec.message().c_str());
+    return kRunConfigError;
+  }
+  std::unique_ptr<PrivateBus> bus;
+  if (host) {
+    setenv("MBC_ALLOW_HOST_NETWORK", "1", 1);
+  } else {
+    try {
+      const std::vector<std::string> stale = RemoveStaleBuses();
+      if (!stale.empty()) {
+        std::string names;
+        for (const std::string& n : stale) names += " " + n;
+        std::fprintf(stderr, "mbc run: removed %zu stale private bus%s of killed runs:%s\n",
+                     stale.size(), stale.size() == 1 ? "" : "es", names.c_str());
+      }
+      bus = std::make_unique<PrivateBus>(plan.bus_name);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mbc run: %s\n", e.what());
+      return kRunConfigError;
+    }
+  }
+  std::fprintf(stderr, "mbc run: scenario %s, %s clock, run id %s, output in %s\n",
+               plan.scenario.name.c_str(), plan.realtime ? "realtime" : "lockstep",
+               plan.run_id_hex.c_str(), plan.out_dir.c_str());
+  if (bus) std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(), bus->AttachHint().c_str());
+  std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n", plan.out_dir.c_str());
+  for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
+    if (!p->argv.empty()) std::fprintf(stderr, "  %s\n", process::CommandLine(p->argv).c_str());
+  }
+  lcm::LCM lcm(plan.url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "mbc run: cannot open LCM at %s\n", plan.url.c_str());
+    return kRunConfigError;
+  }
+  return Report(plan, Supervise(plan, opt, &lcm, interrupt));
 }
 
 }  // namespace mbc::run

@@ -1,8 +1,13 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "mbc/run/controller_config.h"
+#include "mbc/simulator/scenario.h"
 
 namespace mbc::run {
 
@@ -49,8 +54,45 @@ constexpr int kRunSurvived = 0;
 constexpr int kRunFell = 1;
 constexpr int kRunConfigError = 2;
 
+/// One process of a run: what it is called in messages, its command line,
+/// the file its stdout and stderr go to.
+struct ProcessPlan {
+  std::string name;
+  std::vector<std::string> argv;  ///< empty: the process is not part of the run
+  std::string log_file;
+};
+
+/// A run resolved before anything starts: the scenario, the robot, the
+/// controller's configuration and every process's command line.
+struct RunPlan {
+  Scenario scenario;
+  std::string scenario_path;
+  std::string urdf_path;             ///< the robot the summary is graded on
+  ControllerConfig controller_config;  ///< what mbc-controller is told (ControllerArgs)
+  bool realtime = false;             ///< the realtime clock (scenario or --realtime)
+  std::int64_t run_id = 0;
+  std::string run_id_hex;            ///< run_id in hexadecimal, as printed
+  std::string bus_name;              ///< the named namespace of a private bus, mbc-<run id>
+  std::string url;                   ///< the LCM URL of every process
+  std::string out_dir;
+  std::string log_path, sim_summary_path, controller_summary_path, faults_summary_path;
+  ProcessPlan logger, faults, controller, sim;  ///< started in this order; faults may be empty
+};
+
+/// A scenario, its parameters or a --faults specification that cannot be
+/// used; what() is the message (file, key and value where they apply).
+class PlanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Resolves `options` into a plan for run `run_id` (nothing is created or
+/// started). `self` is the mbc executable (the built-in logger and the fault
+/// injector are its subcommands). Throws PlanError.
+RunPlan PlanRun(const LaunchOptions& options, std::int64_t run_id, const std::string& self);
+
 /// Runs one scenario end to end: a private bus, mbc-sim, mbc-controller and
-/// lcm-logger, progress on stderr, everything stopped at the end (or when
+/// the logger, progress on stderr, everything stopped at the end (or when
 /// *interrupt becomes true, or when a process dies), then DIR/summary.json
 /// from DIR/log.lcm. Returns one of the statuses above.
 int RunScenario(const LaunchOptions& options, const std::atomic<bool>* interrupt);

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "mbc/simulator/scenario.h"
+
+namespace mbc::run {
+
+/// What mbc-controller is told about a scenario (`mbc run` starts it so, and
+/// `mbc replay --through-controller --scenario` rebuilds the same controller).
+struct ControllerConfig {
+  std::string params_path;        ///< the parameters file, resolved (ScenarioParamsPath)
+  std::string strategy;           ///< the scenario's controller.strategy (a name or a number)
+  ControllerMode mode = ControllerMode::kBalance;
+  std::array<double, 2> friction{0.8, 0.8};  ///< friction under the left and right foot [-]
+};
+
+/// A scenario's `controller.params` resolved: an absolute path as it is, else
+/// the file in the source tree when there is one, else beside the scenario.
+std::string ScenarioParamsPath(const std::string& params, const std::string& scenario_path);
+
+/// The controller's configuration for scenario `sc`, read from `scenario_path`.
+ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scenario_path);
+
+/// mbc-controller's arguments for `c`: --params, --strategy, --friction L,R
+/// (each by ExactDouble, so that the controller reads back the very doubles
+/// of the scenario), and --mode unless it is balance.
+std::vector<std::string> ControllerArgs(const ControllerConfig& c);
+
+/// x as text that reads back as x by strtod and by strtold then rounded to
+/// double (as CLI11 reads options): the shortest such text, else "%.17g".
+std::string ExactDouble(double x);
+
+}  // namespace mbc::run
