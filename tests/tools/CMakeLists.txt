@@ -59,4 +59,5 @@ mbc_test(fault_injector_test SOURCES fault_injector_test.cpp LIBS mbc_bus nlohma
 target_compile_definitions(fault_injector_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(fault_injector_test mbc)
 mbc_test(spawn_test SOURCES spawn_test.cpp LIBS mbc_process)
+mbc_test(summary_test SOURCES summary_test.cpp LIBS mbc_run)
 mbc_test(launcher_test SOURCES launcher_test.cpp LIBS mbc_run CLI11::CLI11 mbc_paths)

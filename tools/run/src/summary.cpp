@@ -40,8 +40,14 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   std::map<std::string, std::int64_t> per_channel;
   std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0, other_runs = 0;
   std::int64_t last_state_seq = -1;
-  std::vector<std::int64_t> command_us;  // log time of each command of the run
-  std::int64_t last_state_us = -1;
+  // The controller's longest silence while the simulator ran: the largest
+  // gap between consecutive commands up to the last state's log time (after
+  // it the controller only waits to be stopped). The log's time stamps do not
+  // decrease (the logger writes in arrival order), so a gap is known to count
+  // once a state at or after its end is logged.
+  std::int64_t last_state_us = -1, last_command_us = -1;
+  std::int64_t max_command_gap_us = 0;  // gaps that end at or before the last state so far
+  std::int64_t pending_gap_us = 0;      // gaps that end after it
   bool have_q = false;
   ConfigVector q = ConfigVector::Zero();
   std::int64_t q_seq = -1;
@@ -52,9 +58,28 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   double max_slip = 0;
   std::vector<double> tick_us;
   std::int64_t deadline_misses = 0, solver_fallbacks = 0, states_rejected = 0;
+  // The CoM error: the simulator's CoM (MBC_SIM_TRUTH) against the point the
+  // controller wanted it at (its status's com_desired), for the same state.
   std::vector<std::pair<double, double>> com_error;  // (t, horizontal error)
   bool have_initial_com = false;
   std::array<double, 3> initial_com{0, 0, 0};
+  struct {
+    std::int64_t seq = -1;
+    double t = 0, x = 0, y = 0;
+  } desired;  // the last status's desired CoM, waiting for the truth of its state
+  struct {
+    std::int64_t seq = -1;
+    std::array<double, 3> p_WCom{0, 0, 0};
+  } truth_com;  // the last truth's CoM
+  auto grade = [&]() {
+    if (!have_initial_com) {
+      initial_com = truth_com.p_WCom;
+      have_initial_com = true;
+    }
+    com_error.emplace_back(desired.t, std::hypot(truth_com.p_WCom[0] - desired.x,
+                                                 truth_com.p_WCom[1] - desired.y));
+    desired.seq = -1;  // each state once
+  };
 
   for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
     ++per_channel[ev->channel];
@@ -70,6 +95,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       }
       ++states;
       last_state_us = ev->timestamp;
+      max_command_gap_us = std::max(max_command_gap_us, pending_gap_us);
+      pending_gap_us = 0;
       if (last_state_seq >= 0 && s.seq != last_state_seq + 1) state_gaps += std::abs(s.seq - last_state_seq - 1);
       last_state_seq = s.seq;
       for (int i = 0; i < kNq; ++i) q(i) = s.q[i];
@@ -86,7 +113,12 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       ++commands;
-      command_us.push_back(ev->timestamp);
+      if (last_command_us >= 0) {
+        const std::int64_t gap = ev->timestamp - last_command_us;
+        std::int64_t* into = ev->timestamp <= last_state_us ? &max_command_gap_us : &pending_gap_us;
+        *into = std::max(*into, gap);
+      }
+      last_command_us = ev->timestamp;
     } else if (ev->channel == bus::kControllerStatusChannel) {
       lcmt_controller_status st;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &st)) {
@@ -103,12 +135,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       states_rejected = std::max<std::int64_t>(states_rejected, st.states_rejected);
       // No desired CoM without support (the first state, before contact).
       if (st.support == lcmt_controller_status::SUPPORT_NONE) continue;
-      if (!have_initial_com) {
-        initial_com = {st.com[0], st.com[1], st.com[2]};
-        have_initial_com = true;
-      }
-      const double ex = st.com[0] - st.com_desired[0], ey = st.com[1] - st.com_desired[1];
-      com_error.emplace_back(static_cast<double>(st.utime) * 1e-6, std::hypot(ex, ey));
+      desired = {st.seq, static_cast<double>(st.utime) * 1e-6, st.com_desired[0], st.com_desired[1]};
+      if (truth_com.seq == st.seq) grade();
     } else if (ev->channel == bus::kSimTruthChannel) {
       lcmt_sim_truth t;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &t)) {
@@ -120,6 +148,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       sim_time = std::max(sim_time, static_cast<double>(t.utime) * 1e-6);
+      truth_com = {t.seq, {t.com[0], t.com[1], t.com[2]}};
+      if (desired.seq == t.seq) grade();
       if (std::isnan(first_trunk)) first_trunk = t.trunk_height;
       if (first_trunk > 0) min_trunk_ratio = std::min(min_trunk_ratio, t.trunk_height / first_trunk);
       if (t.other_contact && other_contact_time < 0) other_contact_time = static_cast<double>(t.utime) * 1e-6;
@@ -157,14 +187,6 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
     char buf[96];
     std::snprintf(buf, sizeof(buf), "the run ended at t = %.3f s of %.3f s", sim_time, facts.duration_s);
     fall_reason = buf;
-  }
-
-  // The longest silence of the controller while the simulator ran (the log's
-  // time stamps are the logger's wall clock; after the last state the
-  // controller only waits to be stopped).
-  std::int64_t max_command_gap_us = 0;
-  for (std::size_t i = 1; i < command_us.size() && command_us[i] <= last_state_us; ++i) {
-    max_command_gap_us = std::max(max_command_gap_us, command_us[i] - command_us[i - 1]);
   }
 
   double max_err = 0, final_err = 0;

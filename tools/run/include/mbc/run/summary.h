@@ -30,8 +30,10 @@ struct RunFacts {
 /// survival (no link but the soles touched anything, trunk above 70 % of its
 /// initial height, ran to the end), CoM error, CoP margin, foot slip, tick
 /// times, deadline misses, late commands, and per push the time the CoM error
-/// took to return below 1 cm for good. Throws std::runtime_error when the log
-/// cannot be read.
+/// took to return below 1 cm for good. The CoM error is graded on the
+/// simulator's truth: the horizontal distance of MBC_SIM_TRUTH's CoM from the
+/// controller's desired CoM (its status's com_desired) for the same state.
+/// Throws std::runtime_error when the log cannot be read.
 nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path,
                             const RunFacts& facts);
 

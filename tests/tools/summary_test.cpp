@@ -1,0 +1,173 @@
+// SummarizeLog on logs written here: the CoM error is the simulator's CoM
+// against the controller's desired point (not the controller's own CoM), and
+// the longest command gap is the same as the largest difference of the kept
+// command times that the summary computed before (the reference below).
+#include "mbc/run/summary.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "log_test_util.h"
+#include "mbc/bus/channels.h"
+#include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sim_truth.hpp"
+
+namespace mbc::run {
+namespace {
+
+constexpr std::int64_t kRunId = 77;
+
+class Summary : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("mbc_summary_" + std::to_string(getpid()) + ".lcm"))
+                .string();
+    facts_.scenario = "synthetic";
+    facts_.run_id = kRunId;
+    facts_.duration_s = 1.0;
+  }
+  void TearDown() override { std::filesystem::remove(path_); }
+
+  static lcmt_robot_state State(std::int64_t k) {
+    lcmt_robot_state s{};
+    s.utime = k * 1000;
+    s.run_id = kRunId;
+    s.seq = k;
+    s.q[3] = 1;  // identity base orientation
+    return s;
+  }
+  static lcmt_joint_command Command(std::int64_t k) {
+    lcmt_joint_command c{};
+    c.utime = k * 1000;
+    c.run_id = kRunId;
+    c.seq = k;
+    return c;
+  }
+  nlohmann::json Summarize() {
+    const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+    return SummarizeLog(model, path_, facts_);
+  }
+
+  std::string path_;
+  RunFacts facts_;
+};
+
+TEST_F(Summary, ComErrorIsTheTruthsComAgainstTheDesiredPoint) {
+  {
+    mbc::testing::LogWriter w(path_);
+    for (std::int64_t k = 0; k < 10; ++k) {
+      lcmt_sim_truth t{};
+      t.utime = k * 1000;
+      t.run_id = kRunId;
+      t.seq = k;
+      t.trunk_height = 1.0;
+      // The truth's CoM: 3 cm forward and k cm sideways of the desired point (0.1, 0.2).
+      t.com[0] = 0.1 + 0.03;
+      t.com[1] = 0.2 + 0.01 * static_cast<double>(k);
+      t.com[2] = 0.9;
+      lcmt_controller_status st{};
+      st.utime = k * 1000;
+      st.run_id = kRunId;
+      st.seq = k;
+      st.support = k == 0 ? lcmt_controller_status::SUPPORT_NONE : lcmt_controller_status::SUPPORT_DOUBLE;
+      st.com_desired[0] = 0.1;
+      st.com_desired[1] = 0.2;
+      // The controller believes it is exactly there, and 1 m off in z:
+      // neither counts.
+      st.com[0] = 0.1;
+      st.com[1] = 0.2;
+      st.com[2] = 1.9;
+      // Truth and status reach the log in either order; the state of step 9
+      // has a status but no truth.
+      const std::int64_t us = k * 1000 + 100;
+      if (k % 2 == 0) {
+        w.Write(bus::kSimTruthChannel, us, t);
+        w.Write(bus::kControllerStatusChannel, us + 1, st);
+      } else if (k < 9) {
+        w.Write(bus::kControllerStatusChannel, us, st);
+        w.Write(bus::kSimTruthChannel, us + 1, t);
+      } else {
+        w.Write(bus::kControllerStatusChannel, us, st);
+      }
+    }
+  }
+  const nlohmann::json s = Summarize();
+  // Graded steps 1..8 (step 0 has no support, step 9 no truth): the error is
+  // hypot(0.03, 0.01 k), largest and last at k = 8.
+  EXPECT_NEAR(s["max_com_error_m"].get<double>(), std::hypot(0.03, 0.08), 1e-12);
+  EXPECT_NEAR(s["final_com_error_m"].get<double>(), std::hypot(0.03, 0.08), 1e-12);
+  const std::vector<double> initial = s["initial_com_m"].get<std::vector<double>>();
+  ASSERT_EQ(initial.size(), 3u);
+  EXPECT_NEAR(initial[0], 0.13, 1e-12);
+  EXPECT_NEAR(initial[1], 0.21, 1e-12);
+  EXPECT_NEAR(initial[2], 0.9, 1e-12);
+}
+
+TEST_F(Summary, CommandGapIsUnchangedOnALogWithGaps) {
+  std::vector<std::int64_t> command_us;  // what the summary used to keep
+  std::int64_t last_state_us = -1;
+  {
+    mbc::testing::LogWriter w(path_);
+    auto command = [&](std::int64_t k, std::int64_t us) {
+      w.Write(bus::kCommandChannel, us, Command(k));
+      command_us.push_back(us);
+    };
+    for (std::int64_t k = 0; k < 1000; ++k) {
+      const std::int64_t us = 1'000'000 + k * 1000;
+      w.Write(bus::kStateChannel, us, State(k));
+      last_state_us = us;
+      // The controller is silent for states 400..449 (a 51 ms gap), and
+      // answers states 700..702 late, all at once, after state 703 arrived.
+      if (k >= 400 && k < 450) continue;
+      if (k >= 700 && k < 703) continue;
+      if (k == 703) {
+        for (std::int64_t j = 700; j <= 703; ++j) command(j, us + 300);
+        continue;
+      }
+      // The last state's answer is logged with the state's own time stamp.
+      command(k, k == 999 ? us : us + 300);
+    }
+    // After a 200 ms silence that is only the controller waiting to be
+    // stopped, more commands.
+    command(1000, last_state_us + 200'000);
+    command(1001, last_state_us + 201'000);
+    // A message of another run and an undecodable one change nothing.
+    lcmt_joint_command other = Command(5);
+    other.run_id = kRunId + 1;
+    w.Write(bus::kCommandChannel, last_state_us + 900'000, other);
+    const std::uint8_t junk[3] = {1, 2, 3};
+    w.Raw(bus::kCommandChannel, last_state_us + 950'000, junk, sizeof(junk));
+  }
+  // The reference: the former computation over every command time.
+  std::int64_t expected_us = 0;
+  for (std::size_t i = 1; i < command_us.size() && command_us[i] <= last_state_us; ++i) {
+    expected_us = std::max(expected_us, command_us[i] - command_us[i - 1]);
+  }
+  ASSERT_EQ(expected_us, 51'000);  // the silence, not the 200 ms after the end
+  const nlohmann::json s = Summarize();
+  EXPECT_DOUBLE_EQ(s["max_command_gap_s"].get<double>(), static_cast<double>(expected_us) * 1e-6);
+  EXPECT_EQ(s["log"]["commands"].get<std::int64_t>(), static_cast<std::int64_t>(command_us.size()));
+  EXPECT_EQ(s["log"]["other_runs"].get<std::int64_t>(), 1);
+  EXPECT_EQ(s["log"]["undecodable"].get<std::int64_t>(), 1);
+}
+
+TEST_F(Summary, NoStateMeansNoCommandGap) {
+  {
+    mbc::testing::LogWriter w(path_);
+    for (std::int64_t k = 0; k < 5; ++k) w.Write(bus::kCommandChannel, k * 100'000, Command(k));
+  }
+  EXPECT_DOUBLE_EQ(Summarize()["max_command_gap_s"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace mbc::run
