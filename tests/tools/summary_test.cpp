@@ -80,6 +80,8 @@ TEST_F(Summary, ComErrorIsTheTruthsComAgainstTheDesiredPoint) {
       st.run_id = kRunId;
       st.seq = k;
       st.support = k == 0 ? lcmt_controller_status::SUPPORT_NONE : lcmt_controller_status::SUPPORT_DOUBLE;
+      // Step 9 answered with zero torque: no intent, whatever com_desired says.
+      st.mode = k == 9 ? lcmt_joint_command::MODE_ZERO : lcmt_joint_command::MODE_BALANCE;
       st.com_desired[0] = 0.1;
       st.com_desired[1] = 0.2;
       // The controller believes it is exactly there, and 1 m off in z:
@@ -87,13 +89,13 @@ TEST_F(Summary, ComErrorIsTheTruthsComAgainstTheDesiredPoint) {
       st.com[0] = 0.1;
       st.com[1] = 0.2;
       st.com[2] = 1.9;
-      // Truth and status reach the log in either order; the state of step 9
+      // Truth and status reach the log in either order; the state of step 8
       // has a status but no truth.
       const std::int64_t us = k * 1000 + 100;
-      if (k % 2 == 0) {
+      if (k % 2 == 0 && k != 8) {
         w.Write(bus::kSimTruthChannel, us, t);
         w.Write(bus::kControllerStatusChannel, us + 1, st);
-      } else if (k < 9) {
+      } else if (k != 8) {
         w.Write(bus::kControllerStatusChannel, us, st);
         w.Write(bus::kSimTruthChannel, us + 1, t);
       } else {
@@ -102,10 +104,10 @@ TEST_F(Summary, ComErrorIsTheTruthsComAgainstTheDesiredPoint) {
     }
   }
   const nlohmann::json s = Summarize();
-  // Graded steps 1..8 (step 0 has no support, step 9 no truth): the error is
-  // hypot(0.03, 0.01 k), largest and last at k = 8.
-  EXPECT_NEAR(s["max_com_error_m"].get<double>(), std::hypot(0.03, 0.08), 1e-12);
-  EXPECT_NEAR(s["final_com_error_m"].get<double>(), std::hypot(0.03, 0.08), 1e-12);
+  // Graded steps 1..7 (step 0 has no support, step 8 no truth, step 9 zero
+  // torque): the error is hypot(0.03, 0.01 k), largest and last at k = 7.
+  EXPECT_NEAR(s["max_com_error_m"].get<double>(), std::hypot(0.03, 0.07), 1e-12);
+  EXPECT_NEAR(s["final_com_error_m"].get<double>(), std::hypot(0.03, 0.07), 1e-12);
   const std::vector<double> initial = s["initial_com_m"].get<std::vector<double>>();
   ASSERT_EQ(initial.size(), 3u);
   EXPECT_NEAR(initial[0], 0.13, 1e-12);

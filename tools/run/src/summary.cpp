@@ -133,8 +133,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       deadline_misses = std::max<std::int64_t>(deadline_misses, st.deadline_misses);
       solver_fallbacks = std::max<std::int64_t>(solver_fallbacks, st.solver_fallbacks);
       states_rejected = std::max<std::int64_t>(states_rejected, st.states_rejected);
-      // No desired CoM without support (the first state, before contact).
+      // No desired CoM without support (the first state, before contact), nor
+      // in zero-torque mode (the controller computes nothing, wants nothing).
       if (st.support == lcmt_controller_status::SUPPORT_NONE) continue;
+      if (st.mode == lcmt_joint_command::MODE_ZERO) continue;
       desired = {st.seq, static_cast<double>(st.utime) * 1e-6, st.com_desired[0], st.com_desired[1]};
       if (truth_com.seq == st.seq) grade();
     } else if (ev->channel == bus::kSimTruthChannel) {
