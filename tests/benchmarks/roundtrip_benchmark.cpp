@@ -19,8 +19,6 @@
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -46,10 +44,9 @@
 #include "mbc/bus/netns.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/process/spawn.h"
 #include "mbc/simulator/scenario.h"
 #include "mbc/simulator/simulator.h"
-
-extern char** environ;
 
 namespace {
 
@@ -113,18 +110,19 @@ class CommandClock {
   std::vector<std::atomic<std::int64_t>> received_ns_;
 };
 
-pid_t SpawnController(const std::string& url, std::int64_t run_id, const std::string& summary) {
+/// mbc-controller on `url`; a Child that has not started when it cannot be.
+mbc::process::Child SpawnController(const std::string& url, std::int64_t run_id,
+                                    const std::string& summary) {
   const std::string exe = std::string(MBC_BINARY_DIR) + "/controller/mbc-controller";
   const std::string rid = std::to_string(run_id);
   std::vector<std::string> args = {exe, "--clock",   "sim", "--lcm-url", url,         "--run-id",
                                    rid, "--timeout", "5",   "--quiet",   "--summary", summary};
   if (g_realtime) args.push_back("--realtime");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  return pid;
+  try {
+    return mbc::process::Spawn(args);
+  } catch (const mbc::process::SpawnError&) {
+    return {};
+  }
 }
 
 void StateCommandRoundTrip(benchmark::State& bm) {
@@ -168,8 +166,8 @@ void StateCommandRoundTrip(benchmark::State& bm) {
   });
 
   const std::string summary = "/tmp/mbc_roundtrip_controller_" + std::to_string(getpid()) + ".json";
-  const pid_t controller = SpawnController(url, clock.run_id, summary);
-  if (controller < 0) {
+  mbc::process::Child controller = SpawnController(url, clock.run_id, summary);
+  if (!controller.started()) {
     stop = true;
     io.join();
     bm.SkipWithError("cannot start mbc-controller");
@@ -194,8 +192,8 @@ void StateCommandRoundTrip(benchmark::State& bm) {
     SleepUntilNs(MonotonicNs() + 10000000);
   }
   if (seq > 0 && clock.received_ns(seq - 1) == 0) {
-    kill(controller, SIGINT);
-    waitpid(controller, nullptr, 0);
+    controller.Signal(SIGINT);
+    controller.Wait();
     stop = true;
     io.join();
     bm.SkipWithError("mbc-controller did not answer within 10 s");
@@ -220,9 +218,8 @@ void StateCommandRoundTrip(benchmark::State& bm) {
     SleepUntilNs(MonotonicNs() + 200000000);  // answers still on their way
     bm.SetIterationTime(static_cast<double>(MonotonicNs() - t0) * 1e-9);
   }
-  kill(controller, SIGINT);
-  int wstatus = 0;
-  waitpid(controller, &wstatus, 0);
+  controller.Signal(SIGINT);
+  controller.Wait();
   stop = true;
   io.join();
 

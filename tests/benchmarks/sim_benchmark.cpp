@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "mbc/process/spawn.h"
 #include "mbc/simulator/simulator.h"
 
 namespace {
@@ -77,7 +78,9 @@ std::string Read(const std::string& path) {
 // mbc-sim and the PD responder over udpm LCM inside a private network
 // namespace; the time is mbc-sim's own wall time for a 3 s run.
 void LockstepOverLcm(benchmark::State& bm) {
-  if (std::system("unshare -rn true 2>/dev/null") != 0) {
+  mbc::process::SpawnOptions quiet;
+  quiet.stderr_to = mbc::process::Redirect::Null();
+  if (mbc::process::Run({"unshare", "-rn", "true"}, quiet) != 0) {
     bm.SkipWithError("unshare -rn unavailable");
     return;
   }
@@ -92,7 +95,7 @@ void LockstepOverLcm(benchmark::State& bm) {
         "/scenarios/forward-push.yaml --duration 3 "
         "--summary " +
         summary + " 2> /dev/null; wait'";
-    if (std::system(cmd.c_str()) != 0) {
+    if (mbc::process::Run({"sh", "-c", cmd}) != 0) {
       bm.SkipWithError("mbc-sim run failed");
       return;
     }

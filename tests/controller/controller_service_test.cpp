@@ -4,7 +4,6 @@
 // damping safe mode when states stop and leaves it when they return, and
 // exits cleanly on SIGTERM.
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,45 +24,27 @@
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_text_status.hpp"
+#include "mbc/process/spawn.h"
 
 namespace mbc {
 namespace {
 
+/// mbc-controller with `args`; killed (SIGKILL) if the test ends first.
 class ControllerProcess {
  public:
-  explicit ControllerProcess(const std::vector<std::string>& args) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      std::string exe = MBC_CONTROLLER;
-      argv.push_back(exe.data());
-      std::vector<std::string> copy = args;
-      for (std::string& a : copy) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(exe.c_str(), argv.data());
-      _exit(127);
-    }
-  }
-  ~ControllerProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
+  explicit ControllerProcess(std::vector<std::string> args) {
+    args.insert(args.begin(), MBC_CONTROLLER);
+    child_ = process::Spawn(args);
   }
   /// Sends SIGTERM and returns the exit status (-1 when killed by a signal).
   int Terminate() {
-    kill(pid_, SIGTERM);
+    child_.Signal(SIGTERM);
     return Wait();
   }
-  int Wait() {
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  }
+  int Wait() { return child_.Wait(); }
 
  private:
-  pid_t pid_ = -1;
+  process::Child child_;
 };
 
 /// The test's side of the bus: publishes states, collects what comes back.

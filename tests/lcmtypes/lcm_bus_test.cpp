@@ -2,8 +2,8 @@
 // own network namespace first): every type goes out over UDP multicast to a
 // peer process and comes back unchanged; a message of the wrong type on a
 // subscribed channel is counted and dropped without harm.
+#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,6 +17,7 @@
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/netns.h"
+#include "mbc/process/spawn.h"
 #include "message_fill.h"
 
 namespace mbc::testing {
@@ -31,37 +32,23 @@ class EchoPeer {
  public:
   EchoPeer() {
     int fds[2];
-    EXPECT_EQ(pipe(fds), 0);
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(fds[1], STDOUT_FILENO);
-      close(fds[0]);
-      execl(MBC_LCM_ECHO, MBC_LCM_ECHO, kUrl.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    EXPECT_EQ(pipe2(fds, O_CLOEXEC), 0);
+    process::SpawnOptions o;
+    o.stdout_to = process::Redirect::Fd(fds[1]);
+    child_ = process::Spawn({MBC_LCM_ECHO, kUrl}, o);
     close(fds[1]);
     char buf[16] = {};
     const ssize_t n = read(fds[0], buf, sizeof(buf) - 1);
     close(fds[0]);
     ready_ = n > 0 && std::string(buf).rfind("ready", 0) == 0;
   }
-  ~EchoPeer() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
+  ~EchoPeer() { child_.Stop(SIGTERM, 5.0); }
   bool ready() const { return ready_; }
   /// Waits for the peer's exit status.
-  int Wait() {
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  int Wait() { return child_.Wait(); }
 
  private:
-  pid_t pid_ = -1;
+  process::Child child_;
   bool ready_ = false;
 };
 

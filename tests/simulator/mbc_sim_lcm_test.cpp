@@ -4,12 +4,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+#include "mbc/process/spawn.h"
 
 namespace {
 
@@ -29,22 +31,22 @@ std::string Read(const std::string& path) {
 class MbcSimProcess : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (std::system("unshare -rn true 2>/dev/null") != 0) GTEST_SKIP() << "unshare -rn unavailable";
+    mbc::process::SpawnOptions quiet;
+    quiet.stderr_to = mbc::process::Redirect::Null();
+    if (mbc::process::Run({"unshare", "-rn", "true"}, quiet) != 0) GTEST_SKIP() << "unshare -rn unavailable";
     char tmpl[] = "/tmp/mbc_sim_lcm_test.XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
   }
   void TearDown() override {
-    if (!dir_.empty()) std::system(("rm -rf " + dir_).c_str());
+    if (!dir_.empty()) std::filesystem::remove_all(dir_);
   }
 
   // Runs `inner` in a fresh loopback-only network namespace; returns the
   // exit code of mbc-sim (written by `inner` to dir/rc).
   int RunInNetns(const std::string& inner) {
-    const std::string cmd =
-        "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner + "'";
-    const int rc = std::system(cmd.c_str());
-    EXPECT_TRUE(WIFEXITED(rc)) << cmd;
+    const std::string cmd = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner;
+    EXPECT_GE(mbc::process::Run({"unshare", "-rn", "sh", "-c", cmd}), 0) << cmd;
     return std::atoi(Read(dir_ + "/rc").c_str());
   }
 

@@ -35,18 +35,10 @@ TEST(CrossTalkTest, TwoRunsOnOneBusDoNotActOnEachOther) {
   ASSERT_EQ(r.status, 0) << r.output;
 
   const std::string a = Out("a"), b = Out("b");
-  const pid_t pa = fork();
-  if (pa == 0) {
-    execl(MBC_CLI, MBC_CLI, "run", scenario.c_str(), "--bus", "host", "--quiet", "--out", a.c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  mbc::process::Child pa = mbc::process::Spawn({MBC_CLI, "run", scenario, "--bus", "host", "--quiet", "--out", a});
   const mbc::testing::CommandResult rb =
       mbc::testing::RunMbc("run " + scenario + " --bus host --quiet --out " + b);
-  int st = 0;
-  waitpid(pa, &st, 0);
-  ASSERT_TRUE(WIFEXITED(st));
-  EXPECT_EQ(WEXITSTATUS(st), 0);
+  EXPECT_EQ(pa.Wait(), 0);
   EXPECT_EQ(rb.status, 0) << rb.output;
 
   const nlohmann::json s0 = Summary(solo), sa = Summary(a), sb = Summary(b);

@@ -79,13 +79,10 @@ TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
   const std::string out_dir = ::testing::TempDir() + "push_live_run";
   const std::string log = out_dir + ".out";
   std::filesystem::remove_all(out_dir);
-  const pid_t run = fork();
-  if (run == 0) {
-    if (freopen(log.c_str(), "w", stdout) == nullptr || freopen(log.c_str(), "a", stderr) == nullptr) _exit(126);
-    execl(MBC_CLI, MBC_CLI, "run", scenario.c_str(), "--out", out_dir.c_str(), "--quiet",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  mbc::process::SpawnOptions o;
+  o.stdout_to = mbc::process::Redirect::File(log);
+  o.stderr_to = mbc::process::Redirect::Stdout();
+  mbc::process::Child run = mbc::process::Spawn({MBC_CLI, "run", scenario, "--out", out_dir, "--quiet"}, o);
   // The launcher prints the bus to join.
   std::string bus;
   for (int i = 0; i < 200 && bus.empty(); ++i) {
@@ -104,10 +101,8 @@ TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
   out = RunCli("push --bus " + bus + " --body no_such_link --force 30,0,0", &status);
   EXPECT_EQ(status, 1) << out;
   EXPECT_NE(out.find("rejected"), std::string::npos) << out;
-  kill(run, SIGINT);
-  int st = 0;
-  waitpid(run, &st, 0);
-  EXPECT_TRUE(WIFEXITED(st)) << "the launcher stops on Ctrl-C";
+  run.Signal(SIGINT);
+  EXPECT_GE(run.Wait(), 0) << "the launcher stops on Ctrl-C";
 }
 
 }  // namespace

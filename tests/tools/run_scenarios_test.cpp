@@ -179,15 +179,10 @@ TEST(RunScenariosTest, KilledSimulatorStopsTheRunCleanly) {
     std::ofstream(scenario) << text;
   }
   const std::string out = OutDir("killed");
-  const pid_t launcher = fork();
-  if (launcher == 0) {
-    const std::string log = out + ".out";
-    if (freopen(log.c_str(), "w", stdout) == nullptr) _exit(126);
-    if (freopen(log.c_str(), "a", stderr) == nullptr) _exit(126);
-    execl(MBC_CLI, MBC_CLI, "run", scenario.c_str(), "--out", out.c_str(), "--quiet",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  mbc::process::SpawnOptions o;
+  o.stdout_to = mbc::process::Redirect::File(out + ".out");
+  o.stderr_to = mbc::process::Redirect::Stdout();
+  mbc::process::Child launcher = mbc::process::Spawn({MBC_CLI, "run", scenario, "--out", out, "--quiet"}, o);
   pid_t sim = -1;
   for (int i = 0; i < 200 && sim < 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -196,10 +191,7 @@ TEST(RunScenariosTest, KilledSimulatorStopsTheRunCleanly) {
   ASSERT_GT(sim, 0) << "mbc-sim did not start";
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(sim, SIGKILL);
-  int st = 0;
-  waitpid(launcher, &st, 0);
-  ASSERT_TRUE(WIFEXITED(st));
-  EXPECT_EQ(WEXITSTATUS(st), 1);
+  EXPECT_EQ(launcher.Wait(), 1);
   std::ifstream in(out + ".out");
   const std::string output((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(output.find("mbc-sim was killed by signal 9"), std::string::npos) << output;

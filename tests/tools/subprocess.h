@@ -1,11 +1,11 @@
 #pragma once
 
-// Child processes for the tools' tests: start with argv (no shell), read
-// their stderr or stdout line by line, wait with a timeout, stop by PID.
+// Child processes for the tools' tests: start with argv (no shell, through
+// process::Spawn), read their stderr or stdout line by line, wait with a
+// timeout, stop by PID.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -13,23 +13,26 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "mbc/process/spawn.h"
+
 namespace mbc::testing {
 
 class Subprocess {
  public:
   /// Starts argv[0] with the arguments; its stdout and stderr go to one pipe.
+  /// A program that cannot be started fails the test and leaves an exited child.
   explicit Subprocess(const std::vector<std::string>& argv) {
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(fds[1], STDOUT_FILENO);
-      dup2(fds[1], STDERR_FILENO);
-      std::vector<char*> args;
-      for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      _exit(127);
+    process::SpawnOptions o;
+    o.stdout_to = process::Redirect::Fd(fds[1]);
+    o.stderr_to = process::Redirect::Stdout();
+    try {
+      child_ = process::Spawn(argv, o);
+    } catch (const process::SpawnError& e) {
+      ADD_FAILURE() << e.what();
     }
     close(fds[1]);
     fd_ = fds[0];
@@ -41,7 +44,7 @@ class Subprocess {
   Subprocess(const Subprocess&) = delete;
   Subprocess& operator=(const Subprocess&) = delete;
 
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return child_.pid(); }
   /// Everything read from the child's output so far.
   const std::string& output() const { return output_; }
 
@@ -70,26 +73,14 @@ class Subprocess {
     }
     while (ReadSome(0)) {
     }
-    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+    return child_.exit_code();
   }
 
-  void Signal(int sig) {
-    if (pid_ > 0 && !exited_) kill(pid_, sig);
-  }
-  void Kill() {
-    if (pid_ > 0 && !Exited()) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, &status_, 0);
-      exited_ = true;
-    }
-  }
+  void Signal(int sig) { child_.Signal(sig); }
+  void Kill() { child_.Stop(SIGKILL, 0); }
 
  private:
-  bool Exited() {
-    if (exited_ || pid_ <= 0) return true;
-    if (waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
-    return exited_;
-  }
+  bool Exited() { return !child_.started() || child_.Poll(); }
   bool ReadSome(int timeout_ms) {
     if (fd_ < 0) return false;
     pollfd p{fd_, POLLIN, 0};
@@ -101,10 +92,8 @@ class Subprocess {
     return true;
   }
 
-  pid_t pid_ = -1;
+  process::Child child_;
   int fd_ = -1;
-  int status_ = 0;
-  bool exited_ = false;
   std::string output_;
 };
 
