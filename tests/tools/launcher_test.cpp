@@ -81,8 +81,9 @@ TEST_F(Plan, AShippedScenarioResolvesIntoEveryProcesssCommandLine) {
   EXPECT_EQ(p.log_path, "/tmp/out/log.lcm");
   EXPECT_EQ(p.controller_config.params_path, std::string(MBC_SOURCE_DIR) + "/config/controller.yaml");
 
-  const std::vector<std::string> logger = {"/bin/mbc", "record", "--builtin", "--quiet", "--lcm-url",
-                                           p.url, "/tmp/out/log.lcm"};
+  const std::vector<std::string> logger = {"/bin/mbc",  "record", "--builtin",
+                                           "--quiet",   "--lcm-url", p.url,
+                                           "--stop-with", std::to_string(getpid()), "/tmp/out/log.lcm"};
   EXPECT_EQ(p.logger.argv, logger);
   EXPECT_TRUE(p.faults.argv.empty());
 
@@ -131,6 +132,7 @@ TEST_F(Plan, FaultsPutTheInjectorBetweenControllerAndSimulator) {
   EXPECT_EQ(p.faults.argv[1], "faults");
   EXPECT_NE(p.faults.argv[2].find("state.drop=0.1"), std::string::npos) << p.faults.argv[2];
   EXPECT_EQ(After(p.faults.argv, "--summary"), "/tmp/out/faults_summary.json");
+  EXPECT_EQ(After(p.faults.argv, "--stop-with"), std::to_string(getpid()));
   EXPECT_EQ(After(p.controller.argv, "--clock"), "wall");
   EXPECT_EQ(After(p.controller.argv, "--state-channel"), "MBC_STATE_FAULTED");
   EXPECT_EQ(After(p.sim.argv, "--clock"), "realtime");

@@ -5,8 +5,11 @@
 #include <signal.h>
 #include <time.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -15,6 +18,7 @@
 #include "mbc/bus/lcm_url.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/process/spawn.h"
 #include "mbc/record/log_gaps.h"
 #include "subprocess.h"
 
@@ -130,3 +134,48 @@ TEST(Record, RefusesWhenTheLoggerCannotStart) {
 }
 
 }  // namespace
+
+// --stop-with: a recorder whose parent is killed (SIGKILL, so the parent
+// cannot stop it) stops as on Ctrl-C and still writes its report.
+TEST(Record, StopsWhenItsParentIsKilled) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("mbc_record_orphan_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / "log.lcm").string(), pid_file = (dir / "pid").string();
+  const std::string out = (dir / "out.txt").string();
+  // sh is the parent: it starts the recorder, writes its pid, and waits.
+  mbc::process::SpawnOptions o;
+  o.stdout_to = mbc::process::Redirect::File(out);
+  o.stderr_to = mbc::process::Redirect::Stdout();
+  mbc::process::Child parent = mbc::process::Spawn(
+      {"sh", "-c",
+       std::string(MBC_CLI) + " record --builtin --quiet --stop-with $$ " + log + " & echo $! > " +
+           pid_file + "; wait"},
+      o);
+  pid_t recorder = 0;
+  for (int i = 0; i < 1000 && recorder == 0; ++i) {
+    std::ifstream(pid_file) >> recorder;
+    if (recorder == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(recorder, 0);
+  // Recording: the log file exists once the recorder has opened it.
+  for (int i = 0; i < 1000 && !std::filesystem::exists(log); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(std::filesystem::exists(log));
+  parent.Signal(SIGKILL);
+  parent.Wait();
+  // The recorder, now an orphan, ends by itself (gone, or a zombie of init).
+  bool ended = false;
+  for (int i = 0; i < 1000 && !ended; ++i) {
+    std::ifstream stat("/proc/" + std::to_string(recorder) + "/stat");
+    std::string line;
+    ended = !stat || (std::getline(stat, line), line.find(") Z ") != std::string::npos);
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(ended) << "the recorder outlived its parent";
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("nothing recorded"), std::string::npos) << text;
+  std::filesystem::remove_all(dir);
+}

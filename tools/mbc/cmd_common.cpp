@@ -1,5 +1,8 @@
 #include "cmd_common.h"
 
+#include <sys/prctl.h>
+#include <unistd.h>
+
 #include <csignal>
 
 #include "mbc/bus/lcm_url.h"
@@ -19,6 +22,18 @@ void RequestInterrupt() { g_interrupt = true; }
 void CatchInterrupts() {
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
+}
+
+void AddStopWithOption(CLI::App* app, int* parent_pid) {
+  app->add_option("--stop-with", *parent_pid,
+                  "Stop as on Ctrl-C when this process (the parent) ends (mbc run passes its own)");
+}
+
+void StopWithParent(int parent_pid) {
+  if (parent_pid <= 0) return;
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  // A parent that died before the prctl: this process was already re-parented.
+  if (getppid() != parent_pid) raise(SIGTERM);
 }
 
 void AddBusOptions(CLI::App* app, BusOptions* options) {

@@ -42,6 +42,13 @@ const std::atomic<bool>* InterruptFlag();
 void CatchInterrupts();
 /// Sets InterruptFlag() (a quit key).
 void RequestInterrupt();
+/// --stop-with PID: stop as on Ctrl-C when process PID, the parent, ends.
+/// mbc run passes its own pid to the logger and the fault injector, which it
+/// starts by posix_spawn and so cannot give a parent-death signal itself.
+void AddStopWithOption(CLI::App* app, int* parent_pid);
+/// For --stop-with: asks for SIGTERM when the parent dies (after
+/// CatchInterrupts), and sends it at once when the parent is no longer `parent_pid`.
+void StopWithParent(int parent_pid);
 
 /// --bus and --lcm-url of every tool that opens LCM.
 struct BusOptions {

@@ -11,6 +11,7 @@ Command AddFaultsCommand(CLI::App* parent) {
     BusOptions bus;
     std::string spec;
     faults::InjectorOptions injector = faults::DefaultInjectorOptions();
+    int parent_pid = 0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* app = parent->add_subcommand(
@@ -41,6 +42,7 @@ Command AddFaultsCommand(CLI::App* parent) {
                   "At exit, write the counters here (JSON)");
   app->add_flag("--quiet", opt->injector.quiet, "Only the counters at the end");
   AddBusOptions(app, &opt->bus);
+  AddStopWithOption(app, &opt->parent_pid);
   return {app, [opt]() {
             try {
               opt->injector.spec = faults::ParseFaultSpec(opt->spec);
@@ -57,6 +59,7 @@ Command AddFaultsCommand(CLI::App* parent) {
             }
             opt->injector.lcm_url = AttachBus(opt->bus, "mbc faults");
             CatchInterrupts();
+            StopWithParent(opt->parent_pid);
             return faults::RunFaultInjector(opt->injector, InterruptFlag());
           }};
 }

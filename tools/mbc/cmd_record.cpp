@@ -12,6 +12,7 @@ Command AddRecordCommand(CLI::App* parent) {
     BusOptions bus;
     record::RecordOptions record;
     bool check_only = false;
+    int parent_pid = 0;
   };
   auto opt = std::make_shared<Options>();
   opt->record.out_path = "mbc.lcm";
@@ -30,6 +31,7 @@ Command AddRecordCommand(CLI::App* parent) {
                 "Record in this process with an unbounded LCM queue instead of lcm-logger (whose "
                 "30-message queue drops the backlog after a stall)");
   AddBusOptions(app, &opt->bus);
+  AddStopWithOption(app, &opt->parent_pid);
   return {app, [opt]() {
             if (opt->check_only) {
               const record::LogGapReport r = record::CheckLogGaps(opt->record.out_path);
@@ -39,6 +41,7 @@ Command AddRecordCommand(CLI::App* parent) {
             }
             opt->record.lcm_url = AttachBus(opt->bus, "mbc record");
             CatchInterrupts();
+            StopWithParent(opt->parent_pid);
             return record::RecordBus(opt->record, InterruptFlag());
           }};
 }

@@ -2,7 +2,6 @@
 
 #include <sched.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -129,6 +128,23 @@ std::string PlanFaults(const std::string& text, bool realtime) {
   return faults::FormatFaultSpec(spec);
 }
 
+/// SCHED_FIFO at `priority` for the launcher first, which tells whether its
+/// children may have it: their priority, 0 when refused or not asked for.
+int TakeRtPriority(int priority) {
+  if (priority <= 0) return 0;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::fprintf(stderr,
+                 "mbc run: --rt-priority %d refused (%s; needs root or an rtprio limit): running "
+                 "SCHED_OTHER\n",
+                 priority, std::strerror(errno));
+    return 0;
+  }
+  std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n", priority);
+  return priority;
+}
+
 /// What supervision saw.
 struct Supervision {
   std::string failure;  ///< empty: the simulator ran to its end and every process lived
@@ -151,22 +167,7 @@ Supervision Supervise(const RunPlan& plan, const LaunchOptions& opt, lcm::LCM* l
   lcm.subscribe(bus::kSimStatusChannel, &Listener::OnEvent, &heard);
   lcm.subscribe(bus::kFaultsEventsChannel, &Listener::OnEvent, &heard);
 
-  int rt = 0;  // the children's SCHED_FIFO priority
-  if (opt.rt_priority > 0) {
-    // The launcher takes the priority first, which tells whether its
-    // children may have it.
-    sched_param sp{};
-    sp.sched_priority = opt.rt_priority;
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
-      rt = opt.rt_priority;
-      std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n", rt);
-    } else {
-      std::fprintf(stderr,
-                   "mbc run: --rt-priority %d refused (%s; needs root or an rtprio limit): running "
-                   "SCHED_OTHER\n",
-                   opt.rt_priority, std::strerror(errno));
-    }
-  }
+  const int rt = TakeRtPriority(opt.rt_priority);  // the children's SCHED_FIFO priority
   Running logger, controller, sim, injector;
   std::string& failure = s.failure;
   const auto t_start = Clock::now();
@@ -395,6 +396,9 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
   plan.controller_summary_path = (out / "controller_summary.json").string();
   plan.faults_summary_path = (out / "faults_summary.json").string();
   const bool host = opt.bus == "host";
+  // The logger and the injector end with the launcher, even when it is
+  // killed (it cannot give them a parent-death signal through posix_spawn).
+  const std::string stop_with = std::to_string(getpid());
 
   plan.logger.log_file = (out / "logger.log").string();
   if (opt.use_lcm_logger) {
@@ -402,14 +406,15 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
     plan.logger.argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + plan.url, plan.log_path};
   } else {
     plan.logger.name = "mbc record";
-    plan.logger.argv = {self, "record", "--builtin", "--quiet", "--lcm-url", plan.url, plan.log_path};
+    plan.logger.argv = {self, "record", "--builtin", "--quiet", "--lcm-url", plan.url, "--stop-with",
+                        stop_with, plan.log_path};
     if (host) plan.logger.argv.insert(plan.logger.argv.begin() + 2, {"--bus", "host"});
   }
   plan.faults.name = "mbc faults";
   plan.faults.log_file = (out / "faults.log").string();
   if (!faults_spec.empty()) {
-    plan.faults.argv = {self,        "faults", faults_spec, "--quiet",
-                        "--lcm-url", plan.url, "--summary", plan.faults_summary_path};
+    plan.faults.argv = {self,        "faults",   faults_spec, "--quiet",     "--lcm-url",
+                        plan.url,    "--summary", plan.faults_summary_path, "--stop-with", stop_with};
     if (host) plan.faults.argv.insert(plan.faults.argv.begin() + 2, {"--bus", "host"});
   }
   const std::string id = std::to_string(run_id);
