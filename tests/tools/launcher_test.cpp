@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
+#include <CLI/CLI.hpp>
 
 #include "mbc/run/controller_config.h"
 
@@ -63,9 +63,11 @@ class Plan : public ::testing::Test {
     fs::copy_file(fs::path(MBC_CONFIG_DIR) / "controller.yaml", dir_ / "mine.yaml",
                   fs::copy_options::overwrite_existing);
     const fs::path p = dir_ / "s.yaml";
-    std::ofstream(p) << "name: plan-test\nduration_s: 2.0\nclock: lockstep\nstance: double\n"
-                        "plates:\n  left: {friction: " << left << "}\n  right: {friction: " << right
-                     << "}\ncontroller: {params: mine.yaml, strategy: angular_priority, mode: zero_torque}\n";
+    std::ofstream(p)
+        << "name: plan-test\nduration_s: 2.0\nclock: lockstep\nstance: double\n"
+           "plates:\n  left: {friction: "
+        << left << "}\n  right: {friction: " << right
+        << "}\ncontroller: {params: mine.yaml, strategy: angular_priority, mode: zero_torque}\n";
     return p.string();
   }
   fs::path dir_;
@@ -79,11 +81,13 @@ TEST_F(Plan, AShippedScenarioResolvesIntoEveryProcesssCommandLine) {
   EXPECT_EQ(p.run_id_hex, "1234");
   EXPECT_EQ(p.bus_name, "mbc-1234");
   EXPECT_EQ(p.log_path, "/tmp/out/log.lcm");
-  EXPECT_EQ(p.controller_config.params_path, std::string(MBC_SOURCE_DIR) + "/config/controller.yaml");
+  EXPECT_EQ(p.controller_config.params_path,
+            std::string(MBC_SOURCE_DIR) + "/config/controller.yaml");
 
-  const std::vector<std::string> logger = {"/bin/mbc",  "record", "--builtin",
-                                           "--quiet",   "--lcm-url", p.url,
-                                           "--stop-with", std::to_string(getpid()), "/tmp/out/log.lcm"};
+  const std::vector<std::string> logger = {
+      "/bin/mbc",        "record", "--builtin",   "--quiet",
+      "--lcm-url",       p.url,    "--stop-with", std::to_string(getpid()),
+      "/tmp/out/log.lcm"};
   EXPECT_EQ(p.logger.argv, logger);
   EXPECT_TRUE(p.faults.argv.empty());
 
@@ -193,8 +197,8 @@ TEST(ControllerConfig, ArgsCarryModeOnlyWhenNotBalance) {
   c.params_path = "/p.yaml";
   c.strategy = "0.5";
   c.friction = {0.8, 0.6};
-  const std::vector<std::string> balance = {"--params", "/p.yaml", "--strategy", "0.5",
-                                            "--friction", "0.8,0.6"};
+  const std::vector<std::string> balance = {"--params", "/p.yaml",    "--strategy",
+                                            "0.5",      "--friction", "0.8,0.6"};
   EXPECT_EQ(ControllerArgs(c), balance);
   c.mode = ControllerMode::kZeroTorque;
   std::vector<std::string> zero = balance;

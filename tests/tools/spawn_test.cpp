@@ -55,7 +55,8 @@ bool Ended(pid_t pid) {
     std::string line;
     std::getline(stat, line);
     const std::size_t close = line.rfind(')');
-    if (close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z') return true;
+    if (close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z')
+      return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return false;
@@ -148,7 +149,9 @@ TEST_F(SpawnTest, AMissingProgramIsAClearError) {
     Spawn({"mbc-no-such-program-here", "x"});
     FAIL() << "no exception";
   } catch (const SpawnError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot start mbc-no-such-program-here"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot start mbc-no-such-program-here"),
+              std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
   }
   EXPECT_THROW(process::Run({"/nonexistent/mbc"}), SpawnError);
@@ -205,7 +208,8 @@ TEST_F(SpawnTest, StopEscalatesToSigkill) {
 }
 
 TEST_F(SpawnTest, IgnoredSignalsOfTheParentAreNotHandedOn) {
-  struct sigaction ignore {}, old {};
+  struct sigaction ignore {
+  }, old{};
   ignore.sa_handler = SIG_IGN;
   ASSERT_EQ(sigaction(SIGINT, &ignore, &old), 0);
   Child c = Spawn({"sh", "-c", "kill -INT $$; exit 0"});

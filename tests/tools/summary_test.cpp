@@ -79,7 +79,8 @@ TEST_F(Summary, ComErrorIsTheTruthsComAgainstTheDesiredPoint) {
       st.utime = k * 1000;
       st.run_id = kRunId;
       st.seq = k;
-      st.support = k == 0 ? lcmt_controller_status::SUPPORT_NONE : lcmt_controller_status::SUPPORT_DOUBLE;
+      st.support =
+          k == 0 ? lcmt_controller_status::SUPPORT_NONE : lcmt_controller_status::SUPPORT_DOUBLE;
       // Step 9 answered with zero torque: no intent, whatever com_desired says.
       st.mode = k == 9 ? lcmt_joint_command::MODE_ZERO : lcmt_joint_command::MODE_BALANCE;
       st.com_desired[0] = 0.1;

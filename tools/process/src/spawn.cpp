@@ -56,7 +56,8 @@ int AddRedirect(posix_spawn_file_actions_t* fa, int target, const Redirect& r) {
       return posix_spawn_file_actions_addopen(fa, target, "/dev/null",
                                               target == STDIN_FILENO ? O_RDONLY : O_WRONLY, 0);
     case Redirect::Kind::kFile:
-      if (target == STDIN_FILENO) return posix_spawn_file_actions_addopen(fa, target, r.path.c_str(), O_RDONLY, 0);
+      if (target == STDIN_FILENO)
+        return posix_spawn_file_actions_addopen(fa, target, r.path.c_str(), O_RDONLY, 0);
       return posix_spawn_file_actions_addopen(fa, target, r.path.c_str(),
                                               O_WRONLY | O_CREAT | O_TRUNC, 0644);
     case Redirect::Kind::kAppend:

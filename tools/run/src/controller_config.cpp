@@ -41,9 +41,9 @@ std::string ExactDouble(double x) {
 }
 
 std::vector<std::string> ControllerArgs(const ControllerConfig& c) {
-  std::vector<std::string> args = {"--params",   c.params_path,
-                                   "--strategy", c.strategy,
-                                   "--friction", ExactDouble(c.friction[0]) + "," + ExactDouble(c.friction[1])};
+  std::vector<std::string> args = {
+      "--params", c.params_path, "--strategy",
+      c.strategy, "--friction",  ExactDouble(c.friction[0]) + "," + ExactDouble(c.friction[1])};
   if (c.mode != ControllerMode::kBalance) args.insert(args.end(), {"--mode", ToString(c.mode)});
   return args;
 }

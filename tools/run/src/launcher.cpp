@@ -70,7 +70,8 @@ std::string Start(const ProcessPlan& p, int rt_priority, bool append,
   process::SpawnOptions o;
   o.new_process_group = true;
   o.stdin_from = process::Redirect::Null();
-  o.stdout_to = append ? process::Redirect::Append(p.log_file) : process::Redirect::File(p.log_file);
+  o.stdout_to =
+      append ? process::Redirect::Append(p.log_file) : process::Redirect::File(p.log_file);
   o.stderr_to = process::Redirect::Stdout();
   o.rt_priority = rt_priority;
   o.env = env;
@@ -180,7 +181,9 @@ Supervision Supervise(const RunPlan& plan, const LaunchOptions& opt, lcm::LCM* l
     const auto end = Clock::now() + std::chrono::seconds(10);
     while (failure.empty() && !*flag && Clock::now() < end) {
       lcm.handleTimeout(10);
-      if (r->Poll()) failure = r->Describe() + " at start (see " + fs::path(p.log_file).filename().string() + ")";
+      if (r->Poll())
+        failure =
+            r->Describe() + " at start (see " + fs::path(p.log_file).filename().string() + ")";
     }
     if (failure.empty() && !*flag) failure = p.name + " did not start within 10 s";
   };
@@ -288,7 +291,8 @@ Supervision Supervise(const RunPlan& plan, const LaunchOptions& opt, lcm::LCM* l
     sched_setscheduler(0, SCHED_OTHER, &sp);  // the summary is no real-time work
   }
   if (!failure.empty()) std::fprintf(stderr, "mbc run: stopped: %s\n", failure.c_str());
-  for (const std::string& m : heard.sim_messages) std::fprintf(stderr, "mbc run: heard %s\n", m.c_str());
+  for (const std::string& m : heard.sim_messages)
+    std::fprintf(stderr, "mbc run: heard %s\n", m.c_str());
   if (camera) {
     s.took_snapshots = true;
     s.snapshots = camera->Finish();
@@ -319,7 +323,8 @@ int Report(const RunPlan& plan, const Supervision& s) {
   facts.wall_time_s = s.wall_time_s;
   facts.process_failure = s.failure;
   facts.controller_restarts = s.restarts;
-  for (const PushSpec& p : sc.pushes) facts.pushes.emplace_back(p.start_s, p.start_s + p.duration_s);
+  for (const PushSpec& p : sc.pushes)
+    facts.pushes.emplace_back(p.start_s, p.start_s + p.duration_s);
   facts.sim_summary = ReadSummary(plan.sim_summary_path);
   facts.controller_summary = ReadSummary(plan.controller_summary_path);
   if (!plan.faults.argv.empty()) facts.faults_summary = ReadSummary(plan.faults_summary_path);
@@ -335,18 +340,22 @@ int Report(const RunPlan& plan, const Supervision& s) {
   std::ofstream(summary_path) << summary.dump(2) << "\n";
   const bool survived = summary["survived"].get<bool>();
   std::printf("%s: %s%s\n", sc.name.c_str(), survived ? "survived" : "FELL",
-              summary["fall_reason"].is_null() ? "" : (" (" + summary["fall_reason"].get<std::string>() + ")").c_str());
+              summary["fall_reason"].is_null()
+                  ? ""
+                  : (" (" + summary["fall_reason"].get<std::string>() + ")").c_str());
   std::printf("  sim %.2f s in %.2f s wall (real-time factor %.1f), %lld ticks\n",
               summary["sim_time_s"].get<double>(), s.wall_time_s,
-              summary["real_time_factor"].get<double>(), static_cast<long long>(summary["ticks"].get<std::int64_t>()));
+              summary["real_time_factor"].get<double>(),
+              static_cast<long long>(summary["ticks"].get<std::int64_t>()));
   std::printf("  CoM error max %.4f m, final %.4f m; min CoP margin %.4f m; max foot slip %.4f m\n",
               summary["max_com_error_m"].get<double>(), summary["final_com_error_m"].get<double>(),
               summary["min_cop_margin_m"].get<double>(), summary["max_foot_slip_m"].get<double>());
-  std::printf("  tick p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %lld, late commands %lld\n",
-              summary["tick_us"]["p50"].get<double>(), summary["tick_us"]["p99"].get<double>(),
-              summary["tick_us"]["max"].get<double>(),
-              static_cast<long long>(summary["deadline_misses"].get<std::int64_t>()),
-              static_cast<long long>(summary["commands_late"].get<std::int64_t>()));
+  std::printf(
+      "  tick p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %lld, late commands %lld\n",
+      summary["tick_us"]["p50"].get<double>(), summary["tick_us"]["p99"].get<double>(),
+      summary["tick_us"]["max"].get<double>(),
+      static_cast<long long>(summary["deadline_misses"].get<std::int64_t>()),
+      static_cast<long long>(summary["commands_late"].get<std::int64_t>()));
   std::printf("  summary: %s\n", summary_path.c_str());
   if (s.took_snapshots) {
     std::printf("  snapshots: %s\n", s.snapshots.empty() ? "none taken" : s.snapshots.c_str());
@@ -356,11 +365,13 @@ int Report(const RunPlan& plan, const Supervision& s) {
 
 void PrintCommands(const RunPlan& plan, bool host_bus) {
   const std::string prefix = host_bus ? "" : "ip netns exec " + plan.bus_name + " ";
-  std::printf("# a private bus: ip netns add %s && ip -n %s link set lo up && "
-              "ip -n %s route add 224.0.0.0/4 dev lo\n",
-              plan.bus_name.c_str(), plan.bus_name.c_str(), plan.bus_name.c_str());
+  std::printf(
+      "# a private bus: ip netns add %s && ip -n %s link set lo up && "
+      "ip -n %s route add 224.0.0.0/4 dev lo\n",
+      plan.bus_name.c_str(), plan.bus_name.c_str(), plan.bus_name.c_str());
   for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
-    if (!p->argv.empty()) std::printf("%s%s\n", prefix.c_str(), process::CommandLine(p->argv).c_str());
+    if (!p->argv.empty())
+      std::printf("%s%s\n", prefix.c_str(), process::CommandLine(p->argv).c_str());
   }
 }
 
@@ -388,7 +399,8 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
   std::snprintf(id_hex, sizeof(id_hex), "%llx", static_cast<unsigned long long>(run_id));
   plan.run_id_hex = id_hex;
   plan.bus_name = std::string("mbc-") + id_hex;
-  plan.out_dir = (opt.out_dir.empty() ? fs::path("runs") / sc.name : fs::path(opt.out_dir)).string();
+  plan.out_dir =
+      (opt.out_dir.empty() ? fs::path("runs") / sc.name : fs::path(opt.out_dir)).string();
   const fs::path out(plan.out_dir);
   plan.url = opt.lcm_url.empty() ? bus::kDefaultLcmUrl : opt.lcm_url;
   plan.log_path = (out / "log.lcm").string();
@@ -406,15 +418,16 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
     plan.logger.argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + plan.url, plan.log_path};
   } else {
     plan.logger.name = "mbc record";
-    plan.logger.argv = {self, "record", "--builtin", "--quiet", "--lcm-url", plan.url, "--stop-with",
-                        stop_with, plan.log_path};
+    plan.logger.argv = {self,     "record",      "--builtin", "--quiet",    "--lcm-url",
+                        plan.url, "--stop-with", stop_with,   plan.log_path};
     if (host) plan.logger.argv.insert(plan.logger.argv.begin() + 2, {"--bus", "host"});
   }
   plan.faults.name = "mbc faults";
   plan.faults.log_file = (out / "faults.log").string();
   if (!faults_spec.empty()) {
-    plan.faults.argv = {self,        "faults",   faults_spec, "--quiet",     "--lcm-url",
-                        plan.url,    "--summary", plan.faults_summary_path, "--stop-with", stop_with};
+    plan.faults.argv = {self,          "faults", faults_spec, "--quiet",
+                        "--lcm-url",   plan.url, "--summary", plan.faults_summary_path,
+                        "--stop-with", stop_with};
     if (host) plan.faults.argv.insert(plan.faults.argv.begin() + 2, {"--bus", "host"});
   }
   const std::string id = std::to_string(run_id);
@@ -424,14 +437,19 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
                           "--lcm-url", plan.url};
   const std::vector<std::string> config = ControllerArgs(plan.controller_config);
   plan.controller.argv.insert(plan.controller.argv.end(), config.begin(), config.end());
-  plan.controller.argv.insert(plan.controller.argv.end(),
-                              {"--run-id", id, "--timeout", "10", "--summary", plan.controller_summary_path});
+  plan.controller.argv.insert(
+      plan.controller.argv.end(),
+      {"--run-id", id, "--timeout", "10", "--summary", plan.controller_summary_path});
   plan.sim.name = "mbc-sim";
   plan.sim.log_file = (out / "mbc-sim.log").string();
-  plan.sim.argv = {opt.sim_exe, opt.scenario_path, "--clock", plan.realtime ? "realtime" : "lockstep",
-                   "--lcm-url", plan.url, "--run-id", id, "--summary", plan.sim_summary_path};
+  plan.sim.argv = {opt.sim_exe, opt.scenario_path,
+                   "--clock",   plan.realtime ? "realtime" : "lockstep",
+                   "--lcm-url", plan.url,
+                   "--run-id",  id,
+                   "--summary", plan.sim_summary_path};
   if (!plan.faults.argv.empty()) {
-    plan.controller.argv.insert(plan.controller.argv.end(), {"--state-channel", bus::kFaultedStateChannel});
+    plan.controller.argv.insert(plan.controller.argv.end(),
+                                {"--state-channel", bus::kFaultedStateChannel});
     plan.sim.argv.insert(plan.sim.argv.end(), {"--command-channel", bus::kFaultedCommandChannel});
   }
   plan.controller.argv.insert(plan.controller.argv.end(), opt.controller_args.begin(),
@@ -462,7 +480,8 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   std::error_code ec;
   fs::create_directories(plan.out_dir, ec);
   if (ec) {
-    std::fprintf(stderr, "mbc run: cannot create %s: %s\n", plan.out_dir.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "mbc run: cannot create %s: %s\n", plan.out_dir.c_str(),
+                 ec.message().c_str());
     return kRunConfigError;
   }
   std::unique_ptr<PrivateBus> bus;
@@ -486,7 +505,9 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   std::fprintf(stderr, "mbc run: scenario %s, %s clock, run id %s, output in %s\n",
                plan.scenario.name.c_str(), plan.realtime ? "realtime" : "lockstep",
                plan.run_id_hex.c_str(), plan.out_dir.c_str());
-  if (bus) std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(), bus->AttachHint().c_str());
+  if (bus)
+    std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(),
+                 bus->AttachHint().c_str());
   std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n", plan.out_dir.c_str());
   for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
     if (!p->argv.empty()) std::fprintf(stderr, "  %s\n", process::CommandLine(p->argv).c_str());

@@ -38,7 +38,7 @@ struct SpawnOptions {
   /// NAME=VALUE entries added to the parent's environment (an entry replaces
   /// the parent's variable of the same name).
   std::vector<std::string> env;
-  std::string cwd;  ///< working directory; empty: the parent's
+  std::string cwd;                            ///< working directory; empty: the parent's
   Redirect stdin_from = Redirect::Inherit();  ///< kInherit or kNull (or kFile, read)
   Redirect stdout_to = Redirect::Inherit();
   Redirect stderr_to = Redirect::Inherit();

@@ -11,8 +11,8 @@ namespace mbc::run {
 /// What mbc-controller is told about a scenario (`mbc run` starts it so, and
 /// `mbc replay --through-controller --scenario` rebuilds the same controller).
 struct ControllerConfig {
-  std::string params_path;        ///< the parameters file, resolved (ScenarioParamsPath)
-  std::string strategy;           ///< the scenario's controller.strategy (a name or a number)
+  std::string params_path;  ///< the parameters file, resolved (ScenarioParamsPath)
+  std::string strategy;     ///< the scenario's controller.strategy (a name or a number)
   ControllerMode mode = ControllerMode::kBalance;
   std::array<double, 2> friction{0.8, 0.8};  ///< friction under the left and right foot [-]
 };

@@ -13,13 +13,13 @@ namespace mbc::run {
 
 struct LaunchOptions {
   std::string scenario_path;
-  std::string out_dir;            ///< where summary.json and log.lcm go
-  std::string bus = "private";    ///< private (a new namespace) or host
-  bool realtime = false;          ///< force the realtime clock
-  std::string lcm_url;            ///< empty: the mbc default
-  bool quiet = false;             ///< no progress line
+  std::string out_dir;               ///< where summary.json and log.lcm go
+  std::string bus = "private";       ///< private (a new namespace) or host
+  bool realtime = false;             ///< force the realtime clock
+  std::string lcm_url;               ///< empty: the mbc default
+  bool quiet = false;                ///< no progress line
   bool print_commands_only = false;  ///< print the command lines and exit
-  std::string sim_exe;            ///< paths of the processes to start
+  std::string sim_exe;               ///< paths of the processes to start
   std::string controller_exe;
   /// The logger: `mbc record --builtin` (this executable) by default, or
   /// lcm-logger, whose LCM queue of 30 messages per subscription dropped most
@@ -67,13 +67,13 @@ struct ProcessPlan {
 struct RunPlan {
   Scenario scenario;
   std::string scenario_path;
-  std::string urdf_path;             ///< the robot the summary is graded on
+  std::string urdf_path;               ///< the robot the summary is graded on
   ControllerConfig controller_config;  ///< what mbc-controller is told (ControllerArgs)
-  bool realtime = false;             ///< the realtime clock (scenario or --realtime)
+  bool realtime = false;               ///< the realtime clock (scenario or --realtime)
   std::int64_t run_id = 0;
-  std::string run_id_hex;            ///< run_id in hexadecimal, as printed
-  std::string bus_name;              ///< the named namespace of a private bus, mbc-<run id>
-  std::string url;                   ///< the LCM URL of every process
+  std::string run_id_hex;  ///< run_id in hexadecimal, as printed
+  std::string bus_name;    ///< the named namespace of a private bus, mbc-<run id>
+  std::string url;         ///< the LCM URL of every process
   std::string out_dir;
   std::string log_path, sim_summary_path, controller_summary_path, faults_summary_path;
   ProcessPlan logger, faults, controller, sim;  ///< started in this order; faults may be empty
