@@ -1,6 +1,6 @@
 #include "mbc/envelope/envelope.h"
 
-#include "mbc/run/program.h"
+#include "mbc/process/spawn.h"
 
 #include <algorithm>
 #include <atomic>
@@ -110,7 +110,17 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
         std::ofstream(yaml) << ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
                                                 opt.body, opt.push_start_s, opt.push_duration_s);
         const std::string run = (dir / "run").string();
-        const int rc = run::RunProgram({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, (dir / "trial.log").string());
+        process::SpawnOptions spawn;
+        spawn.stdout_to = process::Redirect::File((dir / "trial.log").string());
+        spawn.stderr_to = process::Redirect::Stdout();
+        int rc = -1;
+        try {
+          rc = process::Run({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, spawn);
+        } catch (const process::SpawnError& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          error = e.what();
+          return -1;
+        }
         if (rc == 0 || rc == 1) return rc == 0 ? 1 : 0;
         std::lock_guard<std::mutex> lock(mutex);
         error = "a trial of direction " + std::to_string(k) + " could not run (exit " + std::to_string(rc) +
