@@ -76,6 +76,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
 add_subdirectory(lcmtypes)
+add_subdirectory(yaml)
 add_subdirectory(bus)
 add_subdirectory(controller)
 add_subdirectory(simulator)

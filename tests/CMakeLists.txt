@@ -1,4 +1,5 @@
 add_subdirectory(support)
+add_subdirectory(yaml)
 add_subdirectory(bus)
 add_subdirectory(lcmtypes)
 add_subdirectory(controller)
