@@ -13,7 +13,7 @@ target_include_directories(mbc_controller PUBLIC include)
 target_include_directories(mbc_controller SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_link_libraries(mbc_controller
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres yaml-cpp urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
+  PRIVATE Ceres::ceres mbc_yaml urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
 target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
 mbc_warnings(mbc_controller)
 

@@ -2,7 +2,7 @@
 
 add_library(mbc_scenario src/scenario.cpp)
 target_include_directories(mbc_scenario PUBLIC include)
-target_link_libraries(mbc_scenario PRIVATE yaml-cpp)
+target_link_libraries(mbc_scenario PRIVATE mbc_yaml)
 mbc_warnings(mbc_scenario)
 
 add_library(mbc_sim_core src/world.cpp src/simulator.cpp)

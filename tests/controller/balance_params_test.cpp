@@ -65,7 +65,9 @@ TEST(BalanceParamsTest, PartialFileKeepsDefaults) {
 
 TEST(BalanceParamsTest, UnknownKeyNamesFileLineAndKey) {
   const std::string path = Write("unknown.yaml", "strategy: 0\nforces:\n  w: 0.1\n  wieght: 3\n");
-  EXPECT_EQ(Error(path), path + ":4: forces.wieght: unknown key");
+  EXPECT_EQ(Error(path), path +
+                             ":4: forces.wieght: 3: unknown key (expected one of: w, w_yaw, "
+                             "epsilon, nnls_max_iterations, regularize)");
 }
 
 TEST(BalanceParamsTest, OutOfRangeValueNamesValue) {
@@ -75,19 +77,19 @@ TEST(BalanceParamsTest, OutOfRangeValueNamesValue) {
 
 TEST(BalanceParamsTest, NotANumber) {
   const std::string path = Write("nan.yaml", "momentum:\n  gamma11: [40, .nan, 20]\n");
-  EXPECT_EQ(Error(path), path + ":2: momentum.gamma11: .nan: expected a finite number");
+  EXPECT_EQ(Error(path), path + ":2: momentum.gamma11[1]: .nan: must be finite");
   const std::string path2 = Write("word.yaml", "cop:\n  epsilon: small\n");
-  EXPECT_EQ(Error(path2), path2 + ":2: cop.epsilon: small: expected a finite number");
+  EXPECT_EQ(Error(path2), path2 + ":2: cop.epsilon: small: must be a number");
 }
 
 TEST(BalanceParamsTest, WrongShape) {
   const std::string path = Write("shape.yaml", "momentum:\n  gamma21: [1, 2]\n");
-  EXPECT_EQ(Error(path), path + ":2: momentum.gamma21: expected a list of 3 numbers");
+  EXPECT_EQ(Error(path), path + ":2: momentum.gamma21: [1, 2]: must be a list of 3 numbers");
 }
 
 TEST(BalanceParamsTest, UnknownSolver) {
   const std::string path = Write("solver.yaml", "cop:\n  solver: lbfgs\n");
-  EXPECT_EQ(Error(path), path + ":2: cop.solver: lbfgs: expected ceres or active_set");
+  EXPECT_EQ(Error(path), path + ":2: cop.solver: lbfgs: must be ceres or active_set");
 }
 
 TEST(BalanceParamsTest, ForceStageKeys) {
@@ -98,16 +100,37 @@ TEST(BalanceParamsTest, ForceStageKeys) {
   EXPECT_EQ(p.force_regularization, ForceRegularization::kRho);
   EXPECT_FALSE(LoadBalanceParams(Write("yaw_null.yaml", "forces: {w_yaw: null}\n")).force_w_yaw);
   const std::string path = Write("reg.yaml", "forces:\n  regularize: lasso\n");
-  EXPECT_EQ(Error(path), path + ":2: forces.regularize: lasso: expected rho or force");
+  EXPECT_EQ(Error(path), path + ":2: forces.regularize: lasso: must be rho or force");
   const std::string path2 = Write("yaw.yaml", "forces:\n  w_yaw: -1\n");
-  EXPECT_NE(Error(path2).find(path2 + ":2: forces.w_yaw: -1"), std::string::npos) << Error(path2);
+  EXPECT_EQ(Error(path2), path2 + ":2: forces.w_yaw: -1: must be in [0, 1e+12]");
 }
 
 TEST(BalanceParamsTest, MalformedYaml) {
   const std::string path = Write("malformed.yaml", "forces: {w: 0.1\n");
   EXPECT_NE(Error(path).find(path + ":"), std::string::npos);
-  EXPECT_NE(Error(path).find("YAML error"), std::string::npos);
+  EXPECT_NE(Error(path).find(": (document): "), std::string::npos) << Error(path);
+  EXPECT_NE(Error(path).find(": invalid YAML: "), std::string::npos) << Error(path);
   EXPECT_EQ(Error("/nonexistent.yaml"), "/nonexistent.yaml: cannot open parameter file");
+}
+
+TEST(BalanceParamsTest, ShapesThatAreNotValues) {
+  // An iteration count is a whole number.
+  const std::string count = Write("count.yaml", "forces:\n  nnls_max_iterations: 1.5\n");
+  EXPECT_EQ(Error(count), count + ":2: forces.nnls_max_iterations: 1.5: must be an integer");
+  const std::string sub = Write("sub.yaml", "cop: 3\n");
+  EXPECT_EQ(Error(sub), sub + ":1: cop: 3: must be a mapping");
+  const std::string top = Write("top.yaml", "- 1\n- 2\n");
+  EXPECT_EQ(Error(top), top + ":1: (document): [1, 2]: must be a mapping");
+  const std::string twice = Write("twice.yaml", "strategy: 0\nstrategy: 1\n");
+  EXPECT_EQ(Error(twice), twice + ":2: strategy: 1: repeated key (first on line 1)");
+  // A list or a mapping as a key, or as a number, is an error naming the
+  // file and line, never yaml-cpp's own exception.
+  const std::string key = Write("key.yaml", "forces:\n  ? [w]\n  : 1\n");
+  EXPECT_EQ(Error(key), key + ":2: forces.(key): [w]: a key must be a plain name");
+  const std::string map = Write("map.yaml", "strategy: {a: 1}\n");
+  EXPECT_EQ(Error(map), map + ":1: strategy: {a: 1}: must be a number");
+  // An empty file keeps every default.
+  EXPECT_EQ(LoadBalanceParams(Write("empty.yaml", "")).force_w, BalanceParams{}.force_w);
 }
 
 TEST(BalanceParamsTest, StrategyNamesAndNumbers) {

@@ -117,7 +117,7 @@ TEST(Scenario, UnknownKeysAreErrors) {
 TEST(Scenario, BadValuesAreErrors) {
   const std::string base = kMinimal;
   EXPECT_THAT(Error(base + "plates: {left: {pitch_deg: 46}}\n"),
-              HasSubstr("scenario.yaml:3: plates.left.pitch_deg: 46: incline must be within"));
+              HasSubstr("scenario.yaml:3: plates.left.pitch_deg: 46: must be in [-45, 45]"));
   EXPECT_THAT(Error(base + "plates: {right: {roll_deg: -50}}\n"),
               HasSubstr("plates.right.roll_deg: -50"));
   // Each angle within 45 deg but the plate normal tilted by more.
@@ -149,7 +149,7 @@ TEST(Scenario, BadValuesAreErrors) {
   EXPECT_THAT(
       Error(base +
             "pushes:\n  - {start_s: 1, duration_s: 1, force_n: [.nan, 0, 0], body: torso}\n"),
-      HasSubstr("pushes[0].force_n: .nan: must be finite"));
+      HasSubstr("pushes[0].force_n[0]: .nan: must be finite"));
   EXPECT_THAT(Error(base + "controller: {mode: off}\n"), HasSubstr("controller.mode: off"));
   EXPECT_THAT(Error("duration_s: 1\n"),
               HasSubstr("scenario.yaml:1: name: (missing): missing required key"));
@@ -193,8 +193,18 @@ TEST(Scenario, NonScalarKeysAreScenarioErrors) {
             "scenario.yaml:3: plates.(key): {a: 1}: a key must be a plain name");
 }
 
+TEST(Scenario, RepeatedKeysAreErrors) {
+  EXPECT_EQ(Error("name: t\nduration_s: 1.0\nname: u\n"),
+            "scenario.yaml:3: name: u: repeated key (first on line 1)");
+}
+
 TEST(Scenario, MissingFileIsAnError) {
   EXPECT_THROW(LoadScenario("/nonexistent/scenario.yaml"), ScenarioError);
+  try {
+    LoadScenario("/nonexistent/scenario.yaml");
+  } catch (const ScenarioError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/scenario.yaml: cannot open scenario file");
+  }
 }
 
 }  // namespace

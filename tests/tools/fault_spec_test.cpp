@@ -109,15 +109,30 @@ TEST(FaultSpec, YamlFile) {
   const std::string bad = dir + "faults_bad.yaml";
   std::ofstream(bad) << "seed: 9\nstate:\n  drop: 0.05\n  dorp: 0.1\n";
   EXPECT_EQ(ErrorOf(bad), bad +
-                              ":4: state.dorp: unknown fault 'dorp' (one of drop, duplicate, "
+                              ":4: state.dorp: 0.1: unknown key (expected one of: drop, duplicate, "
                               "reorder, corrupt, delay, jitter, blackout)");
   std::ofstream(bad) << "seed: 9\ncommand:\n  drop: 2\n";
   EXPECT_EQ(ErrorOf(bad), bad + ":3: command.drop: 2: expected a probability in [0, 1]");
   std::ofstream(bad) << "sead: 9\n";
-  EXPECT_THAT(ErrorOf(bad), HasSubstr(bad + ":1: sead: unknown key"));
+  EXPECT_EQ(ErrorOf(bad), bad + ":1: sead: 9: unknown key (expected one of: seed, state, command)");
   std::ofstream(bad) << "state: [1, 2\n";
-  EXPECT_THAT(ErrorOf(bad), HasSubstr("YAML error"));
-  EXPECT_THAT(ErrorOf(dir + "missing.yaml"), HasSubstr("cannot open the fault file"));
+  EXPECT_THAT(ErrorOf(bad), HasSubstr("invalid YAML"));
+  EXPECT_EQ(ErrorOf(bad).rfind(bad + ":", 0), 0u);
+  std::ofstream(bad) << "seed: -1\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":1: seed: -1: expected an unsigned integer");
+  std::ofstream(bad) << "seed: [1]\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":1: seed: [1]: must be a single value");
+  std::ofstream(bad) << "state:\n  blackout:\n    - 2.0+0.05\n    - 3.0\n";
+  EXPECT_EQ(ErrorOf(bad), bad +
+                              ":4: state.blackout[1]: 3.0: expected START+LENGTH of simulation "
+                              "time with LENGTH > 0 (e.g. 2.0+50ms)");
+  std::ofstream(bad) << "command:\n  drop: [0.1]\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":2: command.drop: [0.1]: must be a single value");
+  std::ofstream(bad) << "command: 0.1\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":1: command: 0.1: must be a mapping");
+  std::ofstream(bad) << "state: {drop: 0.1, drop: 0.2}\n";
+  EXPECT_EQ(ErrorOf(bad), bad + ":1: state.drop: 0.2: repeated key (first on line 1)");
+  EXPECT_EQ(ErrorOf(dir + "missing.yaml"), dir + "missing.yaml: cannot open fault file");
   std::filesystem::remove(path);
   std::filesystem::remove(bad);
 }

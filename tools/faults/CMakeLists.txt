@@ -3,5 +3,5 @@ add_library(mbc_faults src/fault_spec.cpp src/fault_relay.cpp src/fault_injector
 target_include_directories(mbc_faults PUBLIC include)
 target_link_libraries(mbc_faults
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE mbc_bus yaml-cpp)
+  PRIVATE mbc_bus mbc_yaml)
 mbc_warnings(mbc_faults)

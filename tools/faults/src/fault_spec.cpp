@@ -1,26 +1,22 @@
 #include "mbc/faults/fault_spec.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
+#include "mbc/yaml/reader.h"
 
 namespace mbc::faults {
 namespace {
 
 constexpr const char* kFaultNames = "drop, duplicate, reorder, corrupt, delay, jitter, blackout";
 
-/// Where an item came from, for error messages: "--faults: " or "FILE:LINE: ".
-struct Origin {
-  std::string prefix;
-  [[noreturn]] void Fail(const std::string& key, const std::string& value,
-                         const std::string& problem) const {
-    throw FaultSpecError(prefix + key + (value.empty() ? "" : ": " + value) + ": " + problem);
-  }
-};
+/// The faults of one link, in the order of their messages.
+const std::vector<std::string> kFaults = {"drop",  "duplicate", "reorder", "corrupt",
+                                          "delay", "jitter",    "blackout"};
 
 /// A number with an optional unit suffix (s, ms, us); *unit is the suffix's
 /// factor, 0 when there is none.
@@ -63,76 +59,90 @@ bool DurationPair(const std::string& text, char sep, bool share_unit, double* a,
   return true;
 }
 
-double Probability(const Origin& o, const std::string& key, const std::string& value) {
+// Each setter reads one item's value; it returns "" or why the value is bad.
+
+std::string SetProbability(const std::string& value, double* p) {
   double x = 0, unit = 0;
   if (!NumberWithUnit(value, &x, &unit) || unit != 0 || !(x >= 0 && x <= 1)) {
-    o.Fail(key, value, "expected a probability in [0, 1]");
+    return "expected a probability in [0, 1]";
   }
-  return x;
+  *p = x;
+  return "";
 }
 
-double Duration(const Origin& o, const std::string& key, const std::string& value) {
+std::string SetDuration(const std::string& value, double* d) {
   double x = 0, unit = 0;
   if (!NumberWithUnit(value, &x, &unit) || !(x >= 0)) {
-    o.Fail(key, value, "expected a duration >= 0 (seconds, or with s, ms or us)");
+    return "expected a duration >= 0 (seconds, or with s, ms or us)";
   }
-  return x * (unit == 0 ? 1 : unit);
+  *d = x * (unit == 0 ? 1 : unit);
+  return "";
 }
 
-void SetItem(const Origin& o, const std::string& key, const std::string& value, FaultSpec* spec) {
-  if (key == "seed") {
-    if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos) {
-      o.Fail(key, value, "expected an unsigned integer");
+std::string SetSeed(const std::string& value, std::uint64_t* seed) {
+  if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos) {
+    return "expected an unsigned integer";
+  }
+  errno = 0;
+  const unsigned long long s = std::strtoull(value.c_str(), nullptr, 10);
+  if (errno == ERANGE) return "expected an unsigned 64-bit integer";
+  *seed = s;
+  return "";
+}
+
+/// `fault` is one of kFaults.
+std::string SetFault(const std::string& fault, const std::string& value, LinkFaults* f) {
+  if (fault == "drop") return SetProbability(value, &f->drop);
+  if (fault == "duplicate") return SetProbability(value, &f->duplicate);
+  if (fault == "reorder") return SetProbability(value, &f->reorder);
+  if (fault == "corrupt") return SetProbability(value, &f->corrupt);
+  if (fault == "delay") return SetDuration(value, &f->delay_s);
+  if (fault == "jitter") {
+    double lo = 0, hi = 0;
+    if (value.find('-', 1) == std::string::npos) {
+      const std::string why = SetDuration(value, &hi);
+      if (!why.empty()) return why;
+    } else if (!DurationPair(value, '-', true, &lo, &hi) || !(lo >= 0) || !(hi >= lo)) {
+      return "expected MIN-MAX with 0 <= MIN <= MAX (e.g. 0-5ms), or MAX";
     }
-    errno = 0;
-    const unsigned long long s = std::strtoull(value.c_str(), nullptr, 10);
-    if (errno == ERANGE) o.Fail(key, value, "expected an unsigned 64-bit integer");
-    spec->seed = s;
+    f->jitter_min_s = lo;
+    f->jitter_max_s = hi;
+    return "";
+  }
+  TimeWindow w;
+  if (!DurationPair(value, '+', false, &w.start_s, &w.duration_s) || !(w.start_s >= 0) ||
+      !(w.duration_s > 0)) {
+    return "expected START+LENGTH of simulation time with LENGTH > 0 (e.g. 2.0+50ms)";
+  }
+  f->blackouts.push_back(w);
+  return "";
+}
+
+[[noreturn]] void ListFail(const std::string& key, const std::string& value,
+                           const std::string& problem) {
+  throw FaultSpecError(key + (value.empty() ? "" : ": " + value) + ": " + problem);
+}
+
+// One KEY=VALUE item of the list form.
+void SetItem(const std::string& key, const std::string& value, FaultSpec* spec) {
+  if (key == "seed") {
+    const std::string why = SetSeed(value, &spec->seed);
+    if (!why.empty()) ListFail(key, value, why);
     return;
   }
   const std::size_t dot = key.find('.');
   const std::string link_name = key.substr(0, dot);
-  Link link;
-  if (link_name == "state") {
-    link = Link::kState;
-  } else if (link_name == "command") {
-    link = Link::kCommand;
-  } else {
-    o.Fail(key, "", "unknown item (expected seed, state.FAULT or command.FAULT)");
+  if (link_name != "state" && link_name != "command") {
+    ListFail(key, "", "unknown item (expected seed, state.FAULT or command.FAULT)");
   }
-  if (dot == std::string::npos) o.Fail(key, "", std::string("expected ") + link_name + ".FAULT");
+  if (dot == std::string::npos) ListFail(key, "", std::string("expected ") + link_name + ".FAULT");
+  const Link link = link_name == "state" ? Link::kState : Link::kCommand;
   const std::string fault = key.substr(dot + 1);
-  LinkFaults& f = spec->link[index(link)];
-  if (fault == "drop") {
-    f.drop = Probability(o, key, value);
-  } else if (fault == "duplicate") {
-    f.duplicate = Probability(o, key, value);
-  } else if (fault == "reorder") {
-    f.reorder = Probability(o, key, value);
-  } else if (fault == "corrupt") {
-    f.corrupt = Probability(o, key, value);
-  } else if (fault == "delay") {
-    f.delay_s = Duration(o, key, value);
-  } else if (fault == "jitter") {
-    double lo = 0, hi = 0;
-    if (value.find('-', 1) == std::string::npos) {
-      hi = Duration(o, key, value);
-    } else if (!DurationPair(value, '-', true, &lo, &hi) || !(lo >= 0) || !(hi >= lo)) {
-      o.Fail(key, value, "expected MIN-MAX with 0 <= MIN <= MAX (e.g. 0-5ms), or MAX");
-    }
-    f.jitter_min_s = lo;
-    f.jitter_max_s = hi;
-  } else if (fault == "blackout") {
-    TimeWindow w;
-    if (!DurationPair(value, '+', false, &w.start_s, &w.duration_s) || !(w.start_s >= 0) ||
-        !(w.duration_s > 0)) {
-      o.Fail(key, value,
-             "expected START+LENGTH of simulation time with LENGTH > 0 (e.g. 2.0+50ms)");
-    }
-    f.blackouts.push_back(w);
-  } else {
-    o.Fail(key, "", "unknown fault '" + fault + "' (one of " + kFaultNames + ")");
+  if (std::find(kFaults.begin(), kFaults.end(), fault) == kFaults.end()) {
+    ListFail(key, "", "unknown fault '" + fault + "' (one of " + kFaultNames + ")");
   }
+  const std::string why = SetFault(fault, value, &spec->link[index(link)]);
+  if (!why.empty()) ListFail(key, value, why);
 }
 
 std::string Trim(const std::string& s) {
@@ -144,62 +154,41 @@ std::string Trim(const std::string& s) {
 
 FaultSpec ParseList(const std::string& text) {
   FaultSpec spec;
-  const Origin o{""};
-  if (Trim(text).empty()) o.Fail("(empty)", "", "no faults given (e.g. state.drop=0.1,seed=7)");
+  if (Trim(text).empty()) ListFail("(empty)", "", "no faults given (e.g. state.drop=0.1,seed=7)");
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
     item = Trim(item);
     const std::size_t eq = item.find('=');
-    if (item.empty()) o.Fail("(empty item)", "", "two commas in a row or a trailing comma");
-    if (eq == std::string::npos) o.Fail(item, "", "expected ITEM=VALUE");
-    SetItem(o, Trim(item.substr(0, eq)), Trim(item.substr(eq + 1)), &spec);
+    if (item.empty()) ListFail("(empty item)", "", "two commas in a row or a trailing comma");
+    if (eq == std::string::npos) ListFail(item, "", "expected ITEM=VALUE");
+    SetItem(Trim(item.substr(0, eq)), Trim(item.substr(eq + 1)), &spec);
   }
   return spec;
 }
 
-std::string Location(const std::string& path, const YAML::Node& n) {
-  return path + (n.Mark().line >= 0 ? ":" + std::to_string(n.Mark().line + 1) : "") + ": ";
-}
-
-FaultSpec ParseYaml(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw FaultSpecError(path + ": cannot open the fault file");
-  } catch (const YAML::ParserException& e) {
-    throw FaultSpecError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
-  }
-  if (!root.IsMap()) throw FaultSpecError(path + ": expected a mapping of seed, state and command");
+// The YAML form: the same items as a mapping of seed, state and command.
+FaultSpec ReadYaml(const yaml::Value& root) {
+  const yaml::Map m = root.Mapping({"seed", "state", "command"});
   FaultSpec spec;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& value = kv.second;
-    if (key == "seed") {
-      if (!value.IsScalar()) {
-        Origin{Location(path, value)}.Fail(key, "", "expected an unsigned integer");
+  if (const yaml::Value seed = m.Optional("seed"); seed.present()) {
+    const std::string why = SetSeed(seed.Scalar(), &spec.seed);
+    if (!why.empty()) seed.Fail(why);
+  }
+  for (Link l : kLinks) {
+    const yaml::Value link = m.Optional(LinkName(l));
+    if (!link.present()) continue;
+    const yaml::Map faults = link.Mapping(kFaults);
+    for (const std::string& fault : kFaults) {
+      const yaml::Value v = faults.Optional(fault);
+      if (!v.present()) continue;
+      // Blackouts may be listed: [2.0+0.05, 4+10ms].
+      const std::vector<yaml::Value> values =
+          fault == "blackout" && v.is_list() ? v.List() : std::vector<yaml::Value>{v};
+      for (const yaml::Value& one : values) {
+        const std::string why = SetFault(fault, one.Scalar(), &spec.link[index(l)]);
+        if (!why.empty()) one.Fail(why);
       }
-      SetItem(Origin{Location(path, value)}, key, value.Scalar(), &spec);
-      continue;
-    }
-    if (key != "state" && key != "command") {
-      Origin{Location(path, kv.first)}.Fail(key, "",
-                                            "unknown key (expected seed, state or command)");
-    }
-    if (!value.IsMap()) Origin{Location(path, value)}.Fail(key, "", "expected a mapping of faults");
-    for (const auto& f : value) {
-      const std::string name = key + "." + f.first.as<std::string>();
-      const YAML::Node& v = f.second;
-      if (v.IsSequence() && name == key + ".blackout") {
-        for (const YAML::Node& w : v) {
-          if (!w.IsScalar()) Origin{Location(path, w)}.Fail(name, "", "expected START+LENGTH");
-          SetItem(Origin{Location(path, w)}, name, w.Scalar(), &spec);
-        }
-        continue;
-      }
-      if (!v.IsScalar()) Origin{Location(path, v)}.Fail(name, "", "expected a value");
-      SetItem(Origin{Location(path, v)}, name, v.Scalar(), &spec);
     }
   }
   return spec;
@@ -228,7 +217,11 @@ FaultSpec ParseFaultSpec(const std::string& text) {
                                           t.compare(t.size() - 4, 4, ".yml") == 0);
   std::error_code ec;
   if (yaml_name || (t.find('=') == std::string::npos && fs::is_regular_file(t, ec))) {
-    return ParseYaml(t);
+    try {
+      return yaml::Guard(t, [&] { return ReadYaml(yaml::Document::Load(t, "fault file").root()); });
+    } catch (const yaml::Error& e) {
+      throw FaultSpecError(e.what());
+    }
   }
   return ParseList(t);
 }

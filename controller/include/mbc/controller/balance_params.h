@@ -10,7 +10,8 @@
 
 namespace mbc {
 
-/// A bad parameter file or value; what() names the file, line, key and value.
+/// A bad parameter file or value; what() reads "FILE:LINE: KEY: VALUE: reason"
+/// (mbc/yaml/reader.h).
 class ParamsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

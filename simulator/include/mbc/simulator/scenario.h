@@ -61,7 +61,7 @@ struct Scenario {
 };
 
 /// Thrown for any unreadable file, unknown key or bad value. what() reads
-/// "FILE:LINE: KEY: VALUE: reason".
+/// "FILE:LINE: KEY: VALUE: reason" (mbc/yaml/reader.h).
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -7,7 +7,7 @@
 
 namespace mbc::push {
 
-/// A bad push script; what() reads "FILE:LINE: KEY: VALUE: reason".
+/// A bad push script; what() reads "FILE:LINE: KEY: VALUE: reason" (mbc/yaml/reader.h).
 class PushScriptError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
