@@ -58,6 +58,10 @@ PushSpec ReadPush(const yaml::Value& value) {
   p.force_n = m.Required("force_n").Vector<3>();
   p.body = m.Required("body").String();
   if (const yaml::Value point = m.Optional("point_m"); point.present()) {
+    if (p.body == kPushBodyCom) {
+      point.Fail(std::string("must be omitted with body: ") + kPushBodyCom +
+                 " (the push acts at the robot's centre of mass)");
+    }
     p.point_is_com = false;
     p.point_m = point.Vector<3>();
   }
@@ -119,6 +123,8 @@ Scenario ReadScenario(const yaml::Value& root) {
 }
 
 }  // namespace
+
+const char* const kPushBodyCom = "com";
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_label) {
   try {

@@ -60,6 +60,22 @@ struct BodyInfo {
   SimTK::Mat33 inertia_origin{0};  // about the body origin, body frame
 };
 
+// A collision shape in its body's frame: a box of half sizes `half`, or a
+// cylinder along z of radius half[0] and half length half[2].
+struct Shape {
+  int body = -1;
+  Transform X_BG;
+  bool box = true;
+  Vec3 half{0};
+
+  bool Contains(const Vec3& p_B) const {
+    const Vec3 p = ~X_BG * p_B;
+    if (std::abs(p[2]) > half[2]) return false;
+    if (box) return std::abs(p[0]) <= half[0] && std::abs(p[1]) <= half[1];
+    return p[0] * p[0] + p[1] * p[1] <= half[0] * half[0];
+  }
+};
+
 // Joint torques and pushes held constant over one integration interval.
 class ActuationForce : public SimTK::Force::Custom::Implementation {
  public:
@@ -144,6 +160,7 @@ struct Simulator::Impl {
   std::array<int, 2> sole_link{{-1, -1}};
   std::array<Transform, 2> X_BS;  // sole frame in its body frame
   std::array<int, 2> sole_body{{-1, -1}};
+  std::vector<Shape> shapes;  // every collision shape, in body order
 
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter{system};
@@ -181,6 +198,7 @@ struct Simulator::Impl {
   }
   void ApplyInputs(double t);
   void SelectPushes(double t);
+  bool PlaceAtRobotCom(Push* p) const;
 };
 
 void Simulator::Impl::LoadUrdf(const std::string& path) {
@@ -314,6 +332,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
         const auto box = std::dynamic_pointer_cast<urdf::Box>(col->geometry);
         const Vec3 h(0.5 * box->dim.x, 0.5 * box->dim.y, 0.5 * box->dim.z);
         decorations[links[i].body].push_back({X_BG, SimTK::DecorativeBrick(h)});
+        shapes.push_back({links[i].body, X_BG, true, h});
         for (int sz = -1; sz <= (foot >= 0 ? -1 : 1); sz += 2) {  // a sole: bottom face only
           for (int sx = -1; sx <= 1; sx += 2)
             for (int sy = -1; sy <= 1; sy += 2)
@@ -323,6 +342,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
         const auto cyl = std::dynamic_pointer_cast<urdf::Cylinder>(col->geometry);
         const double r = cyl->radius;
         const double hl = 0.5 * cyl->length;
+        shapes.push_back({links[i].body, X_BG, false, Vec3(r, r, hl)});
         // DecorativeCylinder's axis is y; the URDF cylinder's is z.
         decorations[links[i].body].push_back(
             {X_BG * Transform(Rotation(SimTK::Pi / 2, SimTK::XAxis)),
@@ -348,6 +368,9 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
       }
     }
   }
+
+  std::stable_sort(shapes.begin(), shapes.end(),
+                   [](const Shape& a, const Shape& b) { return a.body < b.body; });
 
   // Build the multibody tree.
   for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -649,11 +672,32 @@ void Simulator::Impl::ApplyInputs(double t) {
   integ->reinitialize(SimTK::Stage::Dynamics, false);
 }
 
+// A push at the robot's CoM: the CoM now (the push's start), as a point of
+// the first body (trunk first) whose collision shape holds it, else of the
+// trunk. From then on the push acts at that material point.
+bool Simulator::Impl::PlaceAtRobotCom(Push* p) const {
+  const State& s = S();
+  if (!Realize(s, SimTK::Stage::Position)) return false;
+  const Vec3 com = RobotCom(s, nullptr);
+  int body = 0;
+  for (const Shape& shape : shapes) {
+    if (shape.Contains(mobods[shape.body].findStationAtGroundPoint(s, com))) {
+      body = shape.body;
+      break;
+    }
+  }
+  const Vec3 p_B = mobods[body].findStationAtGroundPoint(s, com);
+  p->body = body;
+  for (int i = 0; i < 3; ++i) p->point_B[i] = p_B[i];
+  return true;
+}
+
 void Simulator::Impl::SelectPushes(double t) {
   actuation->num_active_ = 0;
   for (int i = 0; i < num_pending; ++i) {
-    const Push& p = pending[i];
+    Push& p = pending[i];
     if (p.start_s <= t + kTimeEps && t + kTimeEps < p.start_s + p.duration_s) {
+      if (p.body < 0 && !(p.at_robot_com && PlaceAtRobotCom(&p))) continue;
       ActuationForce::ActivePush& a = actuation->active_[actuation->num_active_++];
       a.body = mobods[p.body].getMobilizedBodyIndex();
       a.station = Vec3(p.point_B[0], p.point_B[1], p.point_B[2]);
@@ -720,7 +764,9 @@ bool Simulator::SchedulePush(const Push& push, std::string* why) {
     if (why != nullptr) *why = text;
     return false;
   };
-  if (push.body < 0 || push.body >= static_cast<int>(m.mobods.size())) return fail("unknown body");
+  if (!push.at_robot_com && (push.body < 0 || push.body >= static_cast<int>(m.mobods.size()))) {
+    return fail("unknown body");
+  }
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(push.force_W[i])) return fail("force is not finite");
     if (!std::isfinite(push.point_B[i])) return fail("point is not finite");
@@ -740,6 +786,10 @@ bool Simulator::SchedulePush(const Push& push, std::string* why) {
   if (push.duration_s > kMaxPushDuration_s) return fail("duration longer than 60 s");
   if (m.num_pending >= kMaxActivePushes) return fail("too many pending pushes");
   Push p = push;
+  if (p.at_robot_com) {
+    p.body = -1;  // chosen when the push starts
+    p.point_B = {0, 0, 0};
+  }
   p.start_s = std::max(p.start_s, m.integ->getTime());
   m.pending[m.num_pending++] = p;
   m.SelectPushes(m.integ->getTime());
@@ -759,6 +809,21 @@ LinkPush LinkPushFromSpec(const PushSpec& spec) {
 
 bool Simulator::SchedulePushOnLink(const LinkPush& push, std::string* why) {
   const Impl& m = *impl_;
+  if (push.link == kPushBodyCom) {
+    if (push.point_L != std::array<double, 3>{0, 0, 0}) {
+      if (why != nullptr) {
+        *why = std::string("a point with body ") + kPushBodyCom +
+               " (the push acts at the robot's centre of mass)";
+      }
+      return false;
+    }
+    Push p;
+    p.at_robot_com = true;
+    p.force_W = push.force_W;
+    p.start_s = push.start_s;
+    p.duration_s = push.duration_s;
+    return SchedulePush(p, why);
+  }
   const LinkInfo* link = nullptr;
   for (const LinkInfo& l : m.links) {
     if (l.name == push.link) link = &l;

@@ -198,6 +198,23 @@ TEST(Scenario, RepeatedKeysAreErrors) {
             "scenario.yaml:3: name: u: repeated key (first on line 1)");
 }
 
+TEST(Scenario, PushAtTheRobotsCentreOfMass) {
+  const Scenario s = ParseScenario(
+      "name: t\nduration_s: 1.0\npushes:\n"
+      "  - {start_s: 1, duration_s: 0.1, force_n: [120, 0, 0], body: com}\n",
+      "scenario.yaml");
+  ASSERT_EQ(s.pushes.size(), 1u);
+  EXPECT_EQ(s.pushes[0].body, kPushBodyCom);
+  EXPECT_STREQ(kPushBodyCom, "com");
+  EXPECT_TRUE(s.pushes[0].point_is_com);
+  // A point has no meaning there: the point is the CoM.
+  EXPECT_EQ(Error("name: t\nduration_s: 1.0\npushes:\n"
+                  "  - {start_s: 1, duration_s: 0.1, force_n: [1, 0, 0], body: com,\n"
+                  "     point_m: [0, 0, 0.1]}\n"),
+            "scenario.yaml:5: pushes[0].point_m: [0, 0, 0.1]: must be omitted with body: com (the "
+            "push acts at the robot's centre of mass)");
+}
+
 TEST(Scenario, MissingFileIsAnError) {
   EXPECT_THROW(LoadScenario("/nonexistent/scenario.yaml"), ScenarioError);
   try {

@@ -124,6 +124,176 @@ void CheckPushImpulse(double period) {
 TEST(Simulator, PushImpulseIndependentOfControlPeriod1ms) { CheckPushImpulse(0.001); }
 TEST(Simulator, PushImpulseIndependentOfControlPeriod3ms) { CheckPushImpulse(0.003); }
 
+// p_W = R(q) p_B + o for the base pose in q (w x y z quaternion).
+std::array<double, 3> BaseToWorld(const RobotState& s, const std::array<double, 3>& p_B) {
+  const double w = s.q[3], x = s.q[4], y = s.q[5], z = s.q[6];
+  const double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                          {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                          {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+  std::array<double, 3> p_W{};
+  for (int i = 0; i < 3; ++i) {
+    p_W[i] = s.q[i];
+    for (int j = 0; j < 3; ++j) p_W[i] += R[i][j] * p_B[j];
+  }
+  return p_W;
+}
+
+// The inverse of BaseToWorld: p_B = R^T (p_W - o).
+std::array<double, 3> WorldToBase(const RobotState& s, const std::array<double, 3>& p_W) {
+  std::array<double, 3> p_B{};
+  for (int j = 0; j < 3; ++j) {
+    std::array<double, 3> e{};
+    e[j] = 1.0;
+    const std::array<double, 3> col = BaseToWorld(s, e);  // o + R e_j
+    for (int i = 0; i < 3; ++i) p_B[j] += (col[i] - s.q[i]) * (p_W[i] - s.q[i]);
+  }
+  return p_B;
+}
+
+// A push on the floating robot, at rest and without gravity, changes its
+// angular momentum about the CoM at the rate (p - c) x F (Euler's second law
+// about the CoM). `com` is the robot's CoM: no moment, k stays zero to first
+// order. `torso` (the trunk's lumped CoM) is r = p - c above it: k = r x F dt
+// over a short push dt.
+TEST(Simulator, PushAtTheRobotsComHasNoMomentAboutItTheTorsosHasRCrossF) {
+  const double dt = 0.001;
+  const std::array<double, 3> force = {120.0, -30.0, 45.0};
+  auto pushed = [&](const std::string& link, SimTruth* before, SimTruth* after) {
+    SimConfig c;
+    c.gravity = false;
+    c.contact = false;
+    c.control_period_s = dt;
+    Simulator sim(c);
+    LinkPush push;
+    push.link = link;
+    push.at_com = true;
+    push.force_W = force;
+    push.start_s = 0.0;
+    push.duration_s = dt;
+    std::string why;
+    EXPECT_TRUE(sim.SchedulePushOnLink(push, &why)) << why;
+    const double zero[kNumJoints] = {};
+    sim.SetJointTorques(zero, kNumJoints);
+    sim.GetTruth(before);
+    EXPECT_TRUE(sim.Step());
+    sim.GetTruth(after);
+  };
+  SimTruth com0, com1, torso0, torso1;
+  pushed("com", &com0, &com1);
+  pushed("torso", &torso0, &torso1);
+  // Both act from the start with the whole force; `com` at the robot's CoM.
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(com0.push_force[i], force[i]);
+    EXPECT_EQ(torso0.push_force[i], force[i]);
+    EXPECT_NEAR(com0.push_point[i], com0.com[i], 1e-12) << i;
+  }
+  // The trunk's CoM, where `torso` pushes, is about 0.24 m above the robot's.
+  double r[3];
+  for (int i = 0; i < 3; ++i) r[i] = torso0.push_point[i] - torso0.com[i];
+  EXPECT_NEAR(r[1], 0.0, 1e-9);  // the robot is symmetric about its x-z plane
+  EXPECT_GT(r[2], 0.2);
+  EXPECT_LT(r[2], 0.25);
+  const double k_expected[3] = {(r[1] * force[2] - r[2] * force[1]) * dt,
+                                (r[2] * force[0] - r[0] * force[2]) * dt,
+                                (r[0] * force[1] - r[1] * force[0]) * dt};
+  const double k_scale = Norm3(k_expected);
+  EXPECT_GT(k_scale, 0.02);  // 0.24 m x 125 N x 1 ms
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(torso1.momentum[i], k_expected[i], 1e-3 * k_scale) << "axis " << i;
+    // At the robot's CoM: nothing but the second-order drift of the point.
+    EXPECT_NEAR(com1.momentum[i], 0.0, 1e-4 * k_scale) << "axis " << i;
+  }
+  // The linear impulse is the same F dt for both.
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(com1.momentum[3 + i], force[i] * dt, 1e-9 * Norm3(force.data()));
+    EXPECT_NEAR(torso1.momentum[3 + i], force[i] * dt, 1e-9 * Norm3(force.data()));
+  }
+}
+
+// `com` is the CoM at the push's start as a material point: while the push
+// lasts it moves with the trunk (the body that holds it), not with the CoM.
+TEST(Simulator, PushAtComIsTheStartsComCarriedByTheTrunk) {
+  SimConfig c;
+  c.gravity = false;
+  c.contact = false;
+  Simulator sim(c);
+  RobotState s0;
+  sim.GetRobotState(&s0);
+  std::array<double, kNv> v{};
+  v[3] = 2.0;  // spinning about x: the trunk turns, the CoM does not follow a trunk point
+  v[8] = 5.0;  // and a hip swings its leg: the CoM moves against the trunk
+  sim.SetRobotState(s0.q, v);
+  const double zero[kNumJoints] = {};
+  sim.SetJointTorques(zero, kNumJoints);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(sim.Step());
+  LinkPush push;
+  push.link = "com";
+  push.force_W = {0.0, 40.0, 0.0};
+  push.start_s = 0.0203;  // between two control periods
+  push.duration_s = 0.1;
+  std::string why;
+  ASSERT_TRUE(sim.SchedulePushOnLink(push, &why)) << why;
+  for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.Step());
+  // At 0.0203 s the CoM was where the push point is; recover that point from
+  // the truth of the first period the push acts in.
+  SimTruth t;
+  RobotState s;
+  sim.GetTruth(&t);
+  sim.GetRobotState(&s);
+  ASSERT_EQ(t.push_force[1], 40.0);
+  const std::array<double, 3> p_T =
+      WorldToBase(s, {t.push_point[0], t.push_point[1], t.push_point[2]});
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_TRUE(sim.Step());
+    sim.GetTruth(&t);
+    sim.GetRobotState(&s);
+    const std::array<double, 3> p_W = BaseToWorld(s, p_T);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(t.push_point[i], p_W[i], 1e-9) << k << " " << i;
+  }
+  // The CoM itself has moved away from that trunk point.
+  double d[3];
+  for (int i = 0; i < 3; ++i) d[i] = t.push_point[i] - t.com[i];
+  EXPECT_GT(Norm3(d), 0.003);
+}
+
+// The push point of `com`, replayed: the CoM of the state at the push's
+// start, whatever period that start falls in.
+TEST(Simulator, PushAtComStartsAtTheCoMOfThatInstant) {
+  SimConfig c;
+  c.gravity = false;
+  c.contact = false;
+  Simulator a(c), b(c);
+  RobotState s0;
+  a.GetRobotState(&s0);
+  std::array<double, kNv> v{};
+  v[0] = 0.5;
+  v[4] = 1.0;
+  a.SetRobotState(s0.q, v);
+  b.SetRobotState(s0.q, v);
+  const double zero[kNumJoints] = {};
+  a.SetJointTorques(zero, kNumJoints);
+  b.SetJointTorques(zero, kNumJoints);
+  LinkPush push;
+  push.link = "com";
+  push.force_W = {10.0, 0.0, 0.0};
+  push.start_s = 0.005;
+  push.duration_s = 0.05;
+  ASSERT_TRUE(a.SchedulePushOnLink(push, nullptr));
+  // b: the same motion, pushed from t = 0.005 s on, scheduled then.
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_TRUE(a.Step());
+    ASSERT_TRUE(b.Step());
+  }
+  SimTruth ta, tb;
+  a.GetTruth(&ta);
+  b.GetTruth(&tb);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(ta.push_point[i], tb.com[i], 1e-12) << i;
+  push.start_s = -1.0;  // now
+  ASSERT_TRUE(b.SchedulePushOnLink(push, nullptr));
+  b.GetTruth(&tb);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(ta.push_point[i], tb.push_point[i]) << i;
+}
+
 TEST(Simulator, ZeroTorqueFallsAndReportsNonSoleContact) {
   Simulator sim(SimConfig{});
   const double zero[kNumJoints] = {};
@@ -361,6 +531,13 @@ TEST(Simulator, BadInputIsRejected) {
   EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
   EXPECT_THAT(why, HasSubstr("longer than 60 s"));
   push.duration_s = 0.1;
+  EXPECT_TRUE(sim.SchedulePushOnLink(push, &why)) << why;
+  // At the robot's CoM there is no other point to give.
+  push.link = "com";
+  push.point_L = {0, 0, 0.1};
+  EXPECT_FALSE(sim.SchedulePushOnLink(push, &why));
+  EXPECT_THAT(why, HasSubstr("a point with body com"));
+  push.point_L = {0, 0, 0};
   EXPECT_TRUE(sim.SchedulePushOnLink(push, &why)) << why;
 
   // A NaN command is refused and the previous torques stay: the run equals

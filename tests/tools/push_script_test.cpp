@@ -67,6 +67,21 @@ TEST(PushScriptText, BadValuesNameFileLineKeyAndValue) {
   EXPECT_EQ(Error("pushes:\n  - {force_n: [1, 0, 0], pont_m: [0, 0, 0]}\n"),
             "p.yaml:2: pushes[0].pont_m: [0, 0, 0]: unknown key (expected one of: start_s, "
             "duration_s, force_n, point_m, body)");
+  EXPECT_EQ(Error("pushes:\n  - {force_n: [1, 0, 0], body: com, point_m: [0, 0, 1]}\n"),
+            "p.yaml:2: pushes[0].point_m: [0, 0, 1]: must be omitted with body: com (the push "
+            "acts at the robot's centre of mass)");
+}
+
+TEST(PushScriptText, BodyComIsTheRobotsCentreOfMass) {
+  const auto pushes =
+      mbc::push::ParsePushScript("pushes:\n  - {force_n: [0, 80, 0], body: com}\n", "p.yaml");
+  ASSERT_EQ(pushes.size(), 1u);
+  EXPECT_EQ(pushes[0].body, "com");
+  EXPECT_TRUE(mbc::push::CheckPush(pushes[0]).empty());
+  // mbc push --body com --point ...: a point is refused before anything is sent.
+  mbc::push::PushSpec p = pushes[0];
+  p.point_m = {0, 0, 0.1};
+  EXPECT_NE(mbc::push::CheckPush(p), "");
 }
 
 }  // namespace

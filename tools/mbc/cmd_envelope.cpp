@@ -38,7 +38,8 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
   cmd_->add_option("--push-start", opt_.push_start_s, "Push start [s]")
       ->check(CLI::Range(0.1, 100.0))
       ->capture_default_str();
-  cmd_->add_option("--body", opt_.body, "Link pushed (at its CoM)")->capture_default_str();
+  cmd_->add_option("--body", opt_.body, "Link pushed (at its CoM), or com (the robot's CoM)")
+      ->capture_default_str();
   cmd_->add_option("--max-impulse", opt_.max_impulse_ns, "Upper end of the search [N s]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -44,7 +44,8 @@ PushCommand::PushCommand(CLI::App* app) {
   cmd_->add_option("--lcm-url", url_, "LCM URL (default: the mbc default)");
   cmd_->add_option("--script", script_, "YAML push script (pushes: [{start_s, duration_s, force_n, body, point_m}])")
       ->check(CLI::ExistingFile);
-  cmd_->add_option("--body", one_.body, "Link to push")->capture_default_str();
+  cmd_->add_option("--body", one_.body, "Link to push, or com (the robot's centre of mass)")
+      ->capture_default_str();
   cmd_->add_option("--force", force_, "Force in world axes [N], e.g. 120,0,0")->delimiter(',')->expected(3);
   cmd_->add_option("--point", point_, "Point of application in the body frame [m]")->delimiter(',')->expected(3);
   cmd_->add_option("--duration", one_.duration_s, "Duration [s]")->capture_default_str();

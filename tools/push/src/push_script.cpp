@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mbc/simulator/scenario.h"
 #include "mbc/yaml/reader.h"
 
 namespace mbc::push {
@@ -16,6 +17,10 @@ PushSpec ReadPush(const yaml::Value& value) {
   p.force_n = m.Required("force_n").Vector<3>();
   if (m.Has("body")) p.body = m.Required("body").String();
   if (const yaml::Value point = m.Optional("point_m"); point.present()) {
+    if (p.body == kPushBodyCom) {
+      point.Fail(std::string("must be omitted with body: ") + kPushBodyCom +
+                 " (the push acts at the robot's centre of mass)");
+    }
     p.point_m = point.Vector<3>();
   }
   return p;
@@ -42,6 +47,9 @@ std::string CheckPush(const PushSpec& p) {
   if (!std::isfinite(p.duration_s) || p.duration_s <= 0) return "duration must be positive";
   if (!std::isfinite(p.start_s)) return "start time is not finite";
   if (p.body.empty()) return "no body";
+  if (p.body == kPushBodyCom && (p.point_m[0] != 0 || p.point_m[1] != 0 || p.point_m[2] != 0)) {
+    return std::string("a point with body ") + kPushBodyCom + " (the push acts at the robot's CoM)";
+  }
   return "";
 }
 

@@ -32,11 +32,16 @@ struct PlateSpec {
   PlateMotion motion;
 };
 
+/// The push body that names the whole robot's centre of mass (docs/scenarios.md).
+extern const char* const kPushBodyCom;
+
 /// A force on a body at a body-fixed point, world axes, for [start_s, start_s + duration_s).
 struct PushSpec {
   double start_s = 0.0;
   double duration_s = 0.0;
   std::array<double, 3> force_n{0.0, 0.0, 0.0};
+  /// URDF link name, or kPushBodyCom: the robot's CoM at the push's start,
+  /// carried by the body it lies in (point_m must then be omitted).
   std::string body;
   bool point_is_com = true;  ///< point_m omitted: the body's (lumped) centre of mass
   std::array<double, 3> point_m{0.0, 0.0, 0.0};

@@ -71,6 +71,11 @@ SimConfig ConfigFromScenario(const Scenario& scenario);
 struct Push {
   int body = -1;  ///< index into Simulator::body_names()
   std::array<double, 3> point_B{0, 0, 0};
+  /// true: `body` and `point_B` are ignored; when the push starts, the robot's
+  /// CoM then becomes its point, carried from then on by the body it lies in
+  /// (the first body, trunk first, whose collision shape holds it; else the
+  /// trunk).
+  bool at_robot_com = false;
   std::array<double, 3> force_W{0, 0, 0};
   double start_s = 0.0;
   double duration_s = 0.0;
@@ -78,7 +83,7 @@ struct Push {
 
 /// A push named by URDF link (scenario files, MBC_PUSH).
 struct LinkPush {
-  std::string link;
+  std::string link;  ///< or kPushBodyCom ("com"): Push::at_robot_com, point_L zero
   bool at_com = false;                     ///< true: at the lumped CoM of the link's body
   std::array<double, 3> point_L{0, 0, 0};  ///< in the link frame, when !at_com
   std::array<double, 3> force_W{0, 0, 0};
@@ -140,7 +145,8 @@ class Simulator {
   /// the duration is not positive, a value is beyond the kMaxPush* bounds,
   /// or too many pushes are pending.
   bool SchedulePush(const Push& push, std::string* why);
-  /// As SchedulePush, for a push named by link; an unknown link is rejected.
+  /// As SchedulePush, for a push named by link; an unknown link is rejected,
+  /// and so is a non-zero point with the link kPushBodyCom.
   bool SchedulePushOnLink(const LinkPush& push, std::string* why);
   /// Body index of a URDF link name (a welded link maps to its body), -1 if none.
   int FindBody(const std::string& link_name) const;

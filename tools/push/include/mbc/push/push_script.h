@@ -15,7 +15,7 @@ class PushScriptError : public std::runtime_error {
 
 /// One push for the simulator to apply (lcmt_push_request).
 struct PushSpec {
-  std::string body = "torso";            ///< URDF link name
+  std::string body = "torso";              ///< URDF link name, or "com" (the robot's CoM)
   std::array<double, 3> force_n{0, 0, 0};  ///< world axes [N]
   std::array<double, 3> point_m{0, 0, 0};  ///< body frame [m]
   double start_s = -1;                   ///< simulation time; negative = on receipt [s]
@@ -25,13 +25,15 @@ struct PushSpec {
 /// Parses a push script:
 ///   pushes:
 ///     - {start_s: 2.0, duration_s: 0.1, force_n: [100, 0, 0], body: torso, point_m: [0, 0, 0]}
-/// (the keys of a scenario's pushes). Unknown keys and bad values are errors
-/// naming the file, line, key and value.
+/// (the keys of a scenario's pushes; `body: com` is the robot's centre of mass
+/// at the push's start and takes no point_m). Unknown keys and bad values are
+/// errors naming the file, line, key and value.
 std::vector<PushSpec> LoadPushScript(const std::string& path);
 /// Parses push script text; `file_label` names the source in messages.
 std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::string& file_label);
 
-/// Checks one push (finite force and point, positive duration, a body name).
+/// Checks one push (finite force and point, positive duration, a body name,
+/// no point with body "com").
 /// Returns an empty string when it is fine, else the reason.
 std::string CheckPush(const PushSpec& p);
 
