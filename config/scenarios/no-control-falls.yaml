@@ -6,5 +6,5 @@ clock: lockstep
 stance: double
 control_period_s: 0.001
 pushes:
-  - {start_s: 1.0, duration_s: 0.1, force_n: [120, 0, 0], body: torso}
+  - {start_s: 1.0, duration_s: 0.1, force_n: [120, 0, 0], body: com}
 controller: {params: config/controller.yaml, strategy: linear_priority, mode: zero_torque}

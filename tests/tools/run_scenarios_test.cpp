@@ -61,7 +61,10 @@ void ExpectContract(const nlohmann::json& s) {
 void ExpectSettledWithin3s(const nlohmann::json& s) {
   ASSERT_EQ(s["pushes"].size(), 1u);
   const nlohmann::json& p = s["pushes"][0];
-  EXPECT_GT(p["peak_com_error_m"].get<double>(), 0.01) << "the push must move the CoM";
+  // The paper's pushes act at the robot's CoM (body: com): they move it by
+  // 10 mm (forward, double support) and 6.5 mm (sideways, single support),
+  // where at the trunk's CoM they moved it by 17 and 12 mm.
+  EXPECT_GT(p["peak_com_error_m"].get<double>(), 0.005) << "the push must move the CoM";
   EXPECT_TRUE(p["settled"].get<bool>());
   EXPECT_LT(p["settle_time_s"].get<double>(), 3.0);
   EXPECT_LT(s["final_com_error_m"].get<double>(), 0.01);
@@ -81,8 +84,7 @@ TEST(RunScenariosTest, ForwardPushSurvives) {
   EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.005);
   EXPECT_EQ(r.summary["commands_late"].get<int>(), 0);
   EXPECT_TRUE(fs::exists(out + "/log.lcm"));
-  // The push moved the CoM by more than 1 cm, and it came back below 1 cm
-  // within 3 s of the push.
+  // The push moved the CoM, and it came back below 1 cm within 3 s of the push.
   ExpectSettledWithin3s(r.summary);
 }
 
