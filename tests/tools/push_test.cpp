@@ -54,17 +54,17 @@ TEST(PushScriptTest, ErrorsNameLineKeyAndValue) {
   int status = -1;
   std::string out = RunCli("push --bus host --script " + bad_key, &status);
   EXPECT_EQ(status, 2);
-  EXPECT_NE(out.find(bad_key + ":3: pushes[1].forse_n: unknown key"), std::string::npos) << out;
+  EXPECT_NE(out.find(bad_key + ":3: pushes[1].forse_n: [1, 0, 0]: unknown key (expected one of: "), std::string::npos) << out;
 
   const std::string bad_value = Write("bad_value.yaml", "pushes:\n  - {force_n: [1, 0, 0], duration_s: -0.1}\n");
   out = RunCli("push --bus host --script " + bad_value, &status);
   EXPECT_EQ(status, 2);
-  EXPECT_NE(out.find(bad_value + ":2: pushes[0].duration_s: -0.1: must be positive"), std::string::npos) << out;
+  EXPECT_NE(out.find(bad_value + ":2: pushes[0].duration_s: -0.1: must be > 0"), std::string::npos) << out;
 
   const std::string not_number = Write("not_number.yaml", "pushes:\n  - {force_n: [1, x, 0]}\n");
   out = RunCli("push --bus host --script " + not_number, &status);
   EXPECT_EQ(status, 2);
-  EXPECT_NE(out.find(not_number + ":2: pushes[0].force_n: x: expected a finite number"), std::string::npos) << out;
+  EXPECT_NE(out.find(not_number + ":2: pushes[0].force_n[1]: x: must be a number"), std::string::npos) << out;
 }
 
 TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
