@@ -32,11 +32,16 @@ struct PlateSpec {
   PlateMotion motion;
 };
 
+/// The push body that names the whole robot's centre of mass (docs/scenarios.md).
+extern const char* const kPushBodyCom;
+
 /// A force on a body at a body-fixed point, world axes, for [start_s, start_s + duration_s).
 struct PushSpec {
   double start_s = 0.0;
   double duration_s = 0.0;
   std::array<double, 3> force_n{0.0, 0.0, 0.0};
+  /// URDF link name, or kPushBodyCom: the robot's CoM at the push's start,
+  /// carried by the body it lies in (point_m must then be omitted).
   std::string body;
   bool point_is_com = true;  ///< point_m omitted: the body's (lumped) centre of mass
   std::array<double, 3> point_m{0.0, 0.0, 0.0};
@@ -61,7 +66,7 @@ struct Scenario {
 };
 
 /// Thrown for any unreadable file, unknown key or bad value. what() reads
-/// "FILE:LINE: KEY: VALUE: reason".
+/// "FILE:LINE: KEY: VALUE: reason" (mbc/yaml/reader.h).
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
