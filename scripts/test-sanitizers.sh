@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # The test suite again under sanitizers (docs/reliability.md, Sanitizers):
 #  1. build-asan/: every target with AddressSanitizer + UndefinedBehaviorSanitizer
-#     (gcc, -O1), then ctest without the label `long` (the end-to-end runs of
-#     whole scenarios, which the main suite runs) and the 1 kHz lcm-logger
-#     throughput test;
+#     (gcc, -O1), then ctest without the labels `long` (the end-to-end runs of
+#     whole scenarios, which the main suite runs) and `timing` (the tests that
+#     time the wall clock: an instrumented process keeps no schedule);
 #  2. build-tsan/: mbc-controller, mbc-sim and their multi-process tests
-#     (controller_service_test, mbc_sim_lcm_test) with ThreadSanitizer: the
-#     controller service's I/O and control threads and the simulator's receive
-#     and simulation threads, each against the test's LCM peer in a private
-#     network namespace.
+#     (controller_service_test, mbc_sim_lcm_test) but the `timing` ones, with
+#     ThreadSanitizer: the controller service's I/O and control threads and
+#     the simulator's receive and simulation threads, each against the test's
+#     LCM peer in a private network namespace.
 # A sanitizer report of any process, children included, fails its test.
 # Warnings are not errors here (GCC warns falsely with the sanitizers); the
 # Release build keeps that gate.
@@ -48,10 +48,7 @@ for w in "${which[@]}"; do
         -DMBC_SANITIZE=address,undefined -DMBC_WERROR=OFF -DMBC_BENCHMARKS=OFF >/dev/null
       cmake --build "$build" -j "$jobs"
       built=$(date +%s)
-      # Record.OneKilohertzWithoutLoss measures the throughput of Debian's
-      # lcm-logger (not instrumented) at 1 kHz on the wall clock: a timing
-      # test, which the main suite runs.
-      run_ctest "$build" -LE long -E '^Record\.OneKilohertzWithoutLoss$'
+      run_ctest "$build" -LE 'long|timing'
 
       echo "test-sanitizers: asan+ubsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
       ;;
@@ -65,9 +62,9 @@ for w in "${which[@]}"; do
         mbc-sim mbc_sim_lcm_test lcm_responder
       built=$(date +%s)
       # mbc-sim's LCM receive thread and simulation thread (the mailbox),
-      # against the test responder; the timing tests of the realtime clock
-      # (MbcSimProcess.Realtime*) stay in the main suite.
-      run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess)\.' -E '^MbcSimProcess\.Realtime'
+      # against the test responder; the timing tests (the realtime clock's,
+      # the wall-clock controller's) stay in the main suite.
+      run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess)\.' -LE timing
       echo "test-sanitizers: tsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
       ;;
     *)

@@ -11,7 +11,8 @@ mbc_test(dynamics_simbody_test SOURCES dynamics_simbody_test.cpp simbody_referen
   LIBS mbc_controller urdfdom::urdfdom_model SimTKsimbody SimTKmath SimTKcommon)
 mbc_test(balance_controller_test SOURCES balance_controller_test.cpp LIBS mbc_controller mbc_test_support)
 mbc_test(cop_fit_test SOURCES cop_fit_test.cpp LIBS mbc_controller mbc_test_support)
-mbc_test(controller_service_test SOURCES controller_service_test.cpp LIBS mbc_controller mbc_bus NETNS SERIAL)
+mbc_test(controller_service_test SOURCES controller_service_test.cpp LIBS mbc_controller mbc_bus NETNS SERIAL
+  TIMING_TESTS "ControllerServiceTest.WallClock*:ControllerServiceTest.WithoutTheStaleGuard*")
 target_compile_definitions(controller_service_test PRIVATE MBC_CONTROLLER="$<TARGET_FILE:mbc-controller>")
 add_dependencies(controller_service_test mbc-controller)
 mbc_test(state_check_test SOURCES state_check_test.cpp LIBS mbc_controller_service mbc_test_support)

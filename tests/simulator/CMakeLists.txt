@@ -10,7 +10,8 @@ target_compile_options(lcm_responder PRIVATE -fno-strict-aliasing)  # see simula
 
 mbc_test(contact_test SOURCES contact_test.cpp LIBS mbc_sim_core)
 mbc_test(simulator_test SOURCES simulator_test.cpp LIBS mbc_sim_core)
-mbc_test(mbc_sim_lcm_test SOURCES mbc_sim_lcm_test.cpp LIBS nlohmann_json::nlohmann_json SERIAL)
+mbc_test(mbc_sim_lcm_test SOURCES mbc_sim_lcm_test.cpp LIBS nlohmann_json::nlohmann_json SERIAL
+  TIMING_TESTS "MbcSimProcess.Realtime*:MbcSimProcess.WithoutTheHoldLimit*")
 add_dependencies(mbc_sim_lcm_test mbc-sim lcm_responder)
 mbc_test(simulator_alloc_test SOURCES simulator_alloc_test.cpp LIBS mbc_sim_core mbc_test_support)
 mbc_test(cross_model_test SOURCES cross_model_test.cpp LIBS mbc_sim_core mbc_controller)
