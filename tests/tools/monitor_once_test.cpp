@@ -1,10 +1,11 @@
 // mbc monitor --once --json in a private namespace: a silent bus gives an
 // empty table; a known type, an unknown channel and garbage bytes give
-// their counts, types and decode errors.
+// their counts, types and decode errors. The messages are published once the
+// monitor says it listens, so every count is exact whatever the load.
 #include <nlohmann/json.hpp>
 
-#include <atomic>
-#include <thread>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -31,8 +32,10 @@ TEST(MonitorOnce, SilentBusGivesAnEmptyTable) {
 }
 
 TEST(MonitorOnce, CountsTypesAndDecodeErrors) {
-  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--json", "--duration", "2.5"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // it subscribes at start
+  // 110 datagrams take milliseconds to publish; the duration only has to
+  // outlast a test process descheduled by a loaded machine.
+  mbc::testing::Subprocess mon({MBC_CLI, "monitor", "--once", "--json", "--duration", "5"});
+  ASSERT_TRUE(mon.WaitForOutput("mbc monitor: listening on", 60)) << mon.output();
   lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
   ASSERT_TRUE(lcm.good());
   mbc::lcmt_robot_state s{};
@@ -43,7 +46,6 @@ TEST(MonitorOnce, CountsTypesAndDecodeErrors) {
     lcm.publish("MBC_STATE", &s);
     if (k % 10 == 0) lcm.publish("MBC_STATE", garbage, sizeof(garbage));
     if (k % 20 == 0) lcm.publish("SOMEONE_ELSE", garbage, 3);
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const nlohmann::json j = Snapshot(&mon);
   ASSERT_TRUE(j.contains("channels")) << mon.output();

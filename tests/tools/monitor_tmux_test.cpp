@@ -1,28 +1,31 @@
-// mbc monitor in a real terminal (tmux) during a realtime `mbc run`: the
-// table shows MBC_STATE at 1 kHz (within 5 %), Enter shows its decoded
-// fields, Space a sparkline, and garbage bytes published on MBC_STATE
-// raise its decode-error count. The tmux server (own socket) and the run
-// are stopped by this test at the end.
-#include <sys/wait.h>
+// mbc monitor in a real terminal (tmux), in this test's private network
+// namespace, graded against what the test itself publishes: MBC_STATE at a
+// known schedule shows its exact message count and the rate of the test's own
+// time stamps, Enter shows its decoded fields (with the values published),
+// Space a sparkline, and garbage bytes on MBC_STATE raise its decode-error
+// count by exactly their number. Every step waits for the screen to show its
+// result (with a generous timeout) instead of sleeping, so a loaded machine
+// only makes it slower. The tmux server (own socket) is stopped at the end.
 #include <unistd.h>
 
-#include <algorithm>
+#include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <functional>
 #include <regex>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
 #include "mbc/bus/lcm_url.h"
-#include "mbc/run/private_bus.h"
-#include "run_fixture.h"
-#include "subprocess.h"
+#include "mbc/lcmt_robot_state.hpp"
 
 namespace {
+
+using Clock = std::chrono::steady_clock;
 
 std::string Sh(const std::string& cmd) {
   std::string out;
@@ -35,10 +38,17 @@ std::string Sh(const std::string& cmd) {
   return out;
 }
 
+std::int64_t WallNowUs() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 struct TableRow {
   bool selected = false;
   std::string channel, type;
   double rate = 0;
+  long long count = -1;
   long long errors = -1;
 };
 
@@ -57,74 +67,103 @@ std::vector<TableRow> ParseTable(const std::string& screen) {
     r.channel = m[2];
     r.type = m[3];
     r.rate = std::stod(m[4]);
+    r.count = std::stoll(m[8]);
     r.errors = std::stoll(m[9]);
     rows.push_back(r);
   }
   return rows;
 }
 
+const TableRow* Find(const std::vector<TableRow>& rows, const std::string& channel) {
+  for (const TableRow& r : rows) {
+    if (r.channel == channel) return &r;
+  }
+  return nullptr;
+}
+
 class MonitorTmux : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("mbc_monitor_" + std::to_string(getpid()));
-    std::filesystem::create_directories(dir_);
-    const std::string scenario = (dir_ / "scenario.yaml").string();
-    std::ofstream(scenario) << mbc::testing::ShortScenarioYaml(20.0, "realtime");
-    run_ = std::make_unique<mbc::testing::Subprocess>(std::vector<std::string>{
-        MBC_CLI, "run", scenario, "--realtime", "--out", (dir_ / "run").string(), "--quiet"});
-    socket_ = "mbc-monitor-test-" + std::to_string(getpid());
-  }
-  void TearDown() override {
-    Sh("tmux -L " + socket_ + " kill-server 2>/dev/null");
-    run_->Signal(SIGINT);
-    run_->Wait(30);
-    std::filesystem::remove_all(dir_);
-  }
+  void SetUp() override { socket_ = "mbc-monitor-test-" + std::to_string(getpid()); }
+  void TearDown() override { Sh("tmux -L " + socket_ + " kill-server 2>/dev/null"); }
   std::string Capture() { return Sh("tmux -L " + socket_ + " capture-pane -p -t mon"); }
   void Keys(const std::string& keys) { Sh("tmux -L " + socket_ + " send-keys -t mon " + keys); }
 
-  std::filesystem::path dir_;
-  std::unique_ptr<mbc::testing::Subprocess> run_;
+  /// Captures the screen until done(screen) or timeout_s; the last capture
+  /// is in *screen. The monitor redraws at 10 Hz.
+  bool WaitForScreen(const std::function<bool(const std::string&)>& done, double timeout_s,
+                     std::string* screen) {
+    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+    for (;;) {
+      *screen = Capture();
+      if (done(*screen)) return true;
+      if (Clock::now() > end) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  bool WaitForText(const std::string& text, double timeout_s, std::string* screen) {
+    return WaitForScreen(
+        [&](const std::string& s) { return s.find(text) != std::string::npos; }, timeout_s,
+        screen);
+  }
+
   std::string socket_;
 };
 
 TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
-  ASSERT_TRUE(run_->WaitForOutput("attach other tools", 30)) << run_->output();
-  std::smatch m;
-  const std::string out = run_->output();
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("private bus ([^;]+);"))) << out;
-  const std::string bus = m[1];
-
+  // A window longer than the test: MBC_STATE stays younger than it, so its
+  // rate is (n - 1) / span of the arrivals (docs/tools.md), which the test
+  // knows from its own clock.
   ASSERT_EQ(std::system(("tmux -L " + socket_ + " new-session -d -s mon -x 160 -y 50 '" +
-                         std::string(MBC_CLI) + " monitor --window 2 --bus " + bus + "'")
+                         std::string(MBC_CLI) + " monitor --window 600'")
                             .c_str()),
             0);
-  // The rate over a 2 s window, the median of three looks 1 s apart.
-  std::this_thread::sleep_for(std::chrono::seconds(3));
   std::string screen;
-  std::vector<TableRow> rows;
-  auto find = [&](const std::string& ch) -> const TableRow* {
-    for (const TableRow& r : rows) {
-      if (r.channel == ch) return &r;
-    }
-    return nullptr;
-  };
-  std::vector<double> rates;
-  const TableRow* state = nullptr;
-  for (int i = 0; i < 3; ++i) {
-    std::this_thread::sleep_for(std::chrono::seconds(1));
-    screen = Capture();
-    rows = ParseTable(screen);
-    state = find("MBC_STATE");
-    ASSERT_NE(state, nullptr) << screen;
-    rates.push_back(state->rate);
+  // The title is drawn once the monitor has subscribed (and LCM's set-up of
+  // its receive socket is over): from then on it counts every message.
+  ASSERT_TRUE(WaitForText("mbc monitor  " + std::string(mbc::bus::kDefaultLcmUrl), 60, &screen))
+      << screen;
+
+  lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
+  ASSERT_TRUE(lcm.good());
+  // 200 states at 200 Hz, on an absolute schedule; the rate to expect is
+  // that of the time stamps taken here at each publish (a late wake-up on a
+  // loaded machine moves the schedule, and the stamps with it).
+  const int n = 200;
+  mbc::lcmt_robot_state s{};
+  s.q[2] = 0.85;
+  s.q[3] = 1;
+  s.foot_contact[1] = 1;
+  std::int64_t first_us = 0, last_us = 0;
+  auto next = Clock::now();
+  for (int k = 0; k < n; ++k) {
+    std::this_thread::sleep_until(next);
+    next += std::chrono::milliseconds(5);
+    s.seq = k;
+    last_us = WallNowUs();
+    if (k == 0) first_us = last_us;
+    ASSERT_EQ(lcm.publish("MBC_STATE", &s), 0);
   }
-  std::sort(rates.begin(), rates.end());
-  std::printf("monitor shows MBC_STATE at %.1f, %.1f, %.1f Hz\n%s", rates[0], rates[1], rates[2],
-              screen.c_str());
+  const double want_hz = (n - 1) / (static_cast<double>(last_us - first_us) * 1e-6);
+
+  std::vector<TableRow> rows;
+  const bool all_counted = WaitForScreen(
+      [&](const std::string& sc) {
+        rows = ParseTable(sc);
+        const TableRow* r = Find(rows, "MBC_STATE");
+        return r != nullptr && r->count >= n;
+      },
+      60, &screen);
+  ASSERT_TRUE(all_counted) << screen;
+  const TableRow* state = Find(rows, "MBC_STATE");
+  ASSERT_NE(state, nullptr) << screen;
+  std::printf("published MBC_STATE at %.2f Hz; the monitor shows %.1f Hz\n%s", want_hz,
+              state->rate, screen.c_str());
+  EXPECT_EQ(state->count, n) << screen;
   EXPECT_EQ(state->type, "mbc.lcmt_robot_state");
-  EXPECT_NEAR(rates[1], 1000.0, 50.0);
   EXPECT_EQ(state->errors, 0);
+  // Its arrival stamps are the kernel's, within scheduling noise of the
+  // test's own over a span of about a second.
+  EXPECT_NEAR(state->rate, want_hz, 0.02 * want_hz) << screen;
 
   // Select MBC_STATE (selection follows the channel name) and open it.
   for (int i = 0; i < 20; ++i) {
@@ -134,53 +173,54 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
       if (rows[k].selected) sel = static_cast<int>(k);
       if (rows[k].channel == "MBC_STATE") target = static_cast<int>(k);
     }
-    if (sel == target && sel >= 0) break;
+    ASSERT_GE(target, 0);
+    if (sel == target) break;
     Keys(sel < target ? "Down" : "Up");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    WaitForScreen(
+        [&](const std::string& sc) {
+          const std::vector<TableRow> now = ParseTable(sc);
+          for (std::size_t k = 0; k < now.size(); ++k) {
+            if (now[k].selected) return static_cast<int>(k) != sel;
+          }
+          return false;
+        },
+        10, &screen);
   }
   Keys("Enter");
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));
-  screen = Capture();
-  EXPECT_NE(screen.find("MBC_STATE  mbc.lcmt_robot_state"), std::string::npos) << screen;
-  EXPECT_TRUE(std::regex_search(screen, std::regex(R"(q_3\s+-?[0-9.]+)"))) << screen;
-  EXPECT_NE(screen.find("foot_contact_1"), std::string::npos) << screen;
+  ASSERT_TRUE(WaitForText("MBC_STATE  mbc.lcmt_robot_state", 30, &screen)) << screen;
+  EXPECT_TRUE(WaitForText("foot_contact_1", 30, &screen)) << screen;
+  // The published values, as the monitor decoded them.
+  EXPECT_TRUE(std::regex_search(screen, std::regex(R"(q_3\s+1\b)"))) << screen;
+  EXPECT_TRUE(std::regex_search(screen, std::regex(R"(seq\s+199\b)"))) << screen;
+  EXPECT_NE(screen.find(std::to_string(n) + " msgs  0 decode errors"), std::string::npos)
+      << screen;
 
-  // utime, run_id, seq, q_0: three down, Space plots q_0... take q_2 (the base height).
+  // utime, run_id, seq, q_0, q_1, q_2: five down, Space plots q_2 (the base height).
   Keys("Down Down Down Down Down Space");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  screen = Capture();
+  EXPECT_TRUE(WaitForText("q_2  last 0.85", 30, &screen)) << screen;
   EXPECT_TRUE(std::regex_search(screen, std::regex(R"(\[\*\] q_2 )"))) << screen;
-  EXPECT_NE(screen.find("q_2  last "), std::string::npos) << screen;
 
   Keys("Escape");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  // Garbage bytes on MBC_STATE from a process attached to the bus.
-  const pid_t child = fork();
-  if (child == 0) {
-    try {
-      mbc::run::AttachToBus(bus);
-      lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
-      const unsigned char garbage[16] = {0xde, 0xad, 0xbe, 0xef, 0, 1, 2,  3,
-                                         4,    5,    6,    7,    8, 9, 10, 11};
-      for (int i = 0; i < 3; ++i) lcm.publish("MBC_STATE", garbage, sizeof(garbage));
-      _exit(0);
-    } catch (...) {
-      _exit(1);
-    }
-  }
-  int st = 0;
-  ASSERT_EQ(waitpid(child, &st, 0), child);
-  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
-  screen = Capture();
-  rows = ParseTable(screen);
-  state = find("MBC_STATE");
+  ASSERT_TRUE(WaitForText("CHANNEL", 30, &screen)) << screen;
+  // Garbage bytes on MBC_STATE: each one counted, as a message and as a decode error.
+  const unsigned char garbage[16] = {0xde, 0xad, 0xbe, 0xef, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(lcm.publish("MBC_STATE", garbage, sizeof(garbage)), 0);
+  const bool garbage_counted = WaitForScreen(
+      [&](const std::string& sc) {
+        rows = ParseTable(sc);
+        const TableRow* r = Find(rows, "MBC_STATE");
+        return r != nullptr && r->count >= n + 3;
+      },
+      60, &screen);
+  ASSERT_TRUE(garbage_counted) << screen;
+  state = Find(rows, "MBC_STATE");
   ASSERT_NE(state, nullptr) << screen;
+  EXPECT_EQ(state->count, n + 3) << screen;
   EXPECT_EQ(state->errors, 3) << screen;
+  EXPECT_EQ(state->type, "mbc.lcmt_robot_state");
 
   Keys("?");
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  EXPECT_NE(Capture().find("mbc monitor: keys"), std::string::npos);
+  EXPECT_TRUE(WaitForText("mbc monitor: keys", 30, &screen)) << screen;
 }
 
 }  // namespace

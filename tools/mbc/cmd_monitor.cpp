@@ -49,8 +49,13 @@ Command AddMonitorCommand(CLI::App* parent) {
               mo.refresh_hz = o->refresh_hz;
               return monitor::RunMonitorUi(&lcm, mo, InterruptFlag());
             }
-            const std::vector<monitor::ChannelSnapshot> snap =
-                monitor::ListenOnce(&lcm, o->duration_s, o->window_s, InterruptFlag());
+            // On stderr, so that stdout stays the table (or the JSON) alone.
+            const std::vector<monitor::ChannelSnapshot> snap = monitor::ListenOnce(
+                &lcm, o->duration_s, o->window_s, InterruptFlag(), [&] {
+                  std::fprintf(stderr, "mbc monitor: listening on %s for %g s\n", url.c_str(),
+                               o->duration_s);
+                  std::fflush(stderr);
+                });
             if (o->json) {
               nlohmann::json j = monitor::SnapshotJson(snap);
               j["lcm_url"] = url;

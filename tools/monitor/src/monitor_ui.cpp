@@ -360,10 +360,12 @@ int RunMonitorUi(lcm::LCM* lcm, const MonitorOptions& options, const std::atomic
 }
 
 std::vector<ChannelSnapshot> ListenOnce(lcm::LCM* lcm, double duration_s, double window_s,
-                                        const std::atomic<bool>* interrupt) {
+                                        const std::atomic<bool>* interrupt,
+                                        const std::function<void()>& listening) {
   ChannelTable table(window_s);
   Feeder feeder{&table};
   Subscribe(lcm, &feeder);
+  if (listening) listening();
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
   for (auto now = std::chrono::steady_clock::now(); now < end;
        now = std::chrono::steady_clock::now()) {

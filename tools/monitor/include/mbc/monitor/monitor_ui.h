@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,8 +24,12 @@ struct MonitorOptions {
 int RunMonitorUi(lcm::LCM* lcm, const MonitorOptions& options, const std::atomic<bool>* interrupt);
 
 /// Listens on every channel for duration_s and returns the channel table at
-/// the end (for `mbc monitor --once --json`).
+/// the end (for `mbc monitor --once --json`). listening, if set, is called
+/// once the subscription is in place (LCM's set-up of the receive socket,
+/// during which it discards other messages, is over): from then on every
+/// message is counted.
 std::vector<ChannelSnapshot> ListenOnce(lcm::LCM* lcm, double duration_s, double window_s,
-                                        const std::atomic<bool>* interrupt);
+                                        const std::atomic<bool>* interrupt,
+                                        const std::function<void()>& listening = {});
 
 }  // namespace mbc::monitor
