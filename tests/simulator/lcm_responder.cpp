@@ -12,7 +12,8 @@
 // old (the previous answer again, after this one), repeat (this answer
 // twice) or push_garbage (a state on MBC_PUSH)), --torque-at SEQ:JOINT:TAU (answer that state and every later one
 // with TAU on JOINT and zero elsewhere). Torques are clamped to the URDF's
-// effort limits; commands carry their crc32 (bus/seal.h).
+// effort limits; commands carry their crc32 (bus/seal.h). --ready-file PATH:
+// create PATH once subscribed (from then on no state is missed).
 #include <lcm/lcm-cpp.hpp>
 
 #include <unistd.h>
@@ -135,7 +136,7 @@ struct Responder {
 int main(int argc, char** argv) {
   Responder r;
   double idle_exit = 3.0;
-  std::string url;
+  std::string url, ready_file;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--kp"))
       r.kp = std::atof(argv[i + 1]);
@@ -157,6 +158,8 @@ int main(int argc, char** argv) {
       idle_exit = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--lcm-url"))
       url = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--ready-file"))
+      ready_file = argv[i + 1];
     else if (!std::strcmp(argv[i], "--bad")) {
       const std::string spec = argv[i + 1];
       const std::size_t at = spec.find('@');
@@ -173,6 +176,11 @@ int main(int argc, char** argv) {
   if (!lcm.good()) return 2;
   r.lcm = &lcm;
   lcm.subscribe("MBC_STATE", &Responder::OnState, &r);
+  if (!ready_file.empty()) {
+    std::FILE* f = std::fopen(ready_file.c_str(), "w");
+    if (f == nullptr) return 2;
+    std::fclose(f);
+  }
   const int idle_ms = static_cast<int>(idle_exit * 1000);
   int idle = 0;
   while (idle < idle_ms) {

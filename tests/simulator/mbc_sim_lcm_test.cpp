@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -49,10 +50,16 @@ class MbcSimProcess : public ::testing::Test {
   }
 
   // mbc-sim with the responder answering; responder output in dir/resp.json.
+  // mbc-sim starts once the responder has subscribed (its ready file; at
+  // most 60 s), so no state goes unanswered because the responder was slow
+  // to start.
   int RunWithResponder(const std::string& sim_args, const std::string& responder_args = "") {
-    return RunInNetns(kResponder + " --idle-exit 1 " + responder_args + " > " + dir_ +
-                      "/resp.json & sleep 0.3; " + kSim + " " + sim_args + " --summary " + dir_ +
-                      "/summary.json 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc; wait");
+    const std::string ready = dir_ + "/responder_ready";
+    return RunInNetns(kResponder + " --idle-exit 1 --ready-file " + ready + " " + responder_args +
+                      " > " + dir_ + "/resp.json & i=0; while [ ! -e " + ready +
+                      " ] && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); done; " + kSim + " " +
+                      sim_args + " --summary " + dir_ + "/summary.json 2> " + dir_ +
+                      "/stderr.txt; echo $? > " + dir_ + "/rc; wait");
   }
 
   nlohmann::json Summary() { return nlohmann::json::parse(Read(dir_ + "/summary.json")); }
@@ -159,9 +166,13 @@ TEST_F(MbcSimProcess, RealtimeHoldsACommandAtMostTheHoldTime) {
   const nlohmann::json s = Summary();
   EXPECT_EQ(s["exit_reason"], "completed");
   EXPECT_EQ(s["steps"], 300);
-  // About 300 - 100 - 20 periods without a fresh enough command.
-  EXPECT_GT(s["hold_expired_steps"].get<int>(), 150);
-  EXPECT_LT(s["hold_expired_steps"].get<int>(), 200);
+  // The age is counted in steps (the state's time), not on the wall clock:
+  // whenever the answer to state 99 arrived, it is too old from step 120 on,
+  // so at least the steps 120..299 ran without it (more when answers came
+  // late on a loaded machine, but never all 300).
+  std::printf("hold expired in %d of 300 steps\n", s["hold_expired_steps"].get<int>());
+  EXPECT_GE(s["hold_expired_steps"].get<int>(), 180);
+  EXPECT_LT(s["hold_expired_steps"].get<int>(), 300);
   // No command answering a state older than the hold time was applied.
   EXPECT_LE(s["max_command_age_s"].get<double>(), 0.02 + 1e-9);
   EXPECT_THAT(Stderr(), HasSubstr("older than the hold time: zero torque"));
