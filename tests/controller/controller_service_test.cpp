@@ -189,10 +189,12 @@ TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
   Peer peer;
   ControllerProcess proc({"--clock", "wall", "--rate", "500", "--quiet", "--timeout", "20"});
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  // Each state once the controller has ticked on the one before (its
+  // command carries the seq), so that it balanced on all of them.
   for (int k = 0; k < 100; ++k) {
-    const lcmt_robot_state s = Standing(k);
-    peer.PublishState(s);
-    peer.lcm.handleTimeout(2);
+    peer.PublishState(Standing(k));
+    ASSERT_TRUE(peer.WaitFor(
+        [&] { return !peer.commands.empty() && peer.commands.back().seq >= k; }, 3000));
   }
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("safe mode"); }, 2000));
   ASSERT_TRUE(peer.WaitFor(
@@ -286,7 +288,8 @@ TEST(ControllerServiceTest, WithoutTheStaleGuardItKeepsBalancingOnAnOldState) {
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
   for (int k = 0; k < 50; ++k) {
     peer.PublishState(Standing(k));
-    peer.lcm.handleTimeout(2);
+    ASSERT_TRUE(peer.WaitFor(
+        [&] { return !peer.commands.empty() && peer.commands.back().seq >= k; }, 3000));
   }
   const size_t before = peer.commands.size();
   peer.WaitFor([] { return false; }, 300);  // silence for 15 stale periods
