@@ -39,7 +39,7 @@ TEST(Plot, RunWithPlotWritesEveryFigure) {
   const mbc::testing::ShortRun run = mbc::testing::RunShortScenario("plot", 1.0, {"--plot"});
   const mbc::testing::RemoveOnExit cleanup{run.dir};
   ASSERT_EQ(run.status, 0) << run.output;
-  ASSERT_TRUE(run.complete) << "mbc run's logger lost messages in " << run.attempts << " runs";
+  ASSERT_TRUE(run.complete) << "mbc run's log misses messages:\n" << run.gaps;
   const std::filesystem::path plots = run.dir / "run" / "plots";
   for (const char* png : {"com.png", "cop.png", "momentum.png", "forces.png", "tick.png"}) {
     SCOPED_TRACE(png);

@@ -5,7 +5,6 @@
 // that read a run's log. mbc run creates its own private bus.
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -30,8 +29,8 @@ struct ShortRun {
   std::string log;
   std::string output;
   int status = -1;
-  int attempts = 0;       ///< runs made until the log was complete
   bool complete = false;  ///< the log has every message of the run
+  std::string gaps;       ///< the log's sequence check (mbc record --check's report)
 };
 
 inline std::string ShortScenarioYaml(double duration_s, const std::string& clock) {
@@ -49,11 +48,10 @@ inline std::string ShortScenarioYaml(double duration_s, const std::string& clock
          "controller: {params: config/controller.yaml, strategy: linear_priority}\n";
 }
 
-/// Writes the scenario into a new temporary directory and runs it. A run
-/// whose log misses messages (lcm-logger drops bursts when it is descheduled
-/// on a loaded machine while a lockstep run publishes several times faster
-/// than real time) is made again, up to five times: these tests are about
-/// the tools that read a complete log, the loss is reported on stderr.
+/// Writes the scenario into a new temporary directory and runs it once.
+/// mbc run's logger (`mbc record --builtin`) queues without limit behind a
+/// 4 MiB socket buffer, so its log is complete also on a loaded machine; a
+/// test that needs the complete log asserts `complete` (and prints `gaps`).
 inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0,
                                  const std::vector<std::string>& extra_args = {}) {
   ShortRun r;
@@ -65,23 +63,17 @@ inline ShortRun RunShortScenario(const std::string& tag, double duration_s = 1.0
                                    "--quiet"};
   argv.insert(argv.end(), extra_args.begin(), extra_args.end());
   r.log = (r.dir / "run" / "log.lcm").string();
-  for (r.attempts = 1; r.attempts <= 5; ++r.attempts) {
-    Subprocess run(argv);
-    r.status = run.Wait(120);
-    r.output = run.output();
-    if (r.status != 0) return r;
-    try {
-      const mbc::record::LogGapReport gaps = mbc::record::CheckLogGaps(r.log);
-      r.complete = gaps.complete();
-      if (r.complete) return r;
-      std::fprintf(stderr, "run %d: the log misses messages, running again:\n%s", r.attempts,
-                   mbc::record::FormatGapReport(gaps).c_str());
-    } catch (const std::exception& e) {
-      r.output += e.what();
-      return r;
-    }
+  Subprocess run(argv);
+  r.status = run.Wait(120);
+  r.output = run.output();
+  if (r.status != 0) return r;
+  try {
+    const mbc::record::LogGapReport gaps = mbc::record::CheckLogGaps(r.log);
+    r.complete = gaps.complete();
+    r.gaps = mbc::record::FormatGapReport(gaps);
+  } catch (const std::exception& e) {
+    r.output += e.what();
   }
-  r.attempts = 5;
   return r;
 }
 

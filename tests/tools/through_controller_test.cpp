@@ -34,7 +34,7 @@ mbc::testing::ShortRun* ThroughController::run_ = nullptr;
 
 TEST_F(ThroughController, LibraryReproducesTheRunBitForBit) {
   ASSERT_EQ(run_->status, 0) << run_->output;
-  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
+  ASSERT_TRUE(run_->complete) << "mbc run's log misses messages:\n" << run_->gaps;
   const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
   const BalanceParams params = LoadBalanceParams(DefaultBalanceParamsPath());
   const ControllerReplayResult r = ReplayThroughController(model, params, {0.8, 0.8}, run_->log);
@@ -49,7 +49,7 @@ TEST_F(ThroughController, LibraryReproducesTheRunBitForBit) {
 
 TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
   ASSERT_EQ(run_->status, 0) << run_->output;
-  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
+  ASSERT_TRUE(run_->complete) << "mbc run's log misses messages:\n" << run_->gaps;
   mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller"});
   EXPECT_EQ(replay.Wait(60), 0) << replay.output();
   EXPECT_NE(replay.output().find("identical (1001 commands)"), std::string::npos)
@@ -58,7 +58,7 @@ TEST_F(ThroughController, CliSaysIdenticalAndExitsZero) {
 
 TEST_F(ThroughController, ScenarioGivesTheRunsParameters) {
   ASSERT_EQ(run_->status, 0) << run_->output;
-  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
+  ASSERT_TRUE(run_->complete) << "mbc run's log misses messages:\n" << run_->gaps;
   mbc::testing::Subprocess replay({MBC_CLI, "replay", run_->log, "--through-controller",
                                    "--scenario", (run_->dir / "scenario.yaml").string()});
   EXPECT_EQ(replay.Wait(60), 0) << replay.output();
@@ -73,7 +73,7 @@ TEST_F(ThroughController, ScenarioGivesTheRunsParameters) {
 
 TEST_F(ThroughController, ChangedGainDiverges) {
   ASSERT_EQ(run_->status, 0) << run_->output;
-  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
+  ASSERT_TRUE(run_->complete) << "mbc run's log misses messages:\n" << run_->gaps;
   std::ifstream in(DefaultBalanceParamsPath());
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::regex gamma12(R"(gamma12: \[40, 30, 3\])");
@@ -104,7 +104,7 @@ TEST_F(ThroughController, ChangedGainDiverges) {
 
 TEST_F(ThroughController, HoleInTheStatesIsInconclusive) {
   ASSERT_EQ(run_->status, 0) << run_->output;
-  ASSERT_TRUE(run_->complete) << "mbc run's logger lost messages in " << run_->attempts << " runs";
+  ASSERT_TRUE(run_->complete) << "mbc run's log misses messages:\n" << run_->gaps;
   // The run's log without MBC_STATE seq 300..309 (as if the logger lost them).
   const std::string holed = (run_->dir / "holed.lcm").string();
   {
@@ -159,7 +159,7 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
     unstalled_hash = text.substr(at + 24, 16);
   }
   std::string stalled_hash, controller_log;
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  {
     mbc::testing::Subprocess run({MBC_CLI, "run", (dir / "scenario.yaml").string(), "--out",
                                   (dir / "run").string(), "--quiet"});
     ASSERT_TRUE(run.WaitForOutput("mbc-sim", 30)) << run.output();
@@ -177,12 +177,21 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
       if (sim < 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     ASSERT_GT(sim, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Stopped once it is stepping with the controller answering (the run's
+    // log holds 64 kB of their messages, a hundred or so steps of 4000),
+    // for at least 100 ms: five stale periods of the controller.
+    std::error_code ec;
+    for (int i = 0; i < 6000 && !(fs::file_size(log, ec) > 65536 && !ec); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_GT(fs::file_size(log, ec), 65536u) << "the run did not start stepping";
     kill(sim, SIGSTOP);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     kill(sim, SIGCONT);
     ASSERT_EQ(run.Wait(120), 0) << run.output();
-    if (!mbc::record::CheckLogGaps(log).complete()) continue;  // the logger lost messages
+    const mbc::record::LogGapReport gaps = mbc::record::CheckLogGaps(log);
+    ASSERT_TRUE(gaps.complete()) << "mbc run's log misses messages:\n"
+                                 << mbc::record::FormatGapReport(gaps);
     r = ReplayThroughController(model, LoadBalanceParams(DefaultBalanceParamsPath()), {0.8, 0.8},
                                 log);
     std::ifstream in(dir / "run" / "summary.json");
@@ -191,7 +200,6 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
     if (at != std::string::npos) stalled_hash = text.substr(at + 24, 16);
     std::ifstream clog(dir / "run" / "mbc-controller.log");
     controller_log.assign((std::istreambuf_iterator<char>(clog)), {});
-    break;
   }
   EXPECT_NE(controller_log.find("damping safe mode"), std::string::npos) << controller_log;
   EXPECT_NE(controller_log.find("control state kept"), std::string::npos) << controller_log;
