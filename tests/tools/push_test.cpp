@@ -96,7 +96,14 @@ TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
     if (std::regex_search(text, m, std::regex("private bus (\\S+);"))) bus = m[1];
   }
   ASSERT_FALSE(bus.empty());
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The simulator is stepping once the run's log holds its states and the
+  // answers (64 kB: a hundred or so steps), however long the start took.
+  const std::string run_log = out_dir + "/log.lcm";
+  std::error_code ec;
+  for (int i = 0; i < 1200 && !(std::filesystem::file_size(run_log, ec) > 65536 && !ec); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_GT(std::filesystem::file_size(run_log, ec), 65536u) << "the run did not start stepping";
   int status = -1;
   std::string out = RunCli("push --bus " + bus + " --force 30,0,0 --duration 0.05", &status);
   EXPECT_EQ(status, 0) << out;

@@ -194,7 +194,13 @@ TEST(RunScenariosTest, KilledSimulatorStopsTheRunCleanly) {
     sim = FindProcess("mbc-sim", out);
   }
   ASSERT_GT(sim, 0) << "mbc-sim did not start";
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Killed once it is stepping, with the controller answering: the run's
+  // log holds their messages (64 kB: a hundred or so steps).
+  std::error_code ec;
+  for (int i = 0; i < 1200 && !(fs::file_size(out + "/log.lcm", ec) > 65536 && !ec); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_GT(fs::file_size(out + "/log.lcm", ec), 65536u) << "the run did not start stepping";
   kill(sim, SIGKILL);
   int st = 0;
   waitpid(launcher, &st, 0);
