@@ -81,7 +81,10 @@ TEST(FaultInjector, RelaysBothLinksAsTheSpecSays) {
     peer.lcm.publish(bus::kCommandChannel, buf, static_cast<unsigned>(n));
     peer.Pump(1);
   }
-  peer.Pump(300);
+  // Every command comes back twice, the last one relayed after the last
+  // state (one thread, in arrival order): once all 800 are here, so is every
+  // state it delivered, however long a loaded machine made that take.
+  for (int i = 0; i < 3000 && peer.commands.size() < 800u; ++i) peer.Pump(10);
   injector.Signal(SIGTERM);
   ASSERT_EQ(injector.Wait(10), 0) << injector.output();
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(summary), nullptr, false);
