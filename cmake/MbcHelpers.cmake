@@ -16,7 +16,9 @@ endfunction()
 # clock (a realtime run, a rate, a latency), so they run alone (as SERIAL)
 # and the sanitizer run, whose instrumented processes keep no schedule,
 # leaves them out. TIMING_TESTS labels only the tests its GoogleTest filter
-# matches (e.g. `MbcSimProcess.Realtime*`), the others as usual.
+# matches, the others as usual: positive patterns only, `:`-separated (e.g.
+# `MbcSimProcess.Realtime*:MbcSimProcess.WithoutTheHoldLimit*`), since the
+# others are found with the filter negated.
 function(mbc_test name)
   cmake_parse_arguments(ARG "NETNS;SERIAL;LONG;TIMING" "TIMING_TESTS" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})

@@ -54,7 +54,7 @@ add_dependencies(envelope_test mbc mbc-sim mbc-controller)
 mbc_test(fault_spec_test SOURCES fault_spec_test.cpp LIBS mbc_faults)
 mbc_test(fault_relay_test SOURCES fault_relay_test.cpp LIBS mbc_faults mbc_bus mbc_controller_service)
 mbc_test(reliability_test SOURCES reliability_test.cpp LIBS mbc_bus mbc_record nlohmann_json::nlohmann_json mbc_test_support SERIAL
-  TIMING_TESTS "Reliability.*-Reliability.*InLockstep*")
+  TIMING_TESTS "Reliability.ForwardPush*:Reliability.StateBlackout*:Reliability.Killed*:Reliability.ARestart*:Reliability.Corrupted*")
 target_compile_definitions(reliability_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(reliability_test mbc mbc-sim mbc-controller)
 mbc_test(fault_injector_test SOURCES fault_injector_test.cpp LIBS mbc_bus nlohmann_json::nlohmann_json NETNS)
