@@ -291,17 +291,18 @@ TEST(ControllerServiceTest, WithoutTheStaleGuardItKeepsBalancingOnAnOldState) {
     ASSERT_TRUE(peer.WaitFor(
         [&] { return !peer.commands.empty() && peer.commands.back().seq >= k; }, 3000));
   }
+  // Silence until 100 more ticks answered state 49: at most 500 Hz, so at
+  // least 0.2 s, ten stale periods (however slowly a loaded machine ticks).
   const size_t before = peer.commands.size();
-  peer.WaitFor([] { return false; }, 300);  // silence for 15 stale periods
+  const bool ticked = peer.WaitFor([&] { return peer.commands.size() >= before + 100; }, 10000);
+  EXPECT_TRUE(ticked) << peer.commands.size() - before << " ticks in 10 s";
   EXPECT_FALSE(peer.HasEvent("safe mode"));
   int stale = 0;
   for (size_t i = before; i < peer.commands.size(); ++i) {
     EXPECT_EQ(peer.commands[i].mode, lcmt_joint_command::MODE_BALANCE);
     stale += peer.commands[i].seq == 49;
   }
-  // 500 Hz for 0.3 s on state 49 (150 on a quiet machine), far past the
-  // 10 ticks of the stale period.
-  EXPECT_GT(stale, 30);
+  EXPECT_EQ(stale, static_cast<int>(peer.commands.size() - before));
   EXPECT_EQ(proc.Terminate(), 0);
 }
 
