@@ -41,9 +41,17 @@ class MbcSimProcess : public ::testing::Test {
 
   // Runs `inner` in a fresh loopback-only network namespace; returns the
   // exit code of mbc-sim (written by `inner` to dir/rc).
+  // A realtime run (`--clock realtime` in inner) runs at SCHED_FIFO 10 when
+  // that is allowed (chrt outside the user namespace, which cannot grant
+  // it; the processes inside inherit it), so that a loaded machine does not
+  // stretch its 1 ms periods.
   int RunInNetns(const std::string& inner) {
-    const std::string cmd =
-        "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner + "'";
+    const bool realtime = inner.find("--clock realtime") != std::string::npos;
+    static const bool fifo = std::system("chrt -f 10 true 2>/dev/null") == 0;
+    const std::string cmd = std::string(realtime && fifo ? "chrt -f 10 " : "") +
+                            "unshare -rn sh -c 'ip link set lo up && ip route add 224.0.0.0/4 "
+                            "dev lo && " +
+                            inner + "'";
     const int rc = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(rc)) << cmd;
     return std::atoi(Read(dir_ + "/rc").c_str());
