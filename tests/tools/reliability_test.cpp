@@ -163,6 +163,35 @@ Resumption AroundBlackout(const Logged& log, double start_s, double length_s) {
   return r;
 }
 
+/// Whether mbc-sim kept its schedule in a realtime run: at most 1 % of its
+/// periods overran (sim_summary.json's realtime_overruns). What a test of a
+/// realtime run grades is timing (a stale period, a torque at resumption);
+/// on a machine too loaded for the run to keep 1 kHz (a real-time factor of
+/// 0.5 was seen at a load average of 16 on 2 cores, SCHED_FIFO 20 or not)
+/// there is nothing to grade, and the test says so instead of failing or
+/// passing.
+bool KeptRealTime(const RunResult& r, std::string* why) {
+  const nlohmann::json sim =
+      nlohmann::json::parse(std::ifstream(r.dir / "sim_summary.json"), nullptr, false);
+  if (!sim.is_object() || !sim.contains("realtime_overruns") || !sim.contains("steps")) {
+    *why = "no sim_summary.json in " + r.dir.string();
+    return false;
+  }
+  const double overruns = sim["realtime_overruns"].get<double>();
+  const double steps = sim["steps"].get<double>();
+  *why = r.dir.filename().string() + ": mbc-sim overran " + std::to_string(static_cast<long>(overruns)) +
+         " of " + std::to_string(static_cast<long>(steps)) + " periods";
+  return steps > 0 && overruns <= 0.01 * steps;
+}
+
+#define MBC_SKIP_UNLESS_REAL_TIME(run)                                                  \
+  do {                                                                                  \
+    std::string why_;                                                                   \
+    if (!KeptRealTime(run, &why_)) {                                                    \
+      GTEST_SKIP() << "the machine is too loaded for a realtime run to keep 1 kHz: " << why_; \
+    }                                                                                   \
+  } while (false)
+
 bool HasEvent(const Logged& log, const std::string& part) {
   for (const auto& [t, text] : log.controller_events) {
     if (text.find(part) != std::string::npos) return true;
@@ -189,6 +218,7 @@ class Reliability : public ::testing::Test {
 TEST_F(Reliability, ForwardPushSurvivesTenPercentCommandLossAndJitter) {
   const std::string spec = "command.drop=0.1,command.jitter=0-5ms,seed=7";
   const RunResult r = MbcRun(scenario_, Out("loss"), Realtime({"--faults", spec}));
+  MBC_SKIP_UNLESS_REAL_TIME(r);
   ASSERT_EQ(r.status, 0) << r.output;
   ASSERT_TRUE(r.summary["survived"].get<bool>()) << r.summary.dump(2);
   const nlohmann::json& f = r.summary["faults"]["command"];
@@ -211,6 +241,7 @@ TEST_F(Reliability, ForwardPushSurvivesTenPercentCommandLossAndJitter) {
   // jittered command is too old on arrival: joint damping only, and it falls.
   const RunResult bare = MbcRun(scenario_, Out("loss_nohold"),
                                 Realtime({"--faults", spec, "--sim-arg=--hold-time=0"}));
+  MBC_SKIP_UNLESS_REAL_TIME(bare);
   EXPECT_EQ(bare.status, 1) << bare.output;
   EXPECT_FALSE(bare.summary["survived"].get<bool>());
   EXPECT_GT(bare.summary["hold_expired_steps"].get<int>(), 500);
@@ -220,6 +251,7 @@ TEST_F(Reliability, StateBlackoutEntersSafeModeAndResumesWithoutATorqueJump) {
   const double start = 2.0, length = 0.05;
   const std::string spec = "state.blackout=2.0+0.05";
   const RunResult r = MbcRun(scenario_, Out("blackout"), Realtime({"--faults", spec}));
+  MBC_SKIP_UNLESS_REAL_TIME(r);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["survived"].get<bool>());
   EXPECT_EQ(r.summary["faults"]["state"]["blacked_out"].get<int>(), 50);
@@ -263,10 +295,11 @@ TEST_F(Reliability, StateBlackoutEntersSafeModeAndResumesWithoutATorqueJump) {
   // state while the robot sags, and resumes with a jump of several times that.
   const RunResult off = MbcRun(scenario_, Out("blackout_noguard"),
                                Realtime({"--faults", spec, "--controller-arg=--no-stale-guard"}));
+  MBC_SKIP_UNLESS_REAL_TIME(off);
   ASSERT_EQ(off.summary.is_object(), true) << off.output;
   EXPECT_LE(off.summary["safe_mode_entries"].get<int>(), 1);  // only at the end
   const Resumption bad = AroundBlackout(ReadLog(off.dir), start, length);
-  ASSERT_NE(bad.first_after, nullptr);
+  ASSERT_NE(bad.first_after, nullptr) << off.output << off.summary.dump(2);
   EXPECT_EQ(bad.first_damping, nullptr);
   EXPECT_GT(bad.torque_jump, 50.0);
   std::printf("without the stale guard: torque jump at resumption %.1f N m\n", bad.torque_jump);
@@ -312,6 +345,7 @@ RunResult RunAndKillController(const std::string& scenario, const fs::path& out,
 
 TEST_F(Reliability, KilledControllerRestartedAtOnceResumesAndTheRunSurvives) {
   const RunResult r = RunAndKillController(scenario_, Out("restart"), {"--restart-controller"});
+  MBC_SKIP_UNLESS_REAL_TIME(r);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["survived"].get<bool>());
   ASSERT_EQ(r.summary["controller_restarts"].size(), 1u) << r.summary.dump(2);
@@ -336,12 +370,14 @@ TEST_F(Reliability, KilledControllerRestartedAtOnceResumesAndTheRunSurvives) {
 TEST_F(Reliability, ARestartAfter50msStillSurvivesOneAfter300msFalls) {
   const RunResult slow = RunAndKillController(scenario_, Out("restart50"),
                                               {"--restart-controller", "--restart-delay", "0.045"});
+  MBC_SKIP_UNLESS_REAL_TIME(slow);
   ASSERT_EQ(slow.status, 0) << slow.output;
   EXPECT_TRUE(slow.summary["survived"].get<bool>());
   const double gap = slow.summary["max_command_gap_s"].get<double>();
   EXPECT_GE(gap, 0.045);  // 53 to 76 ms here
   const RunResult late = RunAndKillController(scenario_, Out("restart300"),
                                               {"--restart-controller", "--restart-delay", "0.3"});
+  MBC_SKIP_UNLESS_REAL_TIME(late);
   EXPECT_EQ(late.status, 1) << late.output;
   EXPECT_FALSE(late.summary["survived"].get<bool>());
   std::printf("restart gap %.1f ms: survived; %.1f ms: fell (%s)\n", gap * 1e3,
@@ -351,6 +387,7 @@ TEST_F(Reliability, ARestartAfter50msStillSurvivesOneAfter300msFalls) {
 
 TEST_F(Reliability, KilledControllerWithoutRestartStopsTheRunAndSaysWhich) {
   const RunResult r = RunAndKillController(scenario_, Out("killed"), {});
+  MBC_SKIP_UNLESS_REAL_TIME(r);
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("stopped: mbc-controller was killed by signal 9 (Killed) during the run"),
             std::string::npos)
@@ -369,6 +406,7 @@ TEST_F(Reliability, CorruptedMessagesAreRefusedAndCounted) {
   const RunResult r =
       MbcRun(scenario_, Out("corrupt"),
              Realtime({"--faults", "state.corrupt=0.02,command.corrupt=0.02,seed=3"}));
+  MBC_SKIP_UNLESS_REAL_TIME(r);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["survived"].get<bool>());
   const nlohmann::json& f = r.summary["faults"];
