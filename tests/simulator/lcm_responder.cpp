@@ -3,7 +3,8 @@
 // line at the end: states received, whether their seq numbers were
 // consecutive, and the first/last seq. Options: --kp, --kd, --nan-at SEQ
 // (send a NaN torque once in answer to that seq, then the real one),
-// --idle-exit S (exit after S seconds without a state), --push-at SEQ with
+// --idle-exit S (exit after S seconds without a state, counted from the
+// first state; before it, after 60 s), --push-at SEQ with
 // --push-body NAME (publish one MBC_PUSH of 50 N along x for 20 ms),
 // --stop-after SEQ (answer no state after SEQ), --garbage-at SEQ (also send a
 // message of another type on MBC_COMMAND), --delay-us N (answer N us late),
@@ -181,9 +182,11 @@ int main(int argc, char** argv) {
     if (f == nullptr) return 2;
     std::fclose(f);
   }
+  // The idle time counts from the first state: before it, the simulator may
+  // still be starting (slowly, on a loaded machine); 60 s at most.
   const int idle_ms = static_cast<int>(idle_exit * 1000);
   int idle = 0;
-  while (idle < idle_ms) {
+  while (r.count > 0 ? idle < idle_ms : idle < 60000) {
     const int rc = lcm.handleTimeout(100);
     if (rc < 0) break;
     idle = rc == 0 ? idle + 100 : 0;
