@@ -163,25 +163,23 @@ Resumption AroundBlackout(const Logged& log, double start_s, double length_s) {
   return r;
 }
 
-/// Whether mbc-sim kept its schedule in a realtime run: at most 1 % of its
-/// periods overran (sim_summary.json's realtime_overruns). What a test of a
-/// realtime run grades is timing (a stale period, a torque at resumption);
-/// on a machine too loaded for the run to keep 1 kHz (a real-time factor of
-/// 0.5 was seen at a load average of 16 on 2 cores, SCHED_FIFO 20 or not)
-/// there is nothing to grade, and the test says so instead of failing or
-/// passing.
+/// Whether a realtime run kept up with the wall clock: summary.json's
+/// real_time_factor (simulated time over the run's wall time, start-up
+/// included) at least 0.75; a 3 s run here gives 0.89. (mbc-sim's
+/// realtime_overruns do not tell: it counts one in nearly every period of a
+/// run that keeps up.) What a test of a realtime run grades is timing (a
+/// stale period, a torque at resumption); on a machine too loaded for the
+/// run to keep 1 kHz (a real-time factor of 0.5 was seen at a load average of
+/// 16 on 2 cores, SCHED_FIFO 20 or not) there is nothing to grade, and the
+/// test says so instead of failing or passing.
 bool KeptRealTime(const RunResult& r, std::string* why) {
-  const nlohmann::json sim =
-      nlohmann::json::parse(std::ifstream(r.dir / "sim_summary.json"), nullptr, false);
-  if (!sim.is_object() || !sim.contains("realtime_overruns") || !sim.contains("steps")) {
-    *why = "no sim_summary.json in " + r.dir.string();
+  if (!r.summary.is_object() || !r.summary.contains("real_time_factor")) {
+    *why = "no summary.json in " + r.dir.string();
     return false;
   }
-  const double overruns = sim["realtime_overruns"].get<double>();
-  const double steps = sim["steps"].get<double>();
-  *why = r.dir.filename().string() + ": mbc-sim overran " + std::to_string(static_cast<long>(overruns)) +
-         " of " + std::to_string(static_cast<long>(steps)) + " periods";
-  return steps > 0 && overruns <= 0.01 * steps;
+  const double factor = r.summary["real_time_factor"].get<double>();
+  *why = r.dir.filename().string() + ": real-time factor " + std::to_string(factor);
+  return factor >= 0.75;
 }
 
 #define MBC_SKIP_UNLESS_REAL_TIME(run)                                                  \
@@ -386,8 +384,9 @@ TEST_F(Reliability, ARestartAfter50msStillSurvivesOneAfter300msFalls) {
 }
 
 TEST_F(Reliability, KilledControllerWithoutRestartStopsTheRunAndSaysWhich) {
+  // Not a question of timing (and the run stops at the kill, so its
+  // real-time factor says nothing): graded however loaded the machine is.
   const RunResult r = RunAndKillController(scenario_, Out("killed"), {});
-  MBC_SKIP_UNLESS_REAL_TIME(r);
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("stopped: mbc-controller was killed by signal 9 (Killed) during the run"),
             std::string::npos)
