@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "mbc/process/spawn.h"
 
@@ -44,17 +45,31 @@ class MbcSimProcess : public ::testing::Test {
 
   // Runs `inner` in a fresh loopback-only network namespace; returns the
   // exit code of mbc-sim (written by `inner` to dir/rc).
+  // A realtime run (`--clock realtime` in inner) runs at SCHED_FIFO 10 when
+  // that is allowed (chrt outside the user namespace, which cannot grant
+  // it; the processes inside inherit it), so that a loaded machine does not
+  // stretch its 1 ms periods.
   int RunInNetns(const std::string& inner) {
+    const bool realtime = inner.find("--clock realtime") != std::string::npos;
+    static const bool fifo = mbc::process::Run({"sh", "-c", "chrt -f 10 true 2>/dev/null"}) == 0;
     const std::string cmd = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && " + inner;
-    EXPECT_GE(mbc::process::Run({"unshare", "-rn", "sh", "-c", cmd}), 0) << cmd;
+    std::vector<std::string> argv = {"unshare", "-rn", "sh", "-c", cmd};
+    if (realtime && fifo) argv.insert(argv.begin(), {"chrt", "-f", "10"});
+    EXPECT_GE(mbc::process::Run(argv), 0) << cmd;
     return std::atoi(Read(dir_ + "/rc").c_str());
   }
 
   // mbc-sim with the responder answering; responder output in dir/resp.json.
+  // mbc-sim starts once the responder has subscribed (its ready file; at
+  // most 60 s), so no state goes unanswered because the responder was slow
+  // to start.
   int RunWithResponder(const std::string& sim_args, const std::string& responder_args = "") {
-    return RunInNetns(kResponder + " --idle-exit 1 " + responder_args + " > " + dir_ +
-                      "/resp.json & sleep 0.3; " + kSim + " " + sim_args + " --summary " + dir_ +
-                      "/summary.json 2> " + dir_ + "/stderr.txt; echo $? > " + dir_ + "/rc; wait");
+    const std::string ready = dir_ + "/responder_ready";
+    return RunInNetns(kResponder + " --idle-exit 1 --ready-file " + ready + " " + responder_args +
+                      " > " + dir_ + "/resp.json & i=0; while [ ! -e " + ready +
+                      " ] && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); done; " + kSim + " " +
+                      sim_args + " --summary " + dir_ + "/summary.json 2> " + dir_ +
+                      "/stderr.txt; echo $? > " + dir_ + "/rc; wait");
   }
 
   nlohmann::json Summary() { return nlohmann::json::parse(Read(dir_ + "/summary.json")); }
@@ -161,9 +176,13 @@ TEST_F(MbcSimProcess, RealtimeHoldsACommandAtMostTheHoldTime) {
   const nlohmann::json s = Summary();
   EXPECT_EQ(s["exit_reason"], "completed");
   EXPECT_EQ(s["steps"], 300);
-  // About 300 - 100 - 20 periods without a fresh enough command.
-  EXPECT_GT(s["hold_expired_steps"].get<int>(), 150);
-  EXPECT_LT(s["hold_expired_steps"].get<int>(), 200);
+  // The age is counted in steps (the state's time), not on the wall clock:
+  // whenever the answer to state 99 arrived, it is too old from step 120 on,
+  // so at least the steps 120..299 ran without it (more when answers came
+  // late on a loaded machine, but never all 300).
+  std::printf("hold expired in %d of 300 steps\n", s["hold_expired_steps"].get<int>());
+  EXPECT_GE(s["hold_expired_steps"].get<int>(), 180);
+  EXPECT_LT(s["hold_expired_steps"].get<int>(), 300);
   // No command answering a state older than the hold time was applied.
   EXPECT_LE(s["max_command_age_s"].get<double>(), 0.02 + 1e-9);
   EXPECT_THAT(Stderr(), HasSubstr("older than the hold time: zero torque"));
