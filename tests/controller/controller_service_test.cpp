@@ -36,7 +36,7 @@ class ControllerProcess {
     args.insert(args.begin(), MBC_CONTROLLER);
     child_ = process::Spawn(args);
   }
-  void Signal(int sig) { kill(pid_, sig); }
+  void Signal(int sig) { child_.Signal(sig); }
   /// Sends SIGTERM and returns the exit status (-1 when killed by a signal).
   int Terminate() {
     child_.Signal(SIGTERM);
