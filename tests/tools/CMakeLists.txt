@@ -30,7 +30,7 @@ mbc_test(record_test SOURCES record_test.cpp LIBS mbc_record mbc_process NETNS S
   TIMING_TESTS Record.OneKilohertzWithoutLoss)
 target_compile_definitions(record_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(record_test mbc)
-mbc_test(replay_test SOURCES replay_test.cpp LIBS mbc_replay)
+mbc_test(replay_test SOURCES replay_test.cpp LIBS mbc_replay mbc_process)
 target_compile_definitions(replay_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(replay_test mbc)
 mbc_test(replay_timing_test SOURCES replay_timing_test.cpp LIBS mbc_bus mbc_process NETNS TIMING)
