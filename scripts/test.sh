@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the whole test suite: the main
+# Installs what is missing, builds, checks the formatting
+# (scripts/check-format.sh), and runs the whole test suite: the main
 # ctest suite (Release), then the same suite under AddressSanitizer and
 # UndefinedBehaviorSanitizer and the controller service under
 # ThreadSanitizer (scripts/test-sanitizers.sh), then every fuzz target for a
@@ -9,6 +10,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 t0=$(date +%s)
 bash "$root/scripts/build.sh"
+bash "$root/scripts/check-format.sh"
 (cd "$root/build" && ctest --output-on-failure --timeout 600 -j 2 "$@")
 (($#)) && exit 0
 t1=$(date +%s)

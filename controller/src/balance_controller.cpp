@@ -88,8 +88,7 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
                  const Eigen::Vector3d& p_WCom, const std::array<Eigen::Vector3d, kNumFeet>& p_Wact,
                  const std::array<Eigen::Matrix<double, 3, 4>, kNumFeet>& beta,
                  const std::array<bool, kNumFeet>& loaded, const Eigen::Vector3d& kdot_target,
-                 double w_linear, double w_angular, bool linear_priority,
-                 BalanceWorkspace* ws) {
+                 double w_linear, double w_angular, bool linear_priority, BalanceWorkspace* ws) {
   int cols = 0;
   for (Foot f : kFeet) cols += loaded[index(f)] ? 4 : 0;
   const int rows = 6 + cols;
@@ -132,9 +131,9 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
     ws->xi(5) *= k;
   }
   if (linear_priority) {
-    ws->priority_result = ws->priority_nnls.Solve(ws->Phi.topRows(3), ws->xi.head<3>(),
-                                                  ws->Phi.bottomRows(rows - 3),
-                                                  ws->xi.tail(rows - 3), &ws->rho);
+    ws->priority_result =
+        ws->priority_nnls.Solve(ws->Phi.topRows(3), ws->xi.head<3>(), ws->Phi.bottomRows(rows - 3),
+                                ws->xi.tail(rows - 3), &ws->rho);
     ws->nnls_result = ws->priority_result.primary;
     if (ws->priority_result.status == PriorityNnlsStatus::kIterationLimit) {
       ws->fault_flags |= kFaultNnlsIterations;
@@ -143,7 +142,8 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
   } else {
     ws->priority_result = PriorityNnlsResult{};
     ws->nnls_result = ws->nnls.Solve(ws->Phi, ws->xi, &ws->rho);
-    if (ws->nnls_result.status == NnlsStatus::kIterationLimit) ws->fault_flags |= kFaultNnlsIterations;
+    if (ws->nnls_result.status == NnlsStatus::kIterationLimit)
+      ws->fault_flags |= kFaultNnlsIterations;
     if (ws->nnls_result.status != NnlsStatus::kConverged) return false;
   }
   c = 0;
@@ -170,7 +170,8 @@ bool FitCops(const BalanceInput& input, const std::array<bool, kNumFeet>& loaded
     in.f_W = ws->feet[i].force_W;
     in.R_WS = fk.X_WS.linear();
     in.mu = input.friction[i];
-    if (loaded[i]) kdot_f += (fk.X_WA.translation() - p_WCom).cross(ws->feet[i].force_W);  // Eq. (7)
+    if (loaded[i])
+      kdot_f += (fk.X_WA.translation() - p_WCom).cross(ws->feet[i].force_W);  // Eq. (7)
   }
   ws->cop_input.kdot_m_desired = ws->kdot_desired - kdot_f;  // k_m,d = k_d - k_f
   ws->cop_fit.Fit(ws->cop_input, &ws->cop_result);
@@ -292,7 +293,8 @@ void SplitNetWrench(const RobotModel& model, const std::array<bool, kNumFeet>& l
     const Eigen::Isometry3d& X = dyn.feet[i].X_WS;
     for (double sx : {-0.5, 0.5}) {
       for (double sy : {-0.5, 0.5}) {
-        const Eigen::Vector3d corner = X * Eigen::Vector3d(sx * mf.sole_length, sy * mf.sole_width, 0);
+        const Eigen::Vector3d corner =
+            X * Eigen::Vector3d(sx * mf.sole_length, sy * mf.sole_width, 0);
         lo = lo.cwiseMin(corner.head<2>());
         hi = hi.cwiseMax(corner.head<2>());
       }
@@ -360,13 +362,16 @@ void JointPdTorques(const RobotModel& model, const BalanceParams& params, const 
     wrenches[i].setZero();
     if (!loaded[i] || n == 0) continue;
     const Eigen::Vector3d force = -dyn.mass * model.gravity() / n;
-    wrenches[i].head<3>() = (dyn.feet[i].X_WS.translation() - dyn.feet[i].X_WA.translation()).cross(force);
+    wrenches[i].head<3>() =
+        (dyn.feet[i].X_WS.translation() - dyn.feet[i].X_WA.translation()).cross(force);
     wrenches[i].tail<3>() = force;
   }
-  HybridInverseDynamics(model, JointVector::Zero(), wrenches, &dyn, &ws->base_qdd_hybrid, &ws->tau_ff);
+  HybridInverseDynamics(model, JointVector::Zero(), wrenches, &dyn, &ws->base_qdd_hybrid,
+                        &ws->tau_ff);
   ComputeMassMatrix(model, dyn, &ws->mass_matrix);
   const JointVector kd =
-      (0.5 / params.control_period_s * ws->mass_matrix.diagonal().tail<kNumJoints>()).cwiseMin(kJointPdKd);
+      (0.5 / params.control_period_s * ws->mass_matrix.diagonal().tail<kNumJoints>())
+          .cwiseMin(kJointPdKd);
   ws->tau_fb = kJointPdKp * (theta_hold - theta) - kd.cwiseProduct(input.v.tail<kNumJoints>());
   ws->tau = ws->tau_ff + ws->tau_fb;
   ClampTorques(model, &ws->tau, &ws->fault_flags);
@@ -411,11 +416,11 @@ void ResetBalanceReference(const RobotModel& model, const BalanceParams& params,
   ref.theta_desired = input.q.tail<kNumJoints>();
   Eigen::Vector3d p_mid, v_mid;
   const Support s = SupportOf(input);
-  for (Foot f : kFeet) ws->contact_point_W[index(f)] = ws->dynamics.feet[index(f)].X_WS.translation();
+  for (Foot f : kFeet)
+    ws->contact_point_W[index(f)] = ws->dynamics.feet[index(f)].X_WS.translation();
   SupportCentre(ws->dynamics, s == Support::kNone ? Support::kDouble : s, ws->contact_point_W,
                 &p_mid, &v_mid);
-  ref.com_height =
-      params.com_height_m ? *params.com_height_m : ws->dynamics.p_WCom.z() - p_mid.z();
+  ref.com_height = params.com_height_m ? *params.com_height_m : ws->dynamics.p_WCom.z() - p_mid.z();
   for (Foot f : kFeet) ref.R_WA_desired[index(f)] = ws->dynamics.feet[index(f)].X_WA.linear();
   ref.valid = true;
   ws->integrator_valid = false;
@@ -486,8 +491,8 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     ws->tau_ff.setZero();
     ComputeMassMatrix(model, dyn, &ws->mass_matrix);
     const JointVector inertia = ws->mass_matrix.diagonal().tail<kNumJoints>();
-    ws->tau_fb = inertia.cwiseProduct(params.gamma_p * (theta_hold - theta) -
-                                      params.gamma_d * theta_dot);
+    ws->tau_fb =
+        inertia.cwiseProduct(params.gamma_p * (theta_hold - theta) - params.gamma_d * theta_dot);
     ws->tau = ws->tau_fb;
     ClampTorques(model, &ws->tau, &ws->fault_flags);
     ws->status = TickStatus::kOk;
@@ -506,8 +511,8 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     ws->support_velocity = v_mid;
     ws->support_velocity_valid = true;
   } else {
-    const double a = 1.0 - std::exp(-2.0 * M_PI * params.support_velocity_cutoff_hz *
-                                    params.control_period_s);
+    const double a =
+        1.0 - std::exp(-2.0 * M_PI * params.support_velocity_cutoff_hz * params.control_period_s);
     ws->support_velocity += a * (v_mid - ws->support_velocity);
   }
   ws->v_WCom_desired = ws->support_velocity;
@@ -556,10 +561,9 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     contacts[i] = {loaded[i], p_WA[i], ws->feet[i].force_W, ws->feet[i].ankle_torque_W};
     wrenches[i].head<3>() = ws->feet[i].ankle_torque_W;
     wrenches[i].tail<3>() = ws->feet[i].force_W;
-    ws->foot_accel_desired[i] = loaded[i]
-                                    ? FootAccelerationDesired(params, dyn.feet[i],
-                                                              ws->reference.R_WA_desired[i])
-                                    : Vector6d::Zero();
+    ws->foot_accel_desired[i] =
+        loaded[i] ? FootAccelerationDesired(params, dyn.feet[i], ws->reference.R_WA_desired[i])
+                  : Vector6d::Zero();
   }
   AdmissibleMomentumRates(mass, g, dyn.p_WCom, contacts, &ws->ldot_admissible,
                           &ws->kdot_admissible);

@@ -216,7 +216,7 @@ BoundedLsqResult BoundedLsq::Run(const Eigen::Ref<const Eigen::MatrixXd>& C,
       if (state_[j] == VariableState::kFree || rejected_[j] || lo(j) == hi(j)) continue;
       const double v = state_[j] == VariableState::kAtLower   ? -g_(j)
                        : state_[j] == VariableState::kAtUpper ? g_(j)
-                                                               : std::abs(g_(j));
+                                                              : std::abs(g_(j));
       if (v > violation_max) {
         violation_max = v;
         t = j;

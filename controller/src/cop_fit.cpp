@@ -135,8 +135,8 @@ struct CopFit::CeresBackend {
     polish = o.polish;
   }
 
-  CeresBlockProblem<kRows, kCols> both;   // double support, eta (6)
-  CeresBlockProblem<6, 3> single;         // single support, the loaded foot's (d_x, d_y, tau_n)
+  CeresBlockProblem<kRows, kCols> both;  // double support, eta (6)
+  CeresBlockProblem<6, 3> single;        // single support, the loaded foot's (d_x, d_y, tau_n)
   ceres::Solver::Options options;
   ceres::Solver::Summary summary;
   bool polish = true;
@@ -154,7 +154,8 @@ const CopFitParams& Checked(const CopFitParams& p) {
     if (!(g.sole_length > 0) || !std::isfinite(g.sole_length)) {
       fail(foot + "sole_length", g.sole_length);
     }
-    if (!(g.sole_width > 0) || !std::isfinite(g.sole_width)) fail(foot + "sole_width", g.sole_width);
+    if (!(g.sole_width > 0) || !std::isfinite(g.sole_width))
+      fail(foot + "sole_width", g.sole_width);
     // The ankle must be above the sole plane for eta_d (and Eq. 12's h) to make sense.
     if (!(g.p_AS_A.z() < 0) || !g.p_AS_A.allFinite()) fail(foot + "p_AS_A.z", g.p_AS_A.z());
   }
@@ -195,8 +196,7 @@ void CopFit::SetCeresOptions(const CopCeresOptions& options) {
 bool CopFit::Build(const CopFitInput& input) {
   if (!input.kdot_m_desired.allFinite()) return false;
   for (const CopFootInput& foot : input.feet) {
-    if (!foot.f_W.allFinite() || !foot.R_WS.allFinite() || !std::isfinite(foot.mu) ||
-        foot.mu < 0) {
+    if (!foot.f_W.allFinite() || !foot.R_WS.allFinite() || !std::isfinite(foot.mu) || foot.mu < 0) {
       return false;
     }
   }
@@ -276,8 +276,8 @@ void CopFit::Fit(const CopFitInput& input, CopSolver solver, CopFitResult* resul
   result->eta = x_;
   result->kkt_violation = BoxKktViolation(C_, d_, lo_, hi_, result->eta, kBoundTolerance);
   result->kkt_ok = result->kkt_violation <= params_.kkt_tolerance;
-  result->status = solver_ok && result->kkt_ok ? CopFitStatus::kConverged
-                                               : CopFitStatus::kNotConverged;
+  result->status =
+      solver_ok && result->kkt_ok ? CopFitStatus::kConverged : CopFitStatus::kNotConverged;
   Finish(input, result);
 }
 

@@ -35,7 +35,7 @@ void AdmissibleMomentumRates(double mass, const Eigen::Vector3d& gravity,
     if (!c.loaded) continue;
     l += c.f_W;
     kf += (c.p_WA - p_WCom).cross(c.f_W);  // Eq. (7)
-    km += c.tau_A_W;                        // Eq. (8)
+    km += c.tau_A_W;                       // Eq. (8)
   }
   *ldot_admissible = l;
   *kdot_admissible = kf + km;  // Eq. (6)

@@ -89,8 +89,8 @@ NnlsResult Nnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
   NnlsResult result;
   const int m = static_cast<int>(Phi.rows());
   const int n = static_cast<int>(Phi.cols());
-  const bool sizes_ok = m >= 1 && n >= 1 && m <= kSolverMaxRows && n <= kSolverMaxCols &&
-                        xi.size() == m;
+  const bool sizes_ok =
+      m >= 1 && n >= 1 && m <= kSolverMaxRows && n <= kSolverMaxCols && xi.size() == m;
   rho->setZero(std::clamp(n, 0, kSolverMaxCols));
   if (!sizes_ok || !Phi.allFinite() || !xi.allFinite()) {
     result.status = NnlsStatus::kInvalidInput;

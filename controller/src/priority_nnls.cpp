@@ -68,8 +68,7 @@ PriorityNnlsResult PriorityNnls::Solve(const Eigen::Ref<const Eigen::MatrixXd>& 
   const int n = static_cast<int>(B.cols());
   const int m2 = static_cast<int>(C.rows());
   const bool sizes_ok = m1 >= 1 && n >= 1 && m1 <= kSolverMaxRows && n <= kSolverMaxCols &&
-                        b.size() == m1 && m2 <= kSolverMaxRows && C.cols() == n &&
-                        d.size() == m2;
+                        b.size() == m1 && m2 <= kSolverMaxRows && C.cols() == n && d.size() == m2;
   x->setZero(std::clamp(n, 0, kSolverMaxCols));
   if (!sizes_ok || !B.allFinite() || !b.allFinite() || !C.allFinite() || !d.allFinite()) {
     result.status = PriorityNnlsStatus::kInvalidInput;

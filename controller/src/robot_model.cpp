@@ -21,7 +21,8 @@ namespace {
 class CapturingOutputHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty())
+      first_error = text;
   }
   std::string first_error;
 };
@@ -182,15 +183,13 @@ LinkInertia CheckedInertia(const Loader& ld, const urdf::Link& link) {
   const Eigen::Vector3d m = eig.eigenvalues();
   if (m.minCoeff() <= 0) {
     std::ostringstream os;
-    os << where << "inertia is not positive definite (principal moments " << m.transpose()
-       << ")";
+    os << where << "inertia is not positive definite (principal moments " << m.transpose() << ")";
     ld.Fail(os.str(), line);
   }
   const double tol = 1e-12 * m.sum();
   if (m(0) + m(1) < m(2) - tol || m(1) + m(2) < m(0) - tol || m(0) + m(2) < m(1) - tol) {
     std::ostringstream os;
-    os << where << "principal moments " << m.transpose()
-       << " violate the triangle inequality";
+    os << where << "principal moments " << m.transpose() << " violate the triangle inequality";
     ld.Fail(os.str(), line);
   }
   return out;
@@ -201,10 +200,11 @@ void CheckJoint(const Loader& ld, const urdf::Joint& j) {
   const std::string where = "joint '" + j.name + "': ";
   if (j.type == urdf::Joint::FIXED) return;
   if (j.type != urdf::Joint::REVOLUTE) {
-    static const std::map<int, const char*> kNames = {
-        {urdf::Joint::CONTINUOUS, "continuous"}, {urdf::Joint::PRISMATIC, "prismatic"},
-        {urdf::Joint::FLOATING, "floating"},     {urdf::Joint::PLANAR, "planar"},
-        {urdf::Joint::UNKNOWN, "unknown"}};
+    static const std::map<int, const char*> kNames = {{urdf::Joint::CONTINUOUS, "continuous"},
+                                                      {urdf::Joint::PRISMATIC, "prismatic"},
+                                                      {urdf::Joint::FLOATING, "floating"},
+                                                      {urdf::Joint::PLANAR, "planar"},
+                                                      {urdf::Joint::UNKNOWN, "unknown"}};
     auto it = kNames.find(j.type);
     ld.Fail(where + "type '" + (it == kNames.end() ? "?" : it->second) +
                 "' is not supported (only revolute and fixed)",
@@ -373,8 +373,9 @@ RobotModel RobotModel::Parse(const std::string& xml, const std::string& urdf_pat
     const ModelFrame& A = model.frames_[ia];
     const ModelFrame& S = model.frames_[is];
     if (A.body != S.body) {
-      ld.Fail("link '" + S.name + "': sole frame must be welded to its ankle frame '" + A.name + "'",
-              ld.LinkLine(S.name));
+      ld.Fail(
+          "link '" + S.name + "': sole frame must be welded to its ankle frame '" + A.name + "'",
+          ld.LinkLine(S.name));
     }
     mf.body = A.body;
     mf.X_BA = A.X_BF;

@@ -166,10 +166,14 @@ const char* ToString(Stance stance) {
 
 const char* ToString(ControllerMode mode) {
   switch (mode) {
-    case ControllerMode::kBalance: return "balance";
-    case ControllerMode::kNetWrench: return "net_wrench";
-    case ControllerMode::kJointPd: return "joint_pd";
-    case ControllerMode::kZeroTorque: return "zero_torque";
+    case ControllerMode::kBalance:
+      return "balance";
+    case ControllerMode::kNetWrench:
+      return "net_wrench";
+    case ControllerMode::kJointPd:
+      return "joint_pd";
+    case ControllerMode::kZeroTorque:
+      return "zero_torque";
   }
   return "balance";
 }

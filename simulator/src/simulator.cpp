@@ -516,11 +516,12 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
     throw std::runtime_error("initial posture: the model has no joint " + name);
   };
   const int knees[2] = {joint_body(0, "knee"), joint_body(1, "knee")};
-  std::array<double, 2> knee_weight{{loaded[0] ? 1.0 / nloaded : 0.0, loaded[1] ? 1.0 / nloaded : 0.0}};
+  std::array<double, 2> knee_weight{
+      {loaded[0] ? 1.0 / nloaded : 0.0, loaded[1] ? 1.0 / nloaded : 0.0}};
   if (nloaded == 2) {
     const double dz = X_WS_target[0].p()[2] - X_WS_target[1].p()[2];
-    if (std::abs(dz) > 1e-6) knee_weight = dz < 0 ? std::array<double, 2>{{1.0, 0.0}}
-                                                  : std::array<double, 2>{{0.0, 1.0}};
+    if (std::abs(dz) > 1e-6)
+      knee_weight = dz < 0 ? std::array<double, 2>{{1.0, 0.0}} : std::array<double, 2>{{0.0, 1.0}};
   }
 
   auto residual = [&](const State& s, Eigen::Matrix<double, 18, 1>* r) {

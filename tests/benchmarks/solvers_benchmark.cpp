@@ -11,8 +11,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Core>
 #include <benchmark/benchmark.h>
+#include <Eigen/Core>
 
 #include "mbc/controller/bounded_lsq.h"
 #include "mbc/controller/cop_fit.h"
@@ -62,9 +62,9 @@ std::vector<NnlsProblem> NnlsPool(int num_feet) {
     p.Phi.setZero(6 + n, n);
     for (int foot = 0; foot < num_feet; ++foot) {
       const double yaw = 0.3 * uni(rng), tilt = 0.15 * uni(rng);
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(tilt, Vector3d::UnitY()))
-                                    .toRotationMatrix();
+      const Eigen::Matrix3d R =
+          (Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, Vector3d::UnitY()))
+              .toRotationMatrix();
       const Vector3d r(0.05 * uni(rng), (foot == 0 ? 0.1 : -0.1) + 0.02 * uni(rng), -0.8);
       for (int e = 0; e < 4; ++e) {
         const double a = M_PI / 4 + e * M_PI / 2;

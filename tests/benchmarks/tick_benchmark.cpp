@@ -40,7 +40,8 @@ void RunTick(benchmark::State& state, CopSolver solver, bool single) {
     ComputeBalanceTorques(Model(), params, in, &ws, &tau);
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(tau);
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (us.size() < us.capacity())
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   std::sort(us.begin(), us.end());
   if (!us.empty()) {
@@ -93,8 +94,8 @@ void BM_StagePriorityNnls(benchmark::State& state) {
   PriorityNnls solver;
   PriorityNnls::Vector rho;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(solver.Solve(ws.Phi.topRows(3), ws.xi.head<3>(), ws.Phi.bottomRows(rows - 3),
-                                          ws.xi.tail(rows - 3), &rho));
+    benchmark::DoNotOptimize(solver.Solve(ws.Phi.topRows(3), ws.xi.head<3>(),
+                                          ws.Phi.bottomRows(rows - 3), ws.xi.tail(rows - 3), &rho));
   }
 }
 BENCHMARK(BM_StagePriorityNnls);
@@ -120,7 +121,8 @@ void BM_StageJointAccelerations(benchmark::State& state) {
   ComputeBalanceTorques(Model(), params, PushedStanding(), &ws, &tau);
   VelocityVector qdd;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ws.accel_double.Solve(ws.accel_C, ws.accel_d, ws.accel_E, ws.accel_f, &qdd));
+    benchmark::DoNotOptimize(
+        ws.accel_double.Solve(ws.accel_C, ws.accel_d, ws.accel_E, ws.accel_f, &qdd));
   }
 }
 BENCHMARK(BM_StageJointAccelerations);

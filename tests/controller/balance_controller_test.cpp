@@ -87,8 +87,8 @@ void StationaryFeet(BalanceInput* in) {
 BalanceInput RandomState(std::mt19937* rng, double speed) {
   std::uniform_real_distribution<double> u(-1, 1);
   BalanceInput in = Standing();
-  const Eigen::Quaterniond qb =
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * u(*rng), Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized()));
+  const Eigen::Quaterniond qb = Eigen::Quaterniond(
+      Eigen::AngleAxisd(0.3 * u(*rng), Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized()));
   in.q.segment<4>(3) << qb.w(), qb.x(), qb.y(), qb.z();
   for (int i = 0; i < kNumJoints; ++i) {
     const ModelJoint& j = Model().joint(i);
@@ -166,10 +166,12 @@ TEST(BalanceControllerTest, EveryRealisedContactIsAdmissible) {
       const ModelFoot& mf = Model().foot(f);
       EXPECT_LE(std::abs(fo.cop_S.x()), mf.sole_length / 2 + 1e-9) << trial;
       EXPECT_LE(std::abs(fo.cop_S.y()), mf.sole_width / 2 + 1e-9) << trial;
-      EXPECT_LE(std::abs(fo.normal_moment), mu * f_S.z() * Params().torsion_radius_m + tol) << trial;
+      EXPECT_LE(std::abs(fo.normal_moment), mu * f_S.z() * Params().torsion_radius_m + tol)
+          << trial;
       // The reported CoP is where the wrench's tangential moment vanishes.
       if (f_S.z() > 1.0) {
-        EXPECT_LT((CopOfWrench(fk, fo.ankle_torque_W, fo.force_W) - fo.cop_W).norm(), 1e-7) << trial;
+        EXPECT_LT((CopOfWrench(fk, fo.ankle_torque_W, fo.force_W) - fo.cop_W).norm(), 1e-7)
+            << trial;
       }
     }
     // Eq. (5)-(8) by hand from the realised wrenches.
@@ -177,7 +179,8 @@ TEST(BalanceControllerTest, EveryRealisedContactIsAdmissible) {
     for (Foot f : kFeet) {
       const FootOutput& fo = t.ws.feet[index(f)];
       l += fo.force_W;
-      k += (t.ws.dynamics.feet[index(f)].X_WA.translation() - t.ws.dynamics.p_WCom).cross(fo.force_W) +
+      k += (t.ws.dynamics.feet[index(f)].X_WA.translation() - t.ws.dynamics.p_WCom)
+               .cross(fo.force_W) +
            fo.ankle_torque_W;
     }
     EXPECT_LT((l - t.ws.ldot_admissible).norm(), 1e-9 * (1 + l.norm()));
@@ -319,10 +322,12 @@ TEST(BalanceControllerTest, StrictLinearPriorityIsExact) {
     const double optimum = (B * Eigen::VectorXd(rho_linear) - b).norm();
     const double residual = (B * rho - b).norm();
     EXPECT_NEAR(residual, optimum, 1e-9 * b.norm()) << trial << ": optimum " << optimum;
-    const testing::LexicographicReference ref = testing::SolveLexicographicByEnumeration(B, b, C, d);
+    const testing::LexicographicReference ref =
+        testing::SolveLexicographicByEnumeration(B, b, C, d);
     ASSERT_TRUE(ref.found) << trial;
     EXPECT_NEAR(residual, ref.primary_residual, 1e-9 * b.norm()) << trial;
-    EXPECT_NEAR((C * rho - d).norm(), ref.secondary, 1e-9 * (1 + d.norm() + ref.secondary)) << trial;
+    EXPECT_NEAR((C * rho - d).norm(), ref.secondary, 1e-9 * (1 + d.norm() + ref.secondary))
+        << trial;
     if (optimum > 1e-3) ++inadmissible;
   }
   EXPECT_GT(tested, 40);
@@ -367,8 +372,8 @@ TEST(BalanceControllerTest, FeetOnTwoInclinedPlanesRespectTheirOwnCones) {
     ratio[i] = f_S.z() > 0 ? (std::abs(f_S.x()) + std::abs(f_S.y())) / f_S.z() : 0.0;
     EXPECT_LE(ratio[i], in.friction[i] + 1e-9) << name(f);
   }
-  const double angle = std::acos(t.ws.dynamics.feet[0].X_WS.linear().col(2).dot(
-      t.ws.dynamics.feet[1].X_WS.linear().col(2)));
+  const double angle = std::acos(
+      t.ws.dynamics.feet[0].X_WS.linear().col(2).dot(t.ws.dynamics.feet[1].X_WS.linear().col(2)));
   EXPECT_NEAR(angle, 2 * 0.1745, 0.02);
   // The good foot carries tangential force beyond what the slippery one may.
   EXPECT_GT(ratio[0], 0.3);
@@ -414,7 +419,8 @@ TEST(BalanceControllerTest, HybridDynamicsTorquesRealiseTheWrenches) {
   VelocityVector qdd;
   qdd << t.ws.base_qdd_hybrid, t.ws.qdd.tail<kNumJoints>();
   std::array<Vector6d, kNumFeet> w;
-  for (Foot f : kFeet) w[index(f)] << t.ws.feet[index(f)].ankle_torque_W, t.ws.feet[index(f)].force_W;
+  for (Foot f : kFeet)
+    w[index(f)] << t.ws.feet[index(f)].ankle_torque_W, t.ws.feet[index(f)].force_W;
   DynamicsWorkspace dyn(Model());
   UpdateKinematics(Model(), in.q, in.v, &dyn);
   VelocityVector tau;
@@ -519,7 +525,8 @@ TEST(BalanceControllerTest, CeresAndActiveSetTicksAgree) {
     ComputeBalanceTorques(Model(), Params(CopSolver::kActiveSet), in, &a.ws, &a.tau);
     ComputeBalanceTorques(Model(), Params(CopSolver::kCeres), in, &c.ws, &c.tau);
     if (a.ws.status != TickStatus::kOk || c.ws.status != TickStatus::kOk) continue;
-    EXPECT_LT((a.ws.kdot_admissible - c.ws.kdot_admissible).norm(), 1e-5 * (1 + a.ws.kdot_admissible.norm()))
+    EXPECT_LT((a.ws.kdot_admissible - c.ws.kdot_admissible).norm(),
+              1e-5 * (1 + a.ws.kdot_admissible.norm()))
         << trial;
   }
 }
@@ -547,7 +554,8 @@ TEST(BalanceControllerTest, ForceRegularizationSplitsTheLoadWhateverTheFriction)
     EXPECT_GT(std::abs(t.ws.feet[0].force_W.x() + t.ws.feet[1].force_W.x()), 5.0);
     return std::abs(t.ws.feet[0].force_W.x() - t.ws.feet[1].force_W.x());
   };
-  const double by_force = split(ForceRegularization::kForce), by_rho = split(ForceRegularization::kRho);
+  const double by_force = split(ForceRegularization::kForce),
+               by_rho = split(ForceRegularization::kRho);
   EXPECT_LT(by_force, 0.01) << by_force << " vs " << by_rho;
   EXPECT_GT(by_rho, 2.0) << by_force << " vs " << by_rho;
 }
@@ -576,7 +584,9 @@ TEST(BalanceControllerTest, YawRowWeightKeepsTheForcesYawMomentOnTarget) {
     double yaw = 0;
     for (Foot f : kFeet) {
       const int i = index(f);
-      yaw += (t.ws.dynamics.feet[i].X_WA.translation() - t.ws.dynamics.p_WCom).cross(t.ws.feet[i].force_W).z();
+      yaw += (t.ws.dynamics.feet[i].X_WA.translation() - t.ws.dynamics.p_WCom)
+                 .cross(t.ws.feet[i].force_W)
+                 .z();
     }
     return std::abs(yaw - t.ws.kdot_desired.z());
   };
@@ -604,9 +614,9 @@ TEST(BalanceBaselineTest, NetWrenchSplitRealisesTheNetWrenchAndSplitsByDistance)
   // Shares: the foot nearer the net CoP carries more, in proportion to the
   // other foot's distance.
   const Eigen::Vector3d f_net = t.ws.ldot_desired - Model().mass() * Model().gravity();
-  const Eigen::Vector3d p_net =
-      (t.ws.feet[0].force_W.z() * t.ws.feet[0].cop_W + t.ws.feet[1].force_W.z() * t.ws.feet[1].cop_W) /
-      f_net.z();
+  const Eigen::Vector3d p_net = (t.ws.feet[0].force_W.z() * t.ws.feet[0].cop_W +
+                                 t.ws.feet[1].force_W.z() * t.ws.feet[1].cop_W) /
+                                f_net.z();
   const double d0 = (p_net - t.ws.dynamics.feet[0].X_WS.translation()).head<2>().norm();
   const double d1 = (p_net - t.ws.dynamics.feet[1].X_WS.translation()).head<2>().norm();
   EXPECT_NEAR(t.ws.feet[0].force_W.z() / f_net.z(), d1 / (d0 + d1), 1e-9);
@@ -658,13 +668,15 @@ TEST(BalanceBaselineTest, JointPdIsGravityCompensationPlusStiffness) {
     const int i = index(f);
     Vector6d wrench;
     const Eigen::Vector3d force = -Model().mass() * Model().gravity() / 2;
-    wrench.head<3>() = (dyn.feet[i].X_WS.translation() - dyn.feet[i].X_WA.translation()).cross(force);
+    wrench.head<3>() =
+        (dyn.feet[i].X_WS.translation() - dyn.feet[i].X_WA.translation()).cross(force);
     wrench.tail<3>() = force;
     // Static joint torques to resist the wrench the ground puts on the foot:
     // tau = -J_leg^T w (angular rows first, DESIGN.md layout).
     const JointVector tau_static = -(dyn.feet[i].J.transpose() * wrench).tail<kNumJoints>();
     for (int j = 6 * i; j < 6 * i + 6; ++j) {
-      EXPECT_NEAR(tau0(j), tau_static(j), 0.05 * std::abs(tau_static(j)) + 5.0) << "joint " << j << " (" << tau0.transpose() << " vs " << tau_static.transpose() << ")";
+      EXPECT_NEAR(tau0(j), tau_static(j), 0.05 * std::abs(tau_static(j)) + 5.0)
+          << "joint " << j << " (" << tau0.transpose() << " vs " << tau_static.transpose() << ")";
     }
   }
   BalanceInput moved = in;

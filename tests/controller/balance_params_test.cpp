@@ -57,7 +57,8 @@ TEST(BalanceParamsTest, ShippedDefaultsDifferFromThePaperInTheCoMGainsAndTheForc
 }
 
 TEST(BalanceParamsTest, PartialFileKeepsDefaults) {
-  const BalanceParams p = LoadBalanceParams(Write("partial.yaml", "strategy: 0.5\ncop: {solver: active_set}\n"));
+  const BalanceParams p =
+      LoadBalanceParams(Write("partial.yaml", "strategy: 0.5\ncop: {solver: active_set}\n"));
   EXPECT_EQ(p.strategy, 0.5);
   EXPECT_EQ(p.cop_solver, CopSolver::kActiveSet);
   EXPECT_EQ(p.force_w, BalanceParams{}.force_w);
@@ -93,8 +94,8 @@ TEST(BalanceParamsTest, UnknownSolver) {
 }
 
 TEST(BalanceParamsTest, ForceStageKeys) {
-  const BalanceParams p = LoadBalanceParams(
-      Write("forces.yaml", "forces: {w: 0.3, w_yaw: 2, regularize: rho}\n"));
+  const BalanceParams p =
+      LoadBalanceParams(Write("forces.yaml", "forces: {w: 0.3, w_yaw: 2, regularize: rho}\n"));
   EXPECT_EQ(p.force_w, 0.3);
   EXPECT_EQ(p.force_w_yaw.value_or(-1), 2.0);
   EXPECT_EQ(p.force_regularization, ForceRegularization::kRho);

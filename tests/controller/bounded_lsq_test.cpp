@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "alloc_counter.h"
 
@@ -91,8 +91,8 @@ void ExpectBoxKkt(const MatrixXd& C, const VectorXd& d, const VectorXd& lo, cons
 // Independent answer: every assignment of each variable to free / lower / upper
 // (3^n), the unconstrained LS on the free ones with the others at their bound;
 // keep the feasible ones, take the cheapest.
-double EnumerateCost(const MatrixXd& C, const VectorXd& d, const VectorXd& lo,
-                     const VectorXd& hi, VectorXd* best) {
+double EnumerateCost(const MatrixXd& C, const VectorXd& d, const VectorXd& lo, const VectorXd& hi,
+                     VectorXd* best) {
   const int n = static_cast<int>(C.cols());
   int count = 1;
   for (int j = 0; j < n; ++j) count *= 3;
@@ -298,9 +298,9 @@ TEST(BoundedLsqTest, InvalidInput) {
   EXPECT_EQ(solver.Solve(C, d, bad, VectorXd::Constant(6, kInf), &x).status,
             BoundedLsqStatus::kInvalidInput);
   EXPECT_EQ(solver.Solve(C, d.head(8), lo, hi, &x).status, BoundedLsqStatus::kInvalidInput);
-  EXPECT_EQ(solver.Solve(RandomMatrix(9, 9, &rng), d, VectorXd::Zero(9), VectorXd::Ones(9), &x)
-                .status,
-            BoundedLsqStatus::kInvalidInput);
+  EXPECT_EQ(
+      solver.Solve(RandomMatrix(9, 9, &rng), d, VectorXd::Zero(9), VectorXd::Ones(9), &x).status,
+      BoundedLsqStatus::kInvalidInput);
   EXPECT_EQ(solver.Solve(C, d, lo, hi, &x).status, BoundedLsqStatus::kConverged);
 }
 

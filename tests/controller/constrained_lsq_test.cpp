@@ -14,12 +14,17 @@ template <int N, int R, int M>
 void CheckAgainstKkt(std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> g;
-  auto rnd = [&](auto& m) { for (int i = 0; i < m.size(); ++i) m.data()[i] = g(rng); };
+  auto rnd = [&](auto& m) {
+    for (int i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
+  };
   Eigen::Matrix<double, R, N> C;
   Eigen::Matrix<double, R, 1> d;
   Eigen::Matrix<double, M, N> E;
   Eigen::Matrix<double, M, 1> f;
-  rnd(C); rnd(d); rnd(E); rnd(f);
+  rnd(C);
+  rnd(d);
+  rnd(E);
+  rnd(f);
   ConstrainedLeastSquares<N, R, M> solver;
   Eigen::Matrix<double, N, 1> x;
   ASSERT_TRUE(solver.Solve(C, d, E, f, &x));

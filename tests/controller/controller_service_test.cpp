@@ -97,7 +97,8 @@ struct Peer {
 
 lcmt_robot_state Standing(std::int64_t seq) {
   lcmt_robot_state s{};
-  const double q[kNq] = {0, 0, 0.85, 1, 0, 0, 0, 0, 0, -0.3, 0.6, -0.3, 0, 0, 0, -0.3, 0.6, -0.3, 0};
+  const double q[kNq] = {0,   0,    0.85, 1, 0, 0,    0,   0,    0, -0.3,
+                         0.6, -0.3, 0,    0, 0, -0.3, 0.6, -0.3, 0};
   for (int i = 0; i < kNq; ++i) s.q[i] = q[i];
   s.seq = seq;
   s.utime = 1000 * (seq + 1);
@@ -161,8 +162,8 @@ TEST(ControllerServiceTest, SimClockAnswersRejectsAndRecovers) {
   ASSERT_TRUE(Exchange(&peer, Standing(51)));
   EXPECT_EQ(peer.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("balancing"); }, 2000));
-  ASSERT_TRUE(peer.WaitFor(
-      [&] { return !peer.statuses.empty() && peer.statuses.back().seq == 51; }, 2000));
+  ASSERT_TRUE(
+      peer.WaitFor([&] { return !peer.statuses.empty() && peer.statuses.back().seq == 51; }, 2000));
   EXPECT_EQ(peer.statuses.back().states_rejected, 3);
   // The sim clock has no deadline to miss.
   for (const lcmt_controller_status& st : peer.statuses) {
@@ -186,7 +187,8 @@ TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
   ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("safe mode"); }, 2000));
   ASSERT_TRUE(peer.WaitFor(
       [&] {
-        return !peer.commands.empty() && peer.commands.back().mode == lcmt_joint_command::MODE_DAMPING;
+        return !peer.commands.empty() &&
+               peer.commands.back().mode == lcmt_joint_command::MODE_DAMPING;
       },
       2000));
   int balance = 0;

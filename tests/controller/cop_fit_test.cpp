@@ -8,9 +8,9 @@
 #include <limits>
 #include <random>
 
-#include <Eigen/Dense>
 #include <glog/logging.h>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "alloc_counter.h"
 
@@ -181,8 +181,8 @@ TEST(CopFitTest, FlatVerticalClosedForm) {
     CopFitResult r;
     fit.Fit(in, solver, &r);
     EXPECT_EQ(r.status, CopFitStatus::kConverged);
-    const double y = F * 6.0 / (2 * F * F + e2);       // d_y of each foot
-    const double u = -F * -4.0 / (2 * F * F + e2);     // d_x + 0.02
+    const double y = F * 6.0 / (2 * F * F + e2);    // d_y of each foot
+    const double u = -F * -4.0 / (2 * F * F + e2);  // d_x + 0.02
     const double tn = 3.0 / (2 + e2);
     for (int i = 0; i < kNumFeet; ++i) {
       EXPECT_NEAR(r.feet[i].cop_S.y(), y, 1e-9);
@@ -220,9 +220,8 @@ TEST(CopFitTest, CeresAgreesWithActiveSetAndMeetsKkt) {
     ExpectKkt(in, fit, rc.eta, 1e-6);
     ExpectKkt(in, fit, ra.eta, 1e-6);
     EXPECT_LE(((rc.eta - ra.eta).array() / (hi - lo).array().max(1e-300)).abs().maxCoeff(), 1e-7)
-        << "trial " << trial << "\nceres  " << rc.eta.transpose()
-        << "\nactive " << ra.eta.transpose() << "\nKKT " << rc.kkt_violation << " "
-        << ra.kkt_violation;
+        << "trial " << trial << "\nceres  " << rc.eta.transpose() << "\nactive "
+        << ra.eta.transpose() << "\nKKT " << rc.kkt_violation << " " << ra.kkt_violation;
     EXPECT_NEAR(rc.cost, ra.cost, 1e-9 * (1 + ra.cost));
     // Both backends start near eta_d; a cold-started BVLS on the full 9 x 6
     // problem is a third path to the same optimum.
@@ -377,8 +376,8 @@ TEST(CopFitTest, ZeroResidualGivesZeroAnkleTorque) {
       EXPECT_EQ(r.status, CopFitStatus::kConverged);
       for (int i = 0; i < kNumFeet; ++i) {
         const Vector3d f_S = in.feet[i].R_WS.transpose() * in.feet[i].f_W;
-        const Eigen::Vector2d under_ankle = -params.feet[i].p_AS_A.head<2>() +
-                                            params.feet[i].p_AS_A.z() / f_S.z() * f_S.head<2>();
+        const Eigen::Vector2d under_ankle =
+            -params.feet[i].p_AS_A.head<2>() + params.feet[i].p_AS_A.z() / f_S.z() * f_S.head<2>();
         ASSERT_LT(under_ankle.cwiseAbs().maxCoeff(), 0.06);
         EXPECT_LE((r.feet[i].cop_S - under_ankle).norm(), 1e-9);
         EXPECT_LE(r.feet[i].ankle_torque_W.norm(), 1e-7);

@@ -53,7 +53,8 @@ class DynamicsSimbodyTest : public ::testing::Test {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::array<Vector6d, kNumFeet> w;
     for (Vector6d& wi : w) {
-      wi << 20 * u(rng_), 20 * u(rng_), 5 * u(rng_), 60 * u(rng_), 60 * u(rng_), 300 + 200 * u(rng_);
+      wi << 20 * u(rng_), 20 * u(rng_), 5 * u(rng_), 60 * u(rng_), 60 * u(rng_),
+          300 + 200 * u(rng_);
     }
     return w;
   }

@@ -256,8 +256,7 @@ TEST(DynamicsTest, NaNWorkspaceGivesFiniteOutputs) {
   InverseDynamics(Model(), RandomQdd(&rng), w, &ws, &tau);
   Vector6d base_qdd;
   JointVector joint_tau;
-  HybridInverseDynamics(Model(), RandomQdd(&rng).tail<kNumJoints>(), w, &ws, &base_qdd,
-                        &joint_tau);
+  HybridInverseDynamics(Model(), RandomQdd(&rng).tail<kNumJoints>(), w, &ws, &base_qdd, &joint_tau);
   MassMatrix M;
   M.setConstant(nan);
   ComputeMassMatrix(Model(), ws, &M);

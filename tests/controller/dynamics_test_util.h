@@ -4,9 +4,9 @@
 #include <random>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <gtest/gtest.h>
 
 #include "mbc/controller/dynamics.h"
 
@@ -52,8 +52,10 @@ double RelativeError(const A& actual, const B& expected) {
   return (actual - expected).norm() / std::max(expected.norm(), 1.0);
 }
 
-#define MBC_EXPECT_REL(actual, expected, tol)                                     \
-  EXPECT_LE(::mbc::testing::RelativeError((actual), (expected)), (tol))           \
-      << #actual << " =\n" << (actual) << "\nexpected\n" << (expected)
+#define MBC_EXPECT_REL(actual, expected, tol)                           \
+  EXPECT_LE(::mbc::testing::RelativeError((actual), (expected)), (tol)) \
+      << #actual << " =\n"                                              \
+      << (actual) << "\nexpected\n"                                     \
+      << (expected)
 
 }  // namespace mbc::testing

@@ -15,9 +15,10 @@ namespace mbc::testing {
 
 struct LexicographicReference {
   double primary_residual = std::numeric_limits<double>::infinity();  ///< min ||B x - b||, x >= 0
-  Eigen::VectorXd y;           ///< B x at that minimum (unique)
-  double secondary = std::numeric_limits<double>::infinity();  ///< min ||C x - d|| with B x = y, x >= 0
-  Eigen::VectorXd x;           ///< a minimiser of both levels
+  Eigen::VectorXd y;  ///< B x at that minimum (unique)
+  double secondary =
+      std::numeric_limits<double>::infinity();  ///< min ||C x - d|| with B x = y, x >= 0
+  Eigen::VectorXd x;                            ///< a minimiser of both levels
   bool found = false;
 };
 

@@ -41,8 +41,10 @@ TEST(MomentumTest, PyramidEdgesLieOnTheConeAndSpanIt) {
 
 TEST(MomentumTest, AdmissibleRatesByHand) {
   std::array<FootContact, kNumFeet> feet;
-  feet[0] = {true, Eigen::Vector3d(0, 0.1, 0.08), Eigen::Vector3d(0, 0, 300), Eigen::Vector3d(1, 2, 3)};
-  feet[1] = {true, Eigen::Vector3d(0, -0.1, 0.08), Eigen::Vector3d(10, 0, 210), Eigen::Vector3d::Zero()};
+  feet[0] = {true, Eigen::Vector3d(0, 0.1, 0.08), Eigen::Vector3d(0, 0, 300),
+             Eigen::Vector3d(1, 2, 3)};
+  feet[1] = {true, Eigen::Vector3d(0, -0.1, 0.08), Eigen::Vector3d(10, 0, 210),
+             Eigen::Vector3d::Zero()};
   const Eigen::Vector3d com(0, 0, 0.8);
   Eigen::Vector3d l, k;
   AdmissibleMomentumRates(51.0, Eigen::Vector3d(0, 0, -10), com, feet, &l, &k);

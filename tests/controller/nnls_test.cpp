@@ -4,8 +4,8 @@
 #include <limits>
 #include <random>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "alloc_counter.h"
 
@@ -52,8 +52,8 @@ void ControllerProblem(int num_feet, std::mt19937* rng, MatrixXd* Phi, VectorXd*
 }
 
 struct Kkt {
-  double min_rho = 0;        // most negative coefficient
-  double min_gradient = 0;   // most negative g_j
+  double min_rho = 0;          // most negative coefficient
+  double min_gradient = 0;     // most negative g_j
   double complementarity = 0;  // max |rho_j g_j|
 };
 
@@ -158,8 +158,8 @@ TEST(NnlsTest, SingleSupportControllerShape) {
 TEST(NnlsTest, EqualsExhaustiveEnumeration) {
   std::mt19937 rng(14);
   for (int trial = 0; trial < 600; ++trial) {
-    const int n = 2 + trial % 5;          // 2..6
-    const int m = n + (trial / 5) % 5;    // n..n+4, full column rank
+    const int n = 2 + trial % 5;        // 2..6
+    const int m = n + (trial / 5) % 5;  // n..n+4, full column rank
     const MatrixXd Phi = RandomMatrix(m, n, &rng);
     const VectorXd xi = RandomVector(m, &rng);
     const VectorXd rho = SolveOk(Phi, xi);
@@ -188,10 +188,10 @@ TEST(NnlsTest, DuplicateAndZeroColumns) {
   std::mt19937 rng(16);
   for (int trial = 0; trial < 300; ++trial) {
     MatrixXd Phi = RandomMatrix(14, 8, &rng);
-    Phi.col(3) = Phi.col(1);          // duplicate
-    Phi.col(6) = 2.5 * Phi.col(0);    // parallel
-    Phi.col(5).setZero();             // zero column
-    Phi.col(7) = -Phi.col(2);         // opposite: cone contains a line
+    Phi.col(3) = Phi.col(1);        // duplicate
+    Phi.col(6) = 2.5 * Phi.col(0);  // parallel
+    Phi.col(5).setZero();           // zero column
+    Phi.col(7) = -Phi.col(2);       // opposite: cone contains a line
     const VectorXd xi = RandomVector(14, &rng);
     const VectorXd rho = SolveOk(Phi, xi);
     ExpectKkt(Phi, xi, rho, kKktRelTol);

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "alloc_counter.h"
 #include "lexicographic_reference.h"
@@ -53,13 +53,15 @@ Problem MakeProblem(std::mt19937* rng, int feet, Shape shape, bool parallel) {
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
     double mu = mu0;
     if (!parallel) {
-      R = Eigen::AngleAxisd(0.3 * u(*rng), Eigen::Vector3d(u(*rng), u(*rng), 0.2 * u(*rng)).normalized())
+      R = Eigen::AngleAxisd(0.3 * u(*rng),
+                            Eigen::Vector3d(u(*rng), u(*rng), 0.2 * u(*rng)).normalized())
               .toRotationMatrix();
       mu = 0.2 + 0.8 * (0.5 + 0.5 * u(*rng));
     }
     const Eigen::Matrix<double, 3, 4> beta = Pyramid(R, mu);
     p.B.middleCols<4>(4 * i) = beta;
-    const Eigen::Vector3d arm(0.05 * u(*rng), (i == 0 ? 0.1 : -0.1) + 0.03 * u(*rng), -0.8 + 0.05 * u(*rng));
+    const Eigen::Vector3d arm(0.05 * u(*rng), (i == 0 ? 0.1 : -0.1) + 0.03 * u(*rng),
+                              -0.8 + 0.05 * u(*rng));
     for (int j = 0; j < 4; ++j) delta.col(4 * i + j) = arm.cross(beta.col(j));
     if (shape == Shape::kRho) {
       reg.block<4, 4>(4 * i, 4 * i).diagonal().setConstant(eps);
@@ -135,7 +137,8 @@ TEST(PriorityNnls, TwoFeetRhoRegularisationMatchesEnumeration) {
   std::mt19937 rng(1);
   int inadmissible = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    inadmissible += ExpectLexicographicOptimum(MakeProblem(&rng, 2, Shape::kRho, false), true, trial);
+    inadmissible +=
+        ExpectLexicographicOptimum(MakeProblem(&rng, 2, Shape::kRho, false), true, trial);
   }
   EXPECT_GT(inadmissible, 100);
   EXPECT_LT(inadmissible, 250);
@@ -147,7 +150,8 @@ TEST(PriorityNnls, TwoFeetForceRegularisationMatchesEnumeration) {
   std::mt19937 rng(2);
   int inadmissible = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    inadmissible += ExpectLexicographicOptimum(MakeProblem(&rng, 2, Shape::kForce, false), false, trial);
+    inadmissible +=
+        ExpectLexicographicOptimum(MakeProblem(&rng, 2, Shape::kForce, false), false, trial);
   }
   EXPECT_GT(inadmissible, 100);
 }
@@ -229,8 +233,9 @@ TEST(PriorityNnls, InvalidInput) {
   d(0) = 1;
   EXPECT_EQ(solver.Solve(B, b.head(2), C, d, &x).status, PriorityNnlsStatus::kInvalidInput);
   EXPECT_EQ(solver.Solve(B, b, C.leftCols(3), d, &x).status, PriorityNnlsStatus::kInvalidInput);
-  EXPECT_EQ(solver.Solve(Eigen::MatrixXd::Identity(3, 9), b, Eigen::MatrixXd::Identity(9, 9),
-                         Eigen::VectorXd::Ones(9), &x)
+  EXPECT_EQ(solver
+                .Solve(Eigen::MatrixXd::Identity(3, 9), b, Eigen::MatrixXd::Identity(9, 9),
+                       Eigen::VectorXd::Ones(9), &x)
                 .status,
             PriorityNnlsStatus::kInvalidInput);
 }

@@ -114,16 +114,19 @@ TEST(RobotModelLoadErrors, MissingFile) {
 }
 
 TEST(RobotModelLoadErrors, MalformedXmlNamesLine) {
-  const std::string path = WriteTemp("bad_xml.urdf", "<robot name=\"x\">\n<link name=\"a\">\n</robot>\n");
+  const std::string path =
+      WriteTemp("bad_xml.urdf", "<robot name=\"x\">\n<link name=\"a\">\n</robot>\n");
   const std::string err = LoadError(path);
   EXPECT_TRUE(std::regex_search(err, std::regex("bad_xml\\.urdf:[0-9]+: XML error"))) << err;
 }
 
 TEST(RobotModelLoadErrors, NonPositiveDefiniteInertia) {
-  const std::string text = Replace(ReadDefault(), "<mass value=\"4\"/>\n      <inertia ixx=\"0.0517333\"",
-                                   "<mass value=\"4\"/>\n      <inertia ixx=\"-0.0517333\"");
+  const std::string text =
+      Replace(ReadDefault(), "<mass value=\"4\"/>\n      <inertia ixx=\"0.0517333\"",
+              "<mass value=\"4\"/>\n      <inertia ixx=\"-0.0517333\"");
   const std::string err = LoadError(WriteTemp("bad_inertia.urdf", text));
-  EXPECT_TRUE(std::regex_search(err, std::regex("bad_inertia\\.urdf:[0-9]+: link 'l_thigh'.*not positive definite")))
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("bad_inertia\\.urdf:[0-9]+: link 'l_thigh'.*not positive definite")))
       << err;
 }
 
@@ -138,7 +141,8 @@ TEST(RobotModelLoadErrors, UnexpectedJointType) {
   const std::string text = Replace(ReadDefault(), "<joint name=\"l_knee\" type=\"revolute\">",
                                    "<joint name=\"l_knee\" type=\"prismatic\">");
   const std::string err = LoadError(WriteTemp("bad_type.urdf", text));
-  EXPECT_TRUE(std::regex_search(err, std::regex("bad_type\\.urdf:[0-9]+: joint 'l_knee': type 'prismatic' is not supported")))
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("bad_type\\.urdf:[0-9]+: joint 'l_knee': type 'prismatic' is not supported")))
       << err;
 }
 
@@ -154,7 +158,8 @@ TEST(RobotModelLoadErrors, MissingLimit) {
 TEST(RobotModelLoadErrors, ZeroEffortLimit) {
   const std::string text = Replace(ReadDefault(), "effort=\"200\"", "effort=\"0\"");
   const std::string err = LoadError(WriteTemp("bad_effort.urdf", text));
-  EXPECT_TRUE(std::regex_search(err, std::regex("bad_effort\\.urdf:[0-9]+: joint 'l_knee': <limit> effort=0")))
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("bad_effort\\.urdf:[0-9]+: joint 'l_knee': <limit> effort=0")))
       << err;
 }
 
@@ -170,7 +175,8 @@ TEST(RobotModelLoadErrors, MassMissingOnMovingBody) {
   const std::regex inertial("(<link name=\"r_shank\">\\s*)<inertial>[^]*?</inertial>");
   text = std::regex_replace(text, inertial, "$1", std::regex_constants::format_first_only);
   const std::string err = LoadError(WriteTemp("bad_mass.urdf", text));
-  EXPECT_TRUE(std::regex_search(err, std::regex("bad_mass\\.urdf:[0-9]+: link 'r_shank': a moving body needs")))
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("bad_mass\\.urdf:[0-9]+: link 'r_shank': a moving body needs")))
       << err;
 }
 
@@ -179,8 +185,9 @@ TEST(RobotModelLoadErrors, MassMissingOnMovingBody) {
 // (found by fuzz_urdf; tests/fuzz/corpus/urdf/two_parents). The loader
 // refuses both first, naming the joint.
 TEST(RobotModelLoadErrors, ALinkWithTwoParents) {
-  const std::string text = Replace(ReadDefault(), "<parent link=\"r_shank\"/><child link=\"r_ankle_link\"/>",
-                                   "<parent link=\"r_shank\"/><child link=\"r_hip_roll_link\"/>");
+  const std::string text =
+      Replace(ReadDefault(), "<parent link=\"r_shank\"/><child link=\"r_ankle_link\"/>",
+              "<parent link=\"r_shank\"/><child link=\"r_hip_roll_link\"/>");
   const std::string err = LoadError(WriteTemp("two_parents.urdf", text));
   EXPECT_TRUE(std::regex_search(
       err, std::regex("two_parents\\.urdf:[0-9]+: joint 'r_ankle_pitch': link 'r_hip_roll_link' is "

@@ -80,7 +80,8 @@ TEST(SchemaCheck, EveryFaultBitTheControllerSetsIsInTheSchemaWithItsValue) {
   }
   // And no schema bit that nothing sets.
   for (const auto& [fault, value] : schema) {
-    EXPECT_EQ(set_by_someone.count(fault), 1u) << "FAULT_" << fault << " (" << value << ") is never set";
+    EXPECT_EQ(set_by_someone.count(fault), 1u)
+        << "FAULT_" << fault << " (" << value << ") is never set";
   }
   EXPECT_EQ(schema.at("DEADLINE_MISS"), lcmt_controller_status::FAULT_DEADLINE_MISS);
   EXPECT_EQ(schema.at("JOINT_ACCELERATIONS"), 64);

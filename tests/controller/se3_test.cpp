@@ -24,10 +24,12 @@ std::vector<Case> Cases() {
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Case> cases;
   auto axis = [&] { return Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(); };
-  for (int i = 0; i < 200; ++i) cases.push_back({std::pow(10.0, -10 + 7 * (0.5 + 0.5 * u(rng))), axis()});
+  for (int i = 0; i < 200; ++i)
+    cases.push_back({std::pow(10.0, -10 + 7 * (0.5 + 0.5 * u(rng))), axis()});
   for (int i = 0; i < 500; ++i) cases.push_back({M_PI * (0.5 + 0.5 * u(rng)), axis()});
   for (int k = 3; k <= 10; ++k) {
-    for (int i = 0; i < 20; ++i) cases.push_back({M_PI - std::pow(10.0, -k) * (1 + u(rng) * 0.5), axis()});
+    for (int i = 0; i < 20; ++i)
+      cases.push_back({M_PI - std::pow(10.0, -k) * (1 + u(rng) * 0.5), axis()});
   }
   return cases;
 }

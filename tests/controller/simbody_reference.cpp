@@ -48,9 +48,9 @@ void SimbodyReference::Build(const std::string& urdf_path,
   std::vector<bool> seen(joint_order.size(), false);
 
   const urdf::LinkConstSharedPtr root = urdf->getRoot();
-  base_ = SimTK::MobilizedBody::Free(matter_.Ground(), SimTK::Transform(),
-                                     SimTK::Body::Rigid(LinkMassProperties(*root)),
-                                     SimTK::Transform());
+  base_ =
+      SimTK::MobilizedBody::Free(matter_.Ground(), SimTK::Transform(),
+                                 SimTK::Body::Rigid(LinkMassProperties(*root)), SimTK::Transform());
   links_[root->name] = {base_.getMobilizedBodyIndex(), SimTK::Transform()};
 
   std::function<void(const urdf::Link&)> visit = [&](const urdf::Link& link) {
@@ -73,8 +73,7 @@ void SimbodyReference::Build(const std::string& urdf_path,
         while (k < joint_order.size() && joint_order[k] != j->name) ++k;
         if (k == joint_order.size()) throw std::runtime_error("joint not in order: " + j->name);
         // Pin turns about the shared z of its F and M frames: turn both so z is the URDF axis.
-        const SimTK::Rotation R_JZ(SimTK::UnitVec3(j->axis.x, j->axis.y, j->axis.z),
-                                   SimTK::ZAxis);
+        const SimTK::Rotation R_JZ(SimTK::UnitVec3(j->axis.x, j->axis.y, j->axis.z), SimTK::ZAxis);
         pins_[k] = SimTK::MobilizedBody::Pin(parent_mobod, X_BJ * SimTK::Transform(R_JZ),
                                              SimTK::Body::Rigid(LinkMassProperties(child)),
                                              SimTK::Transform(R_JZ));
@@ -108,7 +107,8 @@ void SimbodyReference::SetState(const Eigen::VectorXd& q, const Eigen::VectorXd&
   base_.setQToFitTransform(state_, SimTK::Transform(SimTK::Rotation(quat), Vec3(q(0), q(1), q(2))));
   for (int k = 0; k < num_joints(); ++k) pins_[k].setOneQ(state_, 0, q(7 + k));
   system_.realize(state_, SimTK::Stage::Position);
-  base_.setUToFitVelocity(state_, SimTK::SpatialVec(Vec3(v(3), v(4), v(5)), Vec3(v(0), v(1), v(2))));
+  base_.setUToFitVelocity(state_,
+                          SimTK::SpatialVec(Vec3(v(3), v(4), v(5)), Vec3(v(0), v(1), v(2))));
   for (int k = 0; k < num_joints(); ++k) pins_[k].setOneU(state_, 0, v(6 + k));
   system_.realize(state_, SimTK::Stage::Dynamics);
 }
@@ -182,8 +182,7 @@ Eigen::Matrix<double, 6, 1> SimbodyReference::LinkJacobianBias(const std::string
 
 SimTK::Vector_<SimTK::SpatialVec> SimbodyReference::BodyForces(
     const std::map<std::string, Eigen::Matrix<double, 6, 1>>& wrenches) const {
-  SimTK::Vector_<SimTK::SpatialVec> F(matter_.getNumBodies(),
-                                      SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  SimTK::Vector_<SimTK::SpatialVec> F(matter_.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
   if (with_gravity_) F = system_.getRigidBodyForces(state_, SimTK::Stage::Dynamics);
   for (const auto& [link, w] : wrenches) {
     const LinkFrame& lf = links_.at(link);

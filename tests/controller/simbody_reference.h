@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include <Simbody.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <Simbody.h>
 
 namespace mbc::testing {
 

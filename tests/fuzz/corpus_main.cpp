@@ -21,7 +21,8 @@ int RunFile(const std::filesystem::path& path) {
     std::fprintf(stderr, "cannot read %s\n", path.c_str());
     return 1;
   }
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
   // A copy of exactly the file's size, so that a read past the end is seen
   // by AddressSanitizer in the sanitizer build.
   std::vector<std::uint8_t> copy(bytes.begin(), bytes.end());

@@ -61,7 +61,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint8_t sealed[kMaxResealed];
     std::memcpy(sealed, data, size);
     const std::uint32_t crc = mbc::bus::Crc32(sealed, size - 4);
-    for (int i = 0; i < 4; ++i) sealed[size - 4 + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
+    for (int i = 0; i < 4; ++i)
+      sealed[size - 4 + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
     CheckCommandBytes(sealed, size);
   }
   mbc::sim::PushMail p;

@@ -14,7 +14,8 @@
 
 namespace {
 
-constexpr std::size_t kRecord = sizeof(double) * (mbc::kNq + mbc::kNv + mbc::kNumFeet) + mbc::kNumFeet;
+constexpr std::size_t kRecord =
+    sizeof(double) * (mbc::kNq + mbc::kNv + mbc::kNumFeet) + mbc::kNumFeet;
 constexpr int kMaxTicks = 4;
 
 const mbc::RobotModel& Model() {

@@ -19,7 +19,9 @@ class Filler {
  public:
   explicit Filler(std::uint32_t seed) : rng_(seed) {}
   double D() { return std::uniform_real_distribution<double>(-1e3, 1e3)(rng_); }
-  std::int64_t I() { return std::uniform_int_distribution<std::int64_t>(INT64_MIN, INT64_MAX)(rng_); }
+  std::int64_t I() {
+    return std::uniform_int_distribution<std::int64_t>(INT64_MIN, INT64_MAX)(rng_);
+  }
   bool B() { return (rng_() & 1) != 0; }
   std::string S() {
     std::string s(rng_() % 40, ' ');
@@ -27,7 +29,9 @@ class Filler {
     return s;
   }
   template <class T, size_t N>
-  void Fill(T (&a)[N]) { for (auto& x : a) Fill(x); }
+  void Fill(T (&a)[N]) {
+    for (auto& x : a) Fill(x);
+  }
   void Fill(double& x) { x = D(); }
   void Fill(float& x) { x = static_cast<float>(D()); }
   void Fill(int8_t& x) { x = static_cast<int8_t>(I()); }
@@ -38,33 +42,84 @@ class Filler {
   void Fill(std::string& x) { x = S(); }
 
   void Fill(lcmt_robot_state& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.q); Fill(m.v); Fill(m.foot_contact);
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.seq);
+    Fill(m.q);
+    Fill(m.v);
+    Fill(m.foot_contact);
     Fill(m.crc32);
   }
   void Fill(lcmt_joint_command& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.tau); Fill(m.mode); Fill(m.crc32);
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.seq);
+    Fill(m.tau);
+    Fill(m.mode);
+    Fill(m.crc32);
   }
   void Fill(lcmt_push_request& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.push_id); Fill(m.body); Fill(m.point); Fill(m.force);
-    Fill(m.start_time); Fill(m.duration);
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.push_id);
+    Fill(m.body);
+    Fill(m.point);
+    Fill(m.force);
+    Fill(m.start_time);
+    Fill(m.duration);
   }
   void Fill(lcmt_controller_status& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.tick); Fill(m.mode); Fill(m.support);
-    Fill(m.solver_status); Fill(m.fault_flags); Fill(m.com); Fill(m.com_velocity);
-    Fill(m.com_desired); Fill(m.ldot_desired); Fill(m.kdot_desired); Fill(m.ldot_admissible);
-    Fill(m.kdot_admissible); Fill(m.foot_force); Fill(m.foot_cop); Fill(m.foot_normal_moment);
-    Fill(m.tick_compute_us); Fill(m.deadline_misses); Fill(m.states_rejected);
-    Fill(m.solver_fallbacks); Fill(m.states_rejected_by);
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.seq);
+    Fill(m.tick);
+    Fill(m.mode);
+    Fill(m.support);
+    Fill(m.solver_status);
+    Fill(m.fault_flags);
+    Fill(m.com);
+    Fill(m.com_velocity);
+    Fill(m.com_desired);
+    Fill(m.ldot_desired);
+    Fill(m.kdot_desired);
+    Fill(m.ldot_admissible);
+    Fill(m.kdot_admissible);
+    Fill(m.foot_force);
+    Fill(m.foot_cop);
+    Fill(m.foot_normal_moment);
+    Fill(m.tick_compute_us);
+    Fill(m.deadline_misses);
+    Fill(m.states_rejected);
+    Fill(m.solver_fallbacks);
+    Fill(m.states_rejected_by);
   }
   void Fill(lcmt_sim_truth& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.seq); Fill(m.foot_wrench); Fill(m.foot_cop);
-    Fill(m.foot_loaded); Fill(m.foot_slip); Fill(m.plate_position); Fill(m.plate_quaternion);
-    Fill(m.plate_velocity); Fill(m.com); Fill(m.com_velocity); Fill(m.trunk_height);
-    Fill(m.push_force); Fill(m.push_point); Fill(m.other_contact); Fill(m.other_contact_link);
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.seq);
+    Fill(m.foot_wrench);
+    Fill(m.foot_cop);
+    Fill(m.foot_loaded);
+    Fill(m.foot_slip);
+    Fill(m.plate_position);
+    Fill(m.plate_quaternion);
+    Fill(m.plate_velocity);
+    Fill(m.com);
+    Fill(m.com_velocity);
+    Fill(m.trunk_height);
+    Fill(m.push_force);
+    Fill(m.push_point);
+    Fill(m.other_contact);
+    Fill(m.other_contact_link);
     Fill(m.energy);
   }
   void Fill(lcmt_text_status& m) {
-    Fill(m.utime); Fill(m.run_id); Fill(m.source); Fill(m.level); Fill(m.code); Fill(m.text);
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.source);
+    Fill(m.level);
+    Fill(m.code);
+    Fill(m.text);
   }
 
  private:

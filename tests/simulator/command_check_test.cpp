@@ -20,7 +20,8 @@ namespace {
 template <class Msg>
 std::vector<std::uint8_t> Encode(const Msg& m) {
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
-  EXPECT_EQ(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  EXPECT_EQ(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())),
+            static_cast<int>(bytes.size()));
   return bytes;
 }
 
@@ -58,7 +59,8 @@ CommandRejection Verdict(const std::vector<std::uint8_t>& bytes, std::int64_t ru
   CommandChecker checker = Checker(run_id);
   lcmt_joint_command out{};
   CommandRejection why{};
-  if (checker.Check(bytes.data(), bytes.size(), &out, &why)) return static_cast<CommandRejection>(-1);
+  if (checker.Check(bytes.data(), bytes.size(), &out, &why))
+    return static_cast<CommandRejection>(-1);
   return why;
 }
 constexpr auto kAccepted = static_cast<CommandRejection>(-1);
@@ -135,7 +137,8 @@ TEST(CommandChecker, AnswersToStatesOutOfTheRingAreRefused) {
 TEST(CommandChecker, NamesAndDescriptions) {
   EXPECT_STREQ(name(CommandRejection::kUndecodable), "undecodable");
   EXPECT_STREQ(name(CommandRejection::kRepeated), "repeated");
-  EXPECT_STREQ(describe(CommandRejection::kCorrupted), "crc32 does not match (corrupted on the way)");
+  EXPECT_STREQ(describe(CommandRejection::kCorrupted),
+               "crc32 does not match (corrupted on the way)");
   EXPECT_STREQ(name(static_cast<CommandRejection>(kNumCommandRejections)), "unknown");
 }
 

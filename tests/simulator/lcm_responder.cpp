@@ -11,10 +11,10 @@
 // --bad KIND@SEQ (repeatable: also send a bad command with that state's
 // answer; KIND is nan, over_limit, mode, future, time, corrupt, unsealed,
 // old (the previous answer again, after this one), repeat (this answer
-// twice) or push_garbage (a state on MBC_PUSH)), --torque-at SEQ:JOINT:TAU (answer that state and every later one
-// with TAU on JOINT and zero elsewhere). Torques are clamped to the URDF's
-// effort limits; commands carry their crc32 (bus/seal.h). --ready-file PATH:
-// create PATH once subscribed (from then on no state is missed).
+// twice) or push_garbage (a state on MBC_PUSH)), --torque-at SEQ:JOINT:TAU (answer that state and
+// every later one with TAU on JOINT and zero elsewhere). Torques are clamped to the URDF's effort
+// limits; commands carry their crc32 (bus/seal.h). --ready-file PATH: create PATH once subscribed
+// (from then on no state is missed).
 #include <lcm/lcm-cpp.hpp>
 
 #include <unistd.h>
@@ -116,13 +116,41 @@ struct Responder {
     }
     const long k = s->seq;
     mbc::lcmt_joint_command b = c;
-    if (Bad("nan", k)) { b.tau[0] = std::nan(""); Send(&b); b = c; }
-    if (Bad("over_limit", k)) { b.tau[3] = 1.5 * kEffort[3]; Send(&b); b = c; }
-    if (Bad("mode", k)) { b.mode = 7; Send(&b); b = c; }
-    if (Bad("future", k)) { b.seq = k + 5; b.utime = s->utime + 5000; Send(&b); b = c; }
-    if (Bad("time", k)) { b.utime = s->utime + 1; Send(&b); b = c; }
-    if (Bad("corrupt", k)) { Send(&b, true, true); b = c; }
-    if (Bad("unsealed", k)) { b.crc32 = 0; Send(&b, false); b = c; }
+    if (Bad("nan", k)) {
+      b.tau[0] = std::nan("");
+      Send(&b);
+      b = c;
+    }
+    if (Bad("over_limit", k)) {
+      b.tau[3] = 1.5 * kEffort[3];
+      Send(&b);
+      b = c;
+    }
+    if (Bad("mode", k)) {
+      b.mode = 7;
+      Send(&b);
+      b = c;
+    }
+    if (Bad("future", k)) {
+      b.seq = k + 5;
+      b.utime = s->utime + 5000;
+      Send(&b);
+      b = c;
+    }
+    if (Bad("time", k)) {
+      b.utime = s->utime + 1;
+      Send(&b);
+      b = c;
+    }
+    if (Bad("corrupt", k)) {
+      Send(&b, true, true);
+      b = c;
+    }
+    if (Bad("unsealed", k)) {
+      b.crc32 = 0;
+      Send(&b, false);
+      b = c;
+    }
     if (Bad("push_garbage", k)) lcm->publish("MBC_PUSH", s);  // wrong type
     Send(&c);
     if (Bad("repeat", k)) Send(&b);
@@ -167,7 +195,8 @@ int main(int argc, char** argv) {
       if (at == std::string::npos) return 2;
       r.bad.emplace_back(spec.substr(0, at), std::atol(spec.c_str() + at + 1));
     } else if (!std::strcmp(argv[i], "--torque-at")) {
-      if (std::sscanf(argv[i + 1], "%ld:%d:%lf", &r.torque_at, &r.torque_joint, &r.torque_value) != 3 ||
+      if (std::sscanf(argv[i + 1], "%ld:%d:%lf", &r.torque_at, &r.torque_joint, &r.torque_value) !=
+              3 ||
           r.torque_joint < 0 || r.torque_joint >= 12) {
         return 2;
       }

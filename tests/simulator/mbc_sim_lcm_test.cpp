@@ -34,7 +34,8 @@ class MbcSimProcess : public ::testing::Test {
   void SetUp() override {
     mbc::process::SpawnOptions quiet;
     quiet.stderr_to = mbc::process::Redirect::Null();
-    if (mbc::process::Run({"unshare", "-rn", "true"}, quiet) != 0) GTEST_SKIP() << "unshare -rn unavailable";
+    if (mbc::process::Run({"unshare", "-rn", "true"}, quiet) != 0)
+      GTEST_SKIP() << "unshare -rn unavailable";
     char tmpl[] = "/tmp/mbc_sim_lcm_test.XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;

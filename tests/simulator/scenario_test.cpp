@@ -178,9 +178,11 @@ TEST(Scenario, ControllerModesAndStrategyBlends) {
   EXPECT_THAT(Error(base + "controller: {strategy: 1.5}\n"),
               HasSubstr("scenario.yaml:3: controller.strategy: 1.5: must be linear_priority, "
                         "angular_priority or a number in [0, 1]"));
-  EXPECT_THAT(Error(base + "controller: {strategy: fast}\n"), HasSubstr("controller.strategy: fast"));
-  EXPECT_THAT(Error(base + "controller: {mode: pid}\n"),
-              HasSubstr("controller.mode: pid: must be balance, net_wrench, joint_pd or zero_torque"));
+  EXPECT_THAT(Error(base + "controller: {strategy: fast}\n"),
+              HasSubstr("controller.strategy: fast"));
+  EXPECT_THAT(
+      Error(base + "controller: {mode: pid}\n"),
+      HasSubstr("controller.mode: pid: must be balance, net_wrench, joint_pd or zero_torque"));
 }
 
 // A list or a mapping used as a key once escaped as yaml-cpp's own "bad

@@ -307,13 +307,32 @@ TEST_F(SimServiceTest, SummaryCarriesTheRunsFacts) {
   EXPECT_EQ(k, 6);
 
   const nlohmann::json j = Summary(*service);
-  const std::set<std::string> keys = {
-      "scenario", "run_id", "exit_reason", "sim_time_s", "wall_time_s", "realtime_factor",
-      "steps", "other_contact", "other_contact_link", "other_contact_time_s",
-      "min_trunk_height_ratio", "initial_trunk_height_m", "commands_received",
-      "commands_rejected", "commands_rejected_by", "pushes_undecodable", "pushes_overflowed",
-      "commands_other_run", "commands_late", "hold_expired_steps", "max_command_age_s",
-      "realtime_overruns", "scenario_pushes", "pushes_accepted", "pushes_rejected", "integrator"};
+  const std::set<std::string> keys = {"scenario",
+                                      "run_id",
+                                      "exit_reason",
+                                      "sim_time_s",
+                                      "wall_time_s",
+                                      "realtime_factor",
+                                      "steps",
+                                      "other_contact",
+                                      "other_contact_link",
+                                      "other_contact_time_s",
+                                      "min_trunk_height_ratio",
+                                      "initial_trunk_height_m",
+                                      "commands_received",
+                                      "commands_rejected",
+                                      "commands_rejected_by",
+                                      "pushes_undecodable",
+                                      "pushes_overflowed",
+                                      "commands_other_run",
+                                      "commands_late",
+                                      "hold_expired_steps",
+                                      "max_command_age_s",
+                                      "realtime_overruns",
+                                      "scenario_pushes",
+                                      "pushes_accepted",
+                                      "pushes_rejected",
+                                      "integrator"};
   std::set<std::string> got;
   for (auto it = j.begin(); it != j.end(); ++it) got.insert(it.key());
   EXPECT_EQ(got, keys);

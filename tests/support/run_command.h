@@ -39,8 +39,10 @@ inline CommandResult RunCommand(const std::string& command, bool merge_stderr = 
   char buf[4096];
   ssize_t n;
   while ((n = read(fds[0], buf, sizeof(buf))) != 0) {
-    if (n > 0) r.output.append(buf, static_cast<std::size_t>(n));
-    else if (errno != EINTR) break;
+    if (n > 0)
+      r.output.append(buf, static_cast<std::size_t>(n));
+    else if (errno != EINTR)
+      break;
   }
   close(fds[0]);
   r.status = child.Wait();

@@ -35,7 +35,8 @@ TEST(CrossTalkTest, TwoRunsOnOneBusDoNotActOnEachOther) {
   ASSERT_EQ(r.status, 0) << r.output;
 
   const std::string a = Out("a"), b = Out("b");
-  mbc::process::Child pa = mbc::process::Spawn({MBC_CLI, "run", scenario, "--bus", "host", "--quiet", "--out", a});
+  mbc::process::Child pa =
+      mbc::process::Spawn({MBC_CLI, "run", scenario, "--bus", "host", "--quiet", "--out", a});
   const mbc::testing::CommandResult rb =
       mbc::testing::RunMbc("run " + scenario + " --bus host --quiet --out " + b);
   EXPECT_EQ(pa.Wait(), 0);

@@ -132,7 +132,8 @@ TEST(EnvelopeSearch, NothingSurvivesAndNothingFalls) {
 TEST(EnvelopeSearch, ATrialThatCannotRunStopsTheSearch) {
   SearchResult r;
   int calls = 0;
-  EXPECT_FALSE(SearchLargestSurvived(60, 0.5, [&](double) { return ++calls == 3 ? 2 : 1; }, {}, &r));
+  EXPECT_FALSE(SearchLargestSurvived(
+      60, 0.5, [&](double) { return ++calls == 3 ? 2 : 1; }, {}, &r));
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(r.trials, 2);
 }

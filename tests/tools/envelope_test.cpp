@@ -21,15 +21,18 @@ namespace fs = std::filesystem;
 
 TEST(EnvelopeTest, CaptureBoundByHand) {
   // dv = d sqrt(g / z): 0.11 m to the front edge, z = 0.9 m, 52 kg.
-  EXPECT_NEAR(mbc::envelope::CaptureBoundNs(52, 0.9, 0.0, 0.11, 0.15), 52 * 0.11 * std::sqrt(9.81 / 0.9), 1e-9);
-  EXPECT_NEAR(mbc::envelope::CaptureBoundNs(52, 0.9, M_PI / 2, 0.11, 0.15), 52 * 0.15 * std::sqrt(9.81 / 0.9), 1e-9);
+  EXPECT_NEAR(mbc::envelope::CaptureBoundNs(52, 0.9, 0.0, 0.11, 0.15),
+              52 * 0.11 * std::sqrt(9.81 / 0.9), 1e-9);
+  EXPECT_NEAR(mbc::envelope::CaptureBoundNs(52, 0.9, M_PI / 2, 0.11, 0.15),
+              52 * 0.15 * std::sqrt(9.81 / 0.9), 1e-9);
   // Diagonally the nearer edge limits: min(0.11 / cos, 0.15 / sin) at 45 degrees.
   EXPECT_NEAR(mbc::envelope::CaptureBoundNs(52, 0.9, M_PI / 4, 0.11, 0.15),
               52 * (0.11 / std::cos(M_PI / 4)) * std::sqrt(9.81 / 0.9), 1e-9);
 }
 
 TEST(EnvelopeTest, GeneratedScenarioParsesBack) {
-  const mbc::Scenario base = mbc::LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/moving-plates.yaml");
+  const mbc::Scenario base =
+      mbc::LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/moving-plates.yaml");
   const std::string text = mbc::envelope::ScenarioWithPush(base, {30, -40, 0}, "torso", 1.5, 0.2);
   const mbc::Scenario s = mbc::ParseScenario(text, "generated");
   EXPECT_EQ(s.stance, base.stance);
@@ -65,7 +68,8 @@ TEST(EnvelopeTest, CoarseEnvelopeIsReproducibleAndBeatsThePaperForward) {
   EXPECT_GT(a["directions"][0]["impulse_ns"].get<double>(), 12.0);
   for (int k = 0; k < 4; ++k) {
     EXPECT_EQ(a["directions"][k]["impulse_ns"], b["directions"][k]["impulse_ns"]) << k;
-    EXPECT_LT(a["directions"][k]["impulse_ns"].get<double>(), a["directions"][k]["falls_at_ns"].get<double>());
+    EXPECT_LT(a["directions"][k]["impulse_ns"].get<double>(),
+              a["directions"][k]["falls_at_ns"].get<double>());
   }
   // The polar plot is drawn next to the table.
   {
@@ -76,8 +80,10 @@ TEST(EnvelopeTest, CoarseEnvelopeIsReproducibleAndBeatsThePaperForward) {
   }
   // Without control there is no envelope at all.
   const nlohmann::json none =
-      Envelope(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml", ::testing::TempDir() + "envelope_none", 1);
-  EXPECT_LT(none["directions"][0]["impulse_ns"].get<double>(), a["directions"][0]["impulse_ns"].get<double>());
+      Envelope(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml",
+               ::testing::TempDir() + "envelope_none", 1);
+  EXPECT_LT(none["directions"][0]["impulse_ns"].get<double>(),
+            a["directions"][0]["impulse_ns"].get<double>());
 }
 
 nlohmann::json Shard(int k, int n, const std::vector<int>& indices) {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "run_command.h"
 #include <nlohmann/json.hpp>
+#include "run_command.h"
 
 namespace {
 
@@ -188,7 +188,8 @@ TEST(InspectTickTest, SingleSupportLeavesTheLiftedFootEmpty) {
   s["q"][16] = 0.6;
   s["stance"] = "left";
   int status = -1;
-  const std::string out = RunCli("inspect tick --state " + WriteState("tick_left.json", s), &status);
+  const std::string out =
+      RunCli("inspect tick --state " + WriteState("tick_left.json", s), &status);
   ASSERT_EQ(status, 0) << out;
   const nlohmann::json j = nlohmann::json::parse(out);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(j["feet"]["right"]["force"][i].get<double>(), 0.0);

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "run_command.h"
 #include <nlohmann/json.hpp>
+#include "run_command.h"
 
 namespace {
 

@@ -101,9 +101,8 @@ class MonitorTmux : public ::testing::Test {
     }
   }
   bool WaitForText(const std::string& text, double timeout_s, std::string* screen) {
-    return WaitForScreen(
-        [&](const std::string& s) { return s.find(text) != std::string::npos; }, timeout_s,
-        screen);
+    return WaitForScreen([&](const std::string& s) { return s.find(text) != std::string::npos; },
+                         timeout_s, screen);
   }
 
   std::string socket_;
@@ -156,8 +155,8 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
   ASSERT_TRUE(all_counted) << screen;
   const TableRow* state = Find(rows, "MBC_STATE");
   ASSERT_NE(state, nullptr) << screen;
-  std::printf("published MBC_STATE at %.2f Hz; the monitor shows %.1f Hz\n%s", want_hz,
-              state->rate, screen.c_str());
+  std::printf("published MBC_STATE at %.2f Hz; the monitor shows %.1f Hz\n%s", want_hz, state->rate,
+              screen.c_str());
   EXPECT_EQ(state->count, n) << screen;
   EXPECT_EQ(state->type, "mbc.lcmt_robot_state");
   EXPECT_EQ(state->errors, 0);
@@ -192,8 +191,7 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
   // The published values, as the monitor decoded them.
   EXPECT_TRUE(std::regex_search(screen, std::regex(R"(q_3\s+1\b)"))) << screen;
   EXPECT_TRUE(std::regex_search(screen, std::regex(R"(seq\s+199\b)"))) << screen;
-  EXPECT_NE(screen.find(std::to_string(n) + " msgs  0 decode errors"), std::string::npos)
-      << screen;
+  EXPECT_NE(screen.find(std::to_string(n) + " msgs  0 decode errors"), std::string::npos) << screen;
 
   // utime, run_id, seq, q_0, q_1, q_2: five down, Space plots q_2 (the base height).
   Keys("Down Down Down Down Down Space");

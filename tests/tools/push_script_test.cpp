@@ -19,7 +19,8 @@ std::string Error(const std::string& text) {
 
 TEST(PushScriptText, ParsesLikeTheFile) {
   const auto pushes = mbc::push::ParsePushScript(
-      "pushes:\n  - {start_s: 2.0, duration_s: 0.2, force_n: [0, 50, 0], body: pelvis}\n", "p.yaml");
+      "pushes:\n  - {start_s: 2.0, duration_s: 0.2, force_n: [0, 50, 0], body: pelvis}\n",
+      "p.yaml");
   ASSERT_EQ(pushes.size(), 1u);
   EXPECT_EQ(pushes[0].start_s, 2.0);
   EXPECT_EQ(pushes[0].duration_s, 0.2);

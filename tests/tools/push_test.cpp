@@ -33,10 +33,11 @@ std::string Write(const std::string& name, const std::string& text) {
 }
 
 TEST(PushScriptTest, ParsesScenarioStyleEntries) {
-  const std::string path = Write("pushes.yaml",
-                                 "pushes:\n"
-                                 "  - {start_s: 2.0, duration_s: 0.1, force_n: [100, 0, 0], body: torso}\n"
-                                 "  - {force_n: [0, -50, 0], point_m: [0, 0, 0.3]}\n");
+  const std::string path =
+      Write("pushes.yaml",
+            "pushes:\n"
+            "  - {start_s: 2.0, duration_s: 0.1, force_n: [100, 0, 0], body: torso}\n"
+            "  - {force_n: [0, -50, 0], point_m: [0, 0, 0.3]}\n");
   const auto pushes = mbc::push::LoadPushScript(path);
   ASSERT_EQ(pushes.size(), 2u);
   EXPECT_EQ(pushes[0].start_s, 2.0);
@@ -54,17 +55,23 @@ TEST(PushScriptTest, ErrorsNameLineKeyAndValue) {
   int status = -1;
   std::string out = RunCli("push --bus host --script " + bad_key, &status);
   EXPECT_EQ(status, 2);
-  EXPECT_NE(out.find(bad_key + ":3: pushes[1].forse_n: [1, 0, 0]: unknown key (expected one of: "), std::string::npos) << out;
+  EXPECT_NE(out.find(bad_key + ":3: pushes[1].forse_n: [1, 0, 0]: unknown key (expected one of: "),
+            std::string::npos)
+      << out;
 
-  const std::string bad_value = Write("bad_value.yaml", "pushes:\n  - {force_n: [1, 0, 0], duration_s: -0.1}\n");
+  const std::string bad_value =
+      Write("bad_value.yaml", "pushes:\n  - {force_n: [1, 0, 0], duration_s: -0.1}\n");
   out = RunCli("push --bus host --script " + bad_value, &status);
   EXPECT_EQ(status, 2);
-  EXPECT_NE(out.find(bad_value + ":2: pushes[0].duration_s: -0.1: must be > 0"), std::string::npos) << out;
+  EXPECT_NE(out.find(bad_value + ":2: pushes[0].duration_s: -0.1: must be > 0"), std::string::npos)
+      << out;
 
   const std::string not_number = Write("not_number.yaml", "pushes:\n  - {force_n: [1, x, 0]}\n");
   out = RunCli("push --bus host --script " + not_number, &status);
   EXPECT_EQ(status, 2);
-  EXPECT_NE(out.find(not_number + ":2: pushes[0].force_n[1]: x: must be a number"), std::string::npos) << out;
+  EXPECT_NE(out.find(not_number + ":2: pushes[0].force_n[1]: x: must be a number"),
+            std::string::npos)
+      << out;
 }
 
 TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
@@ -82,7 +89,8 @@ TEST(PushLiveTest, SimulatorAcceptsKnownBodyAndRejectsUnknown) {
   mbc::process::SpawnOptions o;
   o.stdout_to = mbc::process::Redirect::File(log);
   o.stderr_to = mbc::process::Redirect::Stdout();
-  mbc::process::Child run = mbc::process::Spawn({MBC_CLI, "run", scenario, "--out", out_dir, "--quiet"}, o);
+  mbc::process::Child run =
+      mbc::process::Spawn({MBC_CLI, "run", scenario, "--out", out_dir, "--quiet"}, o);
   // The launcher prints the bus to join.
   std::string bus;
   for (int i = 0; i < 200 && bus.empty(); ++i) {

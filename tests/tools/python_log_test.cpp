@@ -23,8 +23,8 @@ std::string Quote(const std::string& s) { return "'" + s + "'"; }
 class PythonLog : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("mbc_python_log_" + std::to_string(::getpid()));
+    dir_ =
+        std::filesystem::temp_directory_path() / ("mbc_python_log_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
     log_ = (dir_ / "log.lcm").string();
   }
@@ -32,10 +32,10 @@ class PythonLog : public ::testing::Test {
 
   /// mbc_log.py --json on the log: its JSON, or a failure with what it printed.
   json ReadBack() {
-    const auto r = mbc::testing::RunCommand(
-        Quote(MBC_VENV_PYTHON) + " " + Quote(MBC_LOG_SCRIPT) + " --json --types " +
-            Quote(MBC_PYTHON_TYPES_DIR) + " " + Quote(log_),
-        /*merge_stderr=*/false);
+    const auto r = mbc::testing::RunCommand(Quote(MBC_VENV_PYTHON) + " " + Quote(MBC_LOG_SCRIPT) +
+                                                " --json --types " + Quote(MBC_PYTHON_TYPES_DIR) +
+                                                " " + Quote(log_),
+                                            /*merge_stderr=*/false);
     EXPECT_EQ(r.status, 0) << r.output.substr(0, 2000);
     return json::parse(r.output);
   }
@@ -79,7 +79,8 @@ TEST_F(PythonLog, EveryFieldAsWrittenGroupedByChannel) {
     for (int k = 0; k < 19; ++k) EXPECT_EQ(state["q"][i][k].get<double>(), s.q[k]);
     ASSERT_EQ(state["v"][i].size(), 18u);
     for (int k = 0; k < 18; ++k) EXPECT_EQ(state["v"][i][k].get<double>(), s.v[k]);
-    for (int k = 0; k < 2; ++k) EXPECT_EQ(state["foot_contact"][i][k].get<bool>(), s.foot_contact[k] != 0);
+    for (int k = 0; k < 2; ++k)
+      EXPECT_EQ(state["foot_contact"][i][k].get<bool>(), s.foot_contact[k] != 0);
     // The logger's receive time, from the log's first event.
     EXPECT_DOUBLE_EQ(state["log_time_s"][i].get<double>(), 1e-3 * (1.0 + static_cast<double>(i)));
   }
@@ -113,16 +114,16 @@ TEST_F(PythonLog, ChannelFilterAndAFileThatIsNoLog) {
     w.Write("MBC_STATE", 1, s);
     w.Write("MBC_COMMAND", 2, c);
   }
-  const auto only = mbc::testing::RunCommand(
-      Quote(MBC_VENV_PYTHON) + " " + Quote(MBC_LOG_SCRIPT) + " --types " +
-      Quote(MBC_PYTHON_TYPES_DIR) + " --channel MBC_COMMAND " + Quote(log_));
+  const auto only = mbc::testing::RunCommand(Quote(MBC_VENV_PYTHON) + " " + Quote(MBC_LOG_SCRIPT) +
+                                             " --types " + Quote(MBC_PYTHON_TYPES_DIR) +
+                                             " --channel MBC_COMMAND " + Quote(log_));
   EXPECT_EQ(only.status, 0) << only.output;
   EXPECT_NE(only.output.find("MBC_COMMAND"), std::string::npos) << only.output;
   EXPECT_EQ(only.output.find("MBC_STATE"), std::string::npos) << only.output;
 
-  const auto not_log = mbc::testing::RunCommand(
-      Quote(MBC_VENV_PYTHON) + " " + Quote(MBC_LOG_SCRIPT) + " --types " +
-      Quote(MBC_PYTHON_TYPES_DIR) + " " + Quote(MBC_LOG_SCRIPT));
+  const auto not_log =
+      mbc::testing::RunCommand(Quote(MBC_VENV_PYTHON) + " " + Quote(MBC_LOG_SCRIPT) + " --types " +
+                               Quote(MBC_PYTHON_TYPES_DIR) + " " + Quote(MBC_LOG_SCRIPT));
   EXPECT_EQ(not_log.status, 2) << not_log.output;
   EXPECT_NE(not_log.output.find("mbc_log.py"), std::string::npos) << not_log.output;
 }

@@ -167,11 +167,11 @@ TEST(Record, StopsWhenItsParentIsKilled) {
   mbc::process::SpawnOptions o;
   o.stdout_to = mbc::process::Redirect::File(out);
   o.stderr_to = mbc::process::Redirect::Stdout();
-  mbc::process::Child parent = mbc::process::Spawn(
-      {"sh", "-c",
-       std::string(MBC_CLI) + " record --builtin --quiet --stop-with $$ " + log + " & echo $! > " +
-           pid_file + "; wait"},
-      o);
+  mbc::process::Child parent =
+      mbc::process::Spawn({"sh", "-c",
+                           std::string(MBC_CLI) + " record --builtin --quiet --stop-with $$ " +
+                               log + " & echo $! > " + pid_file + "; wait"},
+                          o);
   pid_t recorder = 0;
   for (int i = 0; i < 1000 && recorder == 0; ++i) {
     std::ifstream(pid_file) >> recorder;

@@ -182,12 +182,12 @@ bool KeptRealTime(const RunResult& r, std::string* why) {
   return factor >= 0.75;
 }
 
-#define MBC_SKIP_UNLESS_REAL_TIME(run)                                                  \
-  do {                                                                                  \
-    std::string why_;                                                                   \
-    if (!KeptRealTime(run, &why_)) {                                                    \
+#define MBC_SKIP_UNLESS_REAL_TIME(run)                                                        \
+  do {                                                                                        \
+    std::string why_;                                                                         \
+    if (!KeptRealTime(run, &why_)) {                                                          \
       GTEST_SKIP() << "the machine is too loaded for a realtime run to keep 1 kHz: " << why_; \
-    }                                                                                   \
+    }                                                                                         \
   } while (false)
 
 bool HasEvent(const Logged& log, const std::string& part) {

@@ -38,9 +38,11 @@ std::string OutDir(const std::string& name) {
   return dir.string();
 }
 
-RunResult RunMbc(const std::string& scenario, const std::string& out, const std::string& extra = "") {
+RunResult RunMbc(const std::string& scenario, const std::string& out,
+                 const std::string& extra = "") {
   RunResult r;
-  const std::string cmd = std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " + extra;
+  const std::string cmd =
+      std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " + extra;
   const mbc::testing::CommandResult c = mbc::testing::RunCommand(cmd);
   r.status = c.status;
   r.output = c.output;
@@ -184,7 +186,8 @@ TEST(RunScenariosTest, KilledSimulatorStopsTheRunCleanly) {
   mbc::process::SpawnOptions o;
   o.stdout_to = mbc::process::Redirect::File(out + ".out");
   o.stderr_to = mbc::process::Redirect::Stdout();
-  mbc::process::Child launcher = mbc::process::Spawn({MBC_CLI, "run", scenario, "--out", out, "--quiet"}, o);
+  mbc::process::Child launcher =
+      mbc::process::Spawn({MBC_CLI, "run", scenario, "--out", out, "--quiet"}, o);
   pid_t sim = -1;
   for (int i = 0; i < 200 && sim < 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

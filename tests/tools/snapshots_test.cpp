@@ -49,7 +49,8 @@ TEST(SnapshotsTest, RunWritesAStripOfFrames) {
   EXPECT_GT(fs::file_size(out + "/snapshots.png"), fs::file_size(out + "/snapshot_0.png"));
   const nlohmann::json times = nlohmann::json::parse(std::ifstream(out + "/snapshots.json"));
   ASSERT_EQ(times["times_s"].size(), 4u);
-  for (int k = 1; k < 4; ++k) EXPECT_GT(times["times_s"][k].get<double>(), times["times_s"][k - 1].get<double>());
+  for (int k = 1; k < 4; ++k)
+    EXPECT_GT(times["times_s"][k].get<double>(), times["times_s"][k - 1].get<double>());
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ bool Exists(const std::string& name) {
 }
 
 bool SameNamespace(pid_t pid, const std::string& name) {
-  struct stat a {}, b {};
+  struct stat a {
+  }, b{};
   return stat(("/proc/" + std::to_string(pid) + "/ns/net").c_str(), &a) == 0 &&
          stat(("/run/netns/" + name).c_str(), &b) == 0 && a.st_dev == b.st_dev &&
          a.st_ino == b.st_ino;

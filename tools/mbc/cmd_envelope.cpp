@@ -46,7 +46,9 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
   cmd_->add_option("--tolerance", opt_.tolerance_ns, "Width of the final bracket [N s]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd_->add_option("--jobs", opt_.jobs, "Trials at once")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd_->add_option("--jobs", opt_.jobs, "Trials at once")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd_->add_option("--mode", opt_.mode,
                    "Override the scenario's controller.mode (balance, net_wrench, joint_pd, "
                    "zero_torque)")
@@ -82,8 +84,8 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
 namespace {
 
 void PrintTable(const nlohmann::json& report, const std::string& path) {
-  std::printf("%8s %12s %12s %12s %14s %12s\n", "dir[deg]", "impulse[Ns]", "falls[Ns]",
-              "force[N]", "capture[Ns]", "ankle[Ns]");
+  std::printf("%8s %12s %12s %12s %14s %12s\n", "dir[deg]", "impulse[Ns]", "falls[Ns]", "force[N]",
+              "capture[Ns]", "ankle[Ns]");
   for (const nlohmann::json& d : report["directions"]) {
     std::printf("%8.1f %12.2f %12.2f %12.1f %14.2f %12.2f%s\n", d["angle_deg"].get<double>(),
                 d["impulse_ns"].get<double>(), d["falls_at_ns"].get<double>(),
@@ -218,8 +220,10 @@ int EnvelopeCommand::Execute() {
   ConfigVector q = ConfigVector::Zero();
   q(3) = 1;
   UpdateKinematics(model, q, VelocityVector::Zero(), &dyn);
-  const double sole_l = model.foot(Foot::kLeft).sole_length, sole_w = model.foot(Foot::kLeft).sole_width;
-  const double spacing = std::abs(dyn.feet[0].X_WS.translation().y() - dyn.feet[1].X_WS.translation().y());
+  const double sole_l = model.foot(Foot::kLeft).sole_length,
+               sole_w = model.foot(Foot::kLeft).sole_width;
+  const double spacing =
+      std::abs(dyn.feet[0].X_WS.translation().y() - dyn.feet[1].X_WS.translation().y());
   const double half_x = sole_l / 2;
   const double half_y = base.stance == Stance::kDouble ? (spacing + sole_w) / 2 : sole_w / 2;
   double com_height = 0.9;

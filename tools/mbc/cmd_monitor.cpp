@@ -50,8 +50,8 @@ Command AddMonitorCommand(CLI::App* parent) {
               return monitor::RunMonitorUi(&lcm, mo, InterruptFlag());
             }
             // On stderr, so that stdout stays the table (or the JSON) alone.
-            const std::vector<monitor::ChannelSnapshot> snap = monitor::ListenOnce(
-                &lcm, o->duration_s, o->window_s, InterruptFlag(), [&] {
+            const std::vector<monitor::ChannelSnapshot> snap =
+                monitor::ListenOnce(&lcm, o->duration_s, o->window_s, InterruptFlag(), [&] {
                   std::fprintf(stderr, "mbc monitor: listening on %s for %g s\n", url.c_str(),
                                o->duration_s);
                   std::fflush(stderr);

@@ -39,19 +39,27 @@ struct Answers {
 }  // namespace
 
 PushCommand::PushCommand(CLI::App* app) {
-  cmd_ = app->add_subcommand("push", "Apply a push (or a script of timed pushes) to a running simulator");
-  cmd_->add_option("--bus", bus_, "Bus to join: the NAME printed by `mbc run`, or host")->required();
+  cmd_ = app->add_subcommand("push",
+                             "Apply a push (or a script of timed pushes) to a running simulator");
+  cmd_->add_option("--bus", bus_, "Bus to join: the NAME printed by `mbc run`, or host")
+      ->required();
   cmd_->add_option("--lcm-url", url_, "LCM URL (default: the mbc default)");
-  cmd_->add_option("--script", script_, "YAML push script (pushes: [{start_s, duration_s, force_n, body, point_m}])")
+  cmd_->add_option("--script", script_,
+                   "YAML push script (pushes: [{start_s, duration_s, force_n, body, point_m}])")
       ->check(CLI::ExistingFile);
   cmd_->add_option("--body", one_.body, "Link to push, or com (the robot's centre of mass)")
       ->capture_default_str();
-  cmd_->add_option("--force", force_, "Force in world axes [N], e.g. 120,0,0")->delimiter(',')->expected(3);
-  cmd_->add_option("--point", point_, "Point of application in the body frame [m]")->delimiter(',')->expected(3);
+  cmd_->add_option("--force", force_, "Force in world axes [N], e.g. 120,0,0")
+      ->delimiter(',')
+      ->expected(3);
+  cmd_->add_option("--point", point_, "Point of application in the body frame [m]")
+      ->delimiter(',')
+      ->expected(3);
   cmd_->add_option("--duration", one_.duration_s, "Duration [s]")->capture_default_str();
   cmd_->add_option("--at", one_.start_s, "Simulation time to start [s] (default: on receipt)");
   cmd_->add_option("--run-id", run_id_, "Run to push (0: any)")->capture_default_str();
-  cmd_->add_option("--wait", wait_s_, "Wait this long for the simulator's answers [s]")->capture_default_str();
+  cmd_->add_option("--wait", wait_s_, "Wait this long for the simulator's answers [s]")
+      ->capture_default_str();
 }
 
 int PushCommand::Execute() {
@@ -130,7 +138,9 @@ int PushCommand::Execute() {
   for (const std::string& line : answers.lines) std::printf("mbc-sim: %s\n", line.c_str());
   if (!answers.rejected.empty()) return 1;
   if (answers.accepted.size() < pushes.size()) {
-    std::fprintf(stderr, "mbc push: no answer from mbc-sim for %zu push(es) within %g s (is it running on bus %s?)\n",
+    std::fprintf(stderr,
+                 "mbc push: no answer from mbc-sim for %zu push(es) within %g s (is it running on "
+                 "bus %s?)\n",
                  pushes.size() - answers.accepted.size(), wait_s_, bus_.c_str());
     return 3;
   }

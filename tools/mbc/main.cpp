@@ -10,11 +10,11 @@
 #include <CLI/CLI.hpp>
 
 #include "cmd_common.h"
+#include "cmd_envelope.h"
+#include "cmd_push.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/run/launcher.h"
-#include "cmd_envelope.h"
-#include "cmd_push.h"
 
 namespace {
 
@@ -47,19 +47,22 @@ int InspectDynamics(const std::string& urdf, const std::string& state_file) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mbc: momentum-based balance control for a 52 kg biped (Lee & Goswami).\n"
-               "Run `mbc SUBCOMMAND --help` for each subcommand."};
+  CLI::App app{
+      "mbc: momentum-based balance control for a 52 kg biped (Lee & Goswami).\n"
+      "Run `mbc SUBCOMMAND --help` for each subcommand."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("mbc 0.1.0"));
 
   CLI::App* inspect = app.add_subcommand(
-      "inspect", "Evaluate the model, its dynamics and one controller tick as JSON (DESIGN.md contract)");
+      "inspect",
+      "Evaluate the model, its dynamics and one controller tick as JSON (DESIGN.md contract)");
   inspect->require_subcommand(1);
   std::string urdf = mbc::RobotModel::DefaultUrdfPath();
   CLI::App* inspect_model = inspect->add_subcommand(
       "model", "Print mass, nq, nv, joint names in model order and the feet's frames as JSON");
-  inspect_model->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
-      CLI::ExistingFile);
+  inspect_model->add_option("--urdf", urdf, "URDF file")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
   std::string state_file;
   CLI::App* inspect_dynamics = inspect->add_subcommand(
       "dynamics",
@@ -68,8 +71,9 @@ int main(int argc, char** argv) {
   inspect_dynamics->add_option("--state", state_file, "State file (JSON, DESIGN.md contract)")
       ->required()
       ->check(CLI::ExistingFile);
-  inspect_dynamics->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
-      CLI::ExistingFile);
+  inspect_dynamics->add_option("--urdf", urdf, "URDF file")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
 
   std::string params_file = mbc::DefaultBalanceParamsPath();
   CLI::App* inspect_tick = inspect->add_subcommand(
@@ -80,15 +84,17 @@ int main(int argc, char** argv) {
   inspect_tick->add_option("--params", params_file, "Controller parameters (YAML)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
-  inspect_tick->add_option("--urdf", urdf, "URDF file")->capture_default_str()->check(
-      CLI::ExistingFile);
+  inspect_tick->add_option("--urdf", urdf, "URDF file")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
 
   mbc::run::LaunchOptions run_opt;
   run_opt.scenario_path = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
   run_opt.sim_exe = MBC_SIM_EXE;
   run_opt.controller_exe = MBC_CONTROLLER_EXE;
   CLI::App* run = app.add_subcommand(
-      "run", "Run a scenario end to end on a private LCM bus and write DIR/summary.json and DIR/log.lcm");
+      "run",
+      "Run a scenario end to end on a private LCM bus and write DIR/summary.json and DIR/log.lcm");
   run->add_option("scenario", run_opt.scenario_path, "Scenario file (YAML)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
@@ -136,7 +142,7 @@ int main(int argc, char** argv) {
   const std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
       mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
-      mbc::cli::AddSpyCommand(&app), mbc::cli::AddPlotCommand(&app),
+      mbc::cli::AddSpyCommand(&app),    mbc::cli::AddPlotCommand(&app),
       mbc::cli::AddFaultsCommand(&app)};
 
   try {

@@ -29,7 +29,6 @@ const std::string kCommandChannel = bus::kCommandChannel;
 const std::string kStatusChannel = bus::kControllerStatusChannel;
 const std::string kEventsChannel = bus::kControllerEventsChannel;
 
-
 }  // namespace
 
 std::string RequestRealtime(int cpu) {
@@ -37,7 +36,8 @@ std::string RequestRealtime(int cpu) {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     os << "mlockall: granted";
   } else {
-    os << "mlockall: refused (" << std::strerror(errno) << "; needs CAP_IPC_LOCK or a higher memlock limit)";
+    os << "mlockall: refused (" << std::strerror(errno)
+       << "; needs CAP_IPC_LOCK or a higher memlock limit)";
   }
   sched_param sp{};
   sp.sched_priority = 80;
@@ -53,7 +53,8 @@ std::string RequestRealtime(int cpu) {
     CPU_ZERO(&set);
     CPU_SET(cpu, &set);
     const int prc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-    os << "; CPU " << cpu << ": " << (prc == 0 ? "pinned" : std::string("refused (") + std::strerror(prc) + ")");
+    os << "; CPU " << cpu << ": "
+       << (prc == 0 ? "pinned" : std::string("refused (") + std::strerror(prc) + ")");
   }
   return os.str();
 }
@@ -274,7 +275,9 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
   StampedState st{};
   while (!stop->load(std::memory_order_relaxed)) {
     const std::int64_t now = MonotonicNs();
-    if (options_.duration_s > 0 && now - start > static_cast<std::int64_t>(options_.duration_s * 1e9)) break;
+    if (options_.duration_s > 0 &&
+        now - start > static_cast<std::int64_t>(options_.duration_s * 1e9))
+      break;
     const timespec until = [&] {
       timespec ts{};
       clock_gettime(CLOCK_REALTIME, &ts);
@@ -337,7 +340,9 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
     deadline += period;
     bus::SleepUntilNs(deadline);
     const std::int64_t tick_start = MonotonicNs();
-    if (options_.duration_s > 0 && tick_start - start > static_cast<std::int64_t>(options_.duration_s * 1e9)) break;
+    if (options_.duration_s > 0 &&
+        tick_start - start > static_cast<std::int64_t>(options_.duration_s * 1e9))
+      break;
     // Woke more than a period late: those ticks were missed.
     if (tick_start - deadline > period) {
       const std::int64_t missed = (tick_start - deadline) / period;
@@ -407,7 +412,8 @@ std::string ControllerService::SummaryJson() const {
       {"torques_sanitized", counters_.torques_sanitized.load()},
       {"solver_fallbacks", ws_.solver_fallbacks},
       {"ticks", stats_.count()},
-      {"tick_us", {{"p50", stats_.Quantile(0.5)}, {"p99", stats_.Quantile(0.99)}, {"max", stats_.max_us()}}},
+      {"tick_us",
+       {{"p50", stats_.Quantile(0.5)}, {"p99", stats_.Quantile(0.99)}, {"max", stats_.max_us()}}},
       {"command_stream_hash", hash},
   };
   return j.dump();
@@ -419,8 +425,8 @@ std::string ControllerService::SummaryLine() const {
      << ", undecodable " << counters_.decode_errors << "), commands " << counters_.commands_sent
      << ", deadline misses " << counters_.deadline_misses << ", safe-mode entries "
      << counters_.safe_mode_entries << ", solver fallbacks " << ws_.solver_fallbacks
-     << ", tick p50 " << stats_.Quantile(0.5) << " us, p99 " << stats_.Quantile(0.99)
-     << " us, max " << stats_.max_us() << " us";
+     << ", tick p50 " << stats_.Quantile(0.5) << " us, p99 " << stats_.Quantile(0.99) << " us, max "
+     << stats_.max_us() << " us";
   return os.str();
 }
 

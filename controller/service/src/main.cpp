@@ -1,9 +1,9 @@
 // mbc-controller: the balance controller as a real-time LCM service.
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <optional>
-#include <cstdio>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -32,8 +32,9 @@ int main(int argc, char** argv) {
   mbc::ControllerServiceOptions opt;
   app.add_option("--lcm-url", url, "LCM URL (default $LCM_DEFAULT_URL or the mbc default)")
       ->capture_default_str();
-  app.add_option("--clock", clock,
-                 "sim: one tick per state (lockstep); wall: own fixed-rate loop on the latest state")
+  app.add_option(
+         "--clock", clock,
+         "sim: one tick per state (lockstep); wall: own fixed-rate loop on the latest state")
       ->check(CLI::IsMember({"sim", "wall"}))
       ->capture_default_str();
   app.add_option("--rate", opt.rate_hz, "Wall-clock tick rate [Hz]")
@@ -65,8 +66,10 @@ int main(int argc, char** argv) {
   app.add_option("--duration", opt.duration_s, "Stop after this long, 0 = until stopped [s]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_flag("--realtime", opt.realtime, "Ask for SCHED_FIFO and mlockall (says what was granted)");
-  app.add_option("--cpu", opt.cpu, "Pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
+  app.add_flag("--realtime", opt.realtime,
+               "Ask for SCHED_FIFO and mlockall (says what was granted)");
+  app.add_option("--cpu", opt.cpu, "Pin the control thread to this CPU")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", opt.quiet, "No event lines on stderr");
   app.add_option("--state-channel", opt.state_channel,
                  "Channel to take states from (MBC_STATE_FAULTED behind `mbc faults`)")
@@ -111,11 +114,12 @@ int main(int argc, char** argv) {
     }
     if (mbc::bus::IsMulticastUrl(url) && !mbc::bus::IsLoopbackOnlyNetwork() &&
         std::getenv("MBC_ALLOW_HOST_NETWORK") == nullptr) {
-      std::fprintf(stderr,
-                   "mbc-controller: refusing to open multicast sockets in a network namespace with "
-                   "non-loopback interfaces (IGMP reports would leave the host). Run it through "
-                   "`mbc run`, inside `unshare -rn`, or set MBC_ALLOW_HOST_NETWORK=1 on a network of "
-                   "your own.\n");
+      std::fprintf(
+          stderr,
+          "mbc-controller: refusing to open multicast sockets in a network namespace with "
+          "non-loopback interfaces (IGMP reports would leave the host). Run it through "
+          "`mbc run`, inside `unshare -rn`, or set MBC_ALLOW_HOST_NETWORK=1 on a network of "
+          "your own.\n");
       return 2;
     }
     lcm::LCM lcm(url);

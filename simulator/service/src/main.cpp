@@ -130,8 +130,8 @@ int main(int argc, char** argv) {
 
   mbc::sim::SimServiceOptions service_opt;
   service_opt.run_id = opt.run_id;
-  service_opt.lockstep = opt.clock.empty() ? scenario.clock == mbc::ClockMode::kLockstep
-                                           : opt.clock == "lockstep";
+  service_opt.lockstep =
+      opt.clock.empty() ? scenario.clock == mbc::ClockMode::kLockstep : opt.clock == "lockstep";
   service_opt.duration_s = opt.duration > 0.0 ? opt.duration : scenario.duration_s;
   service_opt.command_timeout_s = opt.command_timeout;
   service_opt.hold_time_s = opt.hold_time;

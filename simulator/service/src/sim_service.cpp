@@ -321,9 +321,9 @@ int SimService::RunRealtime(const std::atomic<bool>* stop) {
     // Silent since the start, or since the newest command applied.
     if (now_ns - (last_command_ns < 0 ? start_ns : last_command_ns) > timeout_ns) {
       exit_reason_ = "command_timeout";
-      Status(lcmt_text_status::LEVEL_ERROR, kCodeCommandTimeout,
-             "controller silent for " + std::to_string(options_.command_timeout_s) +
-                 " s; stopping");
+      Status(
+          lcmt_text_status::LEVEL_ERROR, kCodeCommandTimeout,
+          "controller silent for " + std::to_string(options_.command_timeout_s) + " s; stopping");
       return 3;
     }
     if (!Step()) return 4;
@@ -374,8 +374,7 @@ std::string SimService::SummaryJson() const {
   j["steps"] = sim_.steps();
   j["other_contact"] = other_contact_seen_;
   j["other_contact_link"] = other_contact_seen_ ? nlohmann::json(other_contact_link_) : nullptr;
-  j["other_contact_time_s"] =
-      other_contact_seen_ ? nlohmann::json(other_contact_time_s_) : nullptr;
+  j["other_contact_time_s"] = other_contact_seen_ ? nlohmann::json(other_contact_time_s_) : nullptr;
   j["min_trunk_height_ratio"] = min_trunk_ratio_;
   j["initial_trunk_height_m"] = sim_.initial_trunk_height();
   j["commands_received"] = mailbox_.commands_received();

@@ -73,8 +73,8 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
   return std::string(out.c_str()) + "\n";
 }
 
-std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
-                                             const std::function<void(const std::string&)>& progress) {
+std::vector<DirectionResult> ComputeEnvelope(
+    const EnvelopeOptions& opt, const std::function<void(const std::string&)>& progress) {
   Scenario base = LoadScenario(opt.scenario_path);
   if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
     throw std::runtime_error("shard " + std::to_string(opt.shard_index) + "/" +
@@ -107,8 +107,9 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
       auto trial = [&](double impulse) {
         const double f = impulse / opt.push_duration_s;
         const std::string yaml = (dir / "trial.yaml").string();
-        std::ofstream(yaml) << ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
-                                                opt.body, opt.push_start_s, opt.push_duration_s);
+        std::ofstream(yaml) << ScenarioWithPush(
+            base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0}, opt.body,
+            opt.push_start_s, opt.push_duration_s);
         const std::string run = (dir / "run").string();
         process::SpawnOptions spawn;
         spawn.stdout_to = process::Redirect::File((dir / "trial.log").string());
@@ -123,14 +124,14 @@ std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& opt,
         }
         if (rc == 0 || rc == 1) return rc == 0 ? 1 : 0;
         std::lock_guard<std::mutex> lock(mutex);
-        error = "a trial of direction " + std::to_string(k) + " could not run (exit " + std::to_string(rc) +
-                "; see " + (dir / "trial.log").string() + ")";
+        error = "a trial of direction " + std::to_string(k) + " could not run (exit " +
+                std::to_string(rc) + "; see " + (dir / "trial.log").string() + ")";
         return -1;
       };
       auto report = [&](const SearchResult& s) {
         std::ostringstream os;
-        os << "direction " << k << " (" << std::lround(r.angle_rad * 180 / M_PI) << " deg): survives "
-           << s.impulse_ns << " N s, falls " << s.falls_at_ns << " N s";
+        os << "direction " << k << " (" << std::lround(r.angle_rad * 180 / M_PI)
+           << " deg): survives " << s.impulse_ns << " N s, falls " << s.falls_at_ns << " N s";
         if (!s.monotonic) os << " (survived " << s.largest_survived_ns << " N s above a fall)";
         std::lock_guard<std::mutex> lock(mutex);
         if (progress) progress(os.str());
@@ -206,7 +207,8 @@ constexpr double kGravity = 9.81;
 
 }  // namespace
 
-double CaptureBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y) {
+double CaptureBoundNs(double mass, double com_height, double angle_rad, double half_x,
+                      double half_y) {
   return mass * EdgeDistance(angle_rad, half_x, half_y) * std::sqrt(kGravity / com_height);
 }
 
@@ -233,8 +235,8 @@ nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
          {"monotonic", r.monotonic},
          {"force_n", r.impulse_ns / options.push_duration_s},
          {"capture_bound_ns", CaptureBoundNs(mass, com_height, r.angle_rad, half_x, half_y)},
-         {"ankle_bound_ns", AnkleBoundNs(mass, com_height, r.angle_rad, half_x, half_y,
-                                         options.push_duration_s)},
+         {"ankle_bound_ns",
+          AnkleBoundNs(mass, com_height, r.angle_rad, half_x, half_y, options.push_duration_s)},
          {"trials", r.trials}});
   }
   nlohmann::json report = {{"scenario", options.scenario_path},

@@ -37,7 +37,8 @@ class StateReader {
     }
     Eigen::Matrix<double, N, 1> out;
     for (int i = 0; i < N; ++i) {
-      if (!j[i].is_number()) Fail(key + "[" + std::to_string(i) + "]", "not a number: " + Short(j[i]));
+      if (!j[i].is_number())
+        Fail(key + "[" + std::to_string(i) + "]", "not a number: " + Short(j[i]));
       out(i) = j[i].get<double>();
       if (!std::isfinite(out(i))) Fail(key + "[" + std::to_string(i) + "]", "not finite");
     }
@@ -147,13 +148,10 @@ nlohmann::json DynamicsReport(const RobotModel& model, const InspectState& state
                      {"J", Rows(fk.J)},
                      {"Jdot_v", Vec(fk.Jdot_v)}};
   }
-  nlohmann::json out = {{"mass", ws.mass},
-                        {"com", Vec(ws.p_WCom)},
-                        {"com_velocity", Vec(ws.v_WCom)},
-                        {"h", Vec(ws.h)},
-                        {"A", Rows(ws.A)},
-                        {"Adot_v", Vec(ws.Adot_v)},
-                        {"feet", feet}};
+  nlohmann::json out = {
+      {"mass", ws.mass}, {"com", Vec(ws.p_WCom)}, {"com_velocity", Vec(ws.v_WCom)},
+      {"h", Vec(ws.h)},  {"A", Rows(ws.A)},       {"Adot_v", Vec(ws.Adot_v)},
+      {"feet", feet}};
   if (state.qdd) {
     VelocityVector tau;
     InverseDynamics(model, *state.qdd, state.wrenches, &ws, &tau);

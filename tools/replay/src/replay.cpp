@@ -51,7 +51,8 @@ void CheckLcmLog(const std::string& path) {
   if (n == 0) return;
   constexpr unsigned char kSync[4] = {0xED, 0xA1, 0xDA, 0x01};
   if (n < 4 || std::memcmp(head, kSync, sizeof(kSync)) != 0) {
-    throw LogError(path + ": not an LCM log (it does not start with LCM's event sync word EDA1DA01)");
+    throw LogError(path +
+                   ": not an LCM log (it does not start with LCM's event sync word EDA1DA01)");
   }
 }
 

@@ -48,7 +48,8 @@ bool OnPath(const std::string& program) {
   return false;
 }
 
-std::vector<double> SnapshotTimes(double duration_s, const std::vector<double>& push_starts, int n) {
+std::vector<double> SnapshotTimes(double duration_s, const std::vector<double>& push_starts,
+                                  int n) {
   std::vector<double> t;
   if (n <= 0) return t;
   double a = 0.0, b = duration_s;

@@ -76,8 +76,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       initial_com = truth_com.p_WCom;
       have_initial_com = true;
     }
-    com_error.emplace_back(desired.t, std::hypot(truth_com.p_WCom[0] - desired.x,
-                                                 truth_com.p_WCom[1] - desired.y));
+    com_error.emplace_back(
+        desired.t, std::hypot(truth_com.p_WCom[0] - desired.x, truth_com.p_WCom[1] - desired.y));
     desired.seq = -1;  // each state once
   };
 
@@ -97,7 +97,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       last_state_us = ev->timestamp;
       max_command_gap_us = std::max(max_command_gap_us, pending_gap_us);
       pending_gap_us = 0;
-      if (last_state_seq >= 0 && s.seq != last_state_seq + 1) state_gaps += std::abs(s.seq - last_state_seq - 1);
+      if (last_state_seq >= 0 && s.seq != last_state_seq + 1)
+        state_gaps += std::abs(s.seq - last_state_seq - 1);
       last_state_seq = s.seq;
       for (int i = 0; i < kNq; ++i) q(i) = s.q[i];
       have_q = q.allFinite();
@@ -137,7 +138,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       // in zero-torque mode (the controller computes nothing, wants nothing).
       if (st.support == lcmt_controller_status::SUPPORT_NONE) continue;
       if (st.mode == lcmt_joint_command::MODE_ZERO) continue;
-      desired = {st.seq, static_cast<double>(st.utime) * 1e-6, st.com_desired[0], st.com_desired[1]};
+      desired = {st.seq, static_cast<double>(st.utime) * 1e-6, st.com_desired[0],
+                 st.com_desired[1]};
       if (truth_com.seq == st.seq) grade();
     } else if (ev->channel == bus::kSimTruthChannel) {
       lcmt_sim_truth t;
@@ -153,8 +155,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       truth_com = {t.seq, {t.com[0], t.com[1], t.com[2]}};
       if (desired.seq == t.seq) grade();
       if (std::isnan(first_trunk)) first_trunk = t.trunk_height;
-      if (first_trunk > 0) min_trunk_ratio = std::min(min_trunk_ratio, t.trunk_height / first_trunk);
-      if (t.other_contact && other_contact_time < 0) other_contact_time = static_cast<double>(t.utime) * 1e-6;
+      if (first_trunk > 0)
+        min_trunk_ratio = std::min(min_trunk_ratio, t.trunk_height / first_trunk);
+      if (t.other_contact && other_contact_time < 0)
+        other_contact_time = static_cast<double>(t.utime) * 1e-6;
       // CoP margin of each loaded sole, in its own frame, from the state of the same step.
       if (have_q && q_seq == t.seq) {
         UpdateKinematics(model, q, VelocityVector::Zero(), &dyn);
@@ -181,13 +185,15 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
     fall_reason = facts.process_failure;
   } else if (other_contact_time >= 0) {
     char buf[96];
-    std::snprintf(buf, sizeof(buf), "a link other than the soles touched at t = %.3f s", other_contact_time);
+    std::snprintf(buf, sizeof(buf), "a link other than the soles touched at t = %.3f s",
+                  other_contact_time);
     fall_reason = buf;
   } else if (min_trunk_ratio < 0.7) {
     fall_reason = "the trunk sank below 70 % of its initial height";
   } else if (!ran_to_end) {
     char buf[96];
-    std::snprintf(buf, sizeof(buf), "the run ended at t = %.3f s of %.3f s", sim_time, facts.duration_s);
+    std::snprintf(buf, sizeof(buf), "the run ended at t = %.3f s of %.3f s", sim_time,
+                  facts.duration_s);
     fall_reason = buf;
   }
 
@@ -206,7 +212,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
     }
     nlohmann::json p = {{"start_s", start}, {"end_s", end}, {"peak_com_error_m", peak}};
     p["settle_time_s"] = last_above < 0 ? 0.0 : last_above - start;
-    p["settled"] = last_above < 0 || (!com_error.empty() && com_error.back().second < kSettleThreshold_m);
+    p["settled"] =
+        last_above < 0 || (!com_error.empty() && com_error.back().second < kSettleThreshold_m);
     pushes.push_back(p);
   }
 
@@ -231,10 +238,14 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"max_foot_slip_m", max_slip},
       // The controller's own histogram when it reported one (it sees every
       // tick; the log may miss a few), else the status messages in the log.
-      {"tick_us", facts.controller_summary.contains("tick_us")
-                      ? facts.controller_summary["tick_us"]
-                      : nlohmann::json{{"p50", Quantile(tick_us, 0.5)}, {"p99", Quantile(tick_us, 0.99)},
-                                       {"max", tick_us.empty() ? 0.0 : *std::max_element(tick_us.begin(), tick_us.end())}}},
+      {"tick_us",
+       facts.controller_summary.contains("tick_us")
+           ? facts.controller_summary["tick_us"]
+           : nlohmann::json{{"p50", Quantile(tick_us, 0.5)},
+                            {"p99", Quantile(tick_us, 0.99)},
+                            {"max", tick_us.empty()
+                                        ? 0.0
+                                        : *std::max_element(tick_us.begin(), tick_us.end())}}},
       {"deadline_misses", facts.controller_summary.value("deadline_misses", deadline_misses)},
       {"command_stream_hash", facts.controller_summary.value("command_stream_hash", std::string())},
       {"commands_late", facts.sim_summary.value("commands_late", 0)},
@@ -250,9 +261,13 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"max_command_gap_s", static_cast<double>(max_command_gap_us) * 1e-6},
       {"min_trunk_height_ratio", min_trunk_ratio > 1e8 ? 1.0 : min_trunk_ratio},
       {"pushes", pushes},
-      {"log", {{"messages", channels}, {"commands", commands}, {"states", states},
-               {"state_seq_gaps", state_gaps}, {"undecodable", decode_errors},
-               {"other_runs", other_runs}}},
+      {"log",
+       {{"messages", channels},
+        {"commands", commands},
+        {"states", states},
+        {"state_seq_gaps", state_gaps},
+        {"undecodable", decode_errors},
+        {"other_runs", other_runs}}},
   };
   if (!facts.faults_summary.empty()) out["faults"] = facts.faults_summary;
   if (!facts.controller_restarts.empty()) {

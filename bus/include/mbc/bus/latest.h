@@ -35,9 +35,9 @@ class LatestValue {
   static constexpr std::uint8_t kFresh = 0x4;
   static constexpr std::uint8_t kIndexMask = 0x3;
   T buffers_[3]{};
-  std::uint8_t back_ = 0;                 // producer-owned
-  std::atomic<std::uint8_t> middle_{1};   // shared
-  std::uint8_t front_ = 2;                // consumer-owned
+  std::uint8_t back_ = 0;                // producer-owned
+  std::atomic<std::uint8_t> middle_{1};  // shared
+  std::uint8_t front_ = 2;               // consumer-owned
 };
 
 }  // namespace mbc::bus

@@ -42,10 +42,10 @@ inline constexpr std::array<FaultFlag, 4> kFaultFlags = {
 
 /// What the robot measures, and what perception gives (friction).
 struct BalanceInput {
-  ConfigVector q = ConfigVector::Zero();      ///< DESIGN.md layout
-  VelocityVector v = VelocityVector::Zero();  ///< DESIGN.md layout
-  std::array<bool, kNumFeet> contact{true, true};     ///< per-foot contact flags
-  std::array<double, kNumFeet> friction{0.8, 0.8};    ///< per-foot friction coefficient
+  ConfigVector q = ConfigVector::Zero();            ///< DESIGN.md layout
+  VelocityVector v = VelocityVector::Zero();        ///< DESIGN.md layout
+  std::array<bool, kNumFeet> contact{true, true};   ///< per-foot contact flags
+  std::array<double, kNumFeet> friction{0.8, 0.8};  ///< per-foot friction coefficient
 };
 
 /// The realised ground reaction of one foot.
@@ -72,7 +72,8 @@ struct BalanceReference {
 /// per column; 4 pyramid edges per loaded foot.
 constexpr int kForceRows = 6 + 4 * kNumFeet;
 constexpr int kForceCols = 4 * kNumFeet;
-using ForceMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kForceRows, kForceCols>;
+using ForceMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kForceRows, kForceCols>;
 using ForceVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kForceRows, 1>;
 
 /// Everything one tick computes, sized once from the model (STYLE.md §2):
@@ -95,13 +96,13 @@ struct BalanceWorkspace {
   Support support = Support::kDouble;
   Eigen::Vector3d p_WCom_desired = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_WCom_desired = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ldot_desired = Eigen::Vector3d::Zero();     ///< Eq. (3) [N]
-  Eigen::Vector3d kdot_desired = Eigen::Vector3d::Zero();     ///< Eq. (4) [N m]
-  ForceMatrix Phi;                                            ///< Eq. (11)
-  ForceVector xi;                                             ///< Eq. (11)
-  Nnls::Vector rho;                                           ///< Eq. (10)-(11), loaded feet in order
-  NnlsResult nnls_result;                                     ///< the (first-level) NNLS
-  PriorityNnlsResult priority_result;                         ///< strict priority only
+  Eigen::Vector3d ldot_desired = Eigen::Vector3d::Zero();  ///< Eq. (3) [N]
+  Eigen::Vector3d kdot_desired = Eigen::Vector3d::Zero();  ///< Eq. (4) [N m]
+  ForceMatrix Phi;                                         ///< Eq. (11)
+  ForceVector xi;                                          ///< Eq. (11)
+  Nnls::Vector rho;                                        ///< Eq. (10)-(11), loaded feet in order
+  NnlsResult nnls_result;                                  ///< the (first-level) NNLS
+  PriorityNnlsResult priority_result;                      ///< strict priority only
   CopFitInput cop_input;
   CopFitResult cop_result;
   std::array<FootOutput, kNumFeet> feet;
@@ -110,24 +111,25 @@ struct BalanceWorkspace {
   std::array<Vector6d, kNumFeet> foot_accel_desired;          ///< a_d,i, Eq. (15)
   JointVector theta_ddot_desired = JointVector::Zero();       ///< posture objective of Eq. (14)
   VelocityVector qdd = VelocityVector::Zero();                ///< Eq. (14) solution
-  Vector6d base_qdd_hybrid = Vector6d::Zero();                ///< base acceleration of the hybrid ID
-  JointVector tau_ff = JointVector::Zero();                   ///< Eq. (16) feed-forward [N m]
-  JointVector tau_fb = JointVector::Zero();                   ///< Eq. (17) [N m]
-  JointVector tau = JointVector::Zero();                      ///< clamped output [N m]
+  Vector6d base_qdd_hybrid = Vector6d::Zero();  ///< base acceleration of the hybrid ID
+  JointVector tau_ff = JointVector::Zero();     ///< Eq. (16) feed-forward [N m]
+  JointVector tau_fb = JointVector::Zero();     ///< Eq. (17) [N m]
+  JointVector tau = JointVector::Zero();        ///< clamped output [N m]
 
   // --- state carried across ticks ---
   std::array<Eigen::Vector3d, kNumFeet> contact_point_W{Eigen::Vector3d::Zero(),
-                                                         Eigen::Vector3d::Zero()};
+                                                        Eigen::Vector3d::Zero()};
   bool support_velocity_valid = false;
   Eigen::Vector3d support_velocity = Eigen::Vector3d::Zero();  ///< filtered mean sole velocity
   bool integrator_valid = false;
-  JointVector theta_a = JointVector::Zero();      ///< integrated theta_dd_a, Eq. (17)
+  JointVector theta_a = JointVector::Zero();  ///< integrated theta_dd_a, Eq. (17)
   JointVector theta_dot_a = JointVector::Zero();
   bool last_good_valid = false;
   JointVector last_good_tau = JointVector::Zero();
   std::int64_t ticks = 0;
   std::int64_t solver_fallbacks = 0;
-  std::int64_t cop_ceres_failures = 0;  ///< CoP fits in which Ceres gave up (CopFitResult::ceres_failed)
+  std::int64_t cop_ceres_failures =
+      0;  ///< CoP fits in which Ceres gave up (CopFitResult::ceres_failed)
 
   // --- scratch ---
   MassMatrix mass_matrix = MassMatrix::Zero();

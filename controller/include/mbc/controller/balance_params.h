@@ -17,7 +17,6 @@ class ParamsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-
 /// What the epsilon term of Eq. (9) penalises.
 enum class ForceRegularization {
   kRho,    ///< the pyramid magnitudes rho (the paper)
@@ -46,7 +45,8 @@ struct BalanceParams {
 
   // Eq. (9)-(11)
   double force_w = 0.1;
-  std::optional<double> force_w_yaw;  ///< weight of the vertical (yaw) angular row of Eq. (9); unset = force_w
+  std::optional<double>
+      force_w_yaw;  ///< weight of the vertical (yaw) angular row of Eq. (9); unset = force_w
   double force_epsilon = 0.01;
   int nnls_max_iterations = 60;
   ForceRegularization force_regularization = ForceRegularization::kRho;

@@ -87,7 +87,7 @@ class BoundedLsq {
   int num_free_ = 0;
   std::array<bool, kSolverMaxCols> rejected_{};
   Eigen::Matrix<double, kSolverMaxCols, 1> g_;  // gradient C^T (C x - d)
-  SubsetQr::Vector z_;                           // free-set LS solution, QR order
+  SubsetQr::Vector z_;                          // free-set LS solution, QR order
   Eigen::Matrix<double, kSolverMaxRows, 1> rhs_;
 };
 

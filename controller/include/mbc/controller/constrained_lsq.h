@@ -29,9 +29,11 @@ class ConstrainedLeastSquares {
     Et_ = E.transpose();
     qr_e_.compute(Et_);
     // R_e (M x M) upper triangular; check its diagonal for rank.
-    const auto Re = qr_e_.matrixQR().template topLeftCorner<M, M>().template triangularView<Eigen::Upper>();
+    const auto Re =
+        qr_e_.matrixQR().template topLeftCorner<M, M>().template triangularView<Eigen::Upper>();
     const double scale = qr_e_.matrixQR().diagonal().cwiseAbs().maxCoeff();
-    if (!(scale > 0) || qr_e_.matrixQR().diagonal().cwiseAbs().minCoeff() < 1e-12 * scale) return false;
+    if (!(scale > 0) || qr_e_.matrixQR().diagonal().cwiseAbs().minCoeff() < 1e-12 * scale)
+      return false;
     Q_ = qr_e_.householderQ();
     // Particular solution x_p = Q1 R_e^-T f.
     y_ = f;

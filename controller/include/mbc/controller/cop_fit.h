@@ -25,7 +25,7 @@ struct CopCeresOptions {
   LinearSolver linear_solver = LinearSolver::kDenseQr;
   TrustRegion trust_region = TrustRegion::kLevenbergMarquardt;
   int max_iterations = 10;  ///< Ceres' default is 50; with the polish 10 is as exact and faster
-  double function_tolerance = 1e-6;   ///< Ceres' defaults
+  double function_tolerance = 1e-6;  ///< Ceres' defaults
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
   /// Ceres' line search along the projected path after a bounded trust-region
@@ -53,7 +53,7 @@ struct CopFitParams {
   /// |tau_n| <= mu f_z r: the paper writes |tau_n| < mu f_z, which needs a
   /// length to be a moment; r = 1 m reproduces it literally [m].
   double torsion_radius = 1.0;
-  double kkt_tolerance = 1e-6;                 ///< on the gradient of 1/2 (Eq. 13 cost)
+  double kkt_tolerance = 1e-6;  ///< on the gradient of 1/2 (Eq. 13 cost)
   CopSolver solver = CopSolver::kCeres;
   CopCeresOptions ceres;
   int max_active_set_iterations = 64;
@@ -85,31 +85,31 @@ struct CopFitInput {
 };
 
 enum class CopFitStatus : std::uint8_t {
-  kConverged,       ///< solved and the KKT check passed
-  kNotConverged,    ///< a solver stopped at its cap, or the KKT check failed
-  kInvalidInput,    ///< NaN/Inf in the input; the result is zero
+  kConverged,     ///< solved and the KKT check passed
+  kNotConverged,  ///< a solver stopped at its cap, or the KKT check failed
+  kInvalidInput,  ///< NaN/Inf in the input; the result is zero
 };
 
 struct CopFootResult {
   bool loaded = false;
-  Eigen::Vector2d cop_S = Eigen::Vector2d::Zero();  ///< d_i, CoP in the sole frame [m]
-  double normal_moment = 0;                         ///< tau_n,i about the sole normal [N m]
-  Eigen::Vector3d p_AC_A = Eigen::Vector3d::Zero(); ///< ankle -> CoP, ankle axes [m]
+  Eigen::Vector2d cop_S = Eigen::Vector2d::Zero();   ///< d_i, CoP in the sole frame [m]
+  double normal_moment = 0;                          ///< tau_n,i about the sole normal [N m]
+  Eigen::Vector3d p_AC_A = Eigen::Vector3d::Zero();  ///< ankle -> CoP, ankle axes [m]
   Eigen::Vector3d ankle_torque_W = Eigen::Vector3d::Zero();  ///< tau_i, Eq. (12) [N m]
 };
 
 struct CopFitResult {
   CopFitStatus status = CopFitStatus::kInvalidInput;
-  bool kkt_ok = false;         ///< KKT of Eq. (13) hold to params.kkt_tolerance
-  double kkt_violation = 0;    ///< BoxKktViolation of the final eta
-  int ceres_iterations = 0;    ///< Ceres trust-region steps (0 for kActiveSet)
+  bool kkt_ok = false;       ///< KKT of Eq. (13) hold to params.kkt_tolerance
+  double kkt_violation = 0;  ///< BoxKktViolation of the final eta
+  int ceres_iterations = 0;  ///< Ceres trust-region steps (0 for kActiveSet)
   /// Ceres gave up (termination FAILURE, e.g. more consecutive invalid steps
   /// than it allows); the active-set finish still makes the result exact, and
   /// without the finish the fit is kNotConverged. Ceres' own report of it is
   /// silenced (glog's minloglevel is raised when a CopFit is built).
   bool ceres_failed = false;
   int active_set_iterations = 0;
-  double cost = 0;             ///< ||Psi eta + c - k̇m,d||^2 + eps^2 ||eta - eta_d||^2
+  double cost = 0;  ///< ||Psi eta + c - k̇m,d||^2 + eps^2 ||eta - eta_d||^2
   /// eta = [d_l,x d_l,y tau_n,l d_r,x d_r,y tau_n,r]: left foot first (index(Foot)).
   Eigen::Matrix<double, 6, 1> eta = Eigen::Matrix<double, 6, 1>::Zero();
   std::array<CopFootResult, kNumFeet> feet;

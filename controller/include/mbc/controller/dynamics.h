@@ -27,8 +27,10 @@ struct FootKinematics {
   /// Jacobian of the ankle frame (6 x nv): rows (angular, linear of the
   /// ankle-frame origin), world axes; V_WA = J v.
   Matrix6xNv J = Matrix6xNv::Zero();
-  Vector6d Jdot_v = Vector6d::Zero();  ///< d/dt(J) v: (angular, ankle-origin classical) acceleration at qdd = 0
-  Vector6d V_WA = Vector6d::Zero();    ///< ankle twist (angular, linear of the ankle origin), world axes
+  Vector6d Jdot_v =
+      Vector6d::Zero();  ///< d/dt(J) v: (angular, ankle-origin classical) acceleration at qdd = 0
+  Vector6d V_WA =
+      Vector6d::Zero();  ///< ankle twist (angular, linear of the ankle origin), world axes
 };
 
 /// Everything the dynamics functions compute, sized once from a RobotModel
@@ -42,19 +44,20 @@ struct DynamicsWorkspace {
 
   // --- written by UpdateKinematics ---
   std::array<Eigen::Isometry3d, kNumBodies> X_WB;  ///< body poses in world
-  std::array<Vector6d, kNumBodies> V_WB;  ///< body spatial velocities (ground)
-  std::array<Vector6d, kNumBodies> S;     ///< joint axes as ground motion vectors (S[0] unused)
-  std::array<Vector6d, kNumBodies> a_bias;  ///< body spatial accelerations at qdd = 0, no gravity (ground)
-  std::array<Vector6d, kNumBodies> f_bias;  ///< I a_bias + V x* I V per body (ground)
+  std::array<Vector6d, kNumBodies> V_WB;           ///< body spatial velocities (ground)
+  std::array<Vector6d, kNumBodies> S;  ///< joint axes as ground motion vectors (S[0] unused)
+  std::array<Vector6d, kNumBodies>
+      a_bias;  ///< body spatial accelerations at qdd = 0, no gravity (ground)
+  std::array<Vector6d, kNumBodies> f_bias;     ///< I a_bias + V x* I V per body (ground)
   std::array<SpatialInertia, kNumBodies> I_B;  ///< body spatial inertias (ground)
   std::array<SpatialInertia, kNumBodies> I_C;  ///< composite (subtree) inertias (ground)
-  Matrix6xNv A_O;  ///< momentum matrix about the world origin: h_O = A_O v
-  Vector6d h_O;    ///< momentum about the world origin (ground)
+  Matrix6xNv A_O;   ///< momentum matrix about the world origin: h_O = A_O v
+  Vector6d h_O;     ///< momentum about the world origin (ground)
   Vector6d hdot_O;  ///< its rate at qdd = 0 without gravity: sum of f_bias
 
-  double mass = 0;                                        ///< total mass [kg]
-  Eigen::Vector3d p_WCom = Eigen::Vector3d::Zero();        ///< CoM in world [m]
-  Eigen::Vector3d v_WCom = Eigen::Vector3d::Zero();        ///< CoM velocity in world [m/s]
+  double mass = 0;                                   ///< total mass [kg]
+  Eigen::Vector3d p_WCom = Eigen::Vector3d::Zero();  ///< CoM in world [m]
+  Eigen::Vector3d v_WCom = Eigen::Vector3d::Zero();  ///< CoM velocity in world [m/s]
   Vector6d h = Vector6d::Zero();       ///< centroidal momentum (k about the CoM, l), world axes
   Matrix6xNv A = Matrix6xNv::Zero();   ///< centroidal momentum matrix: h = A v
   Vector6d Adot_v = Vector6d::Zero();  ///< d/dt(A) v, so that hdot = A qdd + Adot_v

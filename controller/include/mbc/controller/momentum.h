@@ -26,10 +26,10 @@ Eigen::Matrix<double, 3, 4> FrictionPyramid(const Eigen::Matrix3d& R_WS, double 
 
 /// The contact of one foot as the momentum equations see it.
 struct FootContact {
-  bool loaded = false;                        ///< foot carries force
-  Eigen::Vector3d p_WA = Eigen::Vector3d::Zero();      ///< ankle position r_i, world [m]
-  Eigen::Vector3d f_W = Eigen::Vector3d::Zero();       ///< ground reaction force f_i, world [N]
-  Eigen::Vector3d tau_A_W = Eigen::Vector3d::Zero();   ///< ankle torque tau_i about r_i, world [N m]
+  bool loaded = false;                                ///< foot carries force
+  Eigen::Vector3d p_WA = Eigen::Vector3d::Zero();     ///< ankle position r_i, world [m]
+  Eigen::Vector3d f_W = Eigen::Vector3d::Zero();      ///< ground reaction force f_i, world [N]
+  Eigen::Vector3d tau_A_W = Eigen::Vector3d::Zero();  ///< ankle torque tau_i about r_i, world [N m]
 };
 
 /// Admissible momentum rates of realised foot forces and ankle torques,

@@ -52,7 +52,7 @@ class SubsetQr {
   int cols_ = 0;
   // R on and above the diagonal, the reflectors below it.
   Eigen::Matrix<double, kSolverMaxRows, kSolverMaxCols> qr_;
-  std::array<double, kSolverMaxCols> beta_{};                 // reflector scales
+  std::array<double, kSolverMaxCols> beta_{};  // reflector scales
   void ApplyReflector(int i, double* y) const;
 
   Eigen::Matrix<double, kSolverMaxRows, 1> work_;
@@ -103,12 +103,12 @@ class Nnls {
  private:
   Options options_;
   SubsetQr qr_;
-  std::array<int, kSolverMaxCols> passive_{};   // column indices, in QR order
+  std::array<int, kSolverMaxCols> passive_{};  // column indices, in QR order
   int num_passive_ = 0;
   std::array<bool, kSolverMaxCols> in_passive_{};
   std::array<bool, kSolverMaxCols> rejected_{};
   Eigen::Matrix<double, kSolverMaxCols, 1> w_;  // dual vector Phi^T (xi - Phi rho)
-  SubsetQr::Vector z_;                           // passive-set LS solution, QR order
+  SubsetQr::Vector z_;                          // passive-set LS solution, QR order
   Eigen::Matrix<double, kSolverMaxRows, 1> residual_;
 };
 

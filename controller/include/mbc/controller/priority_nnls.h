@@ -13,7 +13,8 @@ namespace mbc {
 /// Outcome of PriorityNnls::Solve.
 enum class PriorityNnlsStatus : std::uint8_t {
   kConverged,       ///< both levels meet their optimality conditions to rounding
-  kIterationLimit,  ///< a level stopped at its cap; x >= 0, the first level's B x kept if it converged
+  kIterationLimit,  ///< a level stopped at its cap; x >= 0, the first level's B x kept if it
+                    ///< converged
   kInvalidInput,    ///< NaN/Inf in the input or sizes out of range; x is set to zero
 };
 
@@ -74,8 +75,8 @@ class PriorityNnls {
   using ColsVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kSolverMaxCols, 1>;
   using EqualityT = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSolverMaxCols,
                                   kSolverMaxRows>;  // B_P^T, p x m1
-  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSolverMaxCols,
-                               kSolverMaxCols>;
+  using Square =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSolverMaxCols, kSolverMaxCols>;
   using Reduced = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSolverMaxRows,
                                 kSolverMaxCols>;  // C_P N, m2 x q
 
@@ -85,14 +86,14 @@ class PriorityNnls {
 
   Options options_;
   Nnls nnls_;
-  std::array<bool, kSolverMaxCols> fixed_{};    // off F: zero in every level-1 minimiser
-  std::array<bool, kSolverMaxCols> held_{};     // in the working set (at zero)
+  std::array<bool, kSolverMaxCols> fixed_{};  // off F: zero in every level-1 minimiser
+  std::array<bool, kSolverMaxCols> held_{};   // in the working set (at zero)
   std::array<bool, kSolverMaxCols> rejected_{};
-  std::array<int, kSolverMaxCols> free_{};      // the free columns P, in column order
+  std::array<int, kSolverMaxCols> free_{};  // the free columns P, in column order
   int num_free_ = 0;
 
-  RowsVector y_;         // B x1
-  RowsVector residual_;  // b - B x1, then d - C x
+  RowsVector y_;                                                 // B x1
+  RowsVector residual_;                                          // b - B x1, then d - C x
   Eigen::Matrix<double, kSolverMaxRows, kSolverMaxRows> basis_;  // orthonormal span of B_P
   EqualityT Et_;
   Eigen::ColPivHouseholderQR<EqualityT> et_qr_;

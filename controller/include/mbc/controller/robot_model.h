@@ -10,7 +10,7 @@
 
 namespace mbc {
 
-constexpr int kNumJoints = 12;  ///< actuated leg joints
+constexpr int kNumJoints = 12;       ///< actuated leg joints
 constexpr int kNq = 7 + kNumJoints;  ///< base position (3), quaternion w x y z (4), joints
 constexpr int kNv = 6 + kNumJoints;  ///< base linear (3), base angular (3), joint rates
 constexpr int kNumFeet = 2;
@@ -31,14 +31,15 @@ class ModelError : public std::runtime_error {
 /// One rigid body of the kinematic tree: a URDF link that moves on its own,
 /// with every link welded to it by a fixed joint lumped in.
 struct ModelBody {
-  std::string name;                ///< URDF link name
-  int parent = -1;                 ///< parent body index; -1 for the floating base (body 0)
-  int joint = -1;                  ///< model-order index of the joint to the parent; -1 for the base
+  std::string name;  ///< URDF link name
+  int parent = -1;   ///< parent body index; -1 for the floating base (body 0)
+  int joint = -1;    ///< model-order index of the joint to the parent; -1 for the base
   Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity();  ///< joint frame in the parent body frame
   Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();       ///< unit joint axis, joint frame
-  double mass = 0;                 ///< lumped mass [kg]
-  Eigen::Vector3d p_BBcm = Eigen::Vector3d::Zero();         ///< lumped CoM, body frame [m]
-  Eigen::Matrix3d I_BBcm = Eigen::Matrix3d::Zero();         ///< lumped inertia about the CoM, body axes [kg m^2]
+  double mass = 0;                                         ///< lumped mass [kg]
+  Eigen::Vector3d p_BBcm = Eigen::Vector3d::Zero();        ///< lumped CoM, body frame [m]
+  Eigen::Matrix3d I_BBcm =
+      Eigen::Matrix3d::Zero();  ///< lumped inertia about the CoM, body axes [kg m^2]
   // Structure the dynamics exploits where it holds (like Pinocchio's joint
   // types RX, RY, RZ), set at load time; the general formulas serve otherwise.
   int axis_index = -1;               ///< 0, 1, 2 when axis_J is exactly the unit x, y, z; else -1
@@ -50,12 +51,12 @@ struct ModelBody {
 /// The joint frame is the child body's frame; q = 0 is the URDF's zero pose.
 struct ModelJoint {
   std::string name;
-  int body = -1;                   ///< child body index
-  double lower = 0, upper = 0;     ///< position limits [rad]
-  double velocity_limit = 0;       ///< [rad/s]
-  double effort_limit = 0;         ///< [N m]
-  double damping = 0;              ///< viscous damping [N m s/rad]
-  double friction = 0;             ///< Coulomb friction [N m]
+  int body = -1;                ///< child body index
+  double lower = 0, upper = 0;  ///< position limits [rad]
+  double velocity_limit = 0;    ///< [rad/s]
+  double effort_limit = 0;      ///< [N m]
+  double damping = 0;           ///< viscous damping [N m s/rad]
+  double friction = 0;          ///< Coulomb friction [N m]
 };
 
 /// Every URDF link as a frame fixed in some body (a body's own frame has X_BF = I).
@@ -69,14 +70,14 @@ struct ModelFrame {
 /// and its sole frame (centre of the sole rectangle, z along the outward
 /// normal of the sole into the foot, x forward).
 struct ModelFoot {
-  std::string ankle_frame;         ///< URDF link name of the ankle frame
-  std::string sole_frame;          ///< URDF link name of the sole frame
-  int body = -1;                   ///< body the foot belongs to
+  std::string ankle_frame;                                 ///< URDF link name of the ankle frame
+  std::string sole_frame;                                  ///< URDF link name of the sole frame
+  int body = -1;                                           ///< body the foot belongs to
   Eigen::Isometry3d X_BA = Eigen::Isometry3d::Identity();  ///< ankle frame in the body frame
   Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();  ///< sole frame in the body frame
   Eigen::Isometry3d X_AS = Eigen::Isometry3d::Identity();  ///< sole frame in the ankle frame
-  double sole_length = 0;          ///< extent along sole x [m]
-  double sole_width = 0;           ///< extent along sole y [m]
+  double sole_length = 0;                                  ///< extent along sole x [m]
+  double sole_width = 0;                                   ///< extent along sole y [m]
 };
 
 /// The robot as the controller sees it: built once from a URDF, then constant

@@ -83,8 +83,8 @@ struct Push {
 
 /// A push named by URDF link (scenario files, MBC_PUSH).
 struct LinkPush {
-  std::string link;  ///< or kPushBodyCom ("com"): Push::at_robot_com, point_L zero
-  bool at_com = false;                     ///< true: at the lumped CoM of the link's body
+  std::string link;     ///< or kPushBodyCom ("com"): Push::at_robot_com, point_L zero
+  bool at_com = false;  ///< true: at the lumped CoM of the link's body
   std::array<double, 3> point_L{0, 0, 0};  ///< in the link frame, when !at_com
   std::array<double, 3> force_W{0, 0, 0};
   double start_s = 0.0;  ///< < now means now

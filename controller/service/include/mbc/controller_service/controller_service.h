@@ -25,15 +25,15 @@ enum class ControllerClock { kSim, kWall };
 
 struct ControllerServiceOptions {
   ControllerClock clock = ControllerClock::kSim;
-  double rate_hz = 1000;                  ///< wall clock: tick rate [Hz]
+  double rate_hz = 1000;  ///< wall clock: tick rate [Hz]
   std::array<double, kNumFeet> friction{0.8, 0.8};
-  bool zero_torque = false;               ///< answer every state with zero torque
-  std::int64_t run_id = 0;                ///< accept only this run id; 0 = the first one seen
-  double state_timeout_s = 10;            ///< exit when no state arrives for this long [s]
-  double duration_s = 0;                  ///< stop after this long; 0 = until stopped [s]
-  bool realtime = false;                  ///< ask for SCHED_FIFO and mlockall
-  int cpu = -1;                           ///< pin the control thread to this CPU; -1 = no
-  bool quiet = false;                     ///< no progress lines on stderr
+  bool zero_torque = false;     ///< answer every state with zero torque
+  std::int64_t run_id = 0;      ///< accept only this run id; 0 = the first one seen
+  double state_timeout_s = 10;  ///< exit when no state arrives for this long [s]
+  double duration_s = 0;        ///< stop after this long; 0 = until stopped [s]
+  bool realtime = false;        ///< ask for SCHED_FIFO and mlockall
+  int cpu = -1;                 ///< pin the control thread to this CPU; -1 = no
+  bool quiet = false;           ///< no progress lines on stderr
   /// Where the states come from (MBC_STATE_FAULTED behind `mbc faults`).
   std::string state_channel = "MBC_STATE";
   /// Wall clock: no fresh state for longer than the stale period enters the
@@ -46,9 +46,9 @@ struct ControllerServiceOptions {
 /// What the service counted; readable from any thread.
 struct ControllerServiceCounters {
   std::atomic<std::int64_t> states_received{0};
-  std::atomic<std::int64_t> states_rejected{0};   ///< every rejected state, the sum of rejected_by
+  std::atomic<std::int64_t> states_rejected{0};  ///< every rejected state, the sum of rejected_by
   std::array<std::atomic<std::int64_t>, kNumStateRejections> rejected_by{};  ///< by StateRejection
-  std::atomic<std::int64_t> decode_errors{0};     ///< = rejected_by[kUndecodable]
+  std::atomic<std::int64_t> decode_errors{0};  ///< = rejected_by[kUndecodable]
   std::atomic<std::int64_t> commands_sent{0};
   std::atomic<std::int64_t> deadline_misses{0};
   std::atomic<std::int64_t> safe_mode_entries{0};

@@ -18,12 +18,12 @@ struct EnvelopeOptions {
   double push_duration_s = 0.1;  ///< [s]
   double push_start_s = 1.0;     ///< [s]
   std::string body = "torso";
-  double max_impulse_ns = 60;    ///< upper end of the search [N s]
-  double tolerance_ns = 0.5;     ///< bisection stops when the bracket is this narrow [N s]
-  int jobs = 2;                  ///< trials run at once (one direction each)
-  std::string mode;              ///< controller.mode of the trials; empty = the base scenario's
-  std::string strategy;          ///< controller.strategy of the trials; empty = the base scenario's
-  std::string params;            ///< controller.params of the trials; empty = the base scenario's
+  double max_impulse_ns = 60;  ///< upper end of the search [N s]
+  double tolerance_ns = 0.5;   ///< bisection stops when the bracket is this narrow [N s]
+  int jobs = 2;                ///< trials run at once (one direction each)
+  std::string mode;            ///< controller.mode of the trials; empty = the base scenario's
+  std::string strategy;        ///< controller.strategy of the trials; empty = the base scenario's
+  std::string params;          ///< controller.params of the trials; empty = the base scenario's
   /// This run computes only the directions k with k % shard_count == shard_index,
   /// so that shards of one envelope run anywhere and MergeReports joins them.
   int shard_index = 0;
@@ -32,16 +32,17 @@ struct EnvelopeOptions {
 
 /// What a search for the largest survivable impulse found, from the trials it made.
 struct SearchResult {
-  double impulse_ns = 0;         ///< largest impulse survived with every smaller trial survived [N s]
-  double falls_at_ns = 0;        ///< smallest impulse that fell (the search's upper end if none did) [N s]
+  double impulse_ns = 0;  ///< largest impulse survived with every smaller trial survived [N s]
+  double falls_at_ns =
+      0;  ///< smallest impulse that fell (the search's upper end if none did) [N s]
   double largest_survived_ns = 0;  ///< largest impulse survived by any trial [N s]
-  bool monotonic = true;         ///< false when a trial survived above one that fell
+  bool monotonic = true;           ///< false when a trial survived above one that fell
   int trials = 0;
 };
 
 struct DirectionResult : SearchResult {
-  int index = 0;             ///< k of angle 2 pi k / directions
-  double angle_rad = 0;      ///< push direction, 0 = forward (+x), pi/2 = left (+y)
+  int index = 0;         ///< k of angle 2 pi k / directions
+  double angle_rad = 0;  ///< push direction, 0 = forward (+x), pi/2 = left (+y)
 };
 
 /// Fractions of the bracket's lower end that SearchLargestSurvived tries once
@@ -72,8 +73,8 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
 /// same options give the same numbers, whichever shard or machine runs
 /// them). `progress` is called after each trial. Throws std::runtime_error
 /// when the base scenario cannot be read or a trial cannot run.
-std::vector<DirectionResult> ComputeEnvelope(const EnvelopeOptions& options,
-                                             const std::function<void(const std::string&)>& progress);
+std::vector<DirectionResult> ComputeEnvelope(
+    const EnvelopeOptions& options, const std::function<void(const std::string&)>& progress);
 
 /// The instantaneous capture bound (LIPM, Hof's capture point) for an
 /// impulse in direction angle: the CoM may gain at most dv = d sqrt(g / z),
@@ -90,8 +91,8 @@ double CaptureBoundNs(double mass, double com_height, double angle_rad, double h
 /// the impulse F T by m ω d · ωT / (1 − e^(−ωT)), ω = √(g/z) [N s]. It tends
 /// to CaptureBoundNs as the duration goes to zero (1.18× it at 0.1 s on the
 /// biped).
-double AnkleBoundNs(double mass, double com_height, double angle_rad, double half_x,
-                    double half_y, double duration_s);
+double AnkleBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y,
+                    double duration_s);
 
 /// envelope.json: the options, and per direction what the search found
 /// (impulse_ns, falls_at_ns, largest_survived_ns, monotonic), the

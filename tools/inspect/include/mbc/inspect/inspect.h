@@ -24,10 +24,11 @@ class StateFileError : public std::runtime_error {
 struct InspectState {
   Eigen::Matrix<double, kNq, 1> q;
   Eigen::Matrix<double, kNv, 1> v;
-  std::string stance = "double";                  ///< double | left | right
+  std::string stance = "double";  ///< double | left | right
   std::array<double, kNumFeet> friction{0.8, 0.8};
   std::optional<Eigen::Matrix<double, kNv, 1>> qdd;
-  std::array<Eigen::Matrix<double, 6, 1>, kNumFeet> wrenches;  ///< (torque about ankle, force), world
+  std::array<Eigen::Matrix<double, 6, 1>, kNumFeet>
+      wrenches;  ///< (torque about ankle, force), world
 };
 
 /// Parses and checks a state file: sizes, finiteness, a unit-norm-able

@@ -18,8 +18,8 @@ struct PushSpec {
   std::string body = "torso";              ///< URDF link name, or "com" (the robot's CoM)
   std::array<double, 3> force_n{0, 0, 0};  ///< world axes [N]
   std::array<double, 3> point_m{0, 0, 0};  ///< body frame [m]
-  double start_s = -1;                   ///< simulation time; negative = on receipt [s]
-  double duration_s = 0.1;               ///< [s]
+  double start_s = -1;                     ///< simulation time; negative = on receipt [s]
+  double duration_s = 0.1;                 ///< [s]
 };
 
 /// Parses a push script:

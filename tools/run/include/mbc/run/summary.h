@@ -12,16 +12,17 @@ namespace mbc::run {
 
 /// What the launcher knows about a run besides its log.
 struct RunFacts {
-  std::string scenario;              ///< scenario name
-  std::int64_t run_id = 0;           ///< only messages of this run count; 0 = all
-  double duration_s = 0;             ///< scenario duration [s]
-  double control_period_s = 0.001;   ///< [s]
-  double wall_time_s = 0;            ///< [s]
+  std::string scenario;                           ///< scenario name
+  std::int64_t run_id = 0;                        ///< only messages of this run count; 0 = all
+  double duration_s = 0;                          ///< scenario duration [s]
+  double control_period_s = 0.001;                ///< [s]
+  double wall_time_s = 0;                         ///< [s]
   std::vector<std::pair<double, double>> pushes;  ///< (start, end) of each push [s]
   nlohmann::json sim_summary = nlohmann::json::object();  ///< mbc-sim's --summary file
-  nlohmann::json controller_summary = nlohmann::json::object();  ///< mbc-controller's --summary file
-  nlohmann::json faults_summary = nlohmann::json::object();      ///< mbc faults' --summary file
-  std::string process_failure;       ///< set when a process died: the reason
+  nlohmann::json controller_summary =
+      nlohmann::json::object();                              ///< mbc-controller's --summary file
+  nlohmann::json faults_summary = nlohmann::json::object();  ///< mbc faults' --summary file
+  std::string process_failure;  ///< set when a process died: the reason
   /// Each restart of the controller: why it died and the simulation time then.
   std::vector<std::pair<std::string, double>> controller_restarts;
 };
