@@ -66,7 +66,12 @@ for w in "${which[@]}"; do
       # against the test responder and in process over memq://
       # (SimServiceTest.Run*); the timing tests (the realtime clock's, the
       # wall-clock controller's) stay in the main suite.
-      run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess|SimServiceTest)\.' -LE timing
+      # SimServiceTest.RunOverMemq* is left out: LCM's memq:// queue is
+      # guarded by GLib's GMutex, which locks with futexes that an
+      # uninstrumented libglib hides from ThreadSanitizer, so every handoff
+      # through it is reported as a race inside liblcm and glib.
+      run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess|SimServiceTest)\.' -LE timing \
+        -E '^SimServiceTest\.RunOverMemq'
       echo "test-sanitizers: tsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
       ;;
     *)
