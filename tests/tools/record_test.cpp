@@ -2,11 +2,9 @@
 // MBC_COMMAND, recorded by `mbc record`, then the log's sequence check.
 // MBC_RECORD_TEST_S sets the publishing time (default 5 s; the 60 s run is
 // scripts/record-soak.sh).
-#include <sched.h>
 #include <signal.h>
 #include <time.h>
 
-#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -18,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "fifo_priority.h"
 #include "mbc/bus/lcm_url.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
@@ -69,18 +68,8 @@ TEST(Record, OneKilohertzWithoutLoss) {
   // machine (docs/tools.md). What this measures is its throughput when it is
   // not starved: this process takes a real-time priority, which mbc record,
   // lcm-logger and the publisher inherit, and gives it back at the end.
-  sched_param rt{};
-  rt.sched_priority = 10;
-  if (sched_setscheduler(0, SCHED_FIFO, &rt) != 0) {
-    GTEST_SKIP() << "SCHED_FIFO refused (" << std::strerror(errno)
-                 << "): needs root or an rtprio limit";
-  }
-  struct BackToNormal {
-    ~BackToNormal() {
-      sched_param p{};
-      sched_setscheduler(0, SCHED_OTHER, &p);
-    }
-  } back_to_normal;
+  const mbc::testing::ScopedFifoPriority fifo(10);
+  if (!fifo.granted()) GTEST_SKIP() << fifo.refusal();
   mbc::testing::Subprocess rec(
       {MBC_CLI, "record", log, "--duration", std::to_string(seconds + 2.0), "--quiet"});
   ASSERT_TRUE(rec.WaitForOutput("recording", 10)) << rec.output();

@@ -8,11 +8,9 @@
 // machine (p99 of 1.5 to 4 ms and a stall of 0.97 s were seen at a load
 // average of 12 on 2 cores; with it, p99 0.05 to 0.11 ms). The whole process
 // lives in a private namespace.
-#include <sched.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -23,6 +21,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "fifo_priority.h"
 #include "log_test_util.h"
 #include "mbc/bus/lcm_url.h"
 #include "subprocess.h"
@@ -66,19 +65,11 @@ TEST(ReplayTiming, IntervalsFollowTheLog) {
   }
   // This process takes the priority, which the replay inherits; given back
   // at the end (also after a failed assertion).
-  sched_param rt{};
-  rt.sched_priority = 10;
-  if (sched_setscheduler(0, SCHED_FIFO, &rt) != 0) {
+  const mbc::testing::ScopedFifoPriority fifo(10);
+  if (!fifo.granted()) {
     fs::remove(log);
-    GTEST_SKIP() << "SCHED_FIFO refused (" << std::strerror(errno)
-                 << "): needs root or an rtprio limit";
+    GTEST_SKIP() << fifo.refusal();
   }
-  struct BackToNormal {
-    ~BackToNormal() {
-      sched_param p{};
-      sched_setscheduler(0, SCHED_OTHER, &p);
-    }
-  } back_to_normal;
   lcm::LCM lcm(mbc::bus::kDefaultLcmUrl);
   ASSERT_TRUE(lcm.good());
   Receiver rx;
