@@ -18,6 +18,7 @@
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/seal.h"
+#include "mbc/faults/fault_injector.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_text_status.hpp"
@@ -48,7 +49,7 @@ struct Peer {
   }
   void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
     lcmt_text_status e;
-    if (bus::DecodeExact(r->data, r->data_size, &e) && e.text.rfind("started", 0) == 0) {
+    if (bus::DecodeExact(r->data, r->data_size, &e) && e.code == faults::kFaultsEventStarted) {
       started = true;
     }
   }

@@ -22,21 +22,13 @@
 
 #include "mbc/bus/lcm_url.h"
 #include "mbc/lcmt_robot_state.hpp"
+#include "run_command.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string Sh(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  pclose(p);
-  return out;
-}
+std::string Sh(const std::string& cmd) { return mbc::testing::RunCommand(cmd).output; }
 
 std::int64_t WallNowUs() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
@@ -112,10 +104,10 @@ TEST_F(MonitorTmux, RatesFieldsSparklinesAndDecodeErrors) {
   // A window longer than the test: MBC_STATE stays younger than it, so its
   // rate is (n - 1) / span of the arrivals (docs/tools.md), which the test
   // knows from its own clock.
-  ASSERT_EQ(std::system(("tmux -L " + socket_ + " new-session -d -s mon -x 160 -y 50 '" +
-                         std::string(MBC_CLI) + " monitor --window 600'")
-                            .c_str()),
-            0);
+  const mbc::testing::CommandResult tmux =
+      mbc::testing::RunCommand("tmux -L " + socket_ + " new-session -d -s mon -x 160 -y 50 '" +
+                               std::string(MBC_CLI) + " monitor --window 600'");
+  ASSERT_EQ(tmux.status, 0) << tmux.output;
   std::string screen;
   // The title is drawn once the monitor has subscribed (and LCM's set-up of
   // its receive socket is over): from then on it counts every message.

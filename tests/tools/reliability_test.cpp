@@ -22,6 +22,7 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
+#include "mbc/controller_service/events.h"
 #include "mbc/lcmt_controller_status.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_text_status.hpp"
@@ -95,6 +96,7 @@ struct Logged {
   std::vector<lcmt_controller_status> statuses;
   std::vector<std::pair<double, std::string>> controller_events;     // (log time, text)
   std::vector<std::pair<double, std::string>> controller_events_at;  // (time stamp [s], text)
+  int controller_starts = 0;  ///< kEventStarted events: one per controller process
 };
 
 Logged ReadLog(const fs::path& dir) {
@@ -120,6 +122,7 @@ Logged ReadLog(const fs::path& dir) {
       lcmt_text_status e;
       if (!bus::DecodeExact(ev->data, size, &e)) continue;
       out.controller_events.emplace_back(t, e.text);
+      out.controller_starts += e.code == kEventStarted;
       out.controller_events_at.emplace_back(static_cast<double>(e.utime) * 1e-6, e.text);
     }
   }
@@ -358,9 +361,7 @@ TEST_F(Reliability, KilledControllerRestartedAtOnceResumesAndTheRunSurvives) {
   // The new controller takes the robot as it finds it: its first command
   // answers a state of the moment, not of the start.
   const Logged log = ReadLog(r.dir);
-  int started = 0;
-  for (const auto& [t, text] : log.controller_events) started += text.rfind("started", 0) == 0;
-  EXPECT_EQ(started, 2);
+  EXPECT_EQ(log.controller_starts, 2);
   std::printf("kill -9 and restart: command gap %.1f ms, survived, max CoM error %.4f m\n",
               gap * 1e3, r.summary["max_com_error_m"].get<double>());
 }
