@@ -13,6 +13,7 @@
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/seal.h"
 #include "mbc/controller/balance_controller.h"
+#include "mbc/controller_service/events.h"
 #include "mbc/controller_service/state_check.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/lcmt_joint_command.hpp"
@@ -22,12 +23,6 @@
 
 namespace mbc::replay {
 namespace {
-
-/// mbc-controller's event code for leaving the damping safe mode
-/// (controller/service/src/controller_service.cpp, kEventSafeModeLeave): it
-/// resets the integrator of Eq. (17) before the tick of the state whose
-/// time stamp the event carries.
-constexpr std::int32_t kSafeModeLeaveCode = 4;
 
 struct LoggedCommand {
   std::int8_t mode = 0;
@@ -56,7 +51,7 @@ ControllerReplayResult ReplayThroughController(const RobotModel& model, const Ba
     for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
       if (ev->channel == bus::kControllerEventsChannel &&
           bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &text) &&
-          text.source == "mbc-controller" && text.code == kSafeModeLeaveCode) {
+          text.source == "mbc-controller" && text.code == kEventSafeModeLeave) {
         safe_mode_leaves.insert({text.run_id, text.utime});
       }
       if (ev->channel != bus::kCommandChannel) continue;
