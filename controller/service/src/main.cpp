@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -16,9 +17,8 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
-}  // namespace
 
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   CLI::App app{
       "mbc-controller: momentum-based balance controller (Lee & Goswami) as an LCM service.\n"
       "Subscribes MBC_STATE, publishes MBC_COMMAND, MBC_CONTROLLER_STATUS and "
@@ -145,6 +145,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mbc-controller: %s\n", e.what());
   } catch (const mbc::ParamsError& e) {
     std::fprintf(stderr, "mbc-controller: %s\n", e.what());
+  }
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Anything the start-up did not expect (out of memory, an LCM or
+  // filesystem error) ends the process with a message and status 2, never
+  // with std::terminate.
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbc-controller: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "mbc-controller: unknown exception\n");
   }
   return 2;
 }

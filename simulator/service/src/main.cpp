@@ -49,9 +49,7 @@ std::int64_t RandomRunId() {
   return id == 0 ? 1 : id;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   Options opt;
   CLI::App app{
       "mbc-sim: Simbody simulator of the mbc biped (publishes MBC_STATE, "
@@ -147,4 +145,20 @@ int main(int argc, char** argv) {
   }
   service.Finish();
   return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Anything the start-up or the run did not expect (out of memory, an LCM
+  // or filesystem error) ends the process with a message and status 2,
+  // never with std::terminate.
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "mbc-sim: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "mbc-sim: unknown exception\n";
+  }
+  return 2;
 }
