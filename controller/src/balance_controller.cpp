@@ -108,7 +108,7 @@ bool SolveForces(const BalanceParams& params, double mass, const Eigen::Vector3d
     // epsilon ||f_i|| = epsilon ||beta_i rho_i||: the same cost for a newton
     // whatever the foot's friction. Four rows per foot as for epsilon ||rho||
     // (the fourth zero), so Phi keeps the shape of footnote 1.
-    int k = 0;
+    Eigen::Index k = 0;
     for (Foot f : kFeet) {
       const int i = index(f);
       if (!loaded[i]) continue;
@@ -261,8 +261,9 @@ bool SolveJointAccelerations(const BalanceParams& params, const std::array<bool,
   if (n_loaded == 2) {
     for (Foot f : kFeet) {
       const int i = index(f);
-      ws->accel_E.middleRows<6>(6 * i) = dyn.feet[i].J;
-      ws->accel_f.segment<6>(6 * i) = ws->foot_accel_desired[i] - dyn.feet[i].Jdot_v;
+      const Eigen::Index row = 6 * static_cast<Eigen::Index>(i);
+      ws->accel_E.middleRows<6>(row) = dyn.feet[i].J;
+      ws->accel_f.segment<6>(row) = ws->foot_accel_desired[i] - dyn.feet[i].Jdot_v;
     }
     return ws->accel_double.Solve(ws->accel_C, ws->accel_d, ws->accel_E, ws->accel_f, &ws->qdd);
   }

@@ -310,8 +310,9 @@ void CopFit::Finish(const CopFitInput& input, CopFitResult* result) const {
     out.loaded = loaded_[i];
     if (!loaded_[i]) continue;
     const CopFootInput& foot = input.feet[i];
-    out.cop_S = result->eta.segment<2>(3 * i);
-    out.normal_moment = result->eta(3 * i + 2);
+    const Eigen::Index at = 3 * static_cast<Eigen::Index>(i);  // eta = (c_x, c_y, tau_n) per foot
+    out.cop_S = result->eta.segment<2>(at);
+    out.normal_moment = result->eta(at + 2);
     out.p_AC_A = params_.feet[i].p_AS_A + Eigen::Vector3d(out.cop_S.x(), out.cop_S.y(), 0);
     // Eq. (12)
     out.ankle_torque_W =

@@ -180,7 +180,7 @@ LinkInertia CheckedInertia(const Loader& ld, const urdf::Link& link) {
   out.p_LLcm = X_LC.translation();
   out.I_LLcm = X_LC.linear() * I_C * X_LC.linear().transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I_C);
-  const Eigen::Vector3d m = eig.eigenvalues();
+  const Eigen::Vector3d& m = eig.eigenvalues();
   if (m.minCoeff() <= 0) {
     std::ostringstream os;
     os << where << "inertia is not positive definite (principal moments " << m.transpose() << ")";

@@ -91,12 +91,8 @@ std::string Range::Describe() const {
   return "must be a number";
 }
 
-Value::Value(std::string file, std::string path, YAML::Node node, int line, bool present)
-    : file_(std::move(file)),
-      path_(std::move(path)),
-      node_(std::move(node)),
-      line_(line),
-      present_(present) {}
+Value::Value(std::string file, std::string path, const YAML::Node& node, int line, bool present)
+    : file_(std::move(file)), path_(std::move(path)), node_(node), line_(line), present_(present) {}
 
 std::string Value::Text() const {
   if (!present_) return "(missing)";
@@ -150,7 +146,7 @@ bool Value::Bool() const {
 }
 
 std::string Value::String() const {
-  const std::string s = RequireScalar("must be a non-empty string");
+  std::string s = RequireScalar("must be a non-empty string");
   if (s.empty()) Fail("must be a non-empty string");
   return s;
 }

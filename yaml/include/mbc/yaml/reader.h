@@ -114,7 +114,7 @@ class Value {
  private:
   friend class Map;
   friend class Document;
-  Value(std::string file, std::string path, YAML::Node node, int line, bool present);
+  Value(std::string file, std::string path, const YAML::Node& node, int line, bool present);
   std::string RequireScalar(const std::string& reason) const;
   void Numbers(std::size_t n, const Range& range, double* out) const;
   template <class E>
