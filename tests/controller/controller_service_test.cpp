@@ -200,6 +200,27 @@ TEST(ControllerServiceTest, WallClockDampsWhenStateStops) {
   EXPECT_EQ(proc.Terminate(), 0);
 }
 
+TEST(ControllerServiceTest, WallClockAnswersEachStateAsItArrives) {
+  // At 2 Hz a loop that ticks on its own schedule would answer a state up to
+  // 500 ms after it came (on average 250 ms); the servo cycle answers it at
+  // once, so every one of 20 states is answered, with its own seq, long
+  // before the next tick of that schedule would have come.
+  Peer peer;
+  ControllerProcess proc({"--clock", "wall", "--rate", "2", "--quiet", "--timeout", "20"});
+  ASSERT_TRUE(peer.WaitFor([&] { return peer.HasEvent("started"); }, 5000));
+  int prompt = 0;
+  for (int k = 0; k < 20; ++k) {
+    const auto sent = std::chrono::steady_clock::now();
+    ASSERT_TRUE(Exchange(&peer, Standing(k))) << k;
+    prompt += std::chrono::steady_clock::now() - sent < std::chrono::milliseconds(200);
+  }
+  EXPECT_EQ(prompt, 20);
+  for (const lcmt_joint_command& c : peer.commands) {
+    EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
+  }
+  EXPECT_EQ(proc.Terminate(), 0);
+}
+
 TEST(ControllerServiceTest, WallClockDeadlineMissesShowInTheStatusFaultBits) {
   Peer peer;
   ControllerProcess proc({"--clock", "wall", "--rate", "1000", "--quiet", "--timeout", "20"});

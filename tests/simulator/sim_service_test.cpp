@@ -329,6 +329,7 @@ TEST_F(SimServiceTest, SummaryCarriesTheRunsFacts) {
                                       "hold_expired_steps",
                                       "max_command_age_s",
                                       "realtime_overruns",
+                                      "command_latency_us",
                                       "scenario_pushes",
                                       "pushes_accepted",
                                       "pushes_rejected",
@@ -351,6 +352,14 @@ TEST_F(SimServiceTest, SummaryCarriesTheRunsFacts) {
   // The seventh state (t = duration) is answered too, but ends the run: 6 steps.
   EXPECT_EQ(j["commands_received"], 7);
   EXPECT_EQ(j["commands_rejected"], 0);
+  // A latency for each command applied (the seventh answers the last state
+  // and is not applied), each a non-negative wall time below the test's.
+  EXPECT_EQ(j["command_latency_us"]["count"], 6);
+  EXPECT_GE(j["command_latency_us"]["max"].get<double>(), 0.0);
+  EXPECT_LE(j["command_latency_us"]["max"].get<double>(),
+            j["wall_time_s"].get<double>() * 1e6 + 60e6);
+  EXPECT_LE(j["command_latency_us"]["p50"].get<double>(),
+            j["command_latency_us"]["p99"].get<double>());
   EXPECT_EQ(j["other_contact"], false);
   EXPECT_TRUE(j["other_contact_link"].is_null());
   EXPECT_TRUE(j["other_contact_time_s"].is_null());

@@ -5,6 +5,7 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -329,28 +330,51 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
   return 0;
 }
 
+bool ControllerService::WaitForState(std::int64_t until_ns) {
+  // sem_timedwait takes CLOCK_REALTIME: the monotonic deadline as an offset
+  // from now (a step of the realtime clock meanwhile only moves one wake-up).
+  const std::int64_t wait_ns = std::max<std::int64_t>(until_ns - MonotonicNs(), 0);
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  const std::int64_t abs_ns =
+      static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec + wait_ns;
+  ts.tv_sec = static_cast<time_t>(abs_ns / 1000000000);
+  ts.tv_nsec = static_cast<long>(abs_ns % 1000000000);
+  while (sem_timedwait(&state_ready_, &ts) != 0) {
+    if (errno != EINTR) return false;
+  }
+  return true;
+}
+
 int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
+  // The servo cycle: a state is answered as soon as it arrives (sense,
+  // compute, actuate within the simulator's period, which applies an answer
+  // that arrives before it integrates; docs/running.md). Without a fresh
+  // state the loop still ticks once a period after the last tick: the stale
+  // guard, the damping safe mode and the timeout run on those ticks.
   const std::int64_t period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
   const std::int64_t stale_ns = static_cast<std::int64_t>(params_.stale_period_s * 1e9);
   const std::int64_t timeout_ns = static_cast<std::int64_t>(options_.state_timeout_s * 1e9);
   const std::int64_t start = MonotonicNs();
-  std::int64_t deadline = start;
+  std::int64_t deadline = start + period;  // the next tick when no state comes
   StampedState st{};
   while (!stop->load(std::memory_order_relaxed)) {
-    deadline += period;
-    bus::SleepUntilNs(deadline);
+    const bool posted = WaitForState(deadline);
     const std::int64_t tick_start = MonotonicNs();
     if (options_.duration_s > 0 &&
         tick_start - start > static_cast<std::int64_t>(options_.duration_s * 1e9))
       break;
-    // Woke more than a period late: those ticks were missed.
+    const bool fresh = posted && latest_.TakeLatest(&st);
+    // A post for a state already taken with an earlier one: wait on.
+    if (posted && !fresh && tick_start < deadline) continue;
+    // Woke more than a period after the tick due (the process was not
+    // scheduled): those periods were missed.
     if (tick_start - deadline > period) {
       const std::int64_t missed = (tick_start - deadline) / period;
       counters_.deadline_misses.fetch_add(missed);
-      deadline += missed * period;
       last_fault_flags_ |= lcmt_controller_status::FAULT_DEADLINE_MISS;
     }
-    const bool fresh = latest_.TakeLatest(&st);
+    deadline = tick_start + period;
     const bool accepted = fresh && Accept(st.msg);
     ReportRejections();
     if (accepted) {
@@ -385,8 +409,8 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
             "no state from the simulator: timed out (is mbc-sim running on this bus?)");
       return 3;
     }
-    // This tick overran into the next period: the next status says so.
-    if (MonotonicNs() > deadline + period) {
+    // This tick took longer than a period: the next status says so.
+    if (MonotonicNs() - tick_start > period) {
       counters_.deadline_misses.fetch_add(1);
       last_fault_flags_ |= lcmt_controller_status::FAULT_DEADLINE_MISS;
     }

@@ -32,12 +32,13 @@ int Main(int argc, char** argv) {
   mbc::ControllerServiceOptions opt;
   app.add_option("--lcm-url", url, "LCM URL (default $LCM_DEFAULT_URL or the mbc default)")
       ->capture_default_str();
-  app.add_option(
-         "--clock", clock,
-         "sim: one tick per state (lockstep); wall: own fixed-rate loop on the latest state")
+  app.add_option("--clock", clock,
+                 "sim: one tick per state (lockstep); wall: each state answered as it arrives, and "
+                 "a tick every period without one (realtime)")
       ->check(CLI::IsMember({"sim", "wall"}))
       ->capture_default_str();
-  app.add_option("--rate", opt.rate_hz, "Wall-clock tick rate [Hz]")
+  app.add_option("--rate", opt.rate_hz,
+                 "Wall clock: tick rate without a fresh state (stale guard, safe mode) [Hz]")
       ->check(CLI::Range(1.0, 20000.0))
       ->capture_default_str();
   app.add_option("--params", params_file, "Controller parameters (YAML)")

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "mbc/bus/monotonic_clock.h"
+
 namespace mbc {
 namespace sim {
 
@@ -35,6 +37,7 @@ void CommandMailbox::OnCommand(const void* data, std::size_t size) {
   command_.seq = msg_.seq;
   command_.utime = msg_.utime;
   command_.mode = msg_.mode;
+  command_.received_ns = bus::MonotonicNs();
   std::copy(std::begin(msg_.tau), std::end(msg_.tau), command_.tau.begin());
   ++command_version_;
   cv_.notify_all();

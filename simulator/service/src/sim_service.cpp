@@ -89,6 +89,8 @@ void SimService::Publish(std::int64_t seq) {
   for (int f = 0; f < 2; ++f) state_msg_.foot_contact[f] = state_.foot_contact[f];
   mailbox_.NotePublished(seq, state_msg_.utime);
   const int n = bus::EncodeSealed(&state_msg_, state_buffer_, sizeof(state_buffer_));
+  published_seq_[static_cast<std::size_t>(seq % kPublishedRing)] = seq;
+  published_ns_[static_cast<std::size_t>(seq % kPublishedRing)] = bus::MonotonicNs();
   if (n > 0) lcm_.publish(bus::kStateChannel, state_buffer_, static_cast<unsigned>(n));
 
   truth_msg_.utime = state_msg_.utime;
@@ -153,7 +155,10 @@ void SimService::HandlePushes() {
       continue;
     }
     ++pushes_rejected_;
-    Status(lcmt_text_status::LEVEL_ERROR, kCodePushRejected, id + " rejected: " + why);
+    std::string text = id;
+    text += " rejected: ";
+    text += why;
+    Status(lcmt_text_status::LEVEL_ERROR, kCodePushRejected, text);
   }
 }
 
@@ -192,7 +197,13 @@ void SimService::ReportRejections() {
 bool SimService::Apply(const CommandMail& c) {
   // The mailbox took only finite, sized commands: a refusal here is the
   // simulator's last line.
-  if (sim_.SetJointTorques(c.tau.data(), kNumJoints)) return true;
+  if (sim_.SetJointTorques(c.tau.data(), kNumJoints)) {
+    const auto slot = static_cast<std::size_t>(c.seq % kPublishedRing);
+    if (c.seq >= 0 && published_seq_[slot] == c.seq) {
+      command_latency_.Record(static_cast<double>(c.received_ns - published_ns_[slot]) * 1e-3);
+    }
+    return true;
+  }
   ++commands_not_applied_;
   if (commands_not_applied_ <= 5) {
     Status(lcmt_text_status::LEVEL_ERROR, kCodeCommandRejected,
@@ -391,6 +402,10 @@ std::string SimService::SummaryJson() const {
   j["hold_expired_steps"] = hold_expired_steps_;
   j["max_command_age_s"] = max_command_age_s_;
   j["realtime_overruns"] = overruns_;
+  j["command_latency_us"] = {{"p50", command_latency_.Quantile(0.5)},
+                             {"p99", command_latency_.Quantile(0.99)},
+                             {"max", command_latency_.max_us()},
+                             {"count", command_latency_.count()}};
   j["scenario_pushes"] = scenario_.pushes.size();
   j["pushes_accepted"] = pushes_accepted_;
   j["pushes_rejected"] = pushes_rejected_;

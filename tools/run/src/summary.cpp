@@ -25,7 +25,7 @@ constexpr double kSettleThreshold_m = 0.01;
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const size_t i = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  const auto i = static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
   return v[std::min(i, v.size() - 1)];
 }
 
@@ -249,6 +249,13 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"deadline_misses", facts.controller_summary.value("deadline_misses", deadline_misses)},
       {"command_stream_hash", facts.controller_summary.value("command_stream_hash", std::string())},
       {"commands_late", facts.sim_summary.value("commands_late", 0)},
+      // State published to the command answering it arriving at the
+      // simulator (its receive thread's wall clock), over the commands applied.
+      {"command_latency_us",
+       facts.sim_summary.value(
+           "command_latency_us",
+           nlohmann::json{{"p50", 0.0}, {"p99", 0.0}, {"max", 0.0}, {"count", 0}})},
+      {"realtime_overruns", facts.sim_summary.value("realtime_overruns", 0)},
       {"commands_rejected", facts.sim_summary.value("commands_rejected", 0)},
       {"commands_rejected_by",
        facts.sim_summary.value("commands_rejected_by", nlohmann::json::object())},

@@ -11,10 +11,10 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "mbc/bus/duration_histogram.h"
 #include "mbc/bus/latest.h"
 #include "mbc/controller/balance_controller.h"
 #include "mbc/controller_service/state_check.h"
-#include "mbc/controller_service/tick_stats.h"
 #include "mbc/lcmt_controller_status.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
@@ -25,7 +25,9 @@ enum class ControllerClock { kSim, kWall };
 
 struct ControllerServiceOptions {
   ControllerClock clock = ControllerClock::kSim;
-  double rate_hz = 1000;  ///< wall clock: tick rate [Hz]
+  /// Wall clock: a state is answered as it arrives; without one the loop
+  /// ticks at this rate (stale guard, safe mode, timeout) [Hz].
+  double rate_hz = 1000;
   std::array<double, kNumFeet> friction{0.8, 0.8};
   bool zero_torque = false;     ///< answer every state with zero torque
   std::int64_t run_id = 0;      ///< accept only this run id; 0 = the first one seen
@@ -75,7 +77,7 @@ class ControllerService {
   int Run(const std::atomic<bool>* stop);
 
   const ControllerServiceCounters& counters() const { return counters_; }
-  const TickStats& tick_stats() const { return stats_; }
+  const bus::DurationHistogram& tick_stats() const { return stats_; }
   /// One line with the counters and tick times, for the end of a run.
   std::string SummaryLine() const;
   /// The same as JSON text, with the FNV-1a hash of every command sent (seq
@@ -93,6 +95,9 @@ class ControllerService {
   void HandleState(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   int RunSimClock(const std::atomic<bool>* stop);
   int RunWallClock(const std::atomic<bool>* stop);
+  /// Waits for the I/O thread's post of a new state until until_ns
+  /// (MonotonicNs); true when one was posted.
+  bool WaitForState(std::int64_t until_ns);
   /// Validates a state; on success fills input_ and returns true.
   bool Accept(const lcmt_robot_state& s);
   void Reject(StateRejection why);
@@ -133,7 +138,7 @@ class ControllerService {
   std::int32_t last_fault_flags_ = 0;  ///< the service's FAULT_* bits since the last status
   std::uint64_t command_hash_ = 14695981039346656037ull;  // FNV-1a offset basis
   ControllerServiceCounters counters_;
-  TickStats stats_;
+  bus::DurationHistogram stats_;
 };
 
 /// Asks for SCHED_FIFO (priority 80) and mlockall, and pins the calling

@@ -27,6 +27,7 @@ struct CommandMail {
   std::int64_t utime = 0;
   std::int8_t mode = 0;
   std::array<double, kCommandJoints> tau{};  ///< model order [N m]
+  std::int64_t received_ns = 0;              ///< when the handler took it (bus::MonotonicNs)
 };
 
 /// What the mailbox refused: commands by CommandRejection with the seq of the

@@ -10,6 +10,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "mbc/bus/duration_histogram.h"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/sim_service/command_mailbox.h"
@@ -120,6 +121,14 @@ class SimService {
   std::int64_t hold_expired_steps_ = 0;
   double max_command_age_s_ = 0.0;  ///< realtime: oldest command applied, by the age of its state
   std::int64_t overruns_ = 0;
+  /// When each of the last kPublishedRing states was published (by seq),
+  /// for the latency of the command that answers it.
+  static constexpr int kPublishedRing = 64;
+  std::array<std::int64_t, kPublishedRing> published_seq_{};
+  std::array<std::int64_t, kPublishedRing> published_ns_{};
+  /// State published to its answer taken by the receive thread, for every
+  /// command applied (wall clock, both loops) [us].
+  bus::DurationHistogram command_latency_;
   std::int64_t pushes_accepted_ = 0;
   std::int64_t pushes_rejected_ = 0;
 };

@@ -3,11 +3,12 @@
 #include <array>
 #include <cstdint>
 
-namespace mbc {
+namespace mbc::bus {
 
-/// Tick compute times in a fixed histogram (1 us bins up to 20 ms, the rest
-/// in the last bin), so recording allocates nothing.
-class TickStats {
+/// Durations in a fixed histogram (1 us bins up to 20 ms, the rest in the
+/// last bin), so recording allocates nothing: the controller's tick times,
+/// the simulator's state-to-command latencies.
+class DurationHistogram {
  public:
   void Record(double us) {
     const int bin = us < 0 ? 0 : (us >= kBins - 1 ? kBins - 1 : static_cast<int>(us));
@@ -36,4 +37,4 @@ class TickStats {
   double max_us_ = 0;
 };
 
-}  // namespace mbc
+}  // namespace mbc::bus
