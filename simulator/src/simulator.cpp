@@ -235,7 +235,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     const urdf::JointConstSharedPtr j = model->getJoint(jn);
     if (j->type == urdf::Joint::FIXED) continue;
     if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS) {
-      throw std::runtime_error(path + ": joint " + jn + ": only revolute and fixed joints");
+      throw std::runtime_error(path + ": joint " + jn.c_str() + ": only revolute and fixed joints");
     }
     BodyInfo b;
     b.name = j->child_link_name;
@@ -261,7 +261,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     while (body_of_link.count(cur) == 0) {
       const urdf::LinkConstSharedPtr l = model->getLink(cur);
       const urdf::JointSharedPtr pj = l->parent_joint;
-      if (!pj) throw std::runtime_error(path + ": link " + cur + " has no parent joint");
+      if (!pj) throw std::runtime_error(path + ": link " + cur.c_str() + " has no parent joint");
       X_BL = ToTransform(pj->parent_to_joint_origin_transform) * X_BL;
       cur = pj->parent_link_name;
     }
@@ -291,7 +291,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     SimTK::Mat33 I_c(in_l.ixx, in_l.ixy, in_l.ixz, in_l.ixy, in_l.iyy, in_l.iyz, in_l.ixz, in_l.iyz,
                      in_l.izz);
     const SimTK::Mat33 R = X_BI.R().asMat33();
-    const Vec3 c = X_BI.p();
+    const Vec3& c = X_BI.p();
     const SimTK::Mat33 shift =
         in_l.mass * (SimTK::dot(c, c) * SimTK::Mat33(1) -
                      SimTK::Mat33(c[0] * c[0], c[0] * c[1], c[0] * c[2], c[1] * c[0], c[1] * c[1],
@@ -433,10 +433,13 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   actuation = new ActuationForce(matter);
   for (int i = 0; i < kNumJoints; ++i)
     actuation->joints_[i] = mobods[i + 1].getMobilizedBodyIndex();
-  SimTK::Force::Custom(forces, actuation);
+  // Simbody's force elements are handles: constructing one adds it to the
+  // subsystem, which owns it (and the implementation passed in); the
+  // temporary handle is not needed.
+  SimTK::Force::Custom(forces, actuation);  // NOLINT(bugprone-unused-raii)
   if (config.contact) {
     contact = new PointContactForce(matter, config.contact_params, planes, points);
-    SimTK::Force::Custom(forces, contact);
+    SimTK::Force::Custom(forces, contact);  // NOLINT(bugprone-unused-raii)
     samples.resize(points.size() * 3);
   }
   matter.setShowDefaultGeometry(false);

@@ -40,8 +40,10 @@ SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter, cons
   const Vec3 axis_P(plate.motion.axis[0], plate.motion.axis[1], plate.motion.axis[2]);
   const Rotation R_PF(SimTK::UnitVec3(axis_P), SimTK::XAxis);
   MobilizedBody::Slider slider(ground, Transform(R_WP * R_PF, p_W0), body, Transform(R_PF));
-  SimTK::Motion::Sinusoid(slider, SimTK::Motion::Position, plate.motion.amplitude_m,
-                          2.0 * SimTK::Pi / plate.motion.period_s,
+  // A prescribed motion is a handle: constructing it attaches it to the
+  // mobilizer, which owns it (NOLINT: no named object needed).
+  SimTK::Motion::Sinusoid(slider, SimTK::Motion::Position,  // NOLINT(bugprone-unused-raii)
+                          plate.motion.amplitude_m, 2.0 * SimTK::Pi / plate.motion.period_s,
                           plate.motion.phase_deg * kDegToRad);
   return slider;
 }

@@ -54,7 +54,7 @@ std::string AttachBus(const BusOptions& options, const std::string& tool) {
       throw UsageError(tool + ": --bus " + options.bus + ": " + e.what());
     }
   }
-  const std::string url = options.lcm_url.empty() ? bus::DefaultLcmUrl() : options.lcm_url;
+  std::string url = options.lcm_url.empty() ? bus::DefaultLcmUrl() : options.lcm_url;
   if (bus::IsMulticastUrl(url) && options.bus != "host" && !bus::IsLoopbackOnlyNetwork()) {
     throw UsageError(
         tool +

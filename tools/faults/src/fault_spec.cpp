@@ -100,7 +100,7 @@ std::string SetFault(const std::string& fault, const std::string& value, LinkFau
   if (fault == "jitter") {
     double lo = 0, hi = 0;
     if (value.find('-', 1) == std::string::npos) {
-      const std::string why = SetDuration(value, &hi);
+      std::string why = SetDuration(value, &hi);
       if (!why.empty()) return why;
     } else if (!DurationPair(value, '-', true, &lo, &hi) || !(lo >= 0) || !(hi >= lo)) {
       return "expected MIN-MAX with 0 <= MIN <= MAX (e.g. 0-5ms), or MAX";

@@ -32,7 +32,8 @@ struct Flattener {
       f.real = static_cast<double>(value);
     } else {
       f.kind = Field::Kind::kInteger;
-      f.integer = static_cast<std::int64_t>(value);
+      // int8_t fields (mode, support, flags) are numbers: the sign is meant.
+      f.integer = static_cast<std::int64_t>(value);  // NOLINT(bugprone-signed-char-misuse)
     }
     out->push_back(std::move(f));
   }

@@ -166,10 +166,12 @@ Child Spawn(const std::vector<std::string>& argv, const SpawnOptions& options) {
   }
   // Everything the child needs is built here, in the parent.
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const std::vector<std::string> env_strings = MergedEnvironment(options.env);
   std::vector<char*> envp;
+  envp.reserve(env_strings.size() + 1);
   for (const std::string& kv : env_strings) envp.push_back(const_cast<char*>(kv.c_str()));
   envp.push_back(nullptr);
 

@@ -29,8 +29,16 @@ struct LoggedCommand {
   JointVector tau = JointVector::Zero();
 };
 
+/// Bit for bit: -0.0 differs from 0.0 and NaNs compare by their payload, as
+/// the command-stream hash sees them.
 bool BitwiseEqual(const JointVector& a, const JointVector& b) {
-  return std::memcmp(a.data(), b.data(), sizeof(double) * kNumJoints) == 0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    std::uint64_t x = 0, y = 0;
+    std::memcpy(&x, &a(i), sizeof(x));
+    std::memcpy(&y, &b(i), sizeof(y));
+    if (x != y) return false;
+  }
+  return true;
 }
 
 }  // namespace
