@@ -44,9 +44,8 @@ int InspectDynamics(const std::string& urdf, const std::string& state_file) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The whole command line; main() only adds the last line of defence.
+int Main(int argc, char** argv) {
   CLI::App app{
       "mbc: momentum-based balance control for a 52 kg biped (Lee & Goswami).\n"
       "Run `mbc SUBCOMMAND --help` for each subcommand."};
@@ -188,4 +187,20 @@ int main(int argc, char** argv) {
     return 1;
   }
   return kUsageError;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // What escaped Main (out of memory while building the command line, an
+  // error in a destructor's clean-up) ends with a message, never with
+  // std::terminate.
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbc: error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "mbc: error: unknown exception\n");
+  }
+  return 1;
 }
