@@ -326,6 +326,8 @@ TEST_F(SimServiceTest, SummaryCarriesTheRunsFacts) {
                                       "pushes_overflowed",
                                       "commands_other_run",
                                       "commands_late",
+                                      "commands_on_time",
+                                      "step_us",
                                       "hold_expired_steps",
                                       "max_command_age_s",
                                       "realtime_overruns",
@@ -355,6 +357,7 @@ TEST_F(SimServiceTest, SummaryCarriesTheRunsFacts) {
   // A latency for each command applied (the seventh answers the last state
   // and is not applied), each a non-negative wall time below the test's.
   EXPECT_EQ(j["command_latency_us"]["count"], 6);
+  EXPECT_EQ(j["commands_on_time"], 6);
   EXPECT_GE(j["command_latency_us"]["max"].get<double>(), 0.0);
   EXPECT_LE(j["command_latency_us"]["max"].get<double>(),
             j["wall_time_s"].get<double>() * 1e6 + 60e6);

@@ -3,10 +3,16 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <utility>
 
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/netns.h"
+#include "mbc/bus/realtime.h"
 #include "mbc/run/private_bus.h"
 
 namespace mbc::cli {
@@ -63,6 +69,23 @@ std::string AttachBus(const BusOptions& options, const std::string& tool) {
         "--bus NAME (`mbc run` prints it), or pass --bus host on a network of your own.");
   }
   return url;
+}
+
+void AddNiceOption(Command* command, const std::string& tool) {
+  auto nice = std::make_shared<int>(10);
+  command->app
+      ->add_option("--nice", *nice,
+                   "Lower this tool's CPU priority by N (nice) so that it cannot take the "
+                   "simulator's and the controller's CPU; 0 keeps it")
+      ->check(CLI::Range(0, 19))
+      ->capture_default_str();
+  command->run = [nice, tool, run = std::move(command->run)]() {
+    if (!bus::LowerOwnPriority(*nice)) {
+      std::fprintf(stderr, "%s: --nice %d refused: %s\n", tool.c_str(), *nice,
+                   std::strerror(errno));
+    }
+    return run();
+  };
 }
 
 }  // namespace mbc::cli

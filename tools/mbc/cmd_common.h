@@ -33,6 +33,12 @@ Command AddSpyCommand(CLI::App* parent);
 Command AddPlotCommand(CLI::App* parent);
 Command AddFaultsCommand(CLI::App* parent);
 
+/// --nice N (default 10) for a tool that watches a run (monitor, spy,
+/// record, replay, plot): its run() first lowers the process's CPU priority
+/// by N (bus::LowerOwnPriority), so that it cannot take the simulator's and
+/// the controller's CPU. mbc run gives its own logger --nice 0.
+void AddNiceOption(Command* command, const std::string& tool);
+
 /// `mbc run --plot`: the figures of the run just made (out_dir empty: runs/NAME).
 int PlotAfterRun(const std::string& scenario_path, const std::string& out_dir);
 

@@ -128,6 +128,10 @@ int Main(int argc, char** argv) {
                   "Run every process of the run SCHED_FIFO at this priority (needs root or an "
                   "rtprio limit; says so when refused)")
       ->check(CLI::Range(0, 99));
+  bool no_rt_scheduling = false;
+  run->add_flag("--no-rt-scheduling", no_rt_scheduling,
+                "Realtime runs: leave the simulator and the controller at SCHED_OTHER (by default "
+                "their loops run SCHED_FIFO, memory locked, on one CPU, where permitted)");
   run->add_option(
       "--controller-arg", run_opt.controller_args,
       "Extra argument for mbc-controller (repeatable; --controller-arg=--no-stale-guard)");
@@ -138,11 +142,20 @@ int Main(int argc, char** argv) {
 
   mbc::cli::PushCommand push(&app);
   mbc::cli::EnvelopeCommand envelope(&app);
-  const std::vector<mbc::cli::Command> commands = {
+  std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
       mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
       mbc::cli::AddSpyCommand(&app),    mbc::cli::AddPlotCommand(&app),
       mbc::cli::AddFaultsCommand(&app)};
+  // The tools that watch a run step back from the simulator's and the
+  // controller's CPU (docs/running.md, "What runs where").
+  for (mbc::cli::Command& c : commands) {
+    const std::string name = c.app->get_name();
+    if (name == "record" || name == "replay" || name == "monitor" || name == "spy" ||
+        name == "plot") {
+      mbc::cli::AddNiceOption(&c, "mbc " + name);
+    }
+  }
 
   try {
     app.parse(argc, argv);
@@ -157,6 +170,7 @@ int Main(int argc, char** argv) {
     if (run->parsed()) {
       std::signal(SIGINT, OnInterrupt);
       std::signal(SIGTERM, OnInterrupt);
+      run_opt.rt_scheduling = !no_rt_scheduling;
       const int status = mbc::run::RunScenario(run_opt, &g_interrupt);
       if (run_plot && (status == mbc::run::kRunSurvived || status == mbc::run::kRunFell) &&
           mbc::cli::PlotAfterRun(run_opt.scenario_path, run_opt.out_dir) != 0) {

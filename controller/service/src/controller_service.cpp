@@ -1,8 +1,5 @@
 #include "mbc/controller_service/controller_service.h"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -31,34 +28,6 @@ const std::string kStatusChannel = bus::kControllerStatusChannel;
 const std::string kEventsChannel = bus::kControllerEventsChannel;
 
 }  // namespace
-
-std::string RequestRealtime(int cpu) {
-  std::ostringstream os;
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-    os << "mlockall: granted";
-  } else {
-    os << "mlockall: refused (" << std::strerror(errno)
-       << "; needs CAP_IPC_LOCK or a higher memlock limit)";
-  }
-  sched_param sp{};
-  sp.sched_priority = 80;
-  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-  if (rc == 0) {
-    os << "; SCHED_FIFO 80: granted";
-  } else {
-    os << "; SCHED_FIFO 80: refused (" << std::strerror(rc)
-       << "; needs CAP_SYS_NICE or an rtprio limit), running SCHED_OTHER";
-  }
-  if (cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    const int prc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-    os << "; CPU " << cpu << ": "
-       << (prc == 0 ? "pinned" : std::string("refused (") + std::strerror(prc) + ")");
-  }
-  return os.str();
-}
 
 ControllerService::ControllerService(const RobotModel& model, const BalanceParams& params,
                                      const ControllerServiceOptions& options, lcm::LCM* lcm)

@@ -12,6 +12,7 @@
 
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/netns.h"
+#include "mbc/bus/realtime.h"
 #include "mbc/controller_service/controller_service.h"
 
 namespace {
@@ -123,6 +124,13 @@ int Main(int argc, char** argv) {
           "your own.\n");
       return 2;
     }
+    // Before LCM starts its receive thread and before the service starts its
+    // I/O thread: both inherit the policy and the CPU.
+    if (opt.realtime || opt.cpu >= 0) {
+      std::fprintf(
+          stderr, "mbc-controller: %s\n",
+          mbc::bus::RequestRealtime(opt.realtime ? mbc::bus::kLoopPriority : 0, opt.cpu).c_str());
+    }
     lcm::LCM lcm(url);
     if (!lcm.good()) {
       std::fprintf(stderr, "mbc-controller: cannot open LCM at %s\n", url.c_str());
@@ -130,9 +138,6 @@ int Main(int argc, char** argv) {
     }
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
-    if (opt.realtime || opt.cpu >= 0) {
-      std::fprintf(stderr, "mbc-controller: %s\n", mbc::RequestRealtime(opt.cpu).c_str());
-    }
     mbc::ControllerService service(model, params, opt, &lcm);
     const int rc = service.Run(&g_stop);
     std::fprintf(stderr, "mbc-controller: %s\n", service.SummaryLine().c_str());

@@ -18,6 +18,7 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/netns.h"
+#include "mbc/bus/realtime.h"
 #include "mbc/sim_service/sim_service.h"
 #include "mbc/simulator/scenario.h"
 #include "mbc/simulator/simulator.h"
@@ -40,6 +41,8 @@ struct Options {
   std::string summary;
   std::string integrator = "rk3";
   double accuracy = 1e-3;
+  bool realtime = false;
+  int cpu = -1;
 };
 
 std::int64_t RandomRunId() {
@@ -77,6 +80,11 @@ int Main(int argc, char** argv) {
       ->default_val("rk3");
   app.add_option("--accuracy", opt.accuracy, "integrator accuracy")->default_val(1e-3);
   app.add_flag("--visualize", opt.visualize, "open Simbody's visualizer");
+  app.add_flag("--realtime", opt.realtime,
+               "ask for SCHED_FIFO 80 and mlockall for the simulation and receive threads "
+               "(says what was granted)");
+  app.add_option("--cpu", opt.cpu, "pin the simulation and receive threads to this CPU")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   mbc::Scenario scenario;
@@ -120,6 +128,13 @@ int Main(int argc, char** argv) {
   }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
+  // Before LCM starts its receive thread and before Run starts the
+  // service's: both inherit the policy and the CPU.
+  if (opt.realtime || opt.cpu >= 0) {
+    std::cerr << "mbc-sim: "
+              << mbc::bus::RequestRealtime(opt.realtime ? mbc::bus::kLoopPriority : 0, opt.cpu)
+              << "\n";
+  }
   lcm::LCM lcm(opt.lcm_url);
   if (!lcm.good()) {
     std::cerr << "mbc-sim: cannot open LCM with URL '" << opt.lcm_url << "'\n";

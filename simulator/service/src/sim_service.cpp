@@ -218,7 +218,10 @@ void SimService::SetZeroTorque() {
 }
 
 bool SimService::Step() {
-  if (sim_.Step()) return true;
+  const std::int64_t t0 = bus::MonotonicNs();
+  const bool ok = sim_.Step();
+  step_us_.Record(static_cast<double>(bus::MonotonicNs() - t0) * 1e-3);
+  if (ok) return true;
   exit_reason_ = "integration_failed";
   Status(lcmt_text_status::LEVEL_ERROR, kCodeIntegrationFailed,
          "integration failed at t=" + std::to_string(sim_.time()) +
@@ -247,6 +250,7 @@ LockstepStep SimService::TakeCommandAndStep(std::int64_t k) {
   }
   // The mailbox refuses seq > k (not yet published).
   if (!Apply(c)) return LockstepStep::kWaiting;
+  ++commands_on_time_;
   return Step() ? LockstepStep::kStepped : LockstepStep::kFailed;
 }
 
@@ -301,6 +305,7 @@ int SimService::RunRealtime(const std::atomic<bool>* stop) {
       version_ = version;
       if (c.seq < k) ++commands_late_;
       if (Apply(c)) {
+        if (c.seq == k) ++commands_on_time_;
         last_command_ns = bus::MonotonicNs();
         last_command_state_time = static_cast<double>(c.seq) * period;
         said_expired = false;
@@ -399,6 +404,10 @@ std::string SimService::SummaryJson() const {
   j["pushes_overflowed"] = r.pushes_overflowed;
   j["commands_other_run"] = r.commands[static_cast<int>(CommandRejection::kOtherRun)];
   j["commands_late"] = commands_late_;
+  j["commands_on_time"] = commands_on_time_;
+  j["step_us"] = {{"p50", step_us_.Quantile(0.5)},
+                  {"p99", step_us_.Quantile(0.99)},
+                  {"max", step_us_.max_us()}};
   j["hold_expired_steps"] = hold_expired_steps_;
   j["max_command_age_s"] = max_command_age_s_;
   j["realtime_overruns"] = overruns_;

@@ -19,6 +19,7 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/lcm_url.h"
+#include "mbc/bus/realtime.h"
 #include "mbc/controller/balance_params.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/controller_service/events.h"
@@ -144,6 +145,32 @@ int TakeRtPriority(int priority) {
   }
   std::fprintf(stderr, "mbc run: SCHED_FIFO %d for every process of the run\n", priority);
   return priority;
+}
+
+/// Realtime: SCHED_FIFO, locked memory and one CPU for the simulator's and
+/// the controller's loops when this process may give them (docs/running.md,
+/// "What runs where"); plan->scheduling says what they get.
+void PlanScheduling(const LaunchOptions& opt, RunPlan* plan) {
+  if (!opt.rt_scheduling) {
+    plan->scheduling = "SCHED_OTHER (--no-rt-scheduling)";
+    return;
+  }
+  std::string why_not;
+  if (!bus::MayScheduleRealtime(&why_not)) {
+    plan->scheduling = "SCHED_OTHER: real-time scheduling is not permitted here (" + why_not +
+                       "); on a busy machine commands will come late";
+    return;
+  }
+  std::vector<std::string> args = {"--realtime"};
+  const int cpu = bus::LoopCpu();
+  if (cpu >= 0) args.insert(args.end(), {"--cpu", std::to_string(cpu)});
+  for (ProcessPlan* p : {&plan->controller, &plan->sim}) {
+    p->argv.insert(p->argv.end(), args.begin(), args.end());
+  }
+  plan->scheduling = "SCHED_FIFO " + std::to_string(bus::kLoopPriority) + ", memory locked";
+  if (cpu >= 0) {
+    plan->scheduling += ", both on CPU " + std::to_string(cpu) + " (the tools keep the others)";
+  }
 }
 
 /// What supervision saw.
@@ -418,8 +445,8 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
     plan.logger.argv = {opt.logger_exe, "-q", "-f", "--lcm-url=" + plan.url, plan.log_path};
   } else {
     plan.logger.name = "mbc record";
-    plan.logger.argv = {self,     "record",      "--builtin", "--quiet",    "--lcm-url",
-                        plan.url, "--stop-with", stop_with,   plan.log_path};
+    plan.logger.argv = {self,        "record", "--builtin",   "--quiet", "--nice",     "0",
+                        "--lcm-url", plan.url, "--stop-with", stop_with, plan.log_path};
     if (host) plan.logger.argv.insert(plan.logger.argv.begin() + 2, {"--bus", "host"});
   }
   plan.faults.name = "mbc faults";
@@ -452,6 +479,7 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
                                 {"--state-channel", bus::kFaultedStateChannel});
     plan.sim.argv.insert(plan.sim.argv.end(), {"--command-channel", bus::kFaultedCommandChannel});
   }
+  if (plan.realtime) PlanScheduling(opt, &plan);
   plan.controller.argv.insert(plan.controller.argv.end(), opt.controller_args.begin(),
                               opt.controller_args.end());
   plan.sim.argv.insert(plan.sim.argv.end(), opt.sim_args.begin(), opt.sim_args.end());
@@ -508,6 +536,9 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
   if (bus)
     std::fprintf(stderr, "mbc run: private bus %s; %s\n", bus->id().c_str(),
                  bus->AttachHint().c_str());
+  if (!plan.scheduling.empty()) {
+    std::fprintf(stderr, "mbc run: simulator and controller loops: %s\n", plan.scheduling.c_str());
+  }
   std::fprintf(stderr, "mbc run: processes (output in %s/*.log):\n", plan.out_dir.c_str());
   for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
     if (!p->argv.empty()) std::fprintf(stderr, "  %s\n", process::CommandLine(p->argv).c_str());

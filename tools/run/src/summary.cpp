@@ -256,6 +256,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
            "command_latency_us",
            nlohmann::json{{"p50", 0.0}, {"p99", 0.0}, {"max", 0.0}, {"count", 0}})},
       {"realtime_overruns", facts.sim_summary.value("realtime_overruns", 0)},
+      {"commands_on_time", facts.sim_summary.value("commands_on_time", 0)},
       {"commands_rejected", facts.sim_summary.value("commands_rejected", 0)},
       {"commands_rejected_by",
        facts.sim_summary.value("commands_rejected_by", nlohmann::json::object())},

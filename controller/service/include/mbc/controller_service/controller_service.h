@@ -141,8 +141,4 @@ class ControllerService {
   bus::DurationHistogram stats_;
 };
 
-/// Asks for SCHED_FIFO (priority 80) and mlockall, and pins the calling
-/// thread when cpu >= 0. Returns a line saying what was granted and what not.
-std::string RequestRealtime(int cpu);
-
 }  // namespace mbc

@@ -118,6 +118,9 @@ class SimService {
   std::string other_contact_link_;
   std::int64_t commands_not_applied_ = 0;  ///< taken but refused by Simulator::SetJointTorques
   std::int64_t commands_late_ = 0;
+  /// Applied in the period of the state they answer (realtime: arrived
+  /// before that period was integrated; lockstep: every one).
+  std::int64_t commands_on_time_ = 0;
   std::int64_t hold_expired_steps_ = 0;
   double max_command_age_s_ = 0.0;  ///< realtime: oldest command applied, by the age of its state
   std::int64_t overruns_ = 0;
@@ -129,6 +132,8 @@ class SimService {
   /// State published to its answer taken by the receive thread, for every
   /// command applied (wall clock, both loops) [us].
   bus::DurationHistogram command_latency_;
+  /// The integration of one control period (Simulator::Step), wall clock [us].
+  bus::DurationHistogram step_us_;
   std::int64_t pushes_accepted_ = 0;
   std::int64_t pushes_rejected_ = 0;
 };

@@ -43,6 +43,10 @@ struct LaunchOptions {
   /// loop; 0 = none. On a busy machine a realtime run is otherwise a test of
   /// the machine's load.
   int rt_priority = 0;
+  /// Realtime runs: the simulator's and the controller's loops at SCHED_FIFO
+  /// (bus::kLoopPriority) with memory locked, pinned to bus::LoopCpu(), when
+  /// this process may (root or CAP_SYS_NICE); otherwise said once.
+  bool rt_scheduling = true;
   /// Extra arguments for the controller and the simulator (tests of their
   /// protections, e.g. --no-stale-guard or --hold-time).
   std::vector<std::string> controller_args;
@@ -70,6 +74,8 @@ struct RunPlan {
   std::string urdf_path;               ///< the robot the summary is graded on
   ControllerConfig controller_config;  ///< what mbc-controller is told (ControllerArgs)
   bool realtime = false;               ///< the realtime clock (scenario or --realtime)
+  /// Realtime: what the loops run at ("SCHED_FIFO 80, ..." or why not); empty in lockstep.
+  std::string scheduling;
   std::int64_t run_id = 0;
   std::string run_id_hex;  ///< run_id in hexadecimal, as printed
   std::string bus_name;    ///< the named namespace of a private bus, mbc-<run id>
