@@ -9,7 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -59,6 +61,28 @@ std::string RequestRealtime(int cpu) {
   return os.str();
 }
 
+bool ApplyModeAndStrategy(const std::string& mode, const std::string& strategy,
+                          BalanceParams* params, ControllerServiceOptions* options,
+                          std::string* error) {
+  if (mode != "balance" && mode != "net_wrench" && mode != "joint_pd" && mode != "zero_torque") {
+    *error = "--mode " + mode + ": expected balance, net_wrench, joint_pd or zero_torque";
+    return false;
+  }
+  if (!strategy.empty()) {
+    const std::optional<double> s = ParseStrategy(strategy);
+    if (!s) {
+      *error = "--strategy " + strategy +
+               ": expected linear_priority, angular_priority or a number in [0, 1]";
+      return false;
+    }
+    params->strategy = *s;
+  }
+  options->zero_torque = mode == "zero_torque";
+  if (mode == "net_wrench") params->method = BalanceMethod::kNetWrench;
+  if (mode == "joint_pd") params->method = BalanceMethod::kJointPd;
+  return true;
+}
+
 ControllerService::ControllerService(const RobotModel& model, const BalanceParams& params,
                                      const ControllerServiceOptions& options, lcm::LCM* lcm)
     : model_(model),
@@ -67,12 +91,15 @@ ControllerService::ControllerService(const RobotModel& model, const BalanceParam
       lcm_(lcm),
       ws_(model, params),
       acceptor_(model, options.run_id) {
+  if (!options.io_thread && options.clock != ControllerClock::kSim) {
+    throw std::invalid_argument("ControllerService: without the I/O thread only the sim clock");
+  }
   sem_init(&state_ready_, 0, 0);
   input_.friction = options.friction;
   // Large enough for any of our messages; publishing encodes into it.
   buffer_.resize(std::max(command_.getEncodedSize(), status_.getEncodedSize()) + 64);
   lcm_->subscribe(options.state_channel, &ControllerService::HandleState, this);
-  io_thread_ = std::thread([this] { IoLoop(); });
+  if (options.io_thread) io_thread_ = std::thread([this] { IoLoop(); });
 }
 
 ControllerService::~ControllerService() {
@@ -108,6 +135,10 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
     return;
   }
   scratch_.received_ns = MonotonicNs();
+  if (!options_.io_thread && options_.clock == ControllerClock::kSim) {
+    AnswerState(scratch_);
+    return;
+  }
   latest_.Publish(scratch_);
   sem_post(&state_ready_);
 }
@@ -260,16 +291,20 @@ void ControllerService::Event(std::int8_t level, std::int32_t code, const char* 
   if (!options_.quiet) std::fprintf(stderr, "mbc-controller: %s\n", text);
 }
 
-int ControllerService::Run(const std::atomic<bool>* stop) {
+void ControllerService::Start() {
   Event(lcmt_text_status::LEVEL_INFO, kEventStarted,
         options_.clock == ControllerClock::kSim ? "started, sim clock (one command per state)"
                                                 : "started, wall clock");
+}
+
+int ControllerService::Run(const std::atomic<bool>* stop) {
+  Start();
   return options_.clock == ControllerClock::kSim ? RunSimClock(stop) : RunWallClock(stop);
 }
 
 int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
   const std::int64_t start = MonotonicNs();
-  std::int64_t last_arrival = start;
+  last_arrival_ns_ = start;
   const std::int64_t stale_ns = static_cast<std::int64_t>(params_.stale_period_s * 1e9);
   const std::int64_t timeout_ns = static_cast<std::int64_t>(options_.state_timeout_s * 1e9);
   StampedState st{};
@@ -290,7 +325,7 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
     }();
     if (sem_timedwait(&state_ready_, &until) != 0) {
       ReportRejections();
-      const std::int64_t silent = MonotonicNs() - last_arrival;
+      const std::int64_t silent = MonotonicNs() - last_arrival_ns_;
       if (have_state_ && silent > stale_ns && !counters_.in_safe_mode) {
         counters_.in_safe_mode = true;
         counters_.safe_mode_entries.fetch_add(1);
@@ -305,28 +340,32 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
       continue;
     }
     if (!latest_.TakeLatest(&st)) continue;  // already taken with an earlier post
-    const std::int64_t run_id = acceptor_.run_id();
-    if (run_id == 0 || st.msg.run_id == run_id) last_arrival = st.received_ns;
-    const bool accepted = Accept(st.msg);
-    ReportRejections();
-    if (!accepted) {
-      // Lockstep waits for an answer to every state of this run: answer a
-      // bad one with damping. A state of another run on the same bus is not
-      // ours to answer (its own controller does).
-      if (run_id == 0 || st.msg.run_id == run_id) SendDamping(st.msg);
-      continue;
-    }
-    if (counters_.in_safe_mode) {
-      // In lockstep a silence is the simulator being slow or gone, not a gap
-      // in simulated time: the control state is kept, so that a run stays
-      // bit for bit the same however loaded the machine is.
-      counters_.in_safe_mode = false;
-      Event(lcmt_text_status::LEVEL_INFO, kEventResumedLockstep,
-            "fresh state again: balancing (lockstep: control state kept)");
-    }
-    Control(st.msg, MonotonicNs());
+    AnswerState(st);
   }
   return 0;
+}
+
+void ControllerService::AnswerState(const StampedState& st) {
+  const std::int64_t run_id = acceptor_.run_id();
+  if (run_id == 0 || st.msg.run_id == run_id) last_arrival_ns_ = st.received_ns;
+  const bool accepted = Accept(st.msg);
+  ReportRejections();
+  if (!accepted) {
+    // Lockstep waits for an answer to every state of this run: answer a
+    // bad one with damping. A state of another run on the same bus is not
+    // ours to answer (its own controller does).
+    if (run_id == 0 || st.msg.run_id == run_id) SendDamping(st.msg);
+    return;
+  }
+  if (counters_.in_safe_mode) {
+    // In lockstep a silence is the simulator being slow or gone, not a gap
+    // in simulated time: the control state is kept, so that a run stays
+    // bit for bit the same however loaded the machine is.
+    counters_.in_safe_mode = false;
+    Event(lcmt_text_status::LEVEL_INFO, kEventResumedLockstep,
+          "fresh state again: balancing (lockstep: control state kept)");
+  }
+  Control(st.msg, MonotonicNs());
 }
 
 int ControllerService::RunWallClock(const std::atomic<bool>* stop) {

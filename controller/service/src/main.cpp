@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -86,21 +85,12 @@ int main(int argc, char** argv) {
   try {
     const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
     mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
-    if (!strategy.empty()) {
-      const std::optional<double> s = mbc::ParseStrategy(strategy);
-      if (!s) {
-        std::fprintf(stderr,
-                     "mbc-controller: --strategy %s: expected linear_priority, angular_priority "
-                     "or a number in [0, 1]\n",
-                     strategy.c_str());
-        return 2;
-      }
-      params.strategy = *s;
+    std::string error;
+    if (!mbc::ApplyModeAndStrategy(mode, strategy, &params, &opt, &error)) {
+      std::fprintf(stderr, "mbc-controller: %s\n", error.c_str());
+      return 2;
     }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
-    opt.zero_torque = mode == "zero_torque";
-    if (mode == "net_wrench") params.method = mbc::BalanceMethod::kNetWrench;
-    if (mode == "joint_pd") params.method = mbc::BalanceMethod::kJointPd;
     opt.stale_guard = !no_stale_guard;
     opt.friction = {params.default_friction, params.default_friction};
     if (friction.size() == 2) {

@@ -41,6 +41,10 @@ struct ControllerServiceOptions {
   /// the measured state. Off (tests only): every tick runs the balance
   /// controller on the newest state however old, as a naive fixed-rate loop would.
   bool stale_guard = true;
+  /// false: no I/O thread and no Run(); whoever calls the LCM's handle()
+  /// (one process holding the simulator too, on memq://) has each sim-clock
+  /// state answered inside the handler, as RunSimClock would answer it.
+  bool io_thread = true;
 };
 
 /// What the service counted; readable from any thread.
@@ -61,7 +65,9 @@ struct ControllerServiceCounters {
 /// mbc-controller: subscribes MBC_STATE, runs the balance tick, publishes
 /// MBC_COMMAND and MBC_CONTROLLER_STATUS (and events on MBC_CONTROLLER_EVENTS).
 /// An I/O thread runs LCM and only decodes and hands states over (lock-free);
-/// the control thread (the caller of Run) does all the math.
+/// the control thread (the caller of Run) does all the math. Without the I/O
+/// thread (options.io_thread false, sim clock only) the caller of the LCM's
+/// handle() does it: Start(), then each state is answered as it is handled.
 class ControllerService {
  public:
   ControllerService(const RobotModel& model, const BalanceParams& params,
@@ -73,6 +79,9 @@ class ControllerService {
   /// Runs until *stop becomes true, the duration ends or the state stream
   /// times out. Returns 0 on a normal stop, 3 on a state timeout.
   int Run(const std::atomic<bool>* stop);
+  /// Says on MBC_CONTROLLER_EVENTS that the controller started (Run's first
+  /// event); without the I/O thread, call it before the first state.
+  void Start();
 
   const ControllerServiceCounters& counters() const { return counters_; }
   const TickStats& tick_stats() const { return stats_; }
@@ -92,6 +101,10 @@ class ControllerService {
   void IoLoop();
   void HandleState(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   int RunSimClock(const std::atomic<bool>* stop);
+  /// The sim clock's answer to one state: accepted, it is controlled (and a
+  /// safe mode left, the control state kept); rejected, it is answered with
+  /// damping when it is of this run. Allocation-free but for the events.
+  void AnswerState(const StampedState& st);
   int RunWallClock(const std::atomic<bool>* stop);
   /// Validates a state; on success fills input_ and returns true.
   bool Accept(const lcmt_robot_state& s);
@@ -130,11 +143,21 @@ class ControllerService {
   bool have_state_ = false;
   lcmt_robot_state last_state_{};
   std::int64_t last_state_ns_ = 0;
+  std::int64_t last_arrival_ns_ = 0;   ///< sim clock: when the last state of this run arrived
   std::int32_t last_fault_flags_ = 0;  ///< the service's FAULT_* bits since the last status
   std::uint64_t command_hash_ = 14695981039346656037ull;  // FNV-1a offset basis
   ControllerServiceCounters counters_;
   TickStats stats_;
 };
+
+/// What mbc-controller's --mode and --strategy do: mode balance, net_wrench,
+/// joint_pd (BalanceParams::method) or zero_torque (options->zero_torque);
+/// strategy empty (the parameter file's), linear_priority, angular_priority or
+/// a number in [0, 1]. Returns false, with *error saying why, on an unknown
+/// mode or a strategy it cannot read.
+bool ApplyModeAndStrategy(const std::string& mode, const std::string& strategy,
+                          BalanceParams* params, ControllerServiceOptions* options,
+                          std::string* error);
 
 /// Asks for SCHED_FIFO (priority 80) and mlockall, and pins the calling
 /// thread when cpu >= 0. Returns a line saying what was granted and what not.

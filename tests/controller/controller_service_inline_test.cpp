@@ -1,0 +1,238 @@
+// ControllerService without its I/O thread, over memq:// in this process:
+// each sim-clock state is answered inside lcm.handle() with one command (the
+// balance tick's torques, as a direct call computes them), a bad state with
+// damping on the last good state's rates, another run's state not at all;
+// every rejection is counted by reason, and the command-stream hash is the
+// FNV-1a of the commands that came out.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/bus/seal.h"
+#include "mbc/controller/balance_controller.h"
+#include "mbc/controller/balance_params.h"
+#include "mbc/controller/robot_model.h"
+#include "mbc/controller_service/controller_service.h"
+#include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_joint_command.hpp"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_text_status.hpp"
+
+namespace mbc {
+namespace {
+
+constexpr std::int64_t kRunId = 77;
+
+/// The test's side of the memq:// LCM: publishes states, collects what comes back.
+struct Peer {
+  lcm::LCM lcm{"memq://"};
+  std::vector<lcmt_joint_command> commands;
+  std::vector<lcmt_controller_status> statuses;
+  std::vector<std::string> events;
+  Peer() {
+    lcm.subscribe(bus::kCommandChannel, &Peer::OnCommand, this);
+    lcm.subscribe(bus::kControllerStatusChannel, &Peer::OnStatus, this);
+    lcm.subscribe(bus::kControllerEventsChannel, &Peer::OnEvent, this);
+  }
+  void OnCommand(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_joint_command c;
+    if (bus::DecodeExact(r->data, r->data_size, &c)) commands.push_back(c);
+  }
+  void OnStatus(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_controller_status s;
+    if (bus::DecodeExact(r->data, r->data_size, &s)) statuses.push_back(s);
+  }
+  void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
+    lcmt_text_status e;
+    if (bus::DecodeExact(r->data, r->data_size, &e)) events.push_back(e.text);
+  }
+  /// Handles the queue until it is empty (the answers are queued by the
+  /// controller's handler while the state is handled).
+  void Drain() {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  }
+  /// Publishes a state with its crc32, as mbc-sim does, and handles the queue.
+  void Send(lcmt_robot_state s) {
+    std::uint8_t buf[1024];
+    const int n = bus::EncodeSealed(&s, buf, sizeof(buf));
+    ASSERT_GT(n, 0);
+    lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n));
+    Drain();
+  }
+};
+
+/// Standing on both feet; joint rates that grow with seq (so that damping
+/// has something to damp).
+lcmt_robot_state Standing(std::int64_t seq) {
+  lcmt_robot_state s{};
+  const double q[kNq] = {0,   0,    0.85, 1, 0, 0,    0,   0,    0, -0.3,
+                         0.6, -0.3, 0,    0, 0, -0.3, 0.6, -0.3, 0};
+  for (int i = 0; i < kNq; ++i) s.q[i] = q[i];
+  for (int i = 0; i < kNumJoints; ++i) s.v[6 + i] = 0.01 * static_cast<double>((i + 1) * seq);
+  s.seq = seq;
+  s.utime = 1000 * (seq + 1);
+  s.run_id = kRunId;
+  s.foot_contact[0] = s.foot_contact[1] = 1;
+  return s;
+}
+
+class ControllerServiceInlineTest : public ::testing::Test {
+ protected:
+  ControllerServiceInlineTest()
+      : model_(RobotModel::Load(RobotModel::DefaultUrdfPath())),
+        params_(LoadBalanceParams(DefaultBalanceParamsPath())) {
+    options_.clock = ControllerClock::kSim;
+    options_.io_thread = false;
+    options_.run_id = kRunId;
+    options_.quiet = true;
+    options_.friction = {0.8, 0.6};
+  }
+
+  /// The balance tick called directly on the accepted states, in order.
+  struct Reference {
+    BalanceWorkspace ws;
+    BalanceInput input;
+    JointVector tau = JointVector::Zero();
+    Reference(const RobotModel& model, const BalanceParams& params) : ws(model, params) {}
+  };
+  void Tick(Reference* ref, const lcmt_robot_state& s) const {
+    for (int i = 0; i < kNq; ++i) ref->input.q(i) = s.q[i];
+    for (int i = 0; i < kNv; ++i) ref->input.v(i) = s.v[i];
+    ref->input.contact = {s.foot_contact[0] != 0, s.foot_contact[1] != 0};
+    ref->input.friction = options_.friction;
+    ComputeBalanceTorques(model_, params_, ref->input, &ref->ws, &ref->tau);
+  }
+
+  const RobotModel model_;
+  const BalanceParams params_;
+  ControllerServiceOptions options_;
+  Peer peer_;
+};
+
+TEST_F(ControllerServiceInlineTest, AnswersEachStateInsideHandleAsTheTickComputesIt) {
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  service.Start();
+  peer_.Drain();
+  ASSERT_EQ(peer_.events.size(), 1u);
+  EXPECT_NE(peer_.events[0].find("started"), std::string::npos);
+
+  Reference ref(model_, params_);
+  for (int k = 0; k < 30; ++k) {
+    const lcmt_robot_state s = Standing(k);
+    peer_.Send(s);
+    // Answered before handle() returned: one command and one status per state.
+    ASSERT_EQ(peer_.commands.size(), static_cast<std::size_t>(k + 1));
+    ASSERT_EQ(peer_.statuses.size(), static_cast<std::size_t>(k + 1));
+    const lcmt_joint_command& c = peer_.commands.back();
+    EXPECT_EQ(c.seq, k);
+    EXPECT_EQ(c.run_id, kRunId);
+    EXPECT_EQ(c.utime, s.utime);
+    EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
+    Tick(&ref, s);
+    for (int i = 0; i < kNumJoints; ++i) EXPECT_EQ(c.tau[i], ref.tau(i)) << "k " << k << " i " << i;
+    EXPECT_EQ(peer_.statuses.back().seq, k);
+  }
+  // The standing robot needs knee torque against gravity.
+  EXPECT_GT(std::abs(peer_.commands.back().tau[3]), 5.0);
+  EXPECT_EQ(service.counters().states_received.load(), 30);
+  EXPECT_EQ(service.counters().commands_sent.load(), 30);
+  EXPECT_EQ(service.counters().states_rejected.load(), 0);
+}
+
+TEST_F(ControllerServiceInlineTest, BadStatesAreDampedOtherRunsIgnoredAndAllCounted) {
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  service.Start();
+  for (int k = 0; k < 5; ++k) peer_.Send(Standing(k));
+  ASSERT_EQ(peer_.commands.size(), 5u);
+  const lcmt_robot_state last_good = Standing(4);
+
+  // A NaN in a joint angle: answered at once with damping on the rates of
+  // the last accepted state (not the bad one's), within the limits.
+  lcmt_robot_state bad = Standing(5);
+  bad.q[9] = std::nan("");
+  for (int i = 0; i < kNumJoints; ++i) bad.v[6 + i] = 50.0;
+  peer_.Send(bad);
+  ASSERT_EQ(peer_.commands.size(), 6u);
+  const lcmt_joint_command& damped = peer_.commands.back();
+  EXPECT_EQ(damped.seq, 5);
+  EXPECT_EQ(damped.mode, lcmt_joint_command::MODE_DAMPING);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double lim = model_.joint(i).effort_limit;
+    const double expected = std::clamp(-params_.safe_damping * last_good.v[6 + i], -lim, lim);
+    EXPECT_DOUBLE_EQ(damped.tau[i], expected) << i;
+  }
+
+  // An out-of-order state is damped too; another run's state gets no answer;
+  // bytes of another type are undecodable and get none either.
+  peer_.Send(Standing(3));
+  ASSERT_EQ(peer_.commands.size(), 7u);
+  EXPECT_EQ(peer_.commands.back().mode, lcmt_joint_command::MODE_DAMPING);
+  lcmt_robot_state other = Standing(6);
+  other.run_id = kRunId + 1;
+  peer_.Send(other);
+  lcmt_joint_command wrong{};
+  peer_.lcm.publish(bus::kStateChannel, &wrong);
+  peer_.Drain();
+  EXPECT_EQ(peer_.commands.size(), 7u);
+
+  // Good states are balanced again at once (lockstep keeps the control state).
+  peer_.Send(Standing(6));
+  ASSERT_EQ(peer_.commands.size(), 8u);
+  EXPECT_EQ(peer_.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
+
+  const ControllerServiceCounters& n = service.counters();
+  EXPECT_EQ(n.states_rejected.load(), 4);
+  EXPECT_EQ(n.rejected_by[index(StateRejection::kInvalid)].load(), 1);
+  EXPECT_EQ(n.rejected_by[index(StateRejection::kOutOfOrder)].load(), 1);
+  EXPECT_EQ(n.rejected_by[index(StateRejection::kOtherRun)].load(), 1);
+  EXPECT_EQ(n.rejected_by[index(StateRejection::kUndecodable)].load(), 1);
+  EXPECT_EQ(n.decode_errors.load(), 1);
+  EXPECT_EQ(peer_.statuses.back().states_rejected, 4);
+  // The first rejection of each kind is said on the events channel.
+  const auto said = [&](const char* part) {
+    return std::any_of(peer_.events.begin(), peer_.events.end(),
+                       [&](const std::string& e) { return e.find(part) != std::string::npos; });
+  };
+  EXPECT_TRUE(said("state rejected"));
+}
+
+TEST_F(ControllerServiceInlineTest, CommandStreamHashIsTheHashOfTheCommandsSent) {
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  service.Start();
+  for (int k = 0; k < 10; ++k) peer_.Send(Standing(k));
+  lcmt_robot_state bad = Standing(10);
+  bad.q[3] = 5.0;  // not a unit quaternion
+  peer_.Send(bad);
+  ASSERT_EQ(peer_.commands.size(), 11u);
+  // FNV-1a over seq, mode and the torques of each command, in order.
+  std::uint64_t h = 14695981039346656037ull;
+  auto mix = [&h](const void* p, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < size; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const lcmt_joint_command& c : peer_.commands) {
+    mix(&c.seq, sizeof(c.seq));
+    mix(&c.mode, sizeof(c.mode));
+    mix(c.tau, sizeof(c.tau));
+  }
+  EXPECT_EQ(service.command_stream_hash(), h);
+}
+
+TEST_F(ControllerServiceInlineTest, WallClockNeedsTheIoThread) {
+  options_.clock = ControllerClock::kWall;
+  EXPECT_THROW(ControllerService(model_, params_, options_, &peer_.lcm), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mbc
