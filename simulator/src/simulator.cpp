@@ -1014,5 +1014,20 @@ double Simulator::SolePenetration(int foot) const {
   return worst;
 }
 
+std::unique_ptr<Simulator> MakeScenarioSimulator(const Scenario& scenario,
+                                                 const std::string& scenario_path,
+                                                 const SimConfig& config) {
+  auto sim = std::make_unique<Simulator>(config);
+  for (std::size_t i = 0; i < scenario.pushes.size(); ++i) {
+    const PushSpec& ps = scenario.pushes[i];
+    std::string why;
+    if (!sim->SchedulePushOnLink(LinkPushFromSpec(ps), &why)) {
+      throw std::runtime_error(scenario_path + ": pushes[" + std::to_string(i) +
+                               "].body: " + ps.body + ": " + why);
+    }
+  }
+  return sim;
+}
+
 }  // namespace sim
 }  // namespace mbc

@@ -107,15 +107,7 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<mbc::sim::Simulator> sim;
   try {
-    sim = std::make_unique<mbc::sim::Simulator>(config);
-    for (std::size_t i = 0; i < scenario.pushes.size(); ++i) {
-      const mbc::PushSpec& ps = scenario.pushes[i];
-      std::string why;
-      if (!sim->SchedulePushOnLink(mbc::sim::LinkPushFromSpec(ps), &why)) {
-        throw std::runtime_error(opt.scenario + ": pushes[" + std::to_string(i) +
-                                 "].body: " + ps.body + ": " + why);
-      }
-    }
+    sim = mbc::sim::MakeScenarioSimulator(scenario, opt.scenario, config);
   } catch (const std::exception& e) {
     std::cerr << "mbc-sim: " << e.what() << "\n";
     return 2;

@@ -239,7 +239,8 @@ LockstepStep SimService::TakeCommandAndStep(std::int64_t k) {
   return Step() ? LockstepStep::kStepped : LockstepStep::kFailed;
 }
 
-int SimService::RunLockstep(const std::atomic<bool>* stop) {
+int SimService::RunLockstep(const std::atomic<bool>* stop,
+                            const std::function<void(std::int64_t)>& wait) {
   const std::int64_t timeout_ns = Nanoseconds(options_.command_timeout_s);
   for (std::int64_t k = 0; !*stop; ++k) {
     if (!PublishLockstepState(k)) return 0;
@@ -248,7 +249,7 @@ int SimService::RunLockstep(const std::atomic<bool>* stop) {
     while (step == LockstepStep::kWaiting && !*stop) {
       const std::int64_t left_ns = deadline_ns - bus::MonotonicNs();
       if (left_ns <= 0) break;
-      mailbox_.WaitNewer(version_, std::min(left_ns, kWaitSliceNs));
+      wait(std::min(left_ns, kWaitSliceNs));
       step = TakeCommandAndStep(k);
     }
     if (*stop) return 0;
@@ -331,23 +332,35 @@ int SimService::RunRealtime(const std::atomic<bool>* stop) {
   return 0;
 }
 
-int SimService::Run(const std::atomic<bool>* stop) {
-  std::atomic<bool> receiving{true};
-  std::thread receiver([&] {
-    while (receiving) lcm_.handleTimeout(20);
-  });
+void SimService::Start() {
   Status(lcmt_text_status::LEVEL_INFO, kCodeStarted,
          "scenario " + scenario_.name + ", run_id " + std::to_string(options_.run_id) + ", " +
              (options_.lockstep ? "lockstep" : "realtime") + ", period " +
              std::to_string(sim_.control_period()) + " s, duration " +
              std::to_string(options_.duration_s) + " s, integrator " + sim_.integrator_name());
-  const std::int64_t t0_ns = bus::MonotonicNs();
-  const int rc = options_.lockstep ? RunLockstep(stop) : RunRealtime(stop);
-  wall_time_s_ = Seconds(bus::MonotonicNs() - t0_ns);
-  if (*stop) exit_reason_ = "signal";
+  start_ns_ = bus::MonotonicNs();
+}
+
+void SimService::Stop(bool interrupted) {
+  wall_time_s_ = Seconds(bus::MonotonicNs() - start_ns_);
+  if (interrupted) exit_reason_ = "signal";
+  ReportRejections();
+}
+
+int SimService::Run(const std::atomic<bool>* stop) {
+  std::atomic<bool> receiving{true};
+  std::thread receiver([&] {
+    while (receiving) lcm_.handleTimeout(20);
+  });
+  Start();
+  const int rc =
+      options_.lockstep
+          ? RunLockstep(stop, [this](std::int64_t ns) { mailbox_.WaitNewer(version_, ns); })
+          : RunRealtime(stop);
+  Stop(*stop);
   receiving = false;
   receiver.join();
-  ReportRejections();
+  ReportRejections();  // what arrived while the receiver stopped
   return rc;
 }
 

@@ -180,5 +180,13 @@ class Simulator {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The simulator of a scenario read from `scenario_path`, built with `config`
+/// (ConfigFromScenario's, with the caller's integrator and visualizer), with
+/// the scenario's pushes scheduled. Throws std::runtime_error: the model's
+/// error, or a push refused (file, pushes[i].body, value and why).
+std::unique_ptr<Simulator> MakeScenarioSimulator(const Scenario& scenario,
+                                                 const std::string& scenario_path,
+                                                 const SimConfig& config);
+
 }  // namespace sim
 }  // namespace mbc

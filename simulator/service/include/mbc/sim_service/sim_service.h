@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include <lcm/lcm-cpp.hpp>
@@ -38,10 +39,11 @@ enum class LockstepStep {
 
 /// The simulator as an LCM service. Run() is the process: an LCM receive
 /// thread hands commands and pushes to a CommandMailbox, and the caller's
-/// thread runs the lockstep or realtime loop. The lockstep exchange is also
-/// callable on its own, without threads: PublishLockstepState(k), then (after
-/// the LCM has delivered the answer, e.g. handle() on a memq:// LCM)
-/// TakeCommandAndStep(k).
+/// thread runs the lockstep or realtime loop. The lockstep run is also
+/// callable without threads: Start(), RunLockstep with a wait that handles
+/// the LCM (e.g. a memq:// LCM whose other subscriber is the controller),
+/// Stop(); or the exchange itself: PublishLockstepState(k), then (after the
+/// LCM has delivered the answer) TakeCommandAndStep(k).
 class SimService {
  public:
   /// Subscribes the command channel and MBC_PUSH on *lcm; both *sim and *lcm
@@ -58,6 +60,18 @@ class SimService {
   /// controller was silent past the command timeout) or 4 (the integration
   /// failed).
   int Run(const std::atomic<bool>* stop);
+
+  /// Says on MBC_SIM_STATUS that the run starts, and starts its wall clock.
+  void Start();
+  /// The lockstep loop: for k = 0, 1, ... PublishLockstepState(k), then
+  /// TakeCommandAndStep(k) until it steps, calling wait(ns) between tries to
+  /// let an answer arrive (ns: the longest it may wait) until the command
+  /// timeout. Ends and returns as Run does (0, 3 or 4); Start() first.
+  int RunLockstep(const std::atomic<bool>* stop,
+                  const std::function<void(std::int64_t wait_ns)>& wait);
+  /// Stops the run's wall clock (exit reason "signal" when interrupted) and
+  /// reports the commands and pushes refused so far.
+  void Stop(bool interrupted);
 
   /// Publishes state k and its truth (seq k, utime of the simulated time)
   /// and schedules the pushes received since the last period. Returns false
@@ -78,7 +92,6 @@ class SimService {
  private:
   void HandleCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void HandlePush(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  int RunLockstep(const std::atomic<bool>* stop);
   int RunRealtime(const std::atomic<bool>* stop);
   void Status(std::int8_t level, std::int32_t code, const std::string& text);
   std::int64_t Utime() const;
@@ -110,6 +123,7 @@ class SimService {
   MailboxRejections reported_;
 
   std::string exit_reason_ = "completed";
+  std::int64_t start_ns_ = 0;  ///< the wall clock at Start()
   double wall_time_s_ = 0.0;
   double min_trunk_ratio_ = 1e9;
   bool other_contact_seen_ = false;
