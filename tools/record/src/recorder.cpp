@@ -39,21 +39,6 @@ int Report(const std::string& path, bool recorder_failed) {
   return report.complete() ? 0 : 1;
 }
 
-/// Writes every message as it is handled; LCM queues without limit meanwhile.
-struct LogWriter {
-  lcm::LogFile* file;
-  std::int64_t n = 0;
-  void Handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-    lcm::LogEvent ev{};
-    ev.eventnum = n++;
-    ev.timestamp = rbuf->recv_utime;
-    ev.channel = channel;
-    ev.datalen = static_cast<int32_t>(rbuf->data_size);
-    ev.data = rbuf->data;
-    file->writeEvent(&ev);
-  }
-};
-
 int RecordBuiltin(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
   lcm::LCM lcm(opt.lcm_url);
   if (!lcm.good()) {
@@ -66,9 +51,7 @@ int RecordBuiltin(const RecordOptions& opt, const std::atomic<bool>* interrupt) 
       std::fprintf(stderr, "mbc record: cannot write %s\n", opt.out_path.c_str());
       return 2;
     }
-    LogWriter writer{&file};
-    lcm::Subscription* sub = lcm.subscribe(".*", &LogWriter::Handle, &writer);
-    sub->setQueueCapacity(0);  // unbounded: a stall is absorbed, not dropped
+    LogWriter writer(&lcm, &file);
     std::fprintf(
         stderr, "mbc record: recording %s to %s in-process (%s)\n", opt.lcm_url.c_str(),
         opt.out_path.c_str(),
@@ -84,7 +67,7 @@ int RecordBuiltin(const RecordOptions& opt, const std::atomic<bool>* interrupt) 
       if (tty && Clock::now() - last_progress > std::chrono::milliseconds(500)) {
         last_progress = Clock::now();
         std::fprintf(stderr, "\rmbc record: %.1f s, %lld messages", elapsed,
-                     static_cast<long long>(writer.n));
+                     static_cast<long long>(writer.messages()));
       }
     }
     // Drain what is still queued or in the socket, until 100 ms pass without
@@ -94,12 +77,28 @@ int RecordBuiltin(const RecordOptions& opt, const std::atomic<bool>* interrupt) 
     while (Clock::now() < drain_end && lcm.handleTimeout(100) > 0) {
     }
     if (tty) std::fprintf(stderr, "\n");
-    lcm.unsubscribe(sub);
   }
   return Report(opt.out_path, false);
 }
 
 }  // namespace
+
+LogWriter::LogWriter(lcm::LCM* lcm, lcm::LogFile* file) : lcm_(lcm), file_(file) {
+  subscription_ = lcm_->subscribe(".*", &LogWriter::Handle, this);
+  subscription_->setQueueCapacity(0);
+}
+
+LogWriter::~LogWriter() { lcm_->unsubscribe(subscription_); }
+
+void LogWriter::Handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  lcm::LogEvent ev{};
+  ev.eventnum = n_++;
+  ev.timestamp = rbuf->recv_utime;
+  ev.channel = channel;
+  ev.datalen = static_cast<int32_t>(rbuf->data_size);
+  ev.data = rbuf->data;
+  file_->writeEvent(&ev);
+}
 
 int RecordBus(const RecordOptions& opt, const std::atomic<bool>* interrupt) {
   if (opt.builtin) return RecordBuiltin(opt, interrupt);

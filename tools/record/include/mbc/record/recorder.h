@@ -1,7 +1,10 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <string>
+
+#include <lcm/lcm-cpp.hpp>
 
 namespace mbc::record {
 
@@ -17,6 +20,29 @@ struct RecordOptions {
   /// messages last, the messages that piled up in the socket buffer are
   /// dropped on arrival (200 ms stopped at 1 kHz lost 156 of 200).
   bool builtin = false;
+};
+
+/// Writes every message of an LCM to a log as it is handled, in that order,
+/// each stamped with its receive time: `mbc record --builtin`'s log, and the
+/// in-process run's.
+class LogWriter {
+ public:
+  /// Subscribes every channel of *lcm with an unbounded queue (a stall is
+  /// absorbed, not dropped); both must outlive the writer.
+  LogWriter(lcm::LCM* lcm, lcm::LogFile* file);
+  ~LogWriter();
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+
+  std::int64_t messages() const { return n_; }
+
+ private:
+  void Handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+
+  lcm::LCM* lcm_;
+  lcm::LogFile* file_;
+  lcm::Subscription* subscription_ = nullptr;
+  std::int64_t n_ = 0;
 };
 
 /// Records the bus with lcm-logger (a child process in the caller's network
