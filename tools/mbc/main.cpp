@@ -134,6 +134,9 @@ int main(int argc, char** argv) {
       "Extra argument for mbc-controller (repeatable; --controller-arg=--no-stale-guard)");
   run->add_option("--sim-arg", run_opt.sim_args,
                   "Extra argument for mbc-sim (repeatable; --sim-arg=--hold-time=1)");
+  run->add_flag("--in-process", run_opt.in_process,
+                "Run the simulator, the controller and the logger in this one process, exchanging "
+                "the same messages on memq:// (lockstep only; the same log and summary, faster)");
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 

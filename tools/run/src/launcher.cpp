@@ -27,6 +27,7 @@
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
 #include "mbc/process/spawn.h"
+#include "mbc/run/in_process.h"
 #include "mbc/run/private_bus.h"
 #include "mbc/run/snapshots.h"
 #include "mbc/run/summary.h"
@@ -146,20 +147,11 @@ int TakeRtPriority(int priority) {
   return priority;
 }
 
-/// What supervision saw.
-struct Supervision {
-  std::string failure;  ///< empty: the simulator ran to its end and every process lived
-  std::vector<std::pair<std::string, double>> restarts;  ///< (why, sim time) per controller restart
-  double wall_time_s = 0;
-  std::string snapshots;  ///< the strip of --snapshots; empty: none taken
-  bool took_snapshots = false;
-};
-
 /// Starts the processes of `plan` in order on the current network
 /// namespace, follows the run through `lcm` (open on plan.url), stops them in order.
-Supervision Supervise(const RunPlan& plan, const LaunchOptions& opt, lcm::LCM* lcm_bus,
-                      const std::atomic<bool>* interrupt) {
-  Supervision s;
+RunOutcome Supervise(const RunPlan& plan, const LaunchOptions& opt, lcm::LCM* lcm_bus,
+                     const std::atomic<bool>* interrupt) {
+  RunOutcome s;
   lcm::LCM& lcm = *lcm_bus;
   Listener heard;
   heard.end_time = plan.scenario.duration_s - 1.5 * plan.scenario.control_period_s;
@@ -312,8 +304,21 @@ nlohmann::json ReadSummary(const std::string& path) {
   }
 }
 
-/// DIR/summary.json and the lines on stdout; the exit status of the run.
-int Report(const RunPlan& plan, const Supervision& s) {
+void PrintCommands(const RunPlan& plan, bool host_bus) {
+  const std::string prefix = host_bus ? "" : "ip netns exec " + plan.bus_name + " ";
+  std::printf(
+      "# a private bus: ip netns add %s && ip -n %s link set lo up && "
+      "ip -n %s route add 224.0.0.0/4 dev lo\n",
+      plan.bus_name.c_str(), plan.bus_name.c_str(), plan.bus_name.c_str());
+  for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
+    if (!p->argv.empty())
+      std::printf("%s%s\n", prefix.c_str(), process::CommandLine(p->argv).c_str());
+  }
+}
+
+}  // namespace
+
+int ReportRun(const RunPlan& plan, const RunOutcome& s) {
   RunFacts facts;
   const Scenario& sc = plan.scenario;
   facts.scenario = sc.name;
@@ -362,20 +367,6 @@ int Report(const RunPlan& plan, const Supervision& s) {
   }
   return survived ? kRunSurvived : kRunFell;
 }
-
-void PrintCommands(const RunPlan& plan, bool host_bus) {
-  const std::string prefix = host_bus ? "" : "ip netns exec " + plan.bus_name + " ";
-  std::printf(
-      "# a private bus: ip netns add %s && ip -n %s link set lo up && "
-      "ip -n %s route add 224.0.0.0/4 dev lo\n",
-      plan.bus_name.c_str(), plan.bus_name.c_str(), plan.bus_name.c_str());
-  for (const ProcessPlan* p : {&plan.logger, &plan.faults, &plan.controller, &plan.sim}) {
-    if (!p->argv.empty())
-      std::printf("%s%s\n", prefix.c_str(), process::CommandLine(p->argv).c_str());
-  }
-}
-
-}  // namespace
 
 RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string& self) {
   RunPlan plan;
@@ -473,6 +464,13 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     return kRunConfigError;
   }
   const bool host = opt.bus == "host";
+  if (opt.in_process) {
+    const std::string refusal = InProcessRefusal(opt, plan);
+    if (!refusal.empty()) {
+      std::fprintf(stderr, "mbc run: %s\n", refusal.c_str());
+      return kRunConfigError;
+    }
+  }
   if (opt.print_commands_only) {
     PrintCommands(plan, host);
     return 0;
@@ -483,6 +481,13 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     std::fprintf(stderr, "mbc run: cannot create %s: %s\n", plan.out_dir.c_str(),
                  ec.message().c_str());
     return kRunConfigError;
+  }
+  if (opt.in_process) {
+    std::fprintf(stderr,
+                 "mbc run: scenario %s, lockstep clock, in-process on memq://, run id %s, output "
+                 "in %s\n",
+                 plan.scenario.name.c_str(), plan.run_id_hex.c_str(), plan.out_dir.c_str());
+    return ReportRun(plan, RunInProcess(plan, opt, interrupt));
   }
   std::unique_ptr<PrivateBus> bus;
   if (host) {
@@ -517,7 +522,7 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
     std::fprintf(stderr, "mbc run: cannot open LCM at %s\n", plan.url.c_str());
     return kRunConfigError;
   }
-  return Report(plan, Supervise(plan, opt, &lcm, interrupt));
+  return ReportRun(plan, Supervise(plan, opt, &lcm, interrupt));
 }
 
 }  // namespace mbc::run

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mbc/run/controller_config.h"
@@ -47,6 +48,11 @@ struct LaunchOptions {
   /// protections, e.g. --no-stale-guard or --hold-time).
   std::vector<std::string> controller_args;
   std::vector<std::string> sim_args;
+  /// The simulator, the controller and the logger in this one process on
+  /// memq:// (in_process.h): lockstep only, no fault injector, snapshots,
+  /// restarts or processes' options but the simulator's --integrator and
+  /// --accuracy.
+  bool in_process = false;
 };
 
 /// Exit statuses of `mbc run` (DESIGN.md): survived, fell, usage or configuration error.
@@ -86,6 +92,20 @@ class PlanError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What happened while a plan ran, for ReportRun.
+struct RunOutcome {
+  std::string failure;  ///< empty: the simulator ran to its end and every process lived
+  std::vector<std::pair<std::string, double>> restarts;  ///< (why, sim time) per controller restart
+  double wall_time_s = 0;
+  std::string snapshots;  ///< the strip of --snapshots; empty: none taken
+  bool took_snapshots = false;
+};
+
+/// Writes DIR/summary.json (SummarizeLog of the plan's log with the
+/// processes' summary files) and prints its lines on stdout. Returns
+/// kRunSurvived or kRunFell.
+int ReportRun(const RunPlan& plan, const RunOutcome& outcome);
+
 /// Resolves `options` into a plan for run `run_id` (nothing is created or
 /// started). `self` is the mbc executable (the built-in logger and the fault
 /// injector are its subcommands). Throws PlanError.
@@ -94,7 +114,8 @@ RunPlan PlanRun(const LaunchOptions& options, std::int64_t run_id, const std::st
 /// Runs one scenario end to end: a private bus, mbc-sim, mbc-controller and
 /// the logger, progress on stderr, everything stopped at the end (or when
 /// *interrupt becomes true, or when a process dies), then DIR/summary.json
-/// from DIR/log.lcm. Returns one of the statuses above.
+/// from DIR/log.lcm; or, with options.in_process, RunInProcess and the same
+/// summary. Returns one of the statuses above.
 int RunScenario(const LaunchOptions& options, const std::atomic<bool>* interrupt);
 
 }  // namespace mbc::run

@@ -1,0 +1,175 @@
+#include "mbc/run/in_process.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "mbc/controller/balance_params.h"
+#include "mbc/controller/robot_model.h"
+#include "mbc/controller_service/controller_service.h"
+#include "mbc/record/recorder.h"
+#include "mbc/sim_service/sim_service.h"
+#include "mbc/simulator/simulator.h"
+
+namespace mbc::run {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The simulator's --integrator and --accuracy among `args` (as --sim-arg
+/// passes them: "--name=value" or "--name", "value") into *config; false,
+/// with *error, on any other argument or a value mbc-sim would refuse.
+bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
+                  std::string* error) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string name = args[i], value;
+    const std::size_t eq = name.find('=');
+    if (eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+    } else if (i + 1 < args.size()) {
+      value = args[++i];
+    }
+    if (name == "--integrator") {
+      if (!sim::ParseIntegratorKind(value, &config->integrator)) {
+        *error = "--sim-arg --integrator " + value + ": unknown integrator";
+        return false;
+      }
+    } else if (name == "--accuracy") {
+      // As mbc-sim's CLI11 reads a double: strtold, then rounded.
+      char* end = nullptr;
+      const long double a = std::strtold(value.c_str(), &end);
+      if (value.empty() || *end != '\0' || !(a > 0)) {
+        *error = "--sim-arg --accuracy " + value + ": expected a positive number";
+        return false;
+      }
+      config->accuracy = static_cast<double>(a);
+    } else {
+      *error = "--sim-arg " + args[i] +
+               ": an in-process run takes only the simulator's --integrator and --accuracy";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// Handles every message queued on the memq:// LCM (and those their
+/// handlers publish), waiting up to wait_ns for the first when none is.
+void HandleQueue(lcm::LCM* lcm, std::int64_t wait_ns) {
+  if (lcm->handleTimeout(0) <= 0) {
+    const int ms = static_cast<int>(std::max<std::int64_t>(1, wait_ns / 1000000));
+    if (lcm->handleTimeout(ms) <= 0) return;
+  }
+  while (lcm->handleTimeout(0) > 0) {
+  }
+}
+
+std::string DescribeSimStatus(int rc) {
+  if (rc == 3) return "the simulator stopped: no command answered a state (command timeout)";
+  if (rc == 4) return "the simulator stopped: the integration failed";
+  return "";
+}
+
+}  // namespace
+
+std::string InProcessRefusal(const LaunchOptions& opt, const RunPlan& plan) {
+  const char* const why = "--in-process: ";
+  if (plan.realtime) {
+    return std::string(why) +
+           "the scenario runs on the realtime clock (an in-process run is lockstep only)";
+  }
+  if (!opt.faults.empty()) return std::string(why) + "--faults needs the processes and a bus";
+  if (opt.snapshots > 0) return std::string(why) + "--snapshots needs the simulator's process";
+  if (opt.restart_controller) {
+    return std::string(why) + "--restart-controller needs the controller's process";
+  }
+  if (opt.rt_priority > 0) return std::string(why) + "--rt-priority is for realtime runs";
+  if (opt.use_lcm_logger) return std::string(why) + "--lcm-logger needs a bus";
+  if (opt.bus != "private" || !opt.lcm_url.empty()) {
+    return std::string(why) + "--bus and --lcm-url name a bus; an in-process run has none";
+  }
+  if (opt.print_commands_only) return std::string(why) + "--print-commands: there are none";
+  if (!opt.controller_args.empty()) {
+    return std::string(why) + "--controller-arg needs the controller's process";
+  }
+  sim::SimConfig config;
+  std::string error;
+  if (!ApplySimArgs(opt.sim_args, &config, &error)) return why + error;
+  return "";
+}
+
+RunOutcome RunInProcess(const RunPlan& plan, const LaunchOptions& opt,
+                        const std::atomic<bool>* interrupt) {
+  RunOutcome out;
+  lcm::LogFile file(plan.log_path, "w");
+  if (!file.good()) {
+    out.failure = "cannot write " + plan.log_path;
+    return out;
+  }
+  lcm::LCM lcm("memq://");
+  if (!lcm.good()) {
+    out.failure = "cannot open LCM on memq://";
+    return out;
+  }
+  // What mbc-controller and mbc-sim build from their command lines (PlanRun's).
+  const ControllerConfig& cc = plan.controller_config;
+  ControllerServiceOptions copt;
+  copt.clock = ControllerClock::kSim;
+  copt.io_thread = false;
+  copt.run_id = plan.run_id;
+  copt.friction = cc.friction;
+  copt.quiet = opt.quiet;
+  sim::SimConfig config = sim::ConfigFromScenario(plan.scenario);
+  sim::SimServiceOptions sopt;
+  sopt.run_id = plan.run_id;
+  sopt.lockstep = true;
+  sopt.duration_s = plan.scenario.duration_s;
+  std::unique_ptr<RobotModel> model;
+  BalanceParams params;
+  std::unique_ptr<sim::Simulator> simulator;
+  try {
+    model = std::make_unique<RobotModel>(RobotModel::Load(plan.urdf_path));
+    params = LoadBalanceParams(cc.params_path);
+    std::string error;
+    if (!ApplyModeAndStrategy(ToString(cc.mode), cc.strategy, &params, &copt, &error) ||
+        !ApplySimArgs(opt.sim_args, &config, &error)) {
+      out.failure = error;
+      return out;
+    }
+    simulator = sim::MakeScenarioSimulator(plan.scenario, plan.scenario_path, config);
+  } catch (const std::exception& e) {
+    out.failure = e.what();
+    return out;
+  }
+
+  std::atomic<bool> never{false};
+  const std::atomic<bool>* stop = interrupt != nullptr ? interrupt : &never;
+  // The logger subscribes first: it logs each message before the others handle it.
+  record::LogWriter writer(&lcm, &file);
+  ControllerService controller(*model, params, copt, &lcm);
+  sim::SimService service(plan.scenario, sopt, simulator.get(), &lcm);
+  controller.Start();
+  HandleQueue(&lcm, 0);
+  const auto t_start = Clock::now();
+  service.Start();
+  const int rc =
+      service.RunLockstep(stop, [&lcm](std::int64_t wait_ns) { HandleQueue(&lcm, wait_ns); });
+  service.Stop(stop->load());
+  HandleQueue(&lcm, 0);
+  out.wall_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  std::ofstream(plan.sim_summary_path) << service.SummaryJson() << "\n";
+  std::ofstream(plan.controller_summary_path) << controller.SummaryJson() << "\n";
+  service.Finish();
+  HandleQueue(&lcm, 0);
+  if (!opt.quiet) std::fprintf(stderr, "mbc-controller: %s\n", controller.SummaryLine().c_str());
+  out.failure = stop->load() ? "interrupted" : DescribeSimStatus(rc);
+  return out;
+}
+
+}  // namespace mbc::run
