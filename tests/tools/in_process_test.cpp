@@ -1,0 +1,149 @@
+// `mbc run --in-process` against `mbc run` (processes on a private LCM bus)
+// for every shipped lockstep scenario: the same command stream (hash), the
+// same states in the log, the same outcome and graded numbers, and a
+// summary.json with the same keys. Options that need the processes or a bus
+// are refused with exit status 2.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mbc/bus/channels.h"
+#include "mbc/bus/inbox.h"
+#include "mbc/lcmt_robot_state.hpp"
+#include "mbc/simulator/scenario.h"
+#include "run_command.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int status = -1;
+  std::string output;
+  nlohmann::json summary;
+};
+
+RunResult RunMbc(const std::string& scenario, const std::string& out, const std::string& extra) {
+  fs::remove_all(out);
+  RunResult r;
+  const mbc::testing::CommandResult c = mbc::testing::RunCommand(
+      std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " + extra);
+  r.status = c.status;
+  r.output = c.output;
+  std::ifstream in(out + "/summary.json");
+  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
+  return r;
+}
+
+/// The (seq, q, v, contact) of every MBC_STATE in a log, in order.
+struct LoggedState {
+  std::int64_t seq;
+  std::vector<double> q, v;
+  std::int8_t contact[2];
+  bool operator==(const LoggedState& o) const {
+    return seq == o.seq && q == o.q && v == o.v && contact[0] == o.contact[0] &&
+           contact[1] == o.contact[1];
+  }
+};
+std::vector<LoggedState> States(const std::string& log_path) {
+  std::vector<LoggedState> out;
+  lcm::LogFile log(log_path, "r");
+  EXPECT_TRUE(log.good()) << log_path;
+  if (!log.good()) return out;
+  for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+    if (ev->channel != mbc::bus::kStateChannel) continue;
+    mbc::lcmt_robot_state s;
+    EXPECT_TRUE(mbc::bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &s));
+    out.push_back({s.seq,
+                   std::vector<double>(s.q, s.q + 19),
+                   std::vector<double>(s.v, s.v + 18),
+                   {s.foot_contact[0], s.foot_contact[1]}});
+  }
+  return out;
+}
+
+std::set<std::string> Keys(const nlohmann::json& j) {
+  std::set<std::string> k;
+  for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
+  return k;
+}
+
+std::vector<std::string> LockstepScenarios() {
+  std::vector<std::string> paths;
+  for (const auto& e : fs::directory_iterator(std::string(MBC_CONFIG_DIR) + "/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    if (mbc::LoadScenario(e.path().string()).clock == mbc::ClockMode::kLockstep) {
+      paths.push_back(e.path().string());
+    }
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
+TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
+  const std::vector<std::string> scenarios = LockstepScenarios();
+  ASSERT_GE(scenarios.size(), 4u);
+  for (const std::string& scenario : scenarios) {
+    SCOPED_TRACE(scenario);
+    const std::string name = fs::path(scenario).stem().string();
+    const std::string dir = ::testing::TempDir() + "mbc_in_process_" + name;
+    const RunResult lcm = RunMbc(scenario, dir + "_lcm", "");
+    const RunResult mem = RunMbc(scenario, dir + "_memq", "--in-process");
+    ASSERT_TRUE(lcm.summary.is_object()) << lcm.output;
+    ASSERT_TRUE(mem.summary.is_object()) << mem.output;
+    EXPECT_EQ(mem.status, lcm.status) << mem.output << lcm.output;
+    // The same commands, bit for bit, in the same order.
+    const std::string hash = lcm.summary["command_stream_hash"].get<std::string>();
+    EXPECT_EQ(hash.size(), 16u);
+    EXPECT_EQ(mem.summary["command_stream_hash"].get<std::string>(), hash);
+    // The same summary contract, outcome and graded numbers. (Not
+    // safe_mode_entries: the process run's controller enters its safe mode
+    // when the simulator has stopped, before it is stopped itself.)
+    EXPECT_EQ(Keys(mem.summary), Keys(lcm.summary));
+    for (const char* key :
+         {"survived", "fall_reason", "sim_time_s", "ticks", "max_com_error_m", "final_com_error_m",
+          "initial_com_m", "min_cop_margin_m", "max_foot_slip_m", "min_trunk_height_ratio",
+          "pushes", "commands_late", "commands_rejected", "states_rejected", "solver_fallbacks",
+          "deadline_misses"}) {
+      EXPECT_EQ(mem.summary[key], lcm.summary[key]) << key;
+    }
+    // Its log is readable, complete and holds the very states of the process run.
+    for (const char* channel : {mbc::bus::kStateChannel, mbc::bus::kCommandChannel,
+                                mbc::bus::kSimTruthChannel, mbc::bus::kControllerStatusChannel}) {
+      EXPECT_EQ(mem.summary["log"]["messages"][channel], lcm.summary["log"]["messages"][channel])
+          << channel;
+    }
+    EXPECT_EQ(mem.summary["log"]["state_seq_gaps"].get<int>(), 0);
+    const std::vector<LoggedState> a = States(dir + "_lcm/log.lcm");
+    const std::vector<LoggedState> b = States(dir + "_memq/log.lcm");
+    EXPECT_FALSE(b.empty());
+    EXPECT_TRUE(a == b) << a.size() << " states against " << b.size();
+    for (const char* file : {"sim_summary.json", "controller_summary.json"}) {
+      EXPECT_TRUE(fs::exists(dir + "_memq/" + file)) << file;
+    }
+  }
+}
+
+TEST(InProcessTest, WhatNeedsTheProcessesIsRefused) {
+  const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+  const std::string out = ::testing::TempDir() + "mbc_in_process_refused";
+  for (const std::string& extra :
+       {std::string("--realtime"), std::string("--faults command.jitter=0-1ms"),
+        std::string("--restart-controller"), std::string("--snapshots 2"),
+        std::string("--controller-arg=--no-stale-guard"), std::string("--sim-arg=--hold-time=1"),
+        std::string("--lcm-logger")}) {
+    const RunResult r = RunMbc(scenario, out, "--in-process " + extra);
+    EXPECT_EQ(r.status, 2) << extra << ": " << r.output;
+    EXPECT_NE(r.output.find("--in-process"), std::string::npos) << extra << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out + "/summary.json")) << extra;
+  }
+}
+
+}  // namespace
