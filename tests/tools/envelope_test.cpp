@@ -62,7 +62,10 @@ nlohmann::json Envelope(const std::string& scenario, const std::string& out, int
 TEST(EnvelopeTest, CoarseEnvelopeIsReproducibleAndBeatsThePaperForward) {
   const std::string forward = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
   const nlohmann::json a = Envelope(forward, ::testing::TempDir() + "envelope_a", 4);
-  const nlohmann::json b = Envelope(forward, ::testing::TempDir() + "envelope_b", 4);
+  // The default trials run in-process; --lcm runs them as processes on a
+  // private bus: the same command streams, so the same envelope.
+  const nlohmann::json b = Envelope(forward, ::testing::TempDir() + "envelope_b", 4,
+                                    "--tolerance 4 --max-impulse 40 --lcm");
   ASSERT_EQ(a["directions"].size(), 4u);
   // The paper's forward push, 120 N for 100 ms = 12 N s, survives with room.
   EXPECT_GT(a["directions"][0]["impulse_ns"].get<double>(), 12.0);

@@ -63,6 +63,10 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
   cmd_->add_option("--params", opt_.params, "Override the scenario's controller.params (YAML)")
       ->check(CLI::ExistingFile);
   cmd_->add_flag("--no-plot", no_plot_, "Do not draw DIR/envelope.png");
+  cmd_->add_flag(
+      "--lcm", lcm_,
+      "Run each trial as `mbc run`'s processes on a private LCM bus instead of in-process "
+      "(`mbc run --in-process`, the default: the same results, faster)");
   cmd_->add_flag("--quiet", quiet_, "No progress lines");
   cmd_->add_option("--shard", shard_,
                    "Compute only directions k with k % N == K (K/N, 0 <= K < N); join the shards' "
@@ -176,6 +180,7 @@ int EnvelopeCommand::PrintJobs() const {
     words.push_back("--no-plot");
     add("--out", (std::filesystem::path(opt_.out_dir) / ("shard-" + std::to_string(k))).string());
     if (quiet_) words.push_back("--quiet");
+    if (lcm_) words.push_back("--lcm");
     std::string line;
     for (const std::string& w : words) line += (line.empty() ? "" : " ") + ShellWord(w);
     std::printf("%s\n", line.c_str());
@@ -188,6 +193,7 @@ int EnvelopeCommand::Execute() {
   opt_.mbc_exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
   if (!merge_.empty()) return Merge();
   if (!shard_.empty()) envelope::ParseShard(shard_, &opt_);
+  opt_.in_process = !lcm_;
   if (print_jobs_ > 0) {
     if (!shard_.empty()) {
       std::fprintf(stderr, "mbc envelope: --print-jobs makes the shards; give no --shard\n");

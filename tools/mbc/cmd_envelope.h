@@ -27,6 +27,7 @@ class EnvelopeCommand {
   envelope::EnvelopeOptions opt_;
   bool quiet_ = false;
   bool no_plot_ = false;
+  bool lcm_ = false;  ///< --lcm: trials as processes on a private bus
   std::string shard_;
   std::vector<std::string> merge_;
   int print_jobs_ = 0;

@@ -116,7 +116,9 @@ std::vector<DirectionResult> ComputeEnvelope(
         spawn.stderr_to = process::Redirect::Stdout();
         int rc = -1;
         try {
-          rc = process::Run({opt.mbc_exe, "run", yaml, "--out", run, "--quiet"}, spawn);
+          std::vector<std::string> argv = {opt.mbc_exe, "run", yaml, "--out", run, "--quiet"};
+          if (opt.in_process) argv.push_back("--in-process");
+          rc = process::Run(argv, spawn);
         } catch (const process::SpawnError& e) {
           std::lock_guard<std::mutex> lock(mutex);
           error = e.what();

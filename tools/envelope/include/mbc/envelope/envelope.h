@@ -28,6 +28,10 @@ struct EnvelopeOptions {
   /// so that shards of one envelope run anywhere and MergeReports joins them.
   int shard_index = 0;
   int shard_count = 1;
+  /// Each trial is `mbc run --in-process` (simulator, controller and logger
+  /// in one process); false: `mbc run`'s processes on a private LCM bus.
+  /// Both give the same command stream, so the same envelope.
+  bool in_process = true;
 };
 
 /// What a search for the largest survivable impulse found, from the trials it made.
@@ -69,7 +73,8 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
 
 /// For each direction of the shard (all directions when shard_count is 1),
 /// in order of index, the largest survivable push impulse by bisection on
-/// [0, max_impulse], each trial a lockstep `mbc run` (deterministic, so the
+/// [0, max_impulse], each trial a lockstep `mbc run` (in-process unless
+/// options.in_process is false; deterministic, so the
 /// same options give the same numbers, whichever shard or machine runs
 /// them). `progress` is called after each trial. Throws std::runtime_error
 /// when the base scenario cannot be read or a trial cannot run.
