@@ -4,8 +4,8 @@
 # numbers repeat on a rerun), then one polar plot per ground and a table.
 #
 # usage: scripts/compare-strategies.sh [--out DIR] [--directions N] [--tolerance NS] [--jobs J] [--resume]
-# --resume keeps the envelopes already in DIR. Needs root or an unprivileged
-# user namespace (mbc run makes a private bus).
+# --resume keeps the envelopes already in DIR. The envelope's trials run
+# in-process (`mbc run --in-process`, no bus or namespace needed).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=runs/compare

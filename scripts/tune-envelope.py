@@ -4,8 +4,8 @@ objective (docs/results.md, "Tuning").
 
 Each candidate parameter file is config/controller.yaml with some keys
 replaced (config/controller-paper.yaml is evaluated too, for reference); each evaluation is `mbc envelope` over the objective's directions
-(lockstep runs, so the search is reproducible: same start, same steps, same
-numbers). The objective is the smallest ratio impulse / target over the
+(lockstep runs, in-process, so the search is reproducible: same start, same
+steps, same numbers). The objective is the smallest ratio impulse / target over the
 stances: forward in double support (target 20 N s) and leftward on the left
 foot (target 12 N s). Prints each evaluation and writes OUT/tuning.json.
 
