@@ -24,22 +24,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int status = -1;
-  std::string output;
-  nlohmann::json summary;
-};
-
-RunResult RunMbc(const std::string& scenario, const std::string& out, const std::string& extra) {
+/// `mbc run SCENARIO --out OUT --quiet EXTRA` (OUT emptied first).
+mbc::testing::CommandResult RunMbc(const std::string& scenario, const std::string& out,
+                                   const std::string& extra) {
   fs::remove_all(out);
-  RunResult r;
-  const mbc::testing::CommandResult c = mbc::testing::RunCommand(
-      std::string(MBC_CLI) + " run " + scenario + " --out " + out + " --quiet " + extra);
-  r.status = c.status;
-  r.output = c.output;
+  return mbc::testing::RunCommand(std::string(MBC_CLI) + " run " + scenario + " --out " + out +
+                                  " --quiet " + extra);
+}
+
+/// OUT/summary.json; a discarded value when it is absent or not JSON.
+nlohmann::json Summary(const std::string& out) {
   std::ifstream in(out + "/summary.json");
-  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
-  return r;
+  return in ? nlohmann::json::parse(in, nullptr, false)
+            : nlohmann::json(nlohmann::json::value_t::discarded);
 }
 
 /// The (seq, q, v, contact) of every MBC_STATE in a log, in order.
@@ -94,33 +91,34 @@ TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
     SCOPED_TRACE(scenario);
     const std::string name = fs::path(scenario).stem().string();
     const std::string dir = ::testing::TempDir() + "mbc_in_process_" + name;
-    const RunResult lcm = RunMbc(scenario, dir + "_lcm", "");
-    const RunResult mem = RunMbc(scenario, dir + "_memq", "--in-process");
-    ASSERT_TRUE(lcm.summary.is_object()) << lcm.output;
-    ASSERT_TRUE(mem.summary.is_object()) << mem.output;
-    EXPECT_EQ(mem.status, lcm.status) << mem.output << lcm.output;
+    const mbc::testing::CommandResult lcm_run = RunMbc(scenario, dir + "_lcm", "");
+    const mbc::testing::CommandResult mem_run = RunMbc(scenario, dir + "_memq", "--in-process");
+    const nlohmann::json lcm = Summary(dir + "_lcm");
+    const nlohmann::json mem = Summary(dir + "_memq");
+    ASSERT_TRUE(lcm.is_object()) << lcm_run.output;
+    ASSERT_TRUE(mem.is_object()) << mem_run.output;
+    EXPECT_EQ(mem_run.status, lcm_run.status) << mem_run.output << lcm_run.output;
     // The same commands, bit for bit, in the same order.
-    const std::string hash = lcm.summary["command_stream_hash"].get<std::string>();
+    const std::string hash = lcm["command_stream_hash"].get<std::string>();
     EXPECT_EQ(hash.size(), 16u);
-    EXPECT_EQ(mem.summary["command_stream_hash"].get<std::string>(), hash);
+    EXPECT_EQ(mem["command_stream_hash"].get<std::string>(), hash);
     // The same summary contract, outcome and graded numbers. (Not
     // safe_mode_entries: the process run's controller enters its safe mode
     // when the simulator has stopped, before it is stopped itself.)
-    EXPECT_EQ(Keys(mem.summary), Keys(lcm.summary));
+    EXPECT_EQ(Keys(mem), Keys(lcm));
     for (const char* key :
          {"survived", "fall_reason", "sim_time_s", "ticks", "max_com_error_m", "final_com_error_m",
           "initial_com_m", "min_cop_margin_m", "max_foot_slip_m", "min_trunk_height_ratio",
           "pushes", "commands_late", "commands_rejected", "states_rejected", "solver_fallbacks",
           "deadline_misses"}) {
-      EXPECT_EQ(mem.summary[key], lcm.summary[key]) << key;
+      EXPECT_EQ(mem[key], lcm[key]) << key;
     }
     // Its log is readable, complete and holds the very states of the process run.
     for (const char* channel : {mbc::bus::kStateChannel, mbc::bus::kCommandChannel,
                                 mbc::bus::kSimTruthChannel, mbc::bus::kControllerStatusChannel}) {
-      EXPECT_EQ(mem.summary["log"]["messages"][channel], lcm.summary["log"]["messages"][channel])
-          << channel;
+      EXPECT_EQ(mem["log"]["messages"][channel], lcm["log"]["messages"][channel]) << channel;
     }
-    EXPECT_EQ(mem.summary["log"]["state_seq_gaps"].get<int>(), 0);
+    EXPECT_EQ(mem["log"]["state_seq_gaps"].get<int>(), 0);
     const std::vector<LoggedState> a = States(dir + "_lcm/log.lcm");
     const std::vector<LoggedState> b = States(dir + "_memq/log.lcm");
     EXPECT_FALSE(b.empty());
@@ -139,7 +137,7 @@ TEST(InProcessTest, WhatNeedsTheProcessesIsRefused) {
         std::string("--restart-controller"), std::string("--snapshots 2"),
         std::string("--controller-arg=--no-stale-guard"), std::string("--sim-arg=--hold-time=1"),
         std::string("--lcm-logger")}) {
-    const RunResult r = RunMbc(scenario, out, "--in-process " + extra);
+    const mbc::testing::CommandResult r = RunMbc(scenario, out, "--in-process " + extra);
     EXPECT_EQ(r.status, 2) << extra << ": " << r.output;
     EXPECT_NE(r.output.find("--in-process"), std::string::npos) << extra << ": " << r.output;
     EXPECT_FALSE(fs::exists(out + "/summary.json")) << extra;
