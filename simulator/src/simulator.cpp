@@ -1022,8 +1022,12 @@ std::unique_ptr<Simulator> MakeScenarioSimulator(const Scenario& scenario,
     const PushSpec& ps = scenario.pushes[i];
     std::string why;
     if (!sim->SchedulePushOnLink(LinkPushFromSpec(ps), &why)) {
-      throw std::runtime_error(scenario_path + ": pushes[" + std::to_string(i) +
-                               "].body: " + ps.body + ": " + why);
+      std::string message = scenario_path;
+      message += ": pushes[" + std::to_string(i) + "].body: ";
+      message += ps.body;
+      message += ": ";
+      message += why;
+      throw std::runtime_error(message);
     }
   }
   return sim;

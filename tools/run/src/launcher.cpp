@@ -487,7 +487,10 @@ int RunScenario(const LaunchOptions& opt, const std::atomic<bool>* interrupt) {
                  "mbc run: scenario %s, lockstep clock, in-process on memq://, run id %s, output "
                  "in %s\n",
                  plan.scenario.name.c_str(), plan.run_id_hex.c_str(), plan.out_dir.c_str());
-    return ReportRun(plan, RunInProcess(plan, opt, interrupt));
+    const RunOutcome outcome = RunInProcess(plan, opt, interrupt);
+    if (!outcome.failure.empty())
+      std::fprintf(stderr, "mbc run: stopped: %s\n", outcome.failure.c_str());
+    return ReportRun(plan, outcome);
   }
   std::unique_ptr<PrivateBus> bus;
   if (host) {
