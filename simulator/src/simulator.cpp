@@ -1017,5 +1017,24 @@ double Simulator::SolePenetration(int foot) const {
   return worst;
 }
 
+std::unique_ptr<Simulator> MakeScenarioSimulator(const Scenario& scenario,
+                                                 const std::string& scenario_path,
+                                                 const SimConfig& config) {
+  auto sim = std::make_unique<Simulator>(config);
+  for (std::size_t i = 0; i < scenario.pushes.size(); ++i) {
+    const PushSpec& ps = scenario.pushes[i];
+    std::string why;
+    if (!sim->SchedulePushOnLink(LinkPushFromSpec(ps), &why)) {
+      std::string message = scenario_path;
+      message += ": pushes[" + std::to_string(i) + "].body: ";
+      message += ps.body;
+      message += ": ";
+      message += why;
+      throw std::runtime_error(message);
+    }
+  }
+  return sim;
+}
+
 }  // namespace sim
 }  // namespace mbc
