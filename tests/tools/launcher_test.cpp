@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <CLI/CLI.hpp>
 
+#include "mbc/bus/realtime.h"
 #include "mbc/run/controller_config.h"
 
 namespace mbc::run {
@@ -84,10 +85,14 @@ TEST_F(Plan, AShippedScenarioResolvesIntoEveryProcesssCommandLine) {
   EXPECT_EQ(p.controller_config.params_path,
             std::string(MBC_SOURCE_DIR) + "/config/controller.yaml");
 
-  const std::vector<std::string> logger = {
-      "/bin/mbc",        "record", "--builtin",   "--quiet",
-      "--lcm-url",       p.url,    "--stop-with", std::to_string(getpid()),
-      "/tmp/out/log.lcm"};
+  // The run's own logger keeps its priority (--nice 0): the tools' default
+  // of 10 is for those that watch a run.
+  const std::vector<std::string> logger = {"/bin/mbc",        "record",
+                                           "--builtin",       "--quiet",
+                                           "--nice",          "0",
+                                           "--lcm-url",       p.url,
+                                           "--stop-with",     std::to_string(getpid()),
+                                           "/tmp/out/log.lcm"};
   EXPECT_EQ(p.logger.argv, logger);
   EXPECT_TRUE(p.faults.argv.empty());
 
@@ -101,6 +106,8 @@ TEST_F(Plan, AShippedScenarioResolvesIntoEveryProcesssCommandLine) {
   EXPECT_EQ(After(c, "--summary"), "/tmp/out/controller_summary.json");
   EXPECT_FALSE(Has(c, "--mode"));
   EXPECT_FALSE(Has(c, "--state-channel"));
+  EXPECT_FALSE(Has(c, "--realtime"));  // lockstep: no real-time scheduling
+  EXPECT_TRUE(p.scheduling.empty());
   EXPECT_EQ(p.controller.log_file, "/tmp/out/mbc-controller.log");
 
   const std::vector<std::string>& s = p.sim.argv;
@@ -109,6 +116,32 @@ TEST_F(Plan, AShippedScenarioResolvesIntoEveryProcesssCommandLine) {
   EXPECT_EQ(After(s, "--clock"), "lockstep");
   EXPECT_EQ(After(s, "--run-id"), std::to_string(0x1234));
   EXPECT_EQ(After(s, "--lcm-url"), p.url);
+}
+
+TEST_F(Plan, RealtimeLoopsGetSchedFifoAndOneCpuWherePermitted) {
+  LaunchOptions o = Options(std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml");
+  o.realtime = true;
+  std::string why_not;
+  const bool permitted = bus::MayScheduleRealtime(&why_not);
+  const RunPlan p = PlanRun(o, 7, "/bin/mbc");
+  for (const ProcessPlan* proc : {&p.controller, &p.sim}) {
+    SCOPED_TRACE(proc->name);
+    EXPECT_EQ(Has(proc->argv, "--realtime"), permitted);
+    const int cpu = bus::LoopCpu();
+    if (permitted && cpu >= 0) {
+      EXPECT_EQ(After(proc->argv, "--cpu"), std::to_string(cpu));
+    } else {
+      EXPECT_FALSE(Has(proc->argv, "--cpu"));
+    }
+  }
+  EXPECT_NE(p.scheduling.find(permitted ? "SCHED_FIFO 80" : "not permitted"), std::string::npos)
+      << p.scheduling;
+  // --no-rt-scheduling leaves both at SCHED_OTHER, and says so.
+  o.rt_scheduling = false;
+  const RunPlan q = PlanRun(o, 7, "/bin/mbc");
+  EXPECT_FALSE(Has(q.controller.argv, "--realtime"));
+  EXPECT_FALSE(Has(q.sim.argv, "--realtime"));
+  EXPECT_NE(q.scheduling.find("--no-rt-scheduling"), std::string::npos) << q.scheduling;
 }
 
 TEST_F(Plan, FrictionReachesTheControllerAsTheScenariosVeryDoubles) {
