@@ -116,6 +116,46 @@ TEST_F(Summary, ComErrorIsTheTruthsComAgainstTheDesiredPoint) {
   EXPECT_NEAR(initial[2], 0.9, 1e-12);
 }
 
+TEST_F(Summary, ComErrorPairsAStatusWithItsTruthWhenItComesAfterLaterTruths) {
+  // A controller preempted between its command and its status: each status
+  // reaches the log two truths late. Every state is still graded against its
+  // own truth (the error of step k is k mm), so the largest is step 9's.
+  {
+    mbc::testing::LogWriter w(path_);
+    std::vector<lcmt_controller_status> pending;
+    for (std::int64_t k = 0; k < 10; ++k) {
+      lcmt_sim_truth t{};
+      t.utime = k * 1000;
+      t.run_id = kRunId;
+      t.seq = k;
+      t.trunk_height = 1.0;
+      t.com[0] = 0.001 * static_cast<double>(k);
+      t.com[2] = 0.9;
+      w.Write(bus::kSimTruthChannel, k * 1000 + 100, t);
+      lcmt_controller_status st{};
+      st.utime = k * 1000;
+      st.run_id = kRunId;
+      st.seq = k;
+      st.support = lcmt_controller_status::SUPPORT_DOUBLE;
+      st.mode = lcmt_joint_command::MODE_BALANCE;
+      pending.push_back(st);
+      if (pending.size() > 2) {
+        w.Write(bus::kControllerStatusChannel, k * 1000 + 200, pending.front());
+        pending.erase(pending.begin());
+      }
+    }
+    for (const lcmt_controller_status& st : pending) {
+      w.Write(bus::kControllerStatusChannel, 10'000'000 + st.seq, st);
+    }
+  }
+  const nlohmann::json s = Summarize();
+  EXPECT_NEAR(s["max_com_error_m"].get<double>(), 0.009, 1e-12);
+  EXPECT_NEAR(s["final_com_error_m"].get<double>(), 0.009, 1e-12);
+  const std::vector<double> initial = s["initial_com_m"].get<std::vector<double>>();
+  ASSERT_EQ(initial.size(), 3u);
+  EXPECT_NEAR(initial[0], 0.0, 1e-12);
+}
+
 TEST_F(Summary, CommandGapIsUnchangedOnALogWithGaps) {
   std::vector<std::int64_t> command_us;  // what the summary used to keep
   std::int64_t last_state_us = -1;

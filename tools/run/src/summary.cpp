@@ -63,22 +63,31 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   std::vector<std::pair<double, double>> com_error;  // (t, horizontal error)
   bool have_initial_com = false;
   std::array<double, 3> initial_com{0, 0, 0};
-  struct {
+  // Paired by seq whatever order the logger heard them in: a status may come
+  // after the next state's truth when the controller was preempted between
+  // its command and its status.
+  constexpr std::int64_t kPairing = 64;
+  struct Desired {
     std::int64_t seq = -1;
     double t = 0, x = 0, y = 0;
-  } desired;  // the last status's desired CoM, waiting for the truth of its state
-  struct {
+  };
+  struct TruthCom {
     std::int64_t seq = -1;
     std::array<double, 3> p_WCom{0, 0, 0};
-  } truth_com;  // the last truth's CoM
-  auto grade = [&]() {
+    bool graded = false;
+  };
+  std::array<Desired, kPairing> desired_by_seq{};  // statuses waiting for their truth
+  std::array<TruthCom, kPairing> truth_by_seq{};
+  auto slot = [&](std::int64_t seq) { return static_cast<std::size_t>(seq % kPairing); };
+  auto grade = [&](TruthCom* truth, const Desired& want) {
+    if (truth->graded) return;  // each state once
+    truth->graded = true;
     if (!have_initial_com) {
-      initial_com = truth_com.p_WCom;
+      initial_com = truth->p_WCom;
       have_initial_com = true;
     }
-    com_error.emplace_back(
-        desired.t, std::hypot(truth_com.p_WCom[0] - desired.x, truth_com.p_WCom[1] - desired.y));
-    desired.seq = -1;  // each state once
+    com_error.emplace_back(want.t,
+                           std::hypot(truth->p_WCom[0] - want.x, truth->p_WCom[1] - want.y));
   };
 
   for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
@@ -138,9 +147,15 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       // in zero-torque mode (the controller computes nothing, wants nothing).
       if (st.support == lcmt_controller_status::SUPPORT_NONE) continue;
       if (st.mode == lcmt_joint_command::MODE_ZERO) continue;
-      desired = {st.seq, static_cast<double>(st.utime) * 1e-6, st.com_desired[0],
-                 st.com_desired[1]};
-      if (truth_com.seq == st.seq) grade();
+      if (st.seq < 0) continue;
+      const Desired want{st.seq, static_cast<double>(st.utime) * 1e-6, st.com_desired[0],
+                         st.com_desired[1]};
+      TruthCom& truth = truth_by_seq[slot(st.seq)];
+      if (truth.seq == st.seq) {
+        grade(&truth, want);
+      } else {
+        desired_by_seq[slot(st.seq)] = want;
+      }
     } else if (ev->channel == bus::kSimTruthChannel) {
       lcmt_sim_truth t;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &t)) {
@@ -152,8 +167,15 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       sim_time = std::max(sim_time, static_cast<double>(t.utime) * 1e-6);
-      truth_com = {t.seq, {t.com[0], t.com[1], t.com[2]}};
-      if (desired.seq == t.seq) grade();
+      if (t.seq >= 0) {
+        TruthCom& truth = truth_by_seq[slot(t.seq)];
+        truth = {t.seq, {t.com[0], t.com[1], t.com[2]}, false};
+        Desired& want = desired_by_seq[slot(t.seq)];
+        if (want.seq == t.seq) {
+          grade(&truth, want);
+          want.seq = -1;
+        }
+      }
       if (std::isnan(first_trunk)) first_trunk = t.trunk_height;
       if (first_trunk > 0)
         min_trunk_ratio = std::min(min_trunk_ratio, t.trunk_height / first_trunk);
