@@ -13,19 +13,61 @@ using yaml::Range;
 constexpr double kMaxInclineDeg = 45.0;
 constexpr double kPi = 3.14159265358979323846;
 
-PlateMotion ReadMotion(const yaml::Value& value) {
-  const yaml::Map m = value.Mapping({"axis", "amplitude_m", "period_s", "phase_deg"});
+// The sum over a plate's terms of each rotation amplitude is bounded, so the
+// plate never turns by more than this about either axis.
+constexpr double kMaxMotionRotationDeg = 45.0;
+
+PlateMotion ReadMotionTerm(const yaml::Value& value) {
+  const yaml::Map m = value.Mapping({"axis", "amplitude_m", "roll_amplitude_deg",
+                                     "pitch_amplitude_deg", "period_s", "phase_deg"});
   PlateMotion motion;
-  const yaml::Value axis = m.Required("axis");
-  motion.axis = axis.Vector<3>();
-  const double norm = std::sqrt(motion.axis[0] * motion.axis[0] + motion.axis[1] * motion.axis[1] +
-                                motion.axis[2] * motion.axis[2]);
-  if (!(norm > 1e-12)) axis.Fail("must not be the zero vector");
-  for (double& a : motion.axis) a /= norm;
-  motion.amplitude_m = m.Required("amplitude_m").Number(Range::AtLeast(0));
+  const bool rotation_given = m.Has("roll_amplitude_deg") || m.Has("pitch_amplitude_deg");
+  motion.translates = m.Has("axis") || m.Has("amplitude_m");
+  if (!motion.translates && !rotation_given) {
+    value.Fail(
+        "needs a translation (axis and amplitude_m) or a rotation (roll_amplitude_deg, "
+        "pitch_amplitude_deg)");
+  }
+  if (motion.translates) {  // both keys required
+    const yaml::Value axis = m.Required("axis");
+    motion.axis = axis.Vector<3>();
+    const double norm =
+        std::sqrt(motion.axis[0] * motion.axis[0] + motion.axis[1] * motion.axis[1] +
+                  motion.axis[2] * motion.axis[2]);
+    if (!(norm > 1e-12)) axis.Fail("must not be the zero vector");
+    for (double& a : motion.axis) a /= norm;
+    motion.amplitude_m = m.Required("amplitude_m").Number(Range::AtLeast(0));
+  }
+  const Range rotation = Range::Closed(0, kMaxMotionRotationDeg);
+  if (m.Has("roll_amplitude_deg")) {
+    motion.roll_amplitude_deg = m.Required("roll_amplitude_deg").Number(rotation);
+  }
+  if (m.Has("pitch_amplitude_deg")) {
+    motion.pitch_amplitude_deg = m.Required("pitch_amplitude_deg").Number(rotation);
+  }
   motion.period_s = m.Required("period_s").Number(Range::Above(0));
   if (m.Has("phase_deg")) motion.phase_deg = m.Required("phase_deg").Number();
   return motion;
+}
+
+// A mapping (one term) or a non-empty list of terms.
+std::vector<PlateMotion> ReadMotion(const yaml::Value& value) {
+  std::vector<PlateMotion> terms;
+  if (!value.is_list()) {
+    terms.push_back(ReadMotionTerm(value));
+    return terms;
+  }
+  for (const yaml::Value& term : value.List()) terms.push_back(ReadMotionTerm(term));
+  if (terms.empty()) value.Fail("must have at least one term");
+  double roll = 0.0, pitch = 0.0;
+  for (const PlateMotion& t : terms) {
+    roll += t.roll_amplitude_deg;
+    pitch += t.pitch_amplitude_deg;
+  }
+  if (roll > kMaxMotionRotationDeg + 1e-9 || pitch > kMaxMotionRotationDeg + 1e-9) {
+    value.Fail("the terms' roll or pitch amplitudes add up to more than 45 deg");
+  }
+  return terms;
 }
 
 PlateSpec ReadPlate(const yaml::Value& value) {
@@ -44,7 +86,6 @@ PlateSpec ReadPlate(const yaml::Value& value) {
   }
   if (m.Has("friction")) p.friction = m.Required("friction").Number(Range::AtLeast(0));
   if (const yaml::Value motion = m.Optional("motion"); motion.present()) {
-    p.moving = true;
     p.motion = ReadMotion(motion);
   }
   return p;
@@ -93,7 +134,7 @@ ControllerSpec ReadController(const yaml::Value& value) {
 
 Scenario ReadScenario(const yaml::Value& root) {
   const yaml::Map m = root.Mapping({"name", "duration_s", "clock", "stance", "control_period_s",
-                                    "plates", "pushes", "controller"});
+                                    "plates", "initial", "pushes", "controller"});
   Scenario s;
   s.name = m.Required("name").String();
   s.duration_s = m.Required("duration_s").Number(Range::Above(0));
@@ -112,6 +153,10 @@ Scenario ReadScenario(const yaml::Value& root) {
     const yaml::Map sides = plates.Mapping({"left", "right"});
     if (sides.Has("left")) s.plates[0] = ReadPlate(sides.Required("left"));
     if (sides.Has("right")) s.plates[1] = ReadPlate(sides.Required("right"));
+  }
+  if (m.Has("initial")) {
+    s.initial = m.Required("initial").Choice<InitialState>(
+        {{"at_rest", InitialState::kAtRest}, {"with_supports", InitialState::kWithSupports}});
   }
   if (const yaml::Value pushes = m.Optional("pushes"); pushes.present()) {
     for (const yaml::Value& push : pushes.List()) s.pushes.push_back(ReadPush(push));
@@ -150,6 +195,17 @@ Scenario LoadScenario(const std::string& path) {
 
 const char* ToString(ClockMode clock) {
   return clock == ClockMode::kLockstep ? "lockstep" : "realtime";
+}
+
+bool PlateSpec::rotates() const {
+  for (const PlateMotion& term : motion) {
+    if (term.rotates()) return true;
+  }
+  return false;
+}
+
+const char* ToString(InitialState initial) {
+  return initial == InitialState::kAtRest ? "at_rest" : "with_supports";
 }
 
 const char* ToString(Stance stance) {

@@ -146,6 +146,7 @@ SimConfig ConfigFromScenario(const Scenario& scenario) {
   config.control_period_s = scenario.control_period_s;
   config.stance = scenario.stance;
   config.plates = scenario.plates;
+  config.initial = scenario.initial;
   return config;
 }
 
@@ -184,6 +185,7 @@ struct Simulator::Impl {
 
   void LoadUrdf(const std::string& path);
   void SolveInitialPosture(State* state) const;
+  void MoveWithSupports(State* state) const;
   Vec3 RobotCom(const State& s, Vec3* v_com) const;
   void RobotMomentum(const State& s, double h[6], double* energy) const;
   const State& S() const { return integ->getState(); }
@@ -604,6 +606,59 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
   }
 }
 
+// Sets the robot's velocities so that each sole frame moves with its plate
+// (as if fixed to it) at the state's time. The base takes the mean of the
+// plates' spatial velocities carried to its origin, so plates that move as one
+// rigid body carry the robot rigidly (zero joint rates); the joint rates then
+// follow from the 12 sole-velocity equations in the 12 joint rates.
+void Simulator::Impl::MoveWithSupports(State* state) const {
+  system.realize(*state, SimTK::Stage::Velocity);
+  std::array<SpatialVec, 2> V_WS;  // target velocity of each sole frame
+  const Vec3 p_base = mobods[0].getBodyOriginLocation(*state);
+  Vec3 w_base(0), v_base(0);
+  for (int f = 0; f < 2; ++f) {
+    const SpatialVec& V_P = plates[f].getBodyVelocity(*state);
+    const Vec3 p_P = plates[f].getBodyOriginLocation(*state);
+    const Vec3 p_S = (mobods[sole_body[f]].getBodyTransform(*state) * X_BS[f]).p();
+    V_WS[f] = SpatialVec(V_P[0], V_P[1] + SimTK::cross(V_P[0], p_S - p_P));
+    w_base += 0.5 * V_P[0];
+    v_base += 0.5 * (V_P[1] + SimTK::cross(V_P[0], p_base - p_P));
+  }
+  for (int i = 0; i < kNumJoints; ++i) mobods[i + 1].setOneU(*state, 0, 0.0);
+  mobods[0].setUToFitVelocity(*state, SpatialVec(w_base, v_base));
+  system.realize(*state, SimTK::Stage::Velocity);
+
+  Eigen::Matrix<double, 12, kNumJoints> J;
+  Eigen::Matrix<double, 12, 1> rhs;
+  for (int f = 0; f < 2; ++f) {
+    const MobilizedBody& foot = mobods[sole_body[f]];
+    SimTK::Matrix J_f;  // 6 x nu, angular rows first
+    matter.calcFrameJacobian(*state, foot.getMobilizedBodyIndex(), X_BS[f].p(), J_f);
+    for (int i = 0; i < kNumJoints; ++i) {
+      const int u = mobods[i + 1].getFirstUIndex(*state);
+      for (int r = 0; r < 6; ++r) J(6 * f + r, i) = J_f(r, u);
+    }
+    // What the base's velocity alone gives the sole, subtracted from the target.
+    const SpatialVec V_now(foot.getBodyAngularVelocity(*state),
+                           foot.findStationVelocityInGround(*state, X_BS[f].p()));
+    for (int k = 0; k < 3; ++k) {
+      rhs[6 * f + k] = V_WS[f][0][k] - V_now[0][k];
+      rhs[6 * f + 3 + k] = V_WS[f][1][k] - V_now[1][k];
+    }
+  }
+  const Eigen::Matrix<double, kNumJoints, 1> qdot = J.fullPivLu().solve(rhs);
+  const double residual = (J * qdot - rhs).norm();
+  if (!(residual <= 1e-9 * (1.0 + rhs.norm()))) {
+    std::ostringstream os;
+    os << "initial state with_supports: the legs cannot move the soles with their plates "
+          "(residual "
+       << residual << ")";
+    throw std::runtime_error(os.str());
+  }
+  for (int i = 0; i < kNumJoints; ++i) mobods[i + 1].setOneU(*state, 0, qdot[i]);
+  system.realize(*state, SimTK::Stage::Velocity);
+}
+
 Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   Impl& m = *impl_;
   m.config = config;
@@ -627,6 +682,7 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   m.system.prescribe(state);  // plates at their t = 0 positions before the posture is solved
   m.SolveInitialPosture(&state);
   m.system.realize(state, SimTK::Stage::Velocity);
+  if (config.initial == InitialState::kWithSupports) m.MoveWithSupports(&state);
   m.integ = MakeIntegrator(config.integrator, config.accuracy, m.system);
   m.integ->initialize(state);
   const State& s = m.integ->getState();
@@ -1000,6 +1056,19 @@ void Simulator::PlatePose(int foot, double p_W[3], double R_WP[9]) const {
   for (int i = 0; i < 3; ++i) {
     p_W[i] = X.p()[i];
     for (int j = 0; j < 3; ++j) R_WP[3 * i + j] = X.R()[i][j];
+  }
+}
+
+void Simulator::SoleVelocity(int foot, double w_W[3], double v_W[3]) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  if (!m.Realize(s, SimTK::Stage::Velocity)) return;
+  const MobilizedBody& body = m.mobods[m.sole_body[foot]];
+  const Vec3 w = body.getBodyAngularVelocity(s);
+  const Vec3 v = body.findStationVelocityInGround(s, m.X_BS[foot].p());
+  for (int i = 0; i < 3; ++i) {
+    w_W[i] = w[i];
+    v_W[i] = v[i];
   }
 }
 

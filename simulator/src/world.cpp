@@ -15,7 +15,65 @@ using SimTK::Vec3;
 
 namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// A plate on a Bushing whose frames are F = R_WP0 C (on ground) and M = C (on
+// the plate), with C the half turn about (1, 1, 0)/sqrt(2) that swaps x and y
+// and flips z. The Bushing's R_FM = Rx(q0) Ry(q1) Rz(q2) then reads
+// R_WP = R_WP0 Ry(q0) Rx(q1) Rz(-q2): q0 is the pitch and q1 the roll of the
+// URDF rpy order, and the translation d_P (plate's mean frame) is
+// p_FM = C d_P = (d_y, d_x, -d_z).
+const Rotation& SwapXY() {
+  static const Rotation C =
+      Rotation().setRotationFromMat33TrustMe(SimTK::Mat33(0, 1, 0, 1, 0, 0, 0, 0, -1));
+  return C;
 }
+
+// Prescribes the Bushing's six q's as the sum of the plate's sinusoids, and
+// their first and second time derivatives exactly.
+class PlateSinusoids : public SimTK::Motion::Custom::Implementation {
+ public:
+  explicit PlateSinusoids(std::vector<PlateMotion> terms) : terms_(std::move(terms)) {}
+
+  Implementation* clone() const override { return new PlateSinusoids(*this); }
+  SimTK::Motion::Level getLevel(const SimTK::State&) const override {
+    return SimTK::Motion::Position;
+  }
+  void calcPrescribedPosition(const SimTK::State& s, int nq, SimTK::Real* q) const override {
+    Evaluate(s.getTime(), 0, nq, q);
+  }
+  void calcPrescribedPositionDot(const SimTK::State& s, int nq, SimTK::Real* qdot) const override {
+    Evaluate(s.getTime(), 1, nq, qdot);
+  }
+  void calcPrescribedPositionDotDot(const SimTK::State& s, int nq,
+                                    SimTK::Real* qdotdot) const override {
+    Evaluate(s.getTime(), 2, nq, qdotdot);
+  }
+
+ private:
+  // The derivative of order 0, 1 or 2 of the Bushing's q at time t.
+  void Evaluate(double t, int order, int nq, SimTK::Real* q) const {
+    for (int i = 0; i < nq; ++i) q[i] = 0.0;
+    if (nq != 6) return;
+    for (const PlateMotion& term : terms_) {
+      const double w = 2.0 * SimTK::Pi / term.period_s;
+      const double x = w * t + term.phase_deg * kDegToRad;
+      const double f = order == 0   ? std::sin(x)
+                       : order == 1 ? w * std::cos(x)
+                                    : -w * w * std::sin(x);
+      q[0] += term.pitch_amplitude_deg * kDegToRad * f;
+      q[1] += term.roll_amplitude_deg * kDegToRad * f;
+      if (term.translates) {
+        const double a = term.amplitude_m * f;
+        q[3] += a * term.axis[1];
+        q[4] += a * term.axis[0];
+        q[5] -= a * term.axis[2];
+      }
+    }
+  }
+
+  std::vector<PlateMotion> terms_;
+};
+}  // namespace
 
 SimTK::Rotation PlateRotation(const PlateSpec& plate) {
   const Rotation R_pitch(plate.pitch_deg * kDegToRad, SimTK::YAxis);
@@ -33,19 +91,28 @@ SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter, cons
                          .setColor(SimTK::Vec3(0.55, 0.6, 0.7)));
   const Rotation R_WP = PlateRotation(plate);
   MobilizedBody& ground = matter->updGround();
-  if (!plate.moving) {
+  if (!plate.moving()) {
     return MobilizedBody::Weld(ground, Transform(R_WP, p_W0), body, Transform());
   }
-  // Slider translates along x of its frames: align x with the motion axis.
-  const Vec3 axis_P(plate.motion.axis[0], plate.motion.axis[1], plate.motion.axis[2]);
-  const Rotation R_PF(SimTK::UnitVec3(axis_P), SimTK::XAxis);
-  MobilizedBody::Slider slider(ground, Transform(R_WP * R_PF, p_W0), body, Transform(R_PF));
-  // A prescribed motion is a handle: constructing it attaches it to the
-  // mobilizer, which owns it (NOLINT: no named object needed).
-  SimTK::Motion::Sinusoid(slider, SimTK::Motion::Position,  // NOLINT(bugprone-unused-raii)
-                          plate.motion.amplitude_m, 2.0 * SimTK::Pi / plate.motion.period_s,
-                          plate.motion.phase_deg * kDegToRad);
-  return slider;
+  if (plate.motion.size() == 1 && !plate.motion[0].rotates()) {
+    // One translation: a Slider along x of its frames, x aligned with the axis.
+    const PlateMotion& m = plate.motion[0];
+    const Vec3 axis_P(m.axis[0], m.axis[1], m.axis[2]);
+    const Rotation R_PF(SimTK::UnitVec3(axis_P), SimTK::XAxis);
+    MobilizedBody::Slider slider(ground, Transform(R_WP * R_PF, p_W0), body, Transform(R_PF));
+    // A prescribed motion is a handle: constructing it attaches it to the
+    // mobilizer, which owns it (NOLINT: no named object needed).
+    SimTK::Motion::Sinusoid(slider, SimTK::Motion::Position,  // NOLINT(bugprone-unused-raii)
+                            m.translates ? m.amplitude_m : 0.0, 2.0 * SimTK::Pi / m.period_s,
+                            m.phase_deg * kDegToRad);
+    return slider;
+  }
+  MobilizedBody::Bushing bushing(ground, Transform(R_WP * SwapXY(), p_W0), body,
+                                 Transform(SwapXY()));
+  // As above, the mobilizer owns the motion and its implementation.
+  SimTK::Motion::Custom(bushing,  // NOLINT(bugprone-unused-raii)
+                        new PlateSinusoids(plate.motion));
+  return bushing;
 }
 
 PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter,

@@ -23,10 +23,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const mbc::PlateSpec& p : s.plates) {
     MBC_FUZZ_CHECK(std::isfinite(p.friction) && p.friction >= 0);
     MBC_FUZZ_CHECK(std::isfinite(p.roll_deg) && std::isfinite(p.pitch_deg));
-    if (p.moving) {
-      const auto& a = p.motion.axis;
+    for (const mbc::PlateMotion& m : p.motion) {
+      const auto& a = m.axis;
       MBC_FUZZ_CHECK(std::abs(std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) - 1.0) < 1e-9);
-      MBC_FUZZ_CHECK(std::isfinite(p.motion.period_s) && p.motion.period_s > 0);
+      MBC_FUZZ_CHECK(std::isfinite(m.period_s) && m.period_s > 0);
+      MBC_FUZZ_CHECK(m.roll_amplitude_deg >= 0 && m.roll_amplitude_deg <= 45);
+      MBC_FUZZ_CHECK(m.pitch_amplitude_deg >= 0 && m.pitch_amplitude_deg <= 45);
     }
   }
   for (const mbc::PushSpec& p : s.pushes) {

@@ -133,11 +133,12 @@ TEST(Contact, MovingPlateFollowsItsSinusoid) {
   PlateSpec plate;
   plate.roll_deg = 5.0;
   plate.pitch_deg = -10.0;
-  plate.moving = true;
-  plate.motion.axis = {0.6, 0.8, 0.0};
-  plate.motion.amplitude_m = 0.05;
-  plate.motion.period_s = 2.0;
-  plate.motion.phase_deg = 30.0;
+  plate.motion.resize(1);
+  plate.motion[0].translates = true;
+  plate.motion[0].axis = {0.6, 0.8, 0.0};
+  plate.motion[0].amplitude_m = 0.05;
+  plate.motion[0].period_s = 2.0;
+  plate.motion[0].phase_deg = 30.0;
   plate.friction = 0.8;
   BoxOnPlate box(plate);
   const SimTK::Rotation R_WP = PlateRotation(plate);

@@ -32,8 +32,9 @@ TEST(Scenario, DefaultsForOmittedKeys) {
     EXPECT_DOUBLE_EQ(p.roll_deg, 0.0);
     EXPECT_DOUBLE_EQ(p.pitch_deg, 0.0);
     EXPECT_DOUBLE_EQ(p.friction, 0.8);
-    EXPECT_FALSE(p.moving);
+    EXPECT_FALSE(p.moving());
   }
+  EXPECT_EQ(s.initial, InitialState::kAtRest);
   EXPECT_TRUE(s.pushes.empty());
   EXPECT_EQ(s.controller.mode, ControllerMode::kBalance);
 }
@@ -55,11 +56,13 @@ controller: {params: config/controller.yaml, strategy: linear_priority, mode: ze
                                    "x.yaml");
   EXPECT_EQ(s.clock, ClockMode::kRealtime);
   EXPECT_EQ(s.stance, Stance::kRight);
-  EXPECT_TRUE(s.plates[0].moving);
-  EXPECT_NEAR(s.plates[0].motion.axis[0], 0.6, 1e-15);  // normalised
-  EXPECT_NEAR(s.plates[0].motion.axis[2], 0.8, 1e-15);
-  EXPECT_DOUBLE_EQ(s.plates[0].motion.phase_deg, 30.0);
-  EXPECT_FALSE(s.plates[1].moving);
+  ASSERT_EQ(s.plates[0].motion.size(), 1u);
+  EXPECT_TRUE(s.plates[0].motion[0].translates);
+  EXPECT_FALSE(s.plates[0].rotates());
+  EXPECT_NEAR(s.plates[0].motion[0].axis[0], 0.6, 1e-15);  // normalised
+  EXPECT_NEAR(s.plates[0].motion[0].axis[2], 0.8, 1e-15);
+  EXPECT_DOUBLE_EQ(s.plates[0].motion[0].phase_deg, 30.0);
+  EXPECT_FALSE(s.plates[1].moving());
   EXPECT_DOUBLE_EQ(s.plates[1].roll_deg, 5.0);
   EXPECT_DOUBLE_EQ(s.plates[1].friction, 0.6);
   ASSERT_EQ(s.pushes.size(), 2u);
@@ -87,7 +90,7 @@ TEST(Scenario, ShippedScenariosLoad) {
   EXPECT_DOUBLE_EQ(moving.plates[0].pitch_deg, 10.0);
   EXPECT_DOUBLE_EQ(moving.plates[1].pitch_deg, -10.0);
   EXPECT_DOUBLE_EQ(moving.plates[1].friction, 0.6);
-  EXPECT_TRUE(moving.plates[0].moving && moving.plates[1].moving);
+  EXPECT_TRUE(moving.plates[0].moving() && moving.plates[1].moving());
   const Scenario falls =
       LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml");
   EXPECT_EQ(falls.controller.mode, ControllerMode::kZeroTorque);

@@ -11,8 +11,9 @@ namespace {
 TEST(SimulatorAllocations, PerPeriodCallsDoNotAllocate) {
   SimConfig c;
   c.plates[0].pitch_deg = 10.0;
-  c.plates[1].moving = true;
-  c.plates[1].motion.amplitude_m = 0.05;
+  c.plates[1].motion.resize(1);
+  c.plates[1].motion[0].translates = true;
+  c.plates[1].motion[0].amplitude_m = 0.05;
   Simulator sim(c);
   RobotState ref, s;
   SimTruth truth;

@@ -327,9 +327,10 @@ TEST(Simulator, ZeroTorqueFallsAndReportsNonSoleContact) {
 TEST(Simulator, LockstepRunsAreBitIdentical) {
   SimConfig c;
   c.plates[0].pitch_deg = 10.0;
-  c.plates[1].moving = true;
-  c.plates[1].motion.amplitude_m = 0.05;
-  c.plates[1].motion.period_s = 1.0;
+  c.plates[1].motion.resize(1);
+  c.plates[1].motion[0].translates = true;
+  c.plates[1].motion[0].amplitude_m = 0.05;
+  c.plates[1].motion[0].period_s = 1.0;
   auto run = [&](std::vector<double>* stream) {
     Simulator sim(c);
     LinkPush push;

@@ -38,8 +38,8 @@ TEST(EnvelopeTest, GeneratedScenarioParsesBack) {
   EXPECT_EQ(s.stance, base.stance);
   EXPECT_EQ(s.plates[0].pitch_deg, base.plates[0].pitch_deg);
   EXPECT_EQ(s.plates[1].friction, base.plates[1].friction);
-  EXPECT_TRUE(s.plates[0].moving);
-  EXPECT_EQ(s.plates[0].motion.amplitude_m, base.plates[0].motion.amplitude_m);
+  ASSERT_TRUE(s.plates[0].moving());
+  EXPECT_EQ(s.plates[0].motion[0].amplitude_m, base.plates[0].motion[0].amplitude_m);
   ASSERT_EQ(s.pushes.size(), 1u);
   EXPECT_EQ(s.pushes[0].force_n[0], 30);
   EXPECT_EQ(s.pushes[0].force_n[1], -40);

@@ -36,6 +36,7 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
   out << YAML::Key << "duration_s" << YAML::Value << std::min(base.duration_s, start_s + 3.0);
   out << YAML::Key << "clock" << YAML::Value << "lockstep";
   out << YAML::Key << "stance" << YAML::Value << ToString(base.stance);
+  out << YAML::Key << "initial" << YAML::Value << ToString(base.initial);
   out << YAML::Key << "control_period_s" << YAML::Value << base.control_period_s;
   out << YAML::Key << "plates" << YAML::Value << YAML::BeginMap;
   const char* side[2] = {"left", "right"};
@@ -45,14 +46,24 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
     out << YAML::Key << "roll_deg" << YAML::Value << p.roll_deg;
     out << YAML::Key << "pitch_deg" << YAML::Value << p.pitch_deg;
     out << YAML::Key << "friction" << YAML::Value << p.friction;
-    if (p.moving) {
-      out << YAML::Key << "motion" << YAML::Value << YAML::BeginMap;
-      out << YAML::Key << "axis" << YAML::Value;
-      EmitVector(&out, p.motion.axis);
-      out << YAML::Key << "amplitude_m" << YAML::Value << p.motion.amplitude_m;
-      out << YAML::Key << "period_s" << YAML::Value << p.motion.period_s;
-      out << YAML::Key << "phase_deg" << YAML::Value << p.motion.phase_deg;
-      out << YAML::EndMap;
+    if (p.moving()) {
+      out << YAML::Key << "motion" << YAML::Value << YAML::BeginSeq;
+      for (const PlateMotion& m : p.motion) {
+        out << YAML::BeginMap;
+        if (m.translates) {
+          out << YAML::Key << "axis" << YAML::Value;
+          EmitVector(&out, m.axis);
+          out << YAML::Key << "amplitude_m" << YAML::Value << m.amplitude_m;
+        }
+        if (m.rotates() || !m.translates) {
+          out << YAML::Key << "roll_amplitude_deg" << YAML::Value << m.roll_amplitude_deg;
+          out << YAML::Key << "pitch_amplitude_deg" << YAML::Value << m.pitch_amplitude_deg;
+        }
+        out << YAML::Key << "period_s" << YAML::Value << m.period_s;
+        out << YAML::Key << "phase_deg" << YAML::Value << m.phase_deg;
+        out << YAML::EndMap;
+      }
+      out << YAML::EndSeq;
     }
     out << YAML::EndMap;
   }

@@ -14,22 +14,39 @@ enum class Stance { kDouble, kLeft, kRight };
 /// What the controller is asked to do; kZeroTorque = no control (the robot falls).
 enum class ControllerMode { kBalance, kNetWrench, kJointPd, kZeroTorque };
 
-/// Prescribed plate translation amplitude * sin(2 pi t / period + phase) along
-/// `axis` (unit vector after parsing), expressed in the plate's own frame.
+/// One term of a plate's prescribed motion: with s(t) = sin(2 pi t / period + phase),
+/// the plate is displaced by amplitude_m * s(t) along `axis` (unit vector after
+/// parsing, in the plate's mean frame) and turned about its own origin by
+/// pitch_amplitude_deg * s(t) about its y axis, then roll_amplitude_deg * s(t)
+/// about its x axis (docs/scenarios.md). A plate's motion is the sum of its terms.
 struct PlateMotion {
+  bool translates = false;  ///< axis and amplitude_m were given
   std::array<double, 3> axis{1.0, 0.0, 0.0};
   double amplitude_m = 0.0;
+  double roll_amplitude_deg = 0.0;
+  double pitch_amplitude_deg = 0.0;
   double period_s = 1.0;
   double phase_deg = 0.0;
+
+  bool rotates() const { return roll_amplitude_deg != 0.0 || pitch_amplitude_deg != 0.0; }
 };
 
-/// One support plate. Orientation R_WP = Ry(pitch) * Rx(roll) (URDF rpy order).
+/// One support plate. Mean orientation R_WP0 = Ry(pitch) * Rx(roll) (URDF rpy order).
 struct PlateSpec {
   double roll_deg = 0.0;
   double pitch_deg = 0.0;
   double friction = 0.8;
-  bool moving = false;  ///< false: the plate is still and `motion` is unused
-  PlateMotion motion;
+  std::vector<PlateMotion> motion;  ///< empty: the plate is still
+
+  bool moving() const { return !motion.empty(); }
+  /// Some term turns the plate (it is then not a pure translation).
+  bool rotates() const;
+};
+
+/// The robot's velocity at t = 0.
+enum class InitialState {
+  kAtRest,        ///< all velocities zero
+  kWithSupports,  ///< both soles move with their plates (docs/simulator.md, Initial state)
 };
 
 /// The push body that names the whole robot's centre of mass (docs/scenarios.md).
@@ -61,6 +78,7 @@ struct Scenario {
   Stance stance = Stance::kDouble;
   double control_period_s = 0.001;
   std::array<PlateSpec, 2> plates;  ///< index 0 = left, 1 = right
+  InitialState initial = InitialState::kAtRest;
   std::vector<PushSpec> pushes;
   ControllerSpec controller;
 };
@@ -79,6 +97,7 @@ Scenario LoadScenario(const std::string& path);
 
 const char* ToString(ClockMode clock);
 const char* ToString(Stance stance);
+const char* ToString(InitialState initial);
 const char* ToString(ControllerMode mode);
 /// The inverse of ToString(ControllerMode): false (and *mode untouched) for
 /// any other name.

@@ -53,6 +53,7 @@ struct SimConfig {
   double control_period_s = 0.001;
   Stance stance = Stance::kDouble;
   std::array<PlateSpec, 2> plates;  ///< left, right
+  InitialState initial = InitialState::kAtRest;
   bool gravity = true;
   bool contact = true;
   bool joint_damping = true;  ///< URDF <dynamics damping>
@@ -64,7 +65,7 @@ struct SimConfig {
   bool visualize = false;
 };
 
-/// Builds the SimConfig of a scenario (plates, stance, control period).
+/// Builds the SimConfig of a scenario (plates, stance, initial state, control period).
 SimConfig ConfigFromScenario(const Scenario& scenario);
 
 /// A push being scheduled or applied. Force in world axes at a body-fixed point.
@@ -170,6 +171,9 @@ class Simulator {
   /// Sole pose in world: position (3) and rotation matrix rows (9); plate normal.
   void SolePose(int foot, double p_W[3], double R_WS[9]) const;
   void PlatePose(int foot, double p_W[3], double R_WP[9]) const;
+  /// Spatial velocity of the sole frame (angular w_W, then linear v_W of its
+  /// origin), world axes.
+  void SoleVelocity(int foot, double w_W[3], double v_W[3]) const;
   /// Largest penetration of the foot's sole corners into its plate [m] (>0 = into).
   double SolePenetration(int foot) const;
   std::string integrator_name() const;

@@ -13,13 +13,15 @@
 namespace mbc {
 namespace sim {
 
-/// Plate orientation R_WP = Ry(pitch) Rx(roll).
+/// Mean plate orientation R_WP0 = Ry(pitch) Rx(roll).
 SimTK::Rotation PlateRotation(const PlateSpec& plate);
 
 /// Adds a plate body whose frame P has origin `p_W0` (at motion zero) and
-/// orientation PlateRotation(plate); z of P is the surface normal. A moving
-/// plate is a Slider along motion.axis (plate frame) driven by
-/// Motion::Sinusoid, so it does not react to the robot; a still one is welded.
+/// orientation PlateRotation(plate); z of P is the surface normal. Prescribed,
+/// so it does not react to the robot: a still plate is welded; a plate with one
+/// translation term and no rotation is a Slider along its axis driven by
+/// Motion::Sinusoid; any other motion is a Bushing whose six coordinates a
+/// Motion::Custom sets to the sum of the terms (docs/simulator.md).
 SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter, const PlateSpec& plate,
                                      const SimTK::Vec3& p_W0, const ContactParams& params);
 
