@@ -606,57 +606,74 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
   }
 }
 
-// Sets the robot's velocities so that each sole frame moves with its plate
-// (as if fixed to it) at the state's time. The base takes the mean of the
-// plates' spatial velocities carried to its origin, so plates that move as one
-// rigid body carry the robot rigidly (zero joint rates); the joint rates then
-// follow from the 12 sole-velocity equations in the 12 joint rates.
+// Sets the robot's velocities at the state's time so that each sole frame
+// moves with its plate (as if fixed to it), and the robot's momentum is the
+// one the controller asks for: no angular momentum about the CoM, the CoM
+// moving with the mean velocity of the loaded soles. 12 + 6 linear equations
+// in the 18 velocities, each column found by setting that one velocity.
 void Simulator::Impl::MoveWithSupports(State* state) const {
   system.realize(*state, SimTK::Stage::Velocity);
-  std::array<SpatialVec, 2> V_WS;  // target velocity of each sole frame
-  const Vec3 p_base = mobods[0].getBodyOriginLocation(*state);
-  Vec3 w_base(0), v_base(0);
+  const std::array<bool, 2> loaded{
+      {config.stance != Stance::kRight, config.stance != Stance::kLeft}};
+  Eigen::Matrix<double, kNv, 1> target;
+  Eigen::Vector3d v_support = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (const BodyInfo& b : bodies) mass += b.mass;
   for (int f = 0; f < 2; ++f) {
     const SpatialVec& V_P = plates[f].getBodyVelocity(*state);
     const Vec3 p_P = plates[f].getBodyOriginLocation(*state);
     const Vec3 p_S = (mobods[sole_body[f]].getBodyTransform(*state) * X_BS[f]).p();
-    V_WS[f] = SpatialVec(V_P[0], V_P[1] + SimTK::cross(V_P[0], p_S - p_P));
-    w_base += 0.5 * V_P[0];
-    v_base += 0.5 * (V_P[1] + SimTK::cross(V_P[0], p_base - p_P));
-  }
-  for (int i = 0; i < kNumJoints; ++i) mobods[i + 1].setOneU(*state, 0, 0.0);
-  mobods[0].setUToFitVelocity(*state, SpatialVec(w_base, v_base));
-  system.realize(*state, SimTK::Stage::Velocity);
-
-  Eigen::Matrix<double, 12, kNumJoints> J;
-  Eigen::Matrix<double, 12, 1> rhs;
-  for (int f = 0; f < 2; ++f) {
-    const MobilizedBody& foot = mobods[sole_body[f]];
-    SimTK::Matrix J_f;  // 6 x nu, angular rows first
-    matter.calcFrameJacobian(*state, foot.getMobilizedBodyIndex(), X_BS[f].p(), J_f);
-    for (int i = 0; i < kNumJoints; ++i) {
-      const int u = mobods[i + 1].getFirstUIndex(*state);
-      for (int r = 0; r < 6; ++r) J(6 * f + r, i) = J_f(r, u);
-    }
-    // What the base's velocity alone gives the sole, subtracted from the target.
-    const SpatialVec V_now(foot.getBodyAngularVelocity(*state),
-                           foot.findStationVelocityInGround(*state, X_BS[f].p()));
+    const Vec3 v_S = V_P[1] + SimTK::cross(V_P[0], p_S - p_P);
     for (int k = 0; k < 3; ++k) {
-      rhs[6 * f + k] = V_WS[f][0][k] - V_now[0][k];
-      rhs[6 * f + 3 + k] = V_WS[f][1][k] - V_now[1][k];
+      target[6 * f + k] = V_P[0][k];
+      target[6 * f + 3 + k] = v_S[k];
     }
+    if (loaded[f]) v_support += Eigen::Vector3d(v_S[0], v_S[1], v_S[2]);
   }
-  const Eigen::Matrix<double, kNumJoints, 1> qdot = J.fullPivLu().solve(rhs);
-  const double residual = (J * qdot - rhs).norm();
-  if (!(residual <= 1e-9 * (1.0 + rhs.norm()))) {
+  v_support /= (loaded[0] && loaded[1]) ? 2.0 : 1.0;
+  target.segment<3>(12).setZero();           // k
+  target.segment<3>(15) = mass * v_support;  // l
+
+  // Robot velocities in the layout of Simbody's u: base (angular, linear), joints.
+  auto set_u = [&](const Eigen::Matrix<double, kNv, 1>& u) {
+    for (int i = 0; i < 6; ++i) mobods[0].setOneU(*state, i, u[i]);
+    for (int i = 0; i < kNumJoints; ++i) mobods[i + 1].setOneU(*state, 0, u[6 + i]);
+    system.realize(*state, SimTK::Stage::Velocity);
+  };
+  auto outputs = [&](Eigen::Matrix<double, kNv, 1>* y) {
+    for (int f = 0; f < 2; ++f) {
+      const MobilizedBody& foot = mobods[sole_body[f]];
+      const Vec3 w = foot.getBodyAngularVelocity(*state);
+      const Vec3 v = foot.findStationVelocityInGround(*state, X_BS[f].p());
+      for (int k = 0; k < 3; ++k) {
+        (*y)[6 * f + k] = w[k];
+        (*y)[6 * f + 3 + k] = v[k];
+      }
+    }
+    double h[6];
+    RobotMomentum(*state, h, nullptr);
+    for (int k = 0; k < 6; ++k) (*y)[12 + k] = h[k];
+  };
+  Eigen::Matrix<double, kNv, kNv> M;
+  Eigen::Matrix<double, kNv, 1> u, y;
+  for (int c = 0; c < kNv; ++c) {
+    u.setZero();
+    u[c] = 1.0;
+    set_u(u);
+    outputs(&y);
+    M.col(c) = y;
+  }
+  u = M.fullPivLu().solve(target);
+  set_u(u);
+  outputs(&y);
+  const double residual = (y - target).norm();
+  if (!(residual <= 1e-9 * (1.0 + target.norm()))) {
     std::ostringstream os;
-    os << "initial state with_supports: the legs cannot move the soles with their plates "
+    os << "initial state with_supports: no robot velocity moves the soles with their plates "
           "(residual "
        << residual << ")";
     throw std::runtime_error(os.str());
   }
-  for (int i = 0; i < kNumJoints; ++i) mobods[i + 1].setOneU(*state, 0, qdot[i]);
-  system.realize(*state, SimTK::Stage::Velocity);
 }
 
 Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {

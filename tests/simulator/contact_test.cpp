@@ -48,12 +48,18 @@ class BoxOnPlate {
     contact_ = new PointContactForce(matter_, params, planes, points);
     SimTK::Force::Custom(forces_, contact_);
     SimTK::State state = system_.realizeTopology();
-    system_.realize(state, SimTK::Stage::Position);
-    // Resting on the plate, bottom face on its surface.
-    const Transform& X_WP = plate_.getBodyTransform(state);
-    box_.setQToFitTransform(state, X_WP * Transform(Vec3(0, 0, half[2])));
+    system_.realizeModel(state);
+    system_.realize(state, SimTK::Stage::Time);
+    system_.prescribe(state);  // the plate where its motion puts it at t = 0
     system_.realize(state, SimTK::Stage::Velocity);
-    box_.setUToFitVelocity(state, SimTK::SpatialVec(Vec3(0), plate_.getBodyOriginVelocity(state)));
+    // Resting on the plate, bottom face on its surface, moving with it.
+    const Transform X_WP = plate_.getBodyTransform(state);
+    const SimTK::SpatialVec V_P = plate_.getBodyVelocity(state);
+    const Transform X_WB = X_WP * Transform(Vec3(0, 0, half[2]));
+    box_.setQToFitTransform(state, X_WB);
+    system_.realize(state, SimTK::Stage::Position);
+    const Vec3 r = X_WB.p() - X_WP.p();
+    box_.setUToFitVelocity(state, SimTK::SpatialVec(V_P[0], V_P[1] + SimTK::cross(V_P[0], r)));
     integ_ = MakeIntegrator(IntegratorKind::kRungeKutta3, 1e-4, system_);
     integ_->initialize(state);
   }
@@ -159,6 +165,157 @@ TEST(Contact, MovingPlateFollowsItsSinusoid) {
     const Vec3 p_box = box.p_P();
     if (k == 0) p_box0 = p_box;
     EXPECT_LT(std::hypot(p_box[0] - p_box0[0], p_box[1] - p_box0[1]), 1e-4) << "t = " << t;
+  }
+}
+
+// A plate alone, its motion evaluated at any time without integrating.
+class PlateAlone {
+ public:
+  explicit PlateAlone(const PlateSpec& plate) {
+    plate_ = AddSupportPlate(&matter_, plate, p_W0_, ContactParams());
+    state_ = system_.realizeTopology();
+    system_.realizeModel(state_);
+  }
+  void At(double t) {
+    state_.setTime(t);
+    system_.prescribe(state_);
+    system_.realize(state_, SimTK::Stage::Acceleration);
+  }
+  const SimTK::MobilizedBody& plate() const { return plate_; }
+  const SimTK::State& state() const { return state_; }
+  static Vec3 p_W0() { return Vec3(0.1, -0.2, 0.05); }
+
+ private:
+  SimTK::MultibodySystem system_;
+  SimTK::SimbodyMatterSubsystem matter_{system_};
+  SimTK::MobilizedBody plate_;
+  SimTK::State state_;
+  const Vec3 p_W0_ = p_W0();
+};
+
+// The plate's pose by the formula of docs/scenarios.md:
+// R_WP = R_WP0 Ry(sum pitch_i s_i) Rx(sum roll_i s_i),
+// p_WP = p_W0 + R_WP0 sum amplitude_i s_i axis_i, s_i = sin(2 pi t / T_i + phi_i).
+Transform PlateFormula(const PlateSpec& plate, double t) {
+  double roll = 0.0, pitch = 0.0;
+  Vec3 d_P(0);
+  for (const PlateMotion& m : plate.motion) {
+    const double s = std::sin(2 * SimTK::Pi * t / m.period_s + m.phase_deg * SimTK::Pi / 180);
+    roll += m.roll_amplitude_deg * SimTK::Pi / 180 * s;
+    pitch += m.pitch_amplitude_deg * SimTK::Pi / 180 * s;
+    if (m.translates) d_P += m.amplitude_m * s * Vec3(m.axis[0], m.axis[1], m.axis[2]);
+  }
+  const SimTK::Rotation R_WP0 = PlateRotation(plate);
+  const SimTK::Rotation R =
+      R_WP0 * SimTK::Rotation(pitch, SimTK::YAxis) * SimTK::Rotation(roll, SimTK::XAxis);
+  return Transform(R, PlateAlone::p_W0() + R_WP0 * d_P);
+}
+
+// Spatial velocity (angular, linear of the origin) of a moving pose by central
+// differences of `pose` with step h.
+template <class Pose>
+SimTK::SpatialVec CentralDifference(const Pose& pose, double t, double h) {
+  const Transform a = pose(t - h), b = pose(t + h);
+  const SimTK::Vec4 aa = (b.R() * ~a.R()).convertRotationToAngleAxis();
+  return SimTK::SpatialVec(aa[0] / (2 * h) * Vec3(aa[1], aa[2], aa[3]), (b.p() - a.p()) / (2 * h));
+}
+
+PlateSpec RockingPlate() {
+  PlateSpec plate;
+  plate.roll_deg = 5.0;
+  plate.pitch_deg = -10.0;
+  plate.motion.resize(3);
+  plate.motion[0].translates = true;  // heave with roll and pitch
+  plate.motion[0].axis = {0.0, 0.0, 1.0};
+  plate.motion[0].amplitude_m = 0.03;
+  plate.motion[0].roll_amplitude_deg = 4.0;
+  plate.motion[0].pitch_amplitude_deg = 6.0;
+  plate.motion[0].period_s = 2.0;
+  plate.motion[0].phase_deg = 30.0;
+  plate.motion[1].translates = true;  // surge with a faster pitch
+  plate.motion[1].axis = {0.6, 0.0, 0.8};
+  plate.motion[1].amplitude_m = 0.02;
+  plate.motion[1].pitch_amplitude_deg = 3.0;
+  plate.motion[1].period_s = 0.7;
+  plate.motion[1].phase_deg = -50.0;
+  plate.motion[2].roll_amplitude_deg = 2.0;  // roll alone
+  plate.motion[2].period_s = 1.3;
+  return plate;
+}
+
+TEST(Contact, RotatingPlateFollowsTheSumOfItsSinusoids) {
+  const PlateSpec plate = RockingPlate();
+  PlateAlone alone(plate);
+  const auto formula = [&](double t) { return PlateFormula(plate, t); };
+  for (double t : {0.0, 0.37, 1.1, 2.9, 5.55}) {
+    alone.At(t);
+    const Transform X = alone.plate().getBodyTransform(alone.state());
+    const Transform X_ref = formula(t);
+    EXPECT_LT((X.R().asMat33() - X_ref.R().asMat33()).norm(), 1e-9) << "t = " << t;
+    EXPECT_LT((X.p() - X_ref.p()).norm(), 1e-9) << "t = " << t;
+    // Velocity against differences of the formula (error ~ h^2 |d3x/dt3|).
+    const SimTK::SpatialVec V = alone.plate().getBodyVelocity(alone.state());
+    const SimTK::SpatialVec V_ref = CentralDifference(formula, t, 1e-5);
+    EXPECT_LT((V[0] - V_ref[0]).norm(), 1e-7) << "t = " << t;
+    EXPECT_LT((V[1] - V_ref[1]).norm(), 1e-7) << "t = " << t;
+    // Acceleration against differences of Simbody's own velocities.
+    const SimTK::SpatialVec A = alone.plate().getBodyAcceleration(alone.state());
+    const double h = 1e-5;
+    alone.At(t - h);
+    const SimTK::SpatialVec Va = alone.plate().getBodyVelocity(alone.state());
+    alone.At(t + h);
+    const SimTK::SpatialVec Vb = alone.plate().getBodyVelocity(alone.state());
+    EXPECT_LT((A[0] - (Vb[0] - Va[0]) / (2 * h)).norm(), 1e-6) << "t = " << t;
+    EXPECT_LT((A[1] - (Vb[1] - Va[1]) / (2 * h)).norm(), 1e-6) << "t = " << t;
+  }
+}
+
+TEST(Contact, OneTranslationGivesTheSamePlateEitherWay) {
+  // One translation is a Slider; the same term with a zero-amplitude second
+  // term goes through the Bushing. Both follow the formula.
+  PlateSpec slider;
+  slider.roll_deg = -4.0;
+  slider.pitch_deg = 12.0;
+  slider.motion.resize(1);
+  slider.motion[0].translates = true;
+  slider.motion[0].axis = {0.6, 0.8, 0.0};
+  slider.motion[0].amplitude_m = 0.5;
+  slider.motion[0].period_s = 5.0;
+  slider.motion[0].phase_deg = 90.0;
+  PlateSpec bushing = slider;
+  bushing.motion.resize(2);
+  bushing.motion[1].pitch_amplitude_deg = 0.0;
+  bushing.motion[1].roll_amplitude_deg = 0.0;
+  PlateAlone a(slider), b(bushing);
+  for (double t : {0.0, 0.8, 3.3}) {
+    a.At(t);
+    b.At(t);
+    const Transform X_ref = PlateFormula(slider, t);
+    for (const PlateAlone* p : {&a, &b}) {
+      const Transform X = p->plate().getBodyTransform(p->state());
+      EXPECT_LT((X.R().asMat33() - X_ref.R().asMat33()).norm(), 1e-12) << "t = " << t;
+      EXPECT_LT((X.p() - X_ref.p()).norm(), 1e-12) << "t = " << t;
+    }
+    EXPECT_LT(
+        (a.plate().getBodyOriginVelocity(a.state()) - b.plate().getBodyOriginVelocity(b.state()))
+            .norm(),
+        1e-12);
+  }
+}
+
+TEST(Contact, BoxRidesARockingPlate) {
+  PlateSpec plate;
+  plate.motion.resize(1);
+  plate.motion[0].pitch_amplitude_deg = 5.0;
+  plate.motion[0].period_s = 2.0;
+  plate.friction = 0.8;
+  BoxOnPlate box(plate);
+  const Vec3 p_box0 = box.p_P();
+  for (int k = 0; k < 6; ++k) {
+    box.Run(0.5);
+    const Vec3 p_box = box.p_P();
+    EXPECT_LT(std::hypot(p_box[0] - p_box0[0], p_box[1] - p_box0[1]), 1e-4)
+        << "t = " << box.state().getTime();
   }
 }
 

@@ -159,6 +159,74 @@ TEST(Scenario, BadValuesAreErrors) {
   EXPECT_THAT(Error("name: [\n"), HasSubstr("invalid YAML"));
 }
 
+TEST(Scenario, PlateMotionAsAListOfTranslatingAndRotatingTerms) {
+  const Scenario s =
+      ParseScenario(std::string(kMinimal) +
+                        "initial: with_supports\n"
+                        "plates:\n"
+                        "  left:\n"
+                        "    motion:\n"
+                        "      - {pitch_amplitude_deg: 5, period_s: 2}\n"
+                        "      - {axis: [0, 0, 2], amplitude_m: 0.05, "
+                        "roll_amplitude_deg: 3, period_s: 3, phase_deg: 45}\n"
+                        "  right: {motion: {roll_amplitude_deg: 2.5, period_s: 1}}\n",
+                    "scenario.yaml");
+  EXPECT_EQ(s.initial, InitialState::kWithSupports);
+  ASSERT_EQ(s.plates[0].motion.size(), 2u);
+  const PlateMotion& pitch = s.plates[0].motion[0];
+  EXPECT_FALSE(pitch.translates);
+  EXPECT_EQ(pitch.pitch_amplitude_deg, 5.0);
+  EXPECT_EQ(pitch.roll_amplitude_deg, 0.0);
+  EXPECT_EQ(pitch.period_s, 2.0);
+  EXPECT_EQ(pitch.phase_deg, 0.0);
+  const PlateMotion& heave = s.plates[0].motion[1];
+  EXPECT_TRUE(heave.translates);
+  EXPECT_EQ(heave.axis[2], 1.0);  // normalised
+  EXPECT_EQ(heave.amplitude_m, 0.05);
+  EXPECT_EQ(heave.roll_amplitude_deg, 3.0);
+  EXPECT_EQ(heave.phase_deg, 45.0);
+  EXPECT_TRUE(s.plates[0].rotates());
+  ASSERT_EQ(s.plates[1].motion.size(), 1u);
+  EXPECT_EQ(s.plates[1].motion[0].roll_amplitude_deg, 2.5);
+  EXPECT_TRUE(s.plates[1].rotates());
+}
+
+TEST(Scenario, BadPlateMotionTermsNameFileLineAndKey) {
+  const std::string base = std::string(kMinimal) + "plates:\n  left:\n    motion:\n";
+  EXPECT_THAT(Error(base + "      - {pitch_amplitude_deg: 5, period_s: 2}\n"
+                           "      - {roll_amplitude_deg: -1, period_s: 2}\n"),
+              HasSubstr("scenario.yaml:7: plates.left.motion[1].roll_amplitude_deg: -1: must be in "
+                        "[0, 45]"));
+  EXPECT_THAT(Error(base + "      - {pitch_amplitude_deg: 46, period_s: 2}\n"),
+              HasSubstr("scenario.yaml:6: plates.left.motion[0].pitch_amplitude_deg: 46"));
+  EXPECT_THAT(Error(base + "      - {pitch_amplitude_deg: 5, period_s: 0}\n"),
+              HasSubstr("scenario.yaml:6: plates.left.motion[0].period_s: 0: must be > 0"));
+  EXPECT_THAT(Error(base + "      - {period_s: 2, phase_deg: 10}\n"),
+              HasSubstr("scenario.yaml:6: plates.left.motion[0]: {period_s: 2, phase_deg: 10}: "
+                        "needs a translation (axis and amplitude_m) or a rotation"));
+  EXPECT_THAT(
+      Error(base + "      - {pitch_amplitude_deg: 5, yaw_amplitude_deg: 1, period_s: 2}\n"),
+      HasSubstr("scenario.yaml:6: plates.left.motion[0].yaw_amplitude_deg: 1: unknown key"));
+  EXPECT_THAT(Error(base + "      - {pitch_amplitude_deg: 5}\n"),
+              HasSubstr("plates.left.motion[0].period_s: (missing): missing required key"));
+  EXPECT_THAT(Error(base + "      - {axis: [1, 0, 0], pitch_amplitude_deg: 5, period_s: 1}\n"),
+              HasSubstr("plates.left.motion[0].amplitude_m: (missing): missing required key"));
+  EXPECT_THAT(Error(base + "      - {amplitude_m: 0.1, period_s: 1}\n"),
+              HasSubstr("plates.left.motion[0].axis: (missing): missing required key"));
+  EXPECT_THAT(Error(base + "      - {axis: [1, 0, 0], amplitude_m: -0.1, period_s: 1}\n"),
+              HasSubstr("plates.left.motion[0].amplitude_m: -0.1: must be >= 0"));
+  EXPECT_THAT(Error(base + "      - {pitch_amplitude_deg: 30, period_s: 2}\n"
+                           "      - {pitch_amplitude_deg: 20, period_s: 3}\n"),
+              HasSubstr("scenario.yaml:6: plates.left.motion: "));
+  EXPECT_THAT(Error(base + "      - {pitch_amplitude_deg: 30, period_s: 2}\n"
+                           "      - {pitch_amplitude_deg: 20, period_s: 3}\n"),
+              HasSubstr("add up to more than 45 deg"));
+  EXPECT_THAT(Error(std::string(kMinimal) + "plates: {left: {motion: []}}\n"),
+              HasSubstr("scenario.yaml:3: plates.left.motion: []: must have at least one term"));
+  EXPECT_THAT(Error(std::string(kMinimal) + "initial: moving\n"),
+              HasSubstr("scenario.yaml:3: initial: moving: must be at_rest or with_supports"));
+}
+
 TEST(Scenario, ControllerModesAndStrategyBlends) {
   const std::string base = kMinimal;
   const Scenario blend =

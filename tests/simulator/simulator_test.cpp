@@ -498,6 +498,129 @@ TEST(Simulator, MovingPlatesScenarioStartsAtRestOnPlateCentres) {
   EXPECT_FALSE(t1.other_contact);
 }
 
+// A plate's spatial velocity at t by the formula of docs/scenarios.md
+// (R_WP = R_WP0 Ry(pitch(t)) Rx(roll(t)), p_WP = p_W0 + R_WP0 d_P(t)):
+// angular velocity w_W, and the velocity v_W of the plate's origin.
+void PlateVelocityFormula(const PlateSpec& plate, double t, double w_W[3], double v_W[3]) {
+  double pitch = 0.0, pitch_rate = 0.0, roll_rate = 0.0;
+  double d_rate[3] = {0.0, 0.0, 0.0};
+  for (const PlateMotion& m : plate.motion) {
+    const double w = 2 * kPi / m.period_s, x = w * t + m.phase_deg * kPi / 180;
+    pitch += m.pitch_amplitude_deg * kPi / 180 * std::sin(x);
+    pitch_rate += m.pitch_amplitude_deg * kPi / 180 * w * std::cos(x);
+    roll_rate += m.roll_amplitude_deg * kPi / 180 * w * std::cos(x);
+    for (int i = 0; i < 3; ++i) {
+      if (m.translates) d_rate[i] += m.amplitude_m * w * std::cos(x) * m.axis[i];
+    }
+  }
+  // In the mean frame: pitch_rate about y, plus roll_rate about Ry(pitch) x.
+  const double w_P[3] = {roll_rate * std::cos(pitch), pitch_rate, -roll_rate * std::sin(pitch)};
+  // R_WP0 = Ry(b) Rx(a).
+  const double a = plate.roll_deg * kPi / 180, b = plate.pitch_deg * kPi / 180;
+  auto to_world = [&](const double u[3], double out[3]) {
+    const double r[3] = {u[0], std::cos(a) * u[1] - std::sin(a) * u[2],
+                         std::sin(a) * u[1] + std::cos(a) * u[2]};
+    out[0] = std::cos(b) * r[0] + std::sin(b) * r[2];
+    out[1] = r[1];
+    out[2] = -std::sin(b) * r[0] + std::cos(b) * r[2];
+  };
+  to_world(w_P, w_W);
+  to_world(d_rate, v_W);
+}
+
+SimConfig RockingPlatesConfig(Stance stance) {
+  SimConfig c;
+  c.stance = stance;
+  c.initial = InitialState::kWithSupports;
+  PlateSpec& left = c.plates[0];
+  left.roll_deg = 4.0;
+  left.pitch_deg = 8.0;
+  left.motion.resize(2);
+  left.motion[0].translates = true;
+  left.motion[0].axis = {1.0, 0.0, 0.0};
+  left.motion[0].amplitude_m = 0.1;
+  left.motion[0].pitch_amplitude_deg = 5.0;
+  left.motion[0].period_s = 2.0;
+  left.motion[1].roll_amplitude_deg = 3.0;
+  left.motion[1].period_s = 1.5;
+  left.motion[1].phase_deg = 20.0;
+  PlateSpec& right = c.plates[1];  // one translation: the Slider
+  right.pitch_deg = -6.0;
+  right.motion.resize(1);
+  right.motion[0].translates = true;
+  right.motion[0].axis = {0.0, 0.0, 1.0};
+  right.motion[0].amplitude_m = 0.05;
+  right.motion[0].period_s = 1.0;
+  return c;
+}
+
+TEST(Simulator, WithSupportsTheSolesStartMovingWithTheirPlates) {
+  for (Stance stance : {Stance::kDouble, Stance::kLeft}) {
+    const SimConfig c = RockingPlatesConfig(stance);
+    Simulator sim(c);
+    SimTruth truth;
+    sim.GetTruth(&truth);
+    for (int f = 0; f < 2; ++f) {
+      double w_P[3], v_P[3];
+      PlateVelocityFormula(c.plates[f], 0.0, w_P, v_P);
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(truth.plate_velocity[f][i], v_P[i], 1e-9);
+      double p_S[3], R_S[9], p_P[3], R_P[9], w_S[3], v_S[3];
+      sim.SolePose(f, p_S, R_S);
+      sim.PlatePose(f, p_P, R_P);
+      sim.SoleVelocity(f, w_S, v_S);
+      // The plate's velocity at the sole origin: v_P + w_P x (p_S - p_P).
+      const double r[3] = {p_S[0] - p_P[0], p_S[1] - p_P[1], p_S[2] - p_P[2]};
+      const double v_at_sole[3] = {v_P[0] + w_P[1] * r[2] - w_P[2] * r[1],
+                                   v_P[1] + w_P[2] * r[0] - w_P[0] * r[2],
+                                   v_P[2] + w_P[0] * r[1] - w_P[1] * r[0]};
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(w_S[i], w_P[i], 1e-9) << ToString(stance) << " foot " << f;
+        EXPECT_NEAR(v_S[i], v_at_sole[i], 1e-9) << ToString(stance) << " foot " << f;
+      }
+      EXPECT_GT(Norm3(w_P) + Norm3(v_P), 0.05) << "the plates must be moving at t = 0";
+    }
+    // The momentum the controller asks for: k = 0, the CoM moving with the
+    // mean velocity of the loaded soles.
+    double v_support[3] = {0, 0, 0};
+    const int loaded = stance == Stance::kDouble ? 2 : 1;
+    for (int f = 0; f < loaded; ++f) {
+      double w_S[3], v_S[3];
+      sim.SoleVelocity(f, w_S, v_S);
+      for (int i = 0; i < 3; ++i) v_support[i] += v_S[i] / loaded;
+    }
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(truth.momentum[i], 0.0, 1e-9) << ToString(stance);
+      EXPECT_NEAR(truth.com_velocity[i], v_support[i], 1e-9) << ToString(stance);
+    }
+    EXPECT_GT(Norm3(v_support), 0.01);
+  }
+}
+
+TEST(Simulator, WithSupportsOnPlatesMovingAsOneTheRobotMovesRigidly) {
+  SimConfig c;
+  c.initial = InitialState::kWithSupports;
+  for (PlateSpec& p : c.plates) {
+    p.motion.resize(1);
+    p.motion[0].translates = true;
+    p.motion[0].axis = {0.6, 0.0, 0.8};
+    p.motion[0].amplitude_m = 0.1;
+    p.motion[0].period_s = 2.0;
+  }
+  Simulator sim(c);
+  RobotState s;
+  sim.GetRobotState(&s);
+  const double v = 0.1 * 2 * kPi / 2.0;
+  EXPECT_NEAR(s.v[0], 0.6 * v, 1e-12);
+  EXPECT_NEAR(s.v[1], 0.0, 1e-12);
+  EXPECT_NEAR(s.v[2], 0.8 * v, 1e-12);
+  for (int i = 3; i < kNv; ++i) EXPECT_NEAR(s.v[i], 0.0, 1e-12) << i;
+  // The default starts at rest whatever the plates do.
+  c.initial = InitialState::kAtRest;
+  Simulator rest(c);
+  rest.GetRobotState(&s);
+  for (int i = 0; i < kNv; ++i) EXPECT_EQ(s.v[i], 0.0) << i;
+}
+
 TEST(Simulator, BadInputIsRejected) {
   Simulator sim(SimConfig{});
   std::string why;
