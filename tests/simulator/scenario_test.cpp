@@ -74,8 +74,8 @@ controller: {params: config/controller.yaml, strategy: linear_priority, mode: ze
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
-  for (const char* name :
-       {"forward-push", "lateral-push-single-support", "moving-plates", "no-control-falls"}) {
+  for (const char* name : {"forward-push", "lateral-push-single-support", "moving-plates",
+                           "no-control-falls", "rotating-plates"}) {
     const std::string path = std::string(MBC_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
     const Scenario s = LoadScenario(path);
     EXPECT_EQ(s.name, name);
@@ -91,6 +91,10 @@ TEST(Scenario, ShippedScenariosLoad) {
   EXPECT_DOUBLE_EQ(moving.plates[1].pitch_deg, -10.0);
   EXPECT_DOUBLE_EQ(moving.plates[1].friction, 0.6);
   EXPECT_TRUE(moving.plates[0].moving() && moving.plates[1].moving());
+  const Scenario rotating =
+      LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/rotating-plates.yaml");
+  EXPECT_EQ(rotating.initial, InitialState::kWithSupports);
+  EXPECT_TRUE(rotating.plates[0].rotates() && rotating.plates[1].rotates());
   const Scenario falls =
       LoadScenario(std::string(MBC_CONFIG_DIR) + "/scenarios/no-control-falls.yaml");
   EXPECT_EQ(falls.controller.mode, ControllerMode::kZeroTorque);

@@ -113,6 +113,20 @@ TEST(RunScenariosTest, MovingInclinedPlatesWithDifferentFrictionSurvive) {
   EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.03);
 }
 
+TEST(RunScenariosTest, RockingAndHeavingPlatesSurvive) {
+  // Beyond the paper: each plate pitching +-5 deg at 0.5 Hz about its centre
+  // and heaving 3 cm, the robot starting with its plates' motion. Measured:
+  // max CoM error 2.6 mm, max slip 0.1 mm, min CoP margin 21 mm.
+  const std::string out = OutDir("rotating");
+  const RunResult r = RunMbc(Scenario("rotating-plates"), out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(r.summary["survived"].get<bool>()) << r.output;
+  EXPECT_NEAR(r.summary["sim_time_s"].get<double>(), 8.0, 1e-6);
+  EXPECT_LT(r.summary["max_com_error_m"].get<double>(), 0.02);
+  EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.005);
+  EXPECT_GT(r.summary["min_cop_margin_m"].get<double>(), 0.0);
+}
+
 TEST(RunScenariosTest, WithoutControlTheRobotFallsAndSaysWhy) {
   const std::string out = OutDir("nocontrol");
   const RunResult r = RunMbc(Scenario("no-control-falls"), out);
