@@ -146,6 +146,7 @@ SimConfig ConfigFromScenario(const Scenario& scenario) {
   config.control_period_s = scenario.control_period_s;
   config.stance = scenario.stance;
   config.plates = scenario.plates;
+  config.initial = scenario.initial;
   return config;
 }
 
@@ -184,6 +185,7 @@ struct Simulator::Impl {
 
   void LoadUrdf(const std::string& path);
   void SolveInitialPosture(State* state) const;
+  void MoveWithSupports(State* state) const;
   Vec3 RobotCom(const State& s, Vec3* v_com) const;
   void RobotMomentum(const State& s, double h[6], double* energy) const;
   const State& S() const { return integ->getState(); }
@@ -604,6 +606,76 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
   }
 }
 
+// Sets the robot's velocities at the state's time so that each sole frame
+// moves with its plate (as if fixed to it), and the robot's momentum is the
+// one the controller asks for: no angular momentum about the CoM, the CoM
+// moving with the mean velocity of the loaded soles. 12 + 6 linear equations
+// in the 18 velocities, each column found by setting that one velocity.
+void Simulator::Impl::MoveWithSupports(State* state) const {
+  system.realize(*state, SimTK::Stage::Velocity);
+  const std::array<bool, 2> loaded{
+      {config.stance != Stance::kRight, config.stance != Stance::kLeft}};
+  Eigen::Matrix<double, kNv, 1> target;
+  Eigen::Vector3d v_support = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (const BodyInfo& b : bodies) mass += b.mass;
+  for (int f = 0; f < 2; ++f) {
+    const SpatialVec& V_P = plates[f].getBodyVelocity(*state);
+    const Vec3 p_P = plates[f].getBodyOriginLocation(*state);
+    const Vec3 p_S = (mobods[sole_body[f]].getBodyTransform(*state) * X_BS[f]).p();
+    const Vec3 v_S = V_P[1] + SimTK::cross(V_P[0], p_S - p_P);
+    for (int k = 0; k < 3; ++k) {
+      target[6 * f + k] = V_P[0][k];
+      target[6 * f + 3 + k] = v_S[k];
+    }
+    if (loaded[f]) v_support += Eigen::Vector3d(v_S[0], v_S[1], v_S[2]);
+  }
+  v_support /= (loaded[0] && loaded[1]) ? 2.0 : 1.0;
+  target.segment<3>(12).setZero();           // k
+  target.segment<3>(15) = mass * v_support;  // l
+
+  // Robot velocities in the layout of Simbody's u: base (angular, linear), joints.
+  auto set_u = [&](const Eigen::Matrix<double, kNv, 1>& u) {
+    for (int i = 0; i < 6; ++i) mobods[0].setOneU(*state, i, u[i]);
+    for (int i = 0; i < kNumJoints; ++i) mobods[i + 1].setOneU(*state, 0, u[6 + i]);
+    system.realize(*state, SimTK::Stage::Velocity);
+  };
+  auto outputs = [&](Eigen::Matrix<double, kNv, 1>* y) {
+    for (int f = 0; f < 2; ++f) {
+      const MobilizedBody& foot = mobods[sole_body[f]];
+      const Vec3 w = foot.getBodyAngularVelocity(*state);
+      const Vec3 v = foot.findStationVelocityInGround(*state, X_BS[f].p());
+      for (int k = 0; k < 3; ++k) {
+        (*y)[6 * f + k] = w[k];
+        (*y)[6 * f + 3 + k] = v[k];
+      }
+    }
+    double h[6];
+    RobotMomentum(*state, h, nullptr);
+    for (int k = 0; k < 6; ++k) (*y)[12 + k] = h[k];
+  };
+  Eigen::Matrix<double, kNv, kNv> M;
+  Eigen::Matrix<double, kNv, 1> u, y;
+  for (int c = 0; c < kNv; ++c) {
+    u.setZero();
+    u[c] = 1.0;
+    set_u(u);
+    outputs(&y);
+    M.col(c) = y;
+  }
+  u = M.fullPivLu().solve(target);
+  set_u(u);
+  outputs(&y);
+  const double residual = (y - target).norm();
+  if (!(residual <= 1e-9 * (1.0 + target.norm()))) {
+    std::ostringstream os;
+    os << "initial state with_supports: no robot velocity moves the soles with their plates "
+          "(residual "
+       << residual << ")";
+    throw std::runtime_error(os.str());
+  }
+}
+
 Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   Impl& m = *impl_;
   m.config = config;
@@ -627,6 +699,7 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   m.system.prescribe(state);  // plates at their t = 0 positions before the posture is solved
   m.SolveInitialPosture(&state);
   m.system.realize(state, SimTK::Stage::Velocity);
+  if (config.initial == InitialState::kWithSupports) m.MoveWithSupports(&state);
   m.integ = MakeIntegrator(config.integrator, config.accuracy, m.system);
   m.integ->initialize(state);
   const State& s = m.integ->getState();
@@ -1000,6 +1073,19 @@ void Simulator::PlatePose(int foot, double p_W[3], double R_WP[9]) const {
   for (int i = 0; i < 3; ++i) {
     p_W[i] = X.p()[i];
     for (int j = 0; j < 3; ++j) R_WP[3 * i + j] = X.R()[i][j];
+  }
+}
+
+void Simulator::SoleVelocity(int foot, double w_W[3], double v_W[3]) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  if (!m.Realize(s, SimTK::Stage::Velocity)) return;
+  const MobilizedBody& body = m.mobods[m.sole_body[foot]];
+  const Vec3 w = body.getBodyAngularVelocity(s);
+  const Vec3 v = body.findStationVelocityInGround(s, m.X_BS[foot].p());
+  for (int i = 0; i < 3; ++i) {
+    w_W[i] = w[i];
+    v_W[i] = v[i];
   }
 }
 
