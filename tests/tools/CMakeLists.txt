@@ -44,7 +44,9 @@ mbc_test(through_controller_test SOURCES through_controller_test.cpp LIBS mbc_re
 target_compile_definitions(through_controller_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(through_controller_test mbc)
 mbc_test(channel_stats_test SOURCES channel_stats_test.cpp LIBS mbc_monitor)
-mbc_test(stale_bus_test SOURCES stale_bus_test.cpp LIBS mbc_run mbc_process)
+# SERIAL: every `mbc run` of a test beside it sweeps the stale buses too and
+# may remove the one this test made before the test's own sweep does.
+mbc_test(stale_bus_test SOURCES stale_bus_test.cpp LIBS mbc_run mbc_process SERIAL)
 mbc_test(monitor_tmux_test SOURCES monitor_tmux_test.cpp LIBS mbc_bus mbc_process mbc_test_support NETNS TIMING)
 target_compile_definitions(monitor_tmux_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(monitor_tmux_test mbc)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -59,21 +60,40 @@ nlohmann::json Envelope(const std::string& scenario, const std::string& out, int
   return nlohmann::json::parse(std::ifstream(out + "/envelope.json"), nullptr, false);
 }
 
+/// The shipped forward push's scenario cut to 3.5 s (the push at 1 s; a
+/// robot that falls from it is down within a second): the trials of these
+/// tests take half the time of the 6 s scenario's.
+std::string ShortForwardPush(const std::string& name) {
+  std::ifstream in(std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "duration_s: 6.0";
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) throw std::runtime_error("forward-push.yaml: no " + key);
+  text.replace(at, key.size(), "duration_s: 3.5");
+  const std::string path = ::testing::TempDir() + name + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
 TEST(EnvelopeTest, CoarseEnvelopeIsReproducibleAndBeatsThePaperForward) {
-  const std::string forward = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
-  const nlohmann::json a = Envelope(forward, ::testing::TempDir() + "envelope_a", 4);
-  // The default trials run in-process; --lcm runs them as processes on a
-  // private bus: the same command streams, so the same envelope.
-  const nlohmann::json b = Envelope(forward, ::testing::TempDir() + "envelope_b", 4,
-                                    "--tolerance 4 --max-impulse 40 --lcm");
-  ASSERT_EQ(a["directions"].size(), 4u);
+  const std::string forward = ShortForwardPush("forward-push-coarse");
+  // Forward and backward.
+  const nlohmann::json a = Envelope(forward, ::testing::TempDir() + "envelope_a", 2);
+  ASSERT_EQ(a["directions"].size(), 2u);
   // The paper's forward push, 120 N for 100 ms = 12 N s, survives with room.
   EXPECT_GT(a["directions"][0]["impulse_ns"].get<double>(), 12.0);
-  for (int k = 0; k < 4; ++k) {
-    EXPECT_EQ(a["directions"][k]["impulse_ns"], b["directions"][k]["impulse_ns"]) << k;
+  for (int k = 0; k < 2; ++k) {
     EXPECT_LT(a["directions"][k]["impulse_ns"].get<double>(),
               a["directions"][k]["falls_at_ns"].get<double>());
   }
+  // The default trials run in-process; --lcm runs them as processes on a
+  // private bus: the same command streams, so the same result (direction 0,
+  // forward, alone: shard 0 of 2).
+  const nlohmann::json b = Envelope(forward, ::testing::TempDir() + "envelope_b", 2,
+                                    "--tolerance 4 --max-impulse 40 --lcm --shard 0/2");
+  ASSERT_EQ(b["directions"].size(), 1u);
+  EXPECT_EQ(b["directions"][0]["impulse_ns"], a["directions"][0]["impulse_ns"]);
+  EXPECT_EQ(b["directions"][0]["falls_at_ns"], a["directions"][0]["falls_at_ns"]);
   // The polar plot is drawn next to the table.
   {
     std::ifstream png(::testing::TempDir() + "envelope_a/envelope.png", std::ios::binary);
@@ -126,16 +146,18 @@ TEST(EnvelopeTest, MergeJoinsShardsInIndexOrderAndRejectsBadSets) {
 }
 
 TEST(EnvelopeTest, ShardsMergeToTheSingleRun) {
-  // 4 directions, one trial each (the bisection is the other test's): one
-  // run, and two shards (directions 0, 2 and 1, 3) joined.
-  const std::string forward = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
-  const std::string coarse = "--tolerance 20 --max-impulse 40 --jobs 2";
+  // 4 directions, one trial each (the bisection is the other test's: 40 N s,
+  // which every direction falls from, closes the bracket at once): one run,
+  // and two shards (directions 0, 2 and 1, 3) joined.
+  const std::string forward = ShortForwardPush("forward-push-shards");
+  const std::string coarse = "--tolerance 40 --max-impulse 80 --jobs 2";
   const std::string dir = ::testing::TempDir() + "envelope_shards";
   const nlohmann::json single = Envelope(forward, dir + "/single", 4, coarse);
   const nlohmann::json s0 = Envelope(forward, dir + "/shard-0", 4, coarse + " --shard 0/2");
   const nlohmann::json s1 = Envelope(forward, dir + "/shard-1", 4, coarse + " --shard 1/2");
   ASSERT_EQ(s0["directions"].size(), 2u);
   EXPECT_EQ(s1["shard"], "1/2");
+  for (const nlohmann::json& d : single["directions"]) EXPECT_EQ(d["trials"], 1) << d.dump();
   fs::remove_all(dir + "/merged");
   const mbc::testing::CommandResult r =
       mbc::testing::RunMbc("envelope --merge " + dir + "/shard-1/envelope.json " + dir +
