@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "controller_peer.h"
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/seal.h"
@@ -31,28 +32,8 @@ namespace {
 constexpr std::int64_t kRunId = 77;
 
 /// The test's side of the memq:// LCM: publishes states, collects what comes back.
-struct Peer {
-  lcm::LCM lcm{"memq://"};
-  std::vector<lcmt_joint_command> commands;
-  std::vector<lcmt_controller_status> statuses;
-  std::vector<std::string> events;
-  Peer() {
-    lcm.subscribe(bus::kCommandChannel, &Peer::OnCommand, this);
-    lcm.subscribe(bus::kControllerStatusChannel, &Peer::OnStatus, this);
-    lcm.subscribe(bus::kControllerEventsChannel, &Peer::OnEvent, this);
-  }
-  void OnCommand(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_joint_command c;
-    if (bus::DecodeExact(r->data, r->data_size, &c)) commands.push_back(c);
-  }
-  void OnStatus(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_controller_status s;
-    if (bus::DecodeExact(r->data, r->data_size, &s)) statuses.push_back(s);
-  }
-  void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_text_status e;
-    if (bus::DecodeExact(r->data, r->data_size, &e)) events.push_back(e.text);
-  }
+struct Peer : mbc::testing::ControllerPeer {
+  Peer() : ControllerPeer("memq://") {}
   /// Handles the queue until it is empty (the answers are queued by the
   /// controller's handler while the state is handled).
   void Drain() {
@@ -61,10 +42,7 @@ struct Peer {
   }
   /// Publishes a state with its crc32, as mbc-sim does, and handles the queue.
   void Send(lcmt_robot_state s) {
-    std::uint8_t buf[1024];
-    const int n = bus::EncodeSealed(&s, buf, sizeof(buf));
-    ASSERT_GT(n, 0);
-    lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n));
+    ASSERT_TRUE(PublishState(s));
     Drain();
   }
 };

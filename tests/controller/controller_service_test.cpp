@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "controller_peer.h"
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/bus/lcm_url.h"
@@ -49,28 +50,8 @@ class ControllerProcess {
 };
 
 /// The test's side of the bus: publishes states, collects what comes back.
-struct Peer {
-  lcm::LCM lcm{bus::kDefaultLcmUrl};
-  std::vector<lcmt_joint_command> commands;
-  std::vector<lcmt_controller_status> statuses;
-  std::vector<std::string> events;
-  Peer() {
-    lcm.subscribe(bus::kCommandChannel, &Peer::OnCommand, this);
-    lcm.subscribe(bus::kControllerStatusChannel, &Peer::OnStatus, this);
-    lcm.subscribe(bus::kControllerEventsChannel, &Peer::OnEvent, this);
-  }
-  void OnCommand(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_joint_command c;
-    if (bus::DecodeExact(r->data, r->data_size, &c)) commands.push_back(c);
-  }
-  void OnStatus(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_controller_status s;
-    if (bus::DecodeExact(r->data, r->data_size, &s)) statuses.push_back(s);
-  }
-  void OnEvent(const lcm::ReceiveBuffer* r, const std::string&) {
-    lcmt_text_status e;
-    if (bus::DecodeExact(r->data, r->data_size, &e)) events.push_back(e.text);
-  }
+struct Peer : mbc::testing::ControllerPeer {
+  Peer() : ControllerPeer(bus::kDefaultLcmUrl) {}
   /// Handles messages until pred() or the timeout.
   template <class Pred>
   bool WaitFor(Pred pred, int timeout_ms) {
@@ -80,18 +61,6 @@ struct Peer {
       lcm.handleTimeout(5);
     }
     return true;
-  }
-  /// Publishes a state with its crc32, as mbc-sim does.
-  void PublishState(lcmt_robot_state s) {
-    std::uint8_t buf[1024];
-    const int n = bus::EncodeSealed(&s, buf, sizeof(buf));
-    lcm.publish(bus::kStateChannel, buf, static_cast<unsigned>(n));
-  }
-  bool HasEvent(const std::string& part) const {
-    for (const std::string& e : events) {
-      if (e.find(part) != std::string::npos) return true;
-    }
-    return false;
   }
 };
 
