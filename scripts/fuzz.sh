@@ -42,8 +42,10 @@ fi
 bash "$root/scripts/install-deps.sh"
 build=$root/build-fuzz
 if [[ ! -f $build/CMakeCache.txt ]]; then
+  # -O1 and line tables only (-g1): symbolised reports, a shorter build.
   CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$build" -G Ninja \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMBC_FUZZ=ON >/dev/null
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DMBC_FUZZ=ON >/dev/null
 fi
 cmake --build "$build" -j "$jobs" --target "${targets[@]/#/fuzz_}"
 
