@@ -27,13 +27,12 @@ void EmitVector(YAML::Emitter* out, const std::array<double, 3>& v) {
 
 }  // namespace
 
-std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& force_n,
-                             const std::string& body, double start_s, double duration_s) {
+std::string ScenarioYaml(const Scenario& base) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << base.name;
-  out << YAML::Key << "duration_s" << YAML::Value << std::min(base.duration_s, start_s + 3.0);
+  out << YAML::Key << "duration_s" << YAML::Value << base.duration_s;
   out << YAML::Key << "clock" << YAML::Value << "lockstep";
   out << YAML::Key << "stance" << YAML::Value << ToString(base.stance);
   out << YAML::Key << "initial" << YAML::Value << ToString(base.initial);
@@ -68,13 +67,23 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
-  out << YAML::Key << "pushes" << YAML::Value << YAML::BeginSeq << YAML::BeginMap;
-  out << YAML::Key << "start_s" << YAML::Value << start_s;
-  out << YAML::Key << "duration_s" << YAML::Value << duration_s;
-  out << YAML::Key << "force_n" << YAML::Value;
-  EmitVector(&out, force_n);
-  out << YAML::Key << "body" << YAML::Value << body;
-  out << YAML::EndMap << YAML::EndSeq;
+  if (!base.pushes.empty()) {
+    out << YAML::Key << "pushes" << YAML::Value << YAML::BeginSeq;
+    for (const PushSpec& push : base.pushes) {
+      out << YAML::BeginMap;
+      out << YAML::Key << "start_s" << YAML::Value << push.start_s;
+      out << YAML::Key << "duration_s" << YAML::Value << push.duration_s;
+      out << YAML::Key << "force_n" << YAML::Value;
+      EmitVector(&out, push.force_n);
+      out << YAML::Key << "body" << YAML::Value << push.body;
+      if (!push.point_is_com) {
+        out << YAML::Key << "point_m" << YAML::Value;
+        EmitVector(&out, push.point_m);
+      }
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "params" << YAML::Value << base.controller.params;
   out << YAML::Key << "strategy" << YAML::Value << base.controller.strategy;
@@ -82,6 +91,56 @@ std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& 
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& force_n,
+                             const std::string& body, double start_s, double duration_s) {
+  Scenario s = base;
+  s.duration_s = std::min(base.duration_s, start_s + 3.0);
+  PushSpec push;
+  push.start_s = start_s;
+  push.duration_s = duration_s;
+  push.force_n = force_n;
+  push.body = body;
+  s.pushes = {push};
+  return ScenarioYaml(s);
+}
+
+int RunTrial(const std::string& mbc_exe, bool in_process, const std::string& dir_text,
+             const std::string& yaml_text, std::string* error) {
+  const fs::path dir(dir_text);
+  fs::create_directories(dir);
+  const std::string yaml = (dir / "trial.yaml").string();
+  std::ofstream(yaml) << yaml_text;
+  const std::string run = (dir / "run").string();
+  process::SpawnOptions spawn;
+  spawn.stdout_to = process::Redirect::File((dir / "trial.log").string());
+  spawn.stderr_to = process::Redirect::Stdout();
+  int rc = -1;
+  try {
+    std::vector<std::string> argv = {mbc_exe, "run", yaml, "--out", run, "--quiet"};
+    if (in_process) argv.push_back("--in-process");
+    rc = process::Run(argv, spawn);
+  } catch (const process::SpawnError& e) {
+    *error = e.what();
+    return -1;
+  }
+  if (rc == 0 || rc == 1) return rc == 0 ? 1 : 0;
+  *error = "a trial could not run (exit " + std::to_string(rc) + "; see " +
+           (dir / "trial.log").string() + ")";
+  return -1;
+}
+
+void ForEachParallel(int count, int jobs, const std::function<bool(int)>& work) {
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int n = next++; n < count; n = next++) {
+      if (!work(n)) return;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
 }
 
 std::vector<DirectionResult> ComputeEnvelope(
@@ -105,56 +164,36 @@ std::vector<DirectionResult> ComputeEnvelope(
     r.angle_rad = 2 * M_PI * k / opt.directions;
     results.push_back(r);
   }
-  const int count = static_cast<int>(results.size());
-  std::atomic<int> next{0};
   std::mutex mutex;
   std::string error;
-  auto worker = [&] {
-    for (int n = next++; n < count; n = next++) {
-      DirectionResult& r = results[n];
-      const int k = r.index;
-      const fs::path dir = fs::path(opt.out_dir) / ("direction_" + std::to_string(k));
-      fs::create_directories(dir);
-      auto trial = [&](double impulse) {
-        const double f = impulse / opt.push_duration_s;
-        const std::string yaml = (dir / "trial.yaml").string();
-        std::ofstream(yaml) << ScenarioWithPush(
-            base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0}, opt.body,
-            opt.push_start_s, opt.push_duration_s);
-        const std::string run = (dir / "run").string();
-        process::SpawnOptions spawn;
-        spawn.stdout_to = process::Redirect::File((dir / "trial.log").string());
-        spawn.stderr_to = process::Redirect::Stdout();
-        int rc = -1;
-        try {
-          std::vector<std::string> argv = {opt.mbc_exe, "run", yaml, "--out", run, "--quiet"};
-          if (opt.in_process) argv.push_back("--in-process");
-          rc = process::Run(argv, spawn);
-        } catch (const process::SpawnError& e) {
-          std::lock_guard<std::mutex> lock(mutex);
-          error = e.what();
-          return -1;
-        }
-        if (rc == 0 || rc == 1) return rc == 0 ? 1 : 0;
+  ForEachParallel(static_cast<int>(results.size()), opt.jobs, [&](int n) {
+    DirectionResult& r = results[n];
+    const int k = r.index;
+    const std::string dir = (fs::path(opt.out_dir) / ("direction_" + std::to_string(k))).string();
+    auto trial = [&](double impulse) {
+      const double f = impulse / opt.push_duration_s;
+      std::string why;
+      const int outcome =
+          RunTrial(opt.mbc_exe, opt.in_process, dir,
+                   ScenarioWithPush(base, {f * std::cos(r.angle_rad), f * std::sin(r.angle_rad), 0},
+                                    opt.body, opt.push_start_s, opt.push_duration_s),
+                   &why);
+      if (outcome < 0) {
         std::lock_guard<std::mutex> lock(mutex);
-        error = "a trial of direction " + std::to_string(k) + " could not run (exit " +
-                std::to_string(rc) + "; see " + (dir / "trial.log").string() + ")";
-        return -1;
-      };
-      auto report = [&](const SearchResult& s) {
-        std::ostringstream os;
-        os << "direction " << k << " (" << std::lround(r.angle_rad * 180 / M_PI)
-           << " deg): survives " << s.impulse_ns << " N s, falls " << s.falls_at_ns << " N s";
-        if (!s.monotonic) os << " (survived " << s.largest_survived_ns << " N s above a fall)";
-        std::lock_guard<std::mutex> lock(mutex);
-        if (progress) progress(os.str());
-      };
-      if (!SearchLargestSurvived(opt.max_impulse_ns, opt.tolerance_ns, trial, report, &r)) return;
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, opt.jobs); ++j) threads.emplace_back(worker);
-  for (std::thread& t : threads) t.join();
+        error = "direction " + std::to_string(k) + ": " + why;
+      }
+      return outcome;
+    };
+    auto report = [&](const SearchResult& s) {
+      std::ostringstream os;
+      os << "direction " << k << " (" << std::lround(r.angle_rad * 180 / M_PI) << " deg): survives "
+         << s.impulse_ns << " N s, falls " << s.falls_at_ns << " N s";
+      if (!s.monotonic) os << " (survived " << s.largest_survived_ns << " N s above a fall)";
+      std::lock_guard<std::mutex> lock(mutex);
+      if (progress) progress(os.str());
+    };
+    return SearchLargestSurvived(opt.max_impulse_ns, opt.tolerance_ns, trial, report, &r);
+  });
   if (!error.empty()) throw std::runtime_error(error);
   return results;
 }
@@ -285,22 +324,23 @@ bool ParseShard(const std::string& text, EnvelopeOptions* options) {
 }
 
 nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
-                            const std::vector<std::string>& names) {
+                            const std::vector<std::string>& names, const std::string& list_key,
+                            const std::string& total_key) {
   if (shards.empty()) throw std::runtime_error("nothing to merge");
   auto name = [&](std::size_t i) {
     return i < names.size() ? names[i] : "shard " + std::to_string(i);
   };
-  auto common = [](nlohmann::json j) {
+  auto common = [&](nlohmann::json j) {
     if (!j.is_object()) return nlohmann::json();
     j.erase("shard");
-    j.erase("directions");
+    j.erase(list_key);
     return j;
   };
   const nlohmann::json first = common(shards[0]);
-  if (!first.contains("directions_total") || !first["directions_total"].is_number_integer()) {
-    throw std::runtime_error(name(0) + ": not an envelope report (no directions_total)");
+  if (!first.contains(total_key) || !first[total_key].is_number_integer()) {
+    throw std::runtime_error(name(0) + ": not an envelope report (no " + total_key + ")");
   }
-  const int total = first["directions_total"].get<int>();
+  const int total = first[total_key].get<int>();
   std::vector<nlohmann::json> by_index(static_cast<std::size_t>(std::max(0, total)));
   std::vector<std::string> owner(by_index.size());
   for (std::size_t i = 0; i < shards.size(); ++i) {
@@ -314,18 +354,18 @@ nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
     }
     if (c.size() != first.size())
       throw std::runtime_error(name(i) + ": other fields than " + name(0) + "'s");
-    if (!shards[i].contains("directions") || !shards[i]["directions"].is_array()) {
-      throw std::runtime_error(name(i) + ": no directions");
+    if (!shards[i].contains(list_key) || !shards[i][list_key].is_array()) {
+      throw std::runtime_error(name(i) + ": no " + list_key);
     }
-    for (const nlohmann::json& d : shards[i]["directions"]) {
+    for (const nlohmann::json& d : shards[i][list_key]) {
       const int k = d.value("index", -1);
       if (k < 0 || k >= total) {
-        throw std::runtime_error(name(i) + ": direction index " + std::to_string(k) +
+        throw std::runtime_error(name(i) + ": " + list_key + " index " + std::to_string(k) +
                                  " outside 0.." + std::to_string(total - 1));
       }
       if (!owner[k].empty()) {
-        throw std::runtime_error(name(i) + ": direction " + std::to_string(k) + " is also in " +
-                                 owner[k]);
+        throw std::runtime_error(name(i) + ": " + list_key + " index " + std::to_string(k) +
+                                 " is also in " + owner[k]);
       }
       owner[k] = name(i);
       by_index[k] = d;
@@ -335,10 +375,10 @@ nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
   nlohmann::json dirs = nlohmann::json::array();
   for (int k = 0; k < total; ++k) {
     if (owner[k].empty())
-      throw std::runtime_error("direction " + std::to_string(k) + " is in no shard");
+      throw std::runtime_error(list_key + " index " + std::to_string(k) + " is in no shard");
     dirs.push_back(by_index[k]);
   }
-  merged["directions"] = dirs;
+  merged[list_key] = dirs;
   return merged;
 }
 

@@ -66,6 +66,21 @@ bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
                            const std::function<void(const SearchResult&)>& progress,
                            SearchResult* result, int max_restarts = 8);
 
+/// The scenario as YAML text that LoadScenario reads back to the same
+/// Scenario (lockstep; doubles to 17 digits).
+std::string ScenarioYaml(const Scenario& scenario);
+
+/// Runs one trial: writes `yaml_text` to dir/trial.yaml and runs `mbc_exe
+/// run` on it into dir/run (in-process unless `in_process` is false), its
+/// output in dir/trial.log. Returns 1 survived, 0 fell; otherwise -1 with
+/// *error saying why.
+int RunTrial(const std::string& mbc_exe, bool in_process, const std::string& dir,
+             const std::string& yaml_text, std::string* error);
+
+/// Calls work(n) for n in [0, count) on `jobs` threads, each taking the next
+/// n; a work(n) that returns false stops its thread.
+void ForEachParallel(int count, int jobs, const std::function<bool(int)>& work);
+
 /// The scenario with its pushes replaced by one push of `force_n` (world) on
 /// `body` at its CoM from `start_s` for `duration_s`, as YAML text.
 std::string ScenarioWithPush(const Scenario& base, const std::array<double, 3>& force_n,
@@ -113,11 +128,14 @@ nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
 bool ParseShard(const std::string& text, EnvelopeOptions* options);
 
 /// The report of the whole envelope from the reports of its shards
-/// (`names` label them in errors): every field but "shard" and
-/// "directions" must agree, and the shards' directions must cover every
-/// index once. The result equals the report of a single run with the same
-/// options. Throws std::runtime_error naming the shard and the mismatch.
+/// (`names` label them in errors): every field but "shard" and `list_key`
+/// ("directions") must agree, and the shards' entries of `list_key` must
+/// cover every index in [0, report[total_key]) once. The result equals the
+/// report of a single run with the same options. Throws std::runtime_error
+/// naming the shard and the mismatch.
 nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
-                            const std::vector<std::string>& names);
+                            const std::vector<std::string>& names,
+                            const std::string& list_key = "directions",
+                            const std::string& total_key = "directions_total");
 
 }  // namespace mbc::envelope
