@@ -11,6 +11,7 @@
 
 #include "cmd_common.h"
 #include "cmd_envelope.h"
+#include "cmd_ground_envelope.h"
 #include "cmd_push.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
@@ -145,6 +146,7 @@ int Main(int argc, char** argv) {
 
   mbc::cli::PushCommand push(&app);
   mbc::cli::EnvelopeCommand envelope(&app);
+  mbc::cli::GroundEnvelopeCommand ground_envelope(&app);
   std::vector<mbc::cli::Command> commands = {
       mbc::cli::AddRecordCommand(&app), mbc::cli::AddExportCommand(&app),
       mbc::cli::AddReplayCommand(&app), mbc::cli::AddMonitorCommand(&app),
@@ -170,6 +172,7 @@ int Main(int argc, char** argv) {
   try {
     if (push.parsed()) return push.Execute();
     if (envelope.parsed()) return envelope.Execute();
+    if (ground_envelope.parsed()) return ground_envelope.Execute();
     if (run->parsed()) {
       std::signal(SIGINT, OnInterrupt);
       std::signal(SIGTERM, OnInterrupt);

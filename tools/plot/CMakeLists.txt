@@ -10,5 +10,6 @@ target_link_libraries(mbc_plot PUBLIC mbc_controller mbc_export mbc_bus PRIVATE 
 target_compile_definitions(mbc_plot PRIVATE
   MBC_PYTHON3="${MBC_PYTHON3}"
   MBC_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_plot.py"
-  MBC_ENVELOPE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_envelope_plot.py")
+  MBC_ENVELOPE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_envelope_plot.py"
+  MBC_GROUND_ENVELOPE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/mbc_ground_envelope_plot.py")
 mbc_warnings(mbc_plot)

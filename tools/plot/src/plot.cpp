@@ -93,6 +93,12 @@ int PlotEnvelopes(const std::vector<std::string>& envelope_jsons, const std::str
   return RunPlotScript(argv);
 }
 
+int PlotGroundEnvelopes(const std::vector<std::string>& ground_jsons, const std::string& out_png) {
+  std::vector<std::string> argv = {MBC_PYTHON3, MBC_GROUND_ENVELOPE_PLOT_SCRIPT, out_png};
+  argv.insert(argv.end(), ground_jsons.begin(), ground_jsons.end());
+  return RunPlotScript(argv);
+}
+
 int RunPlotScript(const std::vector<std::string>& argv) {
   try {
     const int rc = process::Run(argv);

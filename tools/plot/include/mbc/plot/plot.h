@@ -27,6 +27,12 @@ int PlotLog(const RobotModel& model, const std::string& log_path, const std::str
 /// mbc_envelope_plot.py. Returns the script's exit status.
 int PlotEnvelopes(const std::vector<std::string>& envelope_jsons, const std::string& out_png);
 
+/// Largest ridden amplitude against period of one or more
+/// ground-envelope.json files (`mbc ground-envelope`), each PATH or
+/// PATH=LABEL, beside each file's LIPM bound, by
+/// mbc_ground_envelope_plot.py. Returns the script's exit status.
+int PlotGroundEnvelopes(const std::vector<std::string>& ground_jsons, const std::string& out_png);
+
 /// Runs a plotting script (argv[0] the interpreter) and waits for it: its
 /// exit status, 1 when it was killed, 127 (with a message) when it cannot start.
 int RunPlotScript(const std::vector<std::string>& argv);
