@@ -3,7 +3,8 @@
 
 Each envelope is drawn as the largest ridden amplitude [m] of its family's
 support motion against the motion's period [s]; a failure's cause is marked
-at the amplitude that failed. Beside each, dashed, its LIPM bound
+at the amplitude that failed; where nothing failed, the search's upper end is
+dotted. Beside each, dashed, its LIPM bound
 A_max(T) = d (1 + k) / k, k = (2 pi / T)^2 z / g: the amplitude that needs a
 ZMP offset of d (sole centre to toe or heel, or to its side) to ride.
 
@@ -50,9 +51,14 @@ def main():
                 ax.annotate(p["fails_because"], (p["period_s"], p["fails_at_m"]), fontsize=7,
                             color=line.get_color(), ha="center", va="bottom")
                 ax.plot([p["period_s"]], [p["fails_at_m"]], "x", color=line.get_color())
+        if any(not p.get("fails_because") for p in rows):
+            ax.axhline(env["max_amplitude_m"], color=line.get_color(), linestyle=":",
+                       linewidth=1, label="upper end of the search (nothing failed below it)")
         lo, hi = min(periods), max(periods)
         ts = [lo + (hi - lo) * i / 100 for i in range(101)] if hi > lo else [lo]
         bs = [bound(env["com_height_m"], env["edge_distance_m"], t) for t in ts]
+        ax.plot(periods, [p["bound_m"] for p in rows], "_", color=line.get_color(),
+                markersize=12)
         ax.plot(ts, bs, "--", color=line.get_color(), linewidth=1,
                 label="LIPM bound d(1+k)/k, d = %.3f m, z = %.2f m"
                 % (env["edge_distance_m"], env["com_height_m"]))

@@ -52,7 +52,7 @@ struct GroundOptions {
   GroundFamily family;
   double incline_deg = 5;  ///< the pitched and rolled families' plate inclination [deg]
   std::vector<double> periods_s = {2, 3, 4, 5, 6, 8};
-  double max_amplitude_m = 0.5;  ///< upper end of the search [m]
+  double max_amplitude_m = 1.0;  ///< upper end of the search [m]
   double tolerance_m = 0.02;     ///< width of the final bracket [m]
   /// A trial lasts run_periods periods (of the slowest plate) plus run_extra_s.
   double run_periods = 2.5;
