@@ -96,6 +96,8 @@ TEST(GroundScenarioTest, TrialsParseBack) {
   EXPECT_EQ(s.plates[0].roll_deg, 0);
   EXPECT_EQ(s.plates[0].motion[0].axis[0], 1);
   EXPECT_EQ(s.plates[1].motion[0].phase_deg - s.plates[0].motion[0].phase_deg, 180);
+  EXPECT_EQ(s.plates[0].motion[0].phase_deg, 0) << "at the mean: the feet at the nominal stance";
+  EXPECT_EQ(s.initial, mbc::InitialState::kWithSupports) << "the plates move at t = 0";
 
   ASSERT_TRUE(mbc::envelope::ParseGroundFamily("two-period-x", &opt.family));
   s = mbc::envelope::GroundScenario(base, opt, 0.05, 2.0);

@@ -80,9 +80,14 @@ Scenario GroundScenario(const Scenario& base, const GroundOptions& opt, double a
     m.amplitude_m = amplitude_m;
     m.period_s = period_s;
     // sin(2 pi t / T + 90 deg) = cos: at t = 0 each plate is at its turning
-    // point and at rest, as the robot is (initial: at_rest).
+    // point and at rest, as the robot is (initial: at_rest). Opposed plates
+    // would start the feet 2 A apart that way, so they start at their mean,
+    // moving apart at full speed, the robot with them (initial: with_supports).
     m.phase_deg = 90;
-    if (i == 1 && opt.family.kind == GroundKind::kOpposed) m.phase_deg = 270;
+    if (opt.family.kind == GroundKind::kOpposed) {
+      m.phase_deg = i == 0 ? 0 : 180;
+      s.initial = InitialState::kWithSupports;
+    }
     if (i == 1 && opt.family.kind == GroundKind::kTwoPeriod) m.period_s *= kTwoPeriodRatio;
     slowest = std::max(slowest, m.period_s);
     p.motion = {m};

@@ -20,7 +20,7 @@ enum class GroundKind {
   kFlat,       ///< level plates, in phase
   kPitched,    ///< both plates pitched by the incline, in phase
   kRolled,     ///< both plates rolled by the incline, in phase
-  kOpposed,    ///< level plates, 180 deg apart
+  kOpposed,    ///< level plates, 180 deg apart, starting at their mean (with_supports)
   kTwoPeriod,  ///< level plates, the right one at kTwoPeriodRatio times the period
 };
 
@@ -75,7 +75,9 @@ struct PeriodResult : SearchResult {  ///< SearchResult's values are amplitudes 
 
 /// The base scenario with its pushes removed, its plates moved as `family`
 /// at `amplitude_m` and `period_s` (phase 90 deg: at rest at the turning
-/// point, so that initial: at_rest is the robot's true state), lasting
+/// point, so that initial: at_rest is the robot's true state; the opposed
+/// family: phases 0 and 180 deg, the plates at their mean and the feet at
+/// the nominal stance, initial: with_supports), lasting
 /// run_periods periods of the slowest plate plus run_extra_s.
 Scenario GroundScenario(const Scenario& base, const GroundOptions& options, double amplitude_m,
                         double period_s);
