@@ -167,6 +167,9 @@ int GroundEnvelopeCommand::Execute() {
     const nlohmann::json s = nlohmann::json::parse(first, nullptr, false);
     if (s.contains("initial_com_m")) com_height = s["initial_com_m"][2].get<double>();
   }
+  // To the micrometre: trials of other amplitudes (another shard's) start
+  // at the same height but differ in the last digits, and shards must agree.
+  com_height = std::round(com_height * 1e6) / 1e6;
   Write(envelope::GroundReport(opt_, results, com_height, d));
   return 0;
 }
