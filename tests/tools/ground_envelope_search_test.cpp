@@ -137,9 +137,11 @@ TEST(GroundMerge, PeriodsOfShardsJoin) {
   const nlohmann::json common = {{"family", "flat-x"}, {"periods_total", 3}};
   nlohmann::json a = common, b = common;
   a["shard"] = "0/2";
-  a["periods"] = {Period(0), Period(2)};
+  // json::array: a braced list of one object is that object itself to some
+  // compilers (clang), an array of it to others (gcc).
+  a["periods"] = nlohmann::json::array({Period(0), Period(2)});
   b["shard"] = "1/2";
-  b["periods"] = {Period(1)};
+  b["periods"] = nlohmann::json::array({Period(1)});
   const nlohmann::json m =
       mbc::envelope::MergeReports({a, b}, {"a", "b"}, "periods", "periods_total");
   ASSERT_EQ(m["periods"].size(), 3u);
