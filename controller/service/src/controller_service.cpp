@@ -6,7 +6,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -105,7 +104,7 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
     return;
   }
   scratch_.received_ns = MonotonicNs();
-  if (!options_.io_thread && options_.clock == ControllerClock::kSim) {
+  if (!options_.io_thread) {  // the sim clock only (the constructor says so)
     AnswerState(scratch_);
     return;
   }
@@ -283,17 +282,8 @@ int ControllerService::RunSimClock(const std::atomic<bool>* stop) {
     if (options_.duration_s > 0 &&
         now - start > static_cast<std::int64_t>(options_.duration_s * 1e9))
       break;
-    const timespec until = [&] {
-      timespec ts{};
-      clock_gettime(CLOCK_REALTIME, &ts);
-      ts.tv_nsec += 20000000;
-      if (ts.tv_nsec >= 1000000000) {
-        ts.tv_nsec -= 1000000000;
-        ++ts.tv_sec;
-      }
-      return ts;
-    }();
-    if (sem_timedwait(&state_ready_, &until) != 0) {
+    // A 20 ms slice, so that the stop flag, the stale guard and the timeout are looked at.
+    if (!WaitForState(now + 20'000'000)) {
       ReportRejections();
       const std::int64_t silent = MonotonicNs() - last_arrival_ns_;
       if (have_state_ && silent > stale_ns && !counters_.in_safe_mode) {
