@@ -14,15 +14,13 @@ namespace mbc::bus {
 
 std::string RequestRealtime(int priority, int cpu) {
   std::ostringstream os;
-  if (priority <= 0) {
-    os << "SCHED_OTHER";
-  } else if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-    os << "mlockall: granted";
-  } else {
-    os << "mlockall: refused (" << std::strerror(errno)
-       << "; needs CAP_IPC_LOCK or a higher memlock limit)";
-  }
   if (priority > 0) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      os << "mlockall: granted";
+    } else {
+      os << "mlockall: refused (" << std::strerror(errno)
+         << "; needs CAP_IPC_LOCK or a higher memlock limit)";
+    }
     sched_param sp{};
     sp.sched_priority = priority;
     const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
@@ -32,6 +30,8 @@ std::string RequestRealtime(int priority, int cpu) {
       os << "; SCHED_FIFO " << priority << ": refused (" << std::strerror(rc)
          << "; needs root, CAP_SYS_NICE or an rtprio limit), running SCHED_OTHER";
     }
+  } else {
+    os << "SCHED_OTHER";
   }
   if (cpu >= 0) {
     cpu_set_t set;
