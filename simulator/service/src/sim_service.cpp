@@ -37,6 +37,11 @@ constexpr std::int64_t kWaitSliceNs = 50000000;
 std::int64_t Nanoseconds(double seconds) { return std::llround(seconds * 1e9); }
 double Seconds(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
 
+/// {p50, p99, max} of a histogram of durations [us].
+nlohmann::json Percentiles(const bus::DurationHistogram& h) {
+  return {{"p50", h.Quantile(0.5)}, {"p99", h.Quantile(0.99)}, {"max", h.max_us()}};
+}
+
 }  // namespace
 
 SimService::SimService(const Scenario& scenario, const SimServiceOptions& options, Simulator* sim,
@@ -89,8 +94,9 @@ void SimService::Publish(std::int64_t seq) {
   for (int f = 0; f < 2; ++f) state_msg_.foot_contact[f] = state_.foot_contact[f];
   mailbox_.NotePublished(seq, state_msg_.utime);
   const int n = bus::EncodeSealed(&state_msg_, state_buffer_, sizeof(state_buffer_));
-  published_seq_[static_cast<std::size_t>(seq % kPublishedRing)] = seq;
-  published_ns_[static_cast<std::size_t>(seq % kPublishedRing)] = bus::MonotonicNs();
+  const auto slot = static_cast<std::size_t>(seq % kPublishedRing);
+  published_seq_[slot] = seq;
+  published_ns_[slot] = bus::MonotonicNs();
   if (n > 0) lcm_.publish(bus::kStateChannel, state_buffer_, static_cast<unsigned>(n));
 
   truth_msg_.utime = state_msg_.utime;
@@ -418,16 +424,12 @@ std::string SimService::SummaryJson() const {
   j["commands_other_run"] = r.commands[static_cast<int>(CommandRejection::kOtherRun)];
   j["commands_late"] = commands_late_;
   j["commands_on_time"] = commands_on_time_;
-  j["step_us"] = {{"p50", step_us_.Quantile(0.5)},
-                  {"p99", step_us_.Quantile(0.99)},
-                  {"max", step_us_.max_us()}};
+  j["step_us"] = Percentiles(step_us_);
   j["hold_expired_steps"] = hold_expired_steps_;
   j["max_command_age_s"] = max_command_age_s_;
   j["realtime_overruns"] = overruns_;
-  j["command_latency_us"] = {{"p50", command_latency_.Quantile(0.5)},
-                             {"p99", command_latency_.Quantile(0.99)},
-                             {"max", command_latency_.max_us()},
-                             {"count", command_latency_.count()}};
+  j["command_latency_us"] = Percentiles(command_latency_);
+  j["command_latency_us"]["count"] = command_latency_.count();
   j["scenario_pushes"] = scenario_.pushes.size();
   j["pushes_accepted"] = pushes_accepted_;
   j["pushes_rejected"] = pushes_rejected_;
