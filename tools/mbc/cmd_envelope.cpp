@@ -127,19 +127,9 @@ void EnvelopeCommand::Write(const nlohmann::json& report) const {
 }
 
 int EnvelopeCommand::Merge() {
-  std::vector<nlohmann::json> shards;
-  for (const std::string& path : merge_) {
-    std::ifstream in(path);
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    if (j.is_discarded()) {
-      std::fprintf(stderr, "mbc envelope: %s: not JSON\n", path.c_str());
-      return 2;
-    }
-    shards.push_back(std::move(j));
-  }
   nlohmann::json report;
   try {
-    report = envelope::MergeReports(shards, merge_);
+    report = envelope::MergeReportFiles(merge_);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbc envelope: --merge: %s\n", e.what());
     return 2;

@@ -382,4 +382,16 @@ nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
   return merged;
 }
 
+nlohmann::json MergeReportFiles(const std::vector<std::string>& paths, const std::string& list_key,
+                                const std::string& total_key) {
+  std::vector<nlohmann::json> shards;
+  for (const std::string& path : paths) {
+    std::ifstream in(path);
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded()) throw std::runtime_error(path + ": not JSON");
+    shards.push_back(std::move(j));
+  }
+  return MergeReports(shards, paths, list_key, total_key);
+}
+
 }  // namespace mbc::envelope

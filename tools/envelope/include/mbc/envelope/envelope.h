@@ -138,4 +138,10 @@ nlohmann::json MergeReports(const std::vector<nlohmann::json>& shards,
                             const std::string& list_key = "directions",
                             const std::string& total_key = "directions_total");
 
+/// MergeReports of the report files `paths` (labelled by their paths).
+/// Throws std::runtime_error naming a file that is not JSON, or the mismatch.
+nlohmann::json MergeReportFiles(const std::vector<std::string>& paths,
+                                const std::string& list_key = "directions",
+                                const std::string& total_key = "directions_total");
+
 }  // namespace mbc::envelope
