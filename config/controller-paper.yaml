@@ -1,46 +1,18 @@
 # The paper's parameter values (Lee & Goswami, Sec. IV: Gamma11, Gamma12,
 # Gamma21, w = 0.1, epsilon = 0.01 in (9) and (13)), everything else as in
-# config/controller.yaml. The baseline of the comparison in docs/results.md.
-# Every value is checked at start-up; unknown keys are errors.
-# Equation numbers are those of Lee & Goswami, momentum-based balance control.
+# config/controller.yaml. The baseline of the comparisons in docs/results.md.
+extends: controller.yaml
 
-control_period_s: 0.001         # controller tick period [s]
-default_friction: 0.8           # friction coefficient under a foot when none is given [-]
-
-momentum:                       # desired momentum rates, Eq. (3)-(4), world axes
+momentum:
   gamma11: [40, 40, 20]         # CoM velocity gain Gamma11 [1/s]
   gamma12: [8, 8, 3]            # CoM position gain Gamma12 [1/s^2]
   gamma21: [20, 20, 20]         # angular momentum gain Gamma21 [1/s]
-  com_height_m: null            # desired CoM height above the mid-point of the loaded soles [m]; null = as at start
-  support_velocity_cutoff_hz: 5 # first-order low-pass on the mean sole velocity (the desired CoM velocity) [Hz]
 
-forces:                         # foot forces, Eq. (9)-(11)
+forces:
   w: 0.1                        # weight of the angular term in Eq. (9) [-]
   w_yaw: null                   # weight of its vertical (yaw) row; null = w [-]
   epsilon: 0.01                 # weight of the force magnitudes in Eq. (9) [-]
   regularize: rho               # what epsilon penalises: the pyramid magnitudes rho (paper) [-]
-  nnls_max_iterations: 60       # Lawson-Hanson iteration cap [-]
 
-cop:                            # foot CoP and normal moment, Eq. (12)-(13)
+cop:
   epsilon: 0.01                 # weight of eta - eta_d in Eq. (13) [-]
-  solver: ceres                 # ceres | active_set
-  margin_m: 0.0                 # keep the CoP this far inside the sole edges [m]
-  torsion_radius_m: 0.05        # |tau_n| <= mu f_z r; the paper's |tau_n| < mu f_z lacks the length r [m]
-
-strategy: 0.0                   # Fig. 4: 0 = linear momentum priority (paper), 1 = angular priority [-]
-
-joint_accelerations:            # Eq. (14)-(15)
-  w: 0.97                       # weight of the momentum objective against the posture objective [-]
-  foot_kp: 400                  # kp of Eq. (15) [1/s^2]
-  foot_kd: 0                     # kd of Eq. (15) [1/s]; 0: a loaded foot is damped by its support, and damping its rocking through the constraint drove a 67 Hz limit cycle
-  posture_kp: 100               # desired joint accelerations theta_dd_d = kp (theta_d - theta) - kd theta_dot [1/s^2]
-  posture_kd: 20                # [1/s]
-
-torques:                        # Eq. (16)-(17), per unit of joint-space inertia: Gamma = gamma diag(M(q))
-  gamma_p: 100                  # on integrated theta_a - theta [1/s^2]
-  gamma_d: 20                   # on integrated theta_dot_a - theta_dot [1/s]
-  tracking_limit_rad: 0.1       # the integrated theta_a stays within this of theta (anti-windup) [rad]
-
-safety:
-  stale_period_s: 0.02          # state older than this enters the damping safe mode [s]
-  damping_nms_per_rad: 5.0      # joint damping in safe mode [N m s/rad]

@@ -11,6 +11,8 @@ momentum:                       # desired momentum rates, Eq. (3)-(4), world axe
   gamma21: [20, 20, 20]         # angular momentum gain Gamma21 [1/s]
   com_height_m: null            # desired CoM height above the mid-point of the loaded soles [m]; null = as at start
   support_velocity_cutoff_hz: 5 # first-order low-pass on the mean sole velocity (the desired CoM velocity) [Hz]
+  reference: sole_midpoint      # desired CoM: sole_midpoint = over the loaded soles' mid-point (paper); lipm = leaning into the measured support acceleration, fed forward (controller.md) [-]
+  support_acceleration_cutoff_hz: 1 # two first-order low-passes on the differentiated foot velocities (lipm, follow_support) [Hz]
 
 forces:                         # foot forces, Eq. (9)-(11)
   w: 0.5                        # weight of the angular term in Eq. (9) (paper: 0.1; with 0.1 the feet on opposite +-10 deg inclines slid apart) [-]
@@ -31,6 +33,7 @@ joint_accelerations:            # Eq. (14)-(15)
   w: 0.97                       # weight of the momentum objective against the posture objective [-]
   foot_kp: 400                  # kp of Eq. (15) [1/s^2]
   foot_kd: 0                     # kd of Eq. (15) [1/s]; 0: a loaded foot is damped by its support, and damping its rocking through the constraint drove a 67 Hz limit cycle
+  foot_reference: fixed         # a loaded foot's desired motion: fixed = its reference orientation, at rest (paper); follow_support = its own filtered motion (controller.md) [-]
   posture_kp: 100               # desired joint accelerations theta_dd_d = kp (theta_d - theta) - kd theta_dot [1/s^2]
   posture_kd: 20                # [1/s]
 
@@ -38,6 +41,9 @@ torques:                        # Eq. (16)-(17), per unit of joint-space inertia
   gamma_p: 100                  # on integrated theta_a - theta [1/s^2]
   gamma_d: 20                   # on integrated theta_dot_a - theta_dot [1/s]
   tracking_limit_rad: 0.1       # the integrated theta_a stays within this of theta (anti-windup) [rad]
+
+contact:
+  debounce_s: 0.0               # a contact flag must disagree this long before the support changes (0 = at once) [s]
 
 safety:
   stale_period_s: 0.02          # state older than this enters the damping safe mode [s]

@@ -20,8 +20,8 @@ CopFitParams MakeCopFitParams(const RobotModel& model, const BalanceParams& para
   return p;
 }
 
-Support SupportOf(const BalanceInput& input) {
-  const bool l = input.contact[index(Foot::kLeft)], r = input.contact[index(Foot::kRight)];
+Support SupportOf(const std::array<bool, kNumFeet>& contact) {
+  const bool l = contact[index(Foot::kLeft)], r = contact[index(Foot::kRight)];
   if (l && r) return Support::kDouble;
   if (l) return Support::kLeft;
   if (r) return Support::kRight;
@@ -38,6 +38,88 @@ bool Loaded(Support s, Foot f) {
 /// Velocity of the foot point at p_W, world [m/s].
 Eigen::Vector3d PointVelocity(const FootKinematics& fk, const Eigen::Vector3d& p_W) {
   return fk.V_WA.tail<3>() + fk.V_WA.head<3>().cross(p_W - fk.X_WA.translation());
+}
+
+/// Gain of a first-order low-pass with this cutoff, sampled every dt.
+double LowPassGain(double cutoff_hz, double dt) {
+  return 1.0 - std::exp(-2.0 * M_PI * cutoff_hz * dt);
+}
+
+/// The contact flags the tick uses: a foot's flag changes only after the
+/// measured one has disagreed with it for contact.debounce_s (a chattering
+/// flag at touch-down or on an edge otherwise switches the support, and with
+/// it the force distribution, every few ticks).
+void DebounceContact(const BalanceParams& params, const BalanceInput& input, BalanceWorkspace* ws) {
+  const auto hold =
+      static_cast<int>(std::lround(params.contact_debounce_s / params.control_period_s));
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    if (!ws->contact_valid || hold == 0 || input.contact[i] == ws->contact[i]) {
+      ws->contact[i] = input.contact[i];
+      ws->contact_disagreeing_ticks[i] = 0;
+    } else if (++ws->contact_disagreeing_ticks[i] >= hold) {
+      ws->contact[i] = input.contact[i];
+      ws->contact_disagreeing_ticks[i] = 0;
+    }
+  }
+  ws->contact_valid = true;
+}
+
+/// Each foot's measured motion, low-passed: the contact point's velocity
+/// (momentum.support_velocity_cutoff_hz) and its derivative
+/// (momentum.support_acceleration_cutoff_hz), and the same for the ankle
+/// frame's twist. Only the robot's own kinematics enter: the controller is
+/// not told how its supports move.
+void UpdateFootMotion(const BalanceParams& params, BalanceWorkspace* ws) {
+  const double dt = params.control_period_s;
+  const double av = LowPassGain(params.support_velocity_cutoff_hz, dt);
+  const double aa = LowPassGain(params.support_acceleration_cutoff_hz, dt);
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const FootKinematics& fk = ws->dynamics.feet[i];
+    const Eigen::Vector3d v = PointVelocity(fk, fk.X_WS.translation());
+    if (!ws->foot_motion_valid) {
+      ws->contact_velocity[i] = v;
+      ws->contact_acceleration[i].setZero();
+      ws->contact_acceleration_raw[i].setZero();
+      ws->ankle_twist[i] = fk.V_WA;
+      ws->ankle_acceleration[i].setZero();
+      continue;
+    }
+    const Eigen::Vector3d v_previous = ws->contact_velocity[i];
+    ws->contact_velocity[i] += av * (v - ws->contact_velocity[i]);
+    ws->contact_acceleration_raw[i] +=
+        aa * ((ws->contact_velocity[i] - v_previous) / dt - ws->contact_acceleration_raw[i]);
+    ws->contact_acceleration[i] +=
+        aa * (ws->contact_acceleration_raw[i] - ws->contact_acceleration[i]);
+    const Vector6d V_previous = ws->ankle_twist[i];
+    ws->ankle_twist[i] += av * (fk.V_WA - ws->ankle_twist[i]);
+    ws->ankle_acceleration[i] +=
+        aa * ((ws->ankle_twist[i] - V_previous) / dt - ws->ankle_acceleration[i]);
+  }
+  ws->foot_motion_valid =
+      ws->ankle_twist[0].allFinite() && ws->ankle_twist[1].allFinite() &&
+      ws->ankle_acceleration[0].allFinite() && ws->ankle_acceleration[1].allFinite() &&
+      ws->contact_acceleration[0].allFinite() && ws->contact_acceleration[1].allFinite();
+}
+
+/// The CoM lean of a linear inverted pendulum whose ZMP stays at the support
+/// centre while the support accelerates by a: the CoM must then accelerate
+/// with it, which gravity does when the CoM is a_h z / (g + a_v) ahead of
+/// the ZMP (a_h the horizontal part of a, a_v the upward part). Pinned over
+/// the support instead, the CoM's acceleration a asks for a CoP z a / g
+/// behind it: 12 cm at 1.2 m/s^2, off the sole. (Kajita et al., ICRA 2003,
+/// the cart-table model, with the table's base accelerating.)
+Eigen::Vector3d ComLean(const Eigen::Vector3d& gravity, double height, const Eigen::Vector3d& a) {
+  const double g = gravity.norm();
+  if (!(g > 0)) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d up = -gravity / g;
+  const double a_up = a.dot(up);
+  const Eigen::Vector3d a_h = a - a_up * up;
+  // A support falling away faster than 0.7 g leaves nothing to lean on; the
+  // lean is capped there rather than growing without bound.
+  const double g_effective = std::max(g + a_up, 0.3 * g);
+  return a_h * (height / g_effective);
 }
 
 /// Mid-point of the loaded soles, and the mean velocity of their contact
@@ -224,17 +306,45 @@ bool BlendSingleSupport(const BalanceParams& params, double mass, const Eigen::V
   return true;
 }
 
-/// Eq. (15) for a loaded foot: orientation feedback towards the reference,
-/// no translational feedback (the support may move; the controller is not
-/// told how), damping of the foot's rotation.
+/// Eq. (15) for a loaded foot: orientation feedback towards its desired
+/// orientation, no translational feedback (the support may move; the
+/// controller is not told how), damping of the foot's rotation. With
+/// foot_reference: follow_support the desired orientation and the feed-forward
+/// acceleration are the foot's own measured motion, low-passed, so that a
+/// foot on a rotating or accelerating plate is asked to move as the plate
+/// does rather than to stay where it was; with `fixed` they are the
+/// reference orientation and zero.
 Vector6d FootAccelerationDesired(const BalanceParams& params, const FootKinematics& fk,
-                                 const Eigen::Matrix3d& R_WA_desired) {
+                                 const Eigen::Matrix3d& R_WA_desired, const Vector6d& twist_desired,
+                                 const Vector6d& acceleration_feedforward) {
   const Eigen::Matrix3d& R = fk.X_WA.linear();
   Vector6d a;
   a.head<3>() = params.foot_kp * (R * LogSO3(R.transpose() * R_WA_desired)) -
-                params.foot_kd * fk.V_WA.head<3>();
+                params.foot_kd * (fk.V_WA.head<3>() - twist_desired.head<3>());
   a.tail<3>().setZero();
+  a += acceleration_feedforward;
   return a;
+}
+
+/// The desired orientation of a foot that follows its support: while loaded
+/// it turns with the foot's filtered angular velocity; unloaded, it is the
+/// foot's own orientation, so that it lands holding the orientation it lands in.
+void UpdateFollowOrientation(const BalanceParams& params, const std::array<bool, kNumFeet>& loaded,
+                             BalanceWorkspace* ws) {
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const Eigen::Matrix3d& R = ws->dynamics.feet[i].X_WA.linear();
+    if (!loaded[i]) {
+      ws->R_WA_follow[i] = R;
+      continue;
+    }
+    const Eigen::Vector3d turn = params.control_period_s * ws->ankle_twist[i].head<3>();
+    const double angle = turn.norm();
+    if (angle > 0 && std::isfinite(angle)) {
+      ws->R_WA_follow[i] =
+          Eigen::AngleAxisd(angle, turn / angle).toRotationMatrix() * ws->R_WA_follow[i];
+    }
+  }
 }
 
 /// Eq. (14): min w ||hdot_a - A qdd - Adot v||^2 + (1 - w) ||theta_dd_d - theta_dd||^2
@@ -416,16 +526,21 @@ void ResetBalanceReference(const RobotModel& model, const BalanceParams& params,
   BalanceReference& ref = ws->reference;
   ref.theta_desired = input.q.tail<kNumJoints>();
   Eigen::Vector3d p_mid, v_mid;
-  const Support s = SupportOf(input);
+  const Support s = SupportOf(input.contact);
   for (Foot f : kFeet)
     ws->contact_point_W[index(f)] = ws->dynamics.feet[index(f)].X_WS.translation();
   SupportCentre(ws->dynamics, s == Support::kNone ? Support::kDouble : s, ws->contact_point_W,
                 &p_mid, &v_mid);
   ref.com_height = params.com_height_m ? *params.com_height_m : ws->dynamics.p_WCom.z() - p_mid.z();
-  for (Foot f : kFeet) ref.R_WA_desired[index(f)] = ws->dynamics.feet[index(f)].X_WA.linear();
+  for (Foot f : kFeet) {
+    ref.R_WA_desired[index(f)] = ws->dynamics.feet[index(f)].X_WA.linear();
+    ws->R_WA_follow[index(f)] = ref.R_WA_desired[index(f)];
+  }
   ref.valid = true;
   ws->integrator_valid = false;
   ws->support_velocity_valid = false;
+  ws->foot_motion_valid = false;
+  ws->com_lean_valid = false;
 }
 
 void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
@@ -440,7 +555,7 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   }
   // The reference is taken from the first state in contact (the first state
   // of a run may come before the soles carry load).
-  if (!ws->reference.valid && SupportOf(input) != Support::kNone) {
+  if (!ws->reference.valid && SupportOf(input.contact) != Support::kNone) {
     ResetBalanceReference(model, params, input, ws);
   }
   DynamicsWorkspace& dyn = ws->dynamics;
@@ -455,7 +570,8 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     ws->integrator_valid = true;
   }
 
-  ws->support = SupportOf(input);
+  DebounceContact(params, input, ws);
+  ws->support = SupportOf(ws->contact);
   std::array<bool, kNumFeet> loaded{};
   for (Foot f : kFeet) loaded[index(f)] = Loaded(ws->support, f);
   // The contact point of each foot for the support velocity: last tick's CoP
@@ -465,6 +581,7 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     const bool usable = ws->feet[i].loaded && ws->feet[i].cop_W.allFinite();
     ws->contact_point_W[i] = usable ? ws->feet[i].cop_W : dyn.feet[i].X_WS.translation();
   }
+  UpdateFootMotion(params, ws);
   for (FootOutput& fo : ws->feet) fo = FootOutput{};
   ws->rho.setZero(0);
   ws->Phi.resize(0, 0);
@@ -472,7 +589,7 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
   ws->cop_result = CopFitResult{};
 
   if (params.method == BalanceMethod::kJointPd) {
-    ws->support = SupportOf(input);
+    ws->support = SupportOf(ws->contact);
     for (Foot f : kFeet) loaded[index(f)] = Loaded(ws->support, f);
     JointPdTorques(model, params, input, loaded, ws);
     ws->status = TickStatus::kOk;
@@ -517,8 +634,38 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     ws->support_velocity += a * (v_mid - ws->support_velocity);
   }
   ws->v_WCom_desired = ws->support_velocity;
+  ws->support_acceleration.setZero();
+  ws->com_lean.setZero();
+  ws->com_acceleration_feedforward.setZero();
+  if (params.com_reference == ComReference::kSupportLipm) {
+    int n = 0;
+    for (Foot f : kFeet) {
+      if (!loaded[index(f)]) continue;
+      ws->support_acceleration += ws->contact_acceleration[index(f)];
+      ++n;
+    }
+    ws->support_acceleration /= n;
+    // The desired CoM trajectory is the support's plus the lean: its
+    // velocity gets the lean's (filtered) rate, its acceleration the
+    // support's, fed forward, so that Eq. (3)'s feedback acts on the error
+    // alone and not on following the support.
+    ws->com_lean = ComLean(g, ws->reference.com_height, ws->support_acceleration);
+    const double dt = params.control_period_s;
+    if (!ws->com_lean_valid) {
+      ws->com_lean_rate.setZero();
+    } else {
+      const double a = LowPassGain(params.support_acceleration_cutoff_hz, dt);
+      ws->com_lean_rate += a * ((ws->com_lean - ws->com_lean_previous) / dt - ws->com_lean_rate);
+    }
+    ws->com_lean_previous = ws->com_lean;
+    ws->com_lean_valid = ws->com_lean_rate.allFinite();
+    ws->p_WCom_desired += ws->com_lean;
+    ws->v_WCom_desired += ws->com_lean_rate;
+    ws->com_acceleration_feedforward = ws->support_acceleration;
+  }
   DesiredMomentumRates(params, mass, dyn.p_WCom, dyn.v_WCom, dyn.h.head<3>(), ws->p_WCom_desired,
                        ws->v_WCom_desired, &ws->ldot_desired, &ws->kdot_desired);
+  ws->ldot_desired += mass * ws->com_acceleration_feedforward;
 
   std::array<Eigen::Matrix<double, 3, 4>, kNumFeet> beta;
   std::array<Eigen::Vector3d, kNumFeet> p_WA;
@@ -562,9 +709,20 @@ void ComputeBalanceTorques(const RobotModel& model, const BalanceParams& params,
     contacts[i] = {loaded[i], p_WA[i], ws->feet[i].force_W, ws->feet[i].ankle_torque_W};
     wrenches[i].head<3>() = ws->feet[i].ankle_torque_W;
     wrenches[i].tail<3>() = ws->feet[i].force_W;
-    ws->foot_accel_desired[i] =
-        loaded[i] ? FootAccelerationDesired(params, dyn.feet[i], ws->reference.R_WA_desired[i])
-                  : Vector6d::Zero();
+  }
+  const bool follow = params.foot_reference == FootReference::kFollowSupport;
+  if (follow) UpdateFollowOrientation(params, loaded, ws);
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    if (!loaded[i]) {
+      ws->foot_accel_desired[i].setZero();
+    } else if (follow) {
+      ws->foot_accel_desired[i] = FootAccelerationDesired(
+          params, dyn.feet[i], ws->R_WA_follow[i], ws->ankle_twist[i], ws->ankle_acceleration[i]);
+    } else {
+      ws->foot_accel_desired[i] = FootAccelerationDesired(
+          params, dyn.feet[i], ws->reference.R_WA_desired[i], Vector6d::Zero(), Vector6d::Zero());
+    }
   }
   AdmissibleMomentumRates(mass, g, dyn.p_WCom, contacts, &ws->ldot_admissible,
                           &ws->kdot_admissible);

@@ -29,6 +29,15 @@ void ReadMomentum(const yaml::Map& m, BalanceParams* p) {
     p->support_velocity_cutoff_hz =
         m.Required("support_velocity_cutoff_hz").Number(Range::Closed(0.01, 1000));
   }
+  if (m.Has("reference")) {
+    p->com_reference = m.Required("reference")
+                           .Choice<ComReference>({{"sole_midpoint", ComReference::kSoleMidpoint},
+                                                  {"lipm", ComReference::kSupportLipm}});
+  }
+  if (m.Has("support_acceleration_cutoff_hz")) {
+    p->support_acceleration_cutoff_hz =
+        m.Required("support_acceleration_cutoff_hz").Number(Range::Closed(0.01, 1000));
+  }
   if (const yaml::Value v = m.Optional("com_height_m"); v.present()) {
     p->com_height_m.reset();
     if (!v.null()) p->com_height_m = v.Number(Range::Closed(0.1, 3.0));
@@ -70,6 +79,12 @@ void ReadJointAccelerations(const yaml::Map& m, BalanceParams* p) {
   if (m.Has("w")) p->accel_w = m.Required("w").Number(Range::Closed(0, 1));
   if (m.Has("foot_kp")) p->foot_kp = m.Required("foot_kp").Number(Range::Closed(0, kInf));
   if (m.Has("foot_kd")) p->foot_kd = m.Required("foot_kd").Number(Range::Closed(0, kInf));
+  if (m.Has("foot_reference")) {
+    p->foot_reference =
+        m.Required("foot_reference")
+            .Choice<FootReference>({{"fixed", FootReference::kFixed},
+                                    {"follow_support", FootReference::kFollowSupport}});
+  }
   if (m.Has("posture_kp")) p->posture_kp = m.Required("posture_kp").Number(Range::Closed(0, kInf));
   if (m.Has("posture_kd")) p->posture_kd = m.Required("posture_kd").Number(Range::Closed(0, kInf));
 }
@@ -82,6 +97,12 @@ void ReadTorques(const yaml::Map& m, BalanceParams* p) {
   }
 }
 
+void ReadContact(const yaml::Map& m, BalanceParams* p) {
+  if (m.Has("debounce_s")) {
+    p->contact_debounce_s = m.Required("debounce_s").Number(Range::Closed(0, 0.5));
+  }
+}
+
 void ReadSafety(const yaml::Map& m, BalanceParams* p) {
   if (m.Has("stale_period_s")) {
     p->stale_period_s = m.Required("stale_period_s").Number(Range::Closed(1e-4, 10));
@@ -91,12 +112,27 @@ void ReadSafety(const yaml::Map& m, BalanceParams* p) {
   }
 }
 
-BalanceParams Read(const yaml::Value& root) {
-  BalanceParams p;
-  if (root.null()) return p;
+BalanceParams Load(const std::string& path, int depth);
+
+/// `extends: FILE` (relative to this file's directory) starts from that
+/// file's parameters instead of the built-in defaults, so that a variant
+/// names only the keys it changes.
+BalanceParams Read(const std::string& path, const yaml::Value& root, int depth) {
+  if (root.null()) return BalanceParams{};
   const yaml::Map top =
-      root.Mapping({"control_period_s", "default_friction", "strategy", "momentum", "forces", "cop",
-                    "joint_accelerations", "torques", "safety"});
+      root.Mapping({"extends", "control_period_s", "default_friction", "strategy", "momentum",
+                    "forces", "cop", "joint_accelerations", "torques", "contact", "safety"});
+  BalanceParams p;
+  if (const yaml::Value v = top.Optional("extends"); v.present()) {
+    if (depth >= 4) v.Fail("extends nests more than 4 files deep");
+    const std::string name = v.String();
+    const std::string::size_type slash = path.find_last_of('/');
+    const std::string base =
+        !name.empty() && name[0] == '/'
+            ? name
+            : (slash == std::string::npos ? name : path.substr(0, slash + 1) + name);
+    p = Load(base, depth + 1);
+  }
   if (top.Has("control_period_s")) {
     p.control_period_s = top.Required("control_period_s").Number(Range::Closed(1e-5, 0.1));
   }
@@ -105,9 +141,9 @@ BalanceParams Read(const yaml::Value& root) {
   }
   if (top.Has("strategy")) p.strategy = top.Required("strategy").Number(Range::Closed(0, 1));
   if (const yaml::Value v = top.Optional("momentum"); v.present()) {
-    ReadMomentum(
-        v.Mapping({"gamma11", "gamma12", "gamma21", "support_velocity_cutoff_hz", "com_height_m"}),
-        &p);
+    ReadMomentum(v.Mapping({"gamma11", "gamma12", "gamma21", "support_velocity_cutoff_hz",
+                            "reference", "support_acceleration_cutoff_hz", "com_height_m"}),
+                 &p);
   }
   if (const yaml::Value v = top.Optional("forces"); v.present()) {
     ReadForces(v.Mapping({"w", "w_yaw", "epsilon", "nnls_max_iterations", "regularize"}), &p);
@@ -116,15 +152,24 @@ BalanceParams Read(const yaml::Value& root) {
     ReadCop(v.Mapping({"epsilon", "margin_m", "torsion_radius_m", "solver"}), &p);
   }
   if (const yaml::Value v = top.Optional("joint_accelerations"); v.present()) {
-    ReadJointAccelerations(v.Mapping({"w", "foot_kp", "foot_kd", "posture_kp", "posture_kd"}), &p);
+    ReadJointAccelerations(
+        v.Mapping({"w", "foot_kp", "foot_kd", "foot_reference", "posture_kp", "posture_kd"}), &p);
   }
   if (const yaml::Value v = top.Optional("torques"); v.present()) {
     ReadTorques(v.Mapping({"gamma_p", "gamma_d", "tracking_limit_rad"}), &p);
+  }
+  if (const yaml::Value v = top.Optional("contact"); v.present()) {
+    ReadContact(v.Mapping({"debounce_s"}), &p);
   }
   if (const yaml::Value v = top.Optional("safety"); v.present()) {
     ReadSafety(v.Mapping({"stale_period_s", "damping_nms_per_rad"}), &p);
   }
   return p;
+}
+
+BalanceParams Load(const std::string& path, int depth) {
+  return yaml::Guard(
+      path, [&] { return Read(path, yaml::Document::Load(path, "parameter file").root(), depth); });
 }
 
 }  // namespace
@@ -142,8 +187,7 @@ std::optional<double> ParseStrategy(const std::string& text) {
 
 BalanceParams LoadBalanceParams(const std::string& path) {
   try {
-    return yaml::Guard(path,
-                       [&] { return Read(yaml::Document::Load(path, "parameter file").root()); });
+    return Load(path, 0);
   } catch (const yaml::Error& e) {
     throw ParamsError(e.what());
   }

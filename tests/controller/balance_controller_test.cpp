@@ -429,6 +429,136 @@ TEST(BalanceControllerTest, HybridDynamicsTorquesRealiseTheWrenches) {
   EXPECT_LT((tau.tail<kNumJoints>() - t.ws.tau_ff).norm(), 1e-8);
 }
 
+/// The standing robot carried rigidly (joints fixed) by a support that
+/// accelerates by `a` from rest: at time t the base is at p0 + a t^2 / 2,
+/// moving at a t, and so are the feet.
+BalanceInput Carried(const Eigen::Vector3d& a, double t) {
+  BalanceInput in = Standing();
+  in.q.head<3>() += 0.5 * a * t * t;
+  in.v.head<3>() = a * t;
+  return in;
+}
+
+TEST(BalanceMovingGroundTest, LipmReferenceLeansIntoTheMeasuredSupportAcceleration) {
+  BalanceParams p = Params();
+  p.com_reference = ComReference::kSupportLipm;
+  const Eigen::Vector3d a(0.5, -0.3, 2.0);  // forward, rightward and upward [m/s^2]
+  BalanceWorkspace ws(Model(), p);
+  JointVector tau;
+  const int ticks = 4000;  // the filters' time constants are 32 ms and 2 x 159 ms
+  for (int k = 0; k <= ticks; ++k) {
+    ComputeBalanceTorques(Model(), p, Carried(a, k * p.control_period_s), &ws, &tau);
+  }
+  // The filtered acceleration of the feet is the support's.
+  EXPECT_LT((ws.support_acceleration - a).norm(), 1e-6) << ws.support_acceleration.transpose();
+  // Hand formula: the horizontal acceleration times z / (g + a_up).
+  const double h = ws.reference.com_height;
+  const Eigen::Vector3d lean(0.5 * h / (9.81 + 2.0), -0.3 * h / (9.81 + 2.0), 0);
+  EXPECT_LT((ws.com_lean - lean).norm(), 1e-6) << ws.com_lean.transpose();
+  // The desired CoM: over the soles' mid-point at the reference height, plus the lean.
+  const DynamicsWorkspace& dyn = ws.dynamics;
+  const Eigen::Vector3d mid =
+      0.5 * (dyn.feet[0].X_WS.translation() + dyn.feet[1].X_WS.translation());
+  EXPECT_LT((ws.p_WCom_desired - (mid + Eigen::Vector3d(0, 0, h) + lean)).norm(), 1e-6);
+  // Eq. (3) with the support's acceleration fed forward.
+  const Eigen::Vector3d ldot =
+      dyn.mass * (a + p.gamma11.cwiseProduct(ws.v_WCom_desired - dyn.v_WCom) +
+                  p.gamma12.cwiseProduct(ws.p_WCom_desired - dyn.p_WCom));
+  EXPECT_LT((ws.ldot_desired - ldot).norm(), 1e-6 * ldot.norm());
+  // The desired CoM velocity is the feet's, through the first-order filter,
+  // which lags a ramp by (1 - alpha) / alpha samples.
+  const double alpha = 1 - std::exp(-2 * M_PI * p.support_velocity_cutoff_hz * p.control_period_s);
+  const double lag = (1 - alpha) / alpha * p.control_period_s;
+  EXPECT_LT((ws.v_WCom_desired - a * (ticks * p.control_period_s - lag)).norm(), 1e-6);
+}
+
+TEST(BalanceMovingGroundTest, SoleMidpointReferenceAsksTheFeedbackForTheSupportAcceleration) {
+  const BalanceParams p = Params();  // the shipped, paper-like reference
+  ASSERT_EQ(p.com_reference, ComReference::kSoleMidpoint);
+  BalanceWorkspace ws(Model(), p);
+  JointVector tau;
+  for (int k = 0; k <= 2000; ++k) {
+    ComputeBalanceTorques(Model(), p, Carried(Eigen::Vector3d(0.5, 0, 0), k * 1e-3), &ws, &tau);
+  }
+  EXPECT_EQ(ws.com_lean, Eigen::Vector3d::Zero());
+  EXPECT_EQ(ws.com_acceleration_feedforward, Eigen::Vector3d::Zero());
+  const DynamicsWorkspace& dyn = ws.dynamics;
+  const Eigen::Vector3d ldot = dyn.mass * (p.gamma11.cwiseProduct(ws.v_WCom_desired - dyn.v_WCom) +
+                                           p.gamma12.cwiseProduct(ws.p_WCom_desired - dyn.p_WCom));
+  EXPECT_LT((ws.ldot_desired - ldot).norm(), 1e-9 * (1 + ldot.norm()));
+}
+
+TEST(BalanceMovingGroundTest, FollowSupportTurnsTheFeetsDesiredOrientationWithThePlate) {
+  BalanceParams p = Params();
+  p.foot_reference = FootReference::kFollowSupport;
+  // The whole robot turning about the vertical through its base origin at
+  // 0.2 rad/s, as on a turntable.
+  const Eigen::Vector3d w(0, 0, 0.2);
+  auto turned = [&](double t) {
+    BalanceInput in = Standing();
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(w.z() * t, Eigen::Vector3d::UnitZ()));
+    in.q.segment<4>(3) << q.w(), q.x(), q.y(), q.z();
+    in.v.segment<3>(3) = w;
+    return in;
+  };
+  BalanceWorkspace ws(Model(), p);
+  JointVector tau;
+  std::array<Eigen::Matrix3d, kNumFeet> before;
+  const int settle = 1000, span = 500;
+  for (int k = 0; k <= settle + span; ++k) {
+    ComputeBalanceTorques(Model(), p, turned(k * 1e-3), &ws, &tau);
+    if (k == settle) before = ws.R_WA_follow;
+  }
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    // Over the span the desired orientation turned as the foot did: 0.1 rad about z.
+    const Eigen::AngleAxisd turn(ws.R_WA_follow[i] * before[i].transpose());
+    EXPECT_NEAR(turn.angle(), w.z() * span * 1e-3, 1e-6);
+    EXPECT_NEAR(turn.axis().z(), 1.0, 1e-6);
+    // And the foot is asked for the turntable's motion: the angular feed-forward
+    // (zero: constant rate) and no orientation error beyond the filter's lag.
+    EXPECT_LT(ws.foot_accel_desired[i].head<3>().norm(), p.foot_kp * 0.2 * 0.05);
+  }
+  // With fixed references the desired orientation stays where it started,
+  // and the foot is pulled back by kp times the angle turned.
+  BalanceParams fixed = Params();
+  BalanceWorkspace wf(Model(), fixed);
+  for (int k = 0; k <= settle + span; ++k)
+    ComputeBalanceTorques(Model(), fixed, turned(k * 1e-3), &wf, &tau);
+  EXPECT_NEAR(wf.foot_accel_desired[0].z(), -fixed.foot_kp * w.z() * (settle + span) * 1e-3,
+              1e-6 * fixed.foot_kp);
+}
+
+TEST(BalanceMovingGroundTest, DebounceHoldsTheSupportUntilTheFlagHasChangedLongEnough) {
+  BalanceParams p = Params();
+  p.contact_debounce_s = 0.005;  // 5 ticks
+  BalanceWorkspace ws(Model(), p);
+  JointVector tau;
+  BalanceInput in = Standing();
+  ComputeBalanceTorques(Model(), p, in, &ws, &tau);
+  EXPECT_EQ(ws.support, Support::kDouble);
+  in.contact = {true, false};
+  for (int k = 0; k < 4; ++k) {
+    ComputeBalanceTorques(Model(), p, in, &ws, &tau);
+    EXPECT_EQ(ws.support, Support::kDouble) << k;
+  }
+  // A flag back for one tick restarts the count.
+  in.contact = {true, true};
+  ComputeBalanceTorques(Model(), p, in, &ws, &tau);
+  in.contact = {true, false};
+  for (int k = 0; k < 4; ++k) {
+    ComputeBalanceTorques(Model(), p, in, &ws, &tau);
+    EXPECT_EQ(ws.support, Support::kDouble) << k;
+  }
+  ComputeBalanceTorques(Model(), p, in, &ws, &tau);
+  EXPECT_EQ(ws.support, Support::kLeft);
+  // Without a debounce the support follows the flags at once.
+  BalanceWorkspace now(Model(), Params());
+  ComputeBalanceTorques(Model(), Params(), Standing(), &now, &tau);
+  ComputeBalanceTorques(Model(), Params(), in, &now, &tau);
+  EXPECT_EQ(now.support, Support::kLeft);
+}
+
 TEST(BalanceControllerTest, InvalidInputRejectedWithZeroTorque) {
   Tick t(Params());
   BalanceInput in = Standing();
@@ -485,8 +615,7 @@ TEST(BalanceControllerTest, NanWorkspaceGivesFiniteOutputs) {
   }
 }
 
-TEST(BalanceControllerTest, TickAllocatesNothingWithActiveSetCopSolver) {
-  const BalanceParams p = Params(CopSolver::kActiveSet);
+void ExpectTicksAllocateNothing(const BalanceParams& p) {
   Tick t(p);
   BalanceInput in = Standing();
   ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);  // warm
@@ -497,6 +626,16 @@ TEST(BalanceControllerTest, TickAllocatesNothingWithActiveSetCopSolver) {
     ComputeBalanceTorques(Model(), p, in, &t.ws, &t.tau);
     EXPECT_EQ(counter.count(), 0) << "stance " << stance;
     EXPECT_EQ(t.ws.status, TickStatus::kOk);
+  }
+}
+
+TEST(BalanceControllerTest, TickAllocatesNothingWithActiveSetCopSolver) {
+  for (const std::string file : {"controller.yaml", "controller-moving-ground.yaml"}) {
+    BalanceParams p = LoadBalanceParams(std::string(MBC_CONFIG_DIR) + "/" + file);
+    p.cop_solver = CopSolver::kActiveSet;
+    p.contact_debounce_s = 0.002;
+    SCOPED_TRACE(file);
+    ExpectTicksAllocateNothing(p);
   }
 }
 

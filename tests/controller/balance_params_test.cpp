@@ -145,4 +145,57 @@ TEST(BalanceParamsTest, StrategyNamesAndNumbers) {
 }
 
 }  // namespace
+TEST(BalanceParamsTest, MovingGroundKeys) {
+  const BalanceParams p =
+      LoadBalanceParams(Write("moving.yaml",
+                              "momentum: {reference: lipm, support_acceleration_cutoff_hz: 0.5}\n"
+                              "joint_accelerations: {foot_reference: follow_support}\n"
+                              "contact: {debounce_s: 0.004}\n"));
+  EXPECT_EQ(p.com_reference, ComReference::kSupportLipm);
+  EXPECT_EQ(p.support_acceleration_cutoff_hz, 0.5);
+  EXPECT_EQ(p.foot_reference, FootReference::kFollowSupport);
+  EXPECT_EQ(p.contact_debounce_s, 0.004);
+  // The paper's references are the built-in ones.
+  EXPECT_EQ(BalanceParams{}.com_reference, ComReference::kSoleMidpoint);
+  EXPECT_EQ(BalanceParams{}.foot_reference, FootReference::kFixed);
+  EXPECT_NE(Error(Write("badref.yaml", "momentum: {reference: zmp}\n"))
+                .find("badref.yaml:1: momentum.reference: zmp: must be sole_midpoint or lipm"),
+            std::string::npos);
+  EXPECT_NE(Error(Write("baddebounce.yaml", "contact:\n  debounce_s: 2\n"))
+                .find("baddebounce.yaml:2: contact.debounce_s: 2"),
+            std::string::npos);
+}
+
+TEST(BalanceParamsTest, ExtendsStartsFromTheNamedFileRelativeToThisOne) {
+  Write("base.yaml", "strategy: 0.25\nforces: {w: 0.3, epsilon: 0.02}\n");
+  const BalanceParams p =
+      LoadBalanceParams(Write("variant.yaml", "extends: base.yaml\nforces: {w: 0.7}\n"));
+  EXPECT_EQ(p.strategy, 0.25);       // from the base
+  EXPECT_EQ(p.force_epsilon, 0.02);  // from the base, its mapping not replaced wholesale
+  EXPECT_EQ(p.force_w, 0.7);         // the variant's own
+  // The shipped variants: the moving-ground file differs from controller.yaml
+  // in its references only.
+  const BalanceParams shipped = LoadBalanceParams(DefaultBalanceParamsPath());
+  const BalanceParams moving =
+      LoadBalanceParams(std::string(MBC_CONFIG_DIR) + "/controller-moving-ground.yaml");
+  EXPECT_EQ(moving.com_reference, ComReference::kSupportLipm);
+  EXPECT_EQ(moving.foot_reference, FootReference::kFollowSupport);
+  EXPECT_EQ(moving.gamma12, shipped.gamma12);
+  EXPECT_EQ(moving.force_w, shipped.force_w);
+  EXPECT_EQ(moving.force_regularization, shipped.force_regularization);
+}
+
+TEST(BalanceParamsTest, ExtendsErrorsNameTheFileTheyAreIn) {
+  Write("broken-base.yaml", "forces:\n  w: -1\n");
+  EXPECT_NE(Error(Write("uses-broken.yaml", "extends: broken-base.yaml\n"))
+                .find("broken-base.yaml:2: forces.w: -1"),
+            std::string::npos);
+  EXPECT_NE(
+      Error(Write("uses-missing.yaml", "extends: no-such-file.yaml\n")).find("no-such-file.yaml"),
+      std::string::npos);
+  // A file that extends itself stops at the nesting limit, not the stack.
+  EXPECT_NE(Error(Write("self.yaml", "extends: self.yaml\n")).find("extends nests more than 4"),
+            std::string::npos);
+}
+
 }  // namespace mbc

@@ -94,15 +94,20 @@ struct BalanceWorkspace {
   TickStatus status = TickStatus::kInvalidInput;
   std::int32_t fault_flags = 0;
   Support support = Support::kDouble;
+  std::array<bool, kNumFeet> contact{true, true};  ///< the contact flags after the debounce
   Eigen::Vector3d p_WCom_desired = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_WCom_desired = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ldot_desired = Eigen::Vector3d::Zero();  ///< Eq. (3) [N]
-  Eigen::Vector3d kdot_desired = Eigen::Vector3d::Zero();  ///< Eq. (4) [N m]
-  ForceMatrix Phi;                                         ///< Eq. (11)
-  ForceVector xi;                                          ///< Eq. (11)
-  Nnls::Vector rho;                                        ///< Eq. (10)-(11), loaded feet in order
-  NnlsResult nnls_result;                                  ///< the (first-level) NNLS
-  PriorityNnlsResult priority_result;                      ///< strict priority only
+  Eigen::Vector3d support_acceleration =
+      Eigen::Vector3d::Zero();  ///< filtered mean acceleration of the loaded feet's contact points
+  Eigen::Vector3d com_lean = Eigen::Vector3d::Zero();  ///< r_lean: desired CoM offset [m]
+  Eigen::Vector3d com_acceleration_feedforward = Eigen::Vector3d::Zero();  ///< in Eq. (3) [m/s^2]
+  Eigen::Vector3d ldot_desired = Eigen::Vector3d::Zero();                  ///< Eq. (3) [N]
+  Eigen::Vector3d kdot_desired = Eigen::Vector3d::Zero();                  ///< Eq. (4) [N m]
+  ForceMatrix Phi;                                                         ///< Eq. (11)
+  ForceVector xi;                                                          ///< Eq. (11)
+  Nnls::Vector rho;                    ///< Eq. (10)-(11), loaded feet in order
+  NnlsResult nnls_result;              ///< the (first-level) NNLS
+  PriorityNnlsResult priority_result;  ///< strict priority only
   CopFitInput cop_input;
   CopFitResult cop_result;
   std::array<FootOutput, kNumFeet> feet;
@@ -121,6 +126,26 @@ struct BalanceWorkspace {
                                                         Eigen::Vector3d::Zero()};
   bool support_velocity_valid = false;
   Eigen::Vector3d support_velocity = Eigen::Vector3d::Zero();  ///< filtered mean sole velocity
+  std::array<int, kNumFeet> contact_disagreeing_ticks{0, 0};   ///< the debounce's count
+  bool contact_valid = false;
+  /// Each foot's measured motion, low-passed (kinematic velocities carry the
+  /// joints' vibration): the contact point's velocity and acceleration, the
+  /// ankle frame's twist and its derivative (angular, ankle-origin classical).
+  bool foot_motion_valid = false;
+  std::array<Eigen::Vector3d, kNumFeet> contact_velocity{Eigen::Vector3d::Zero(),
+                                                         Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, kNumFeet> contact_acceleration{Eigen::Vector3d::Zero(),
+                                                             Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, kNumFeet> contact_acceleration_raw{Eigen::Vector3d::Zero(),
+                                                                 Eigen::Vector3d::Zero()};
+  std::array<Vector6d, kNumFeet> ankle_twist{Vector6d::Zero(), Vector6d::Zero()};
+  std::array<Vector6d, kNumFeet> ankle_acceleration{Vector6d::Zero(), Vector6d::Zero()};
+  bool com_lean_valid = false;
+  Eigen::Vector3d com_lean_previous = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_lean_rate = Eigen::Vector3d::Zero();  ///< filtered d/dt r_lean [m/s]
+  /// A loaded foot's desired orientation when it follows its support.
+  std::array<Eigen::Matrix3d, kNumFeet> R_WA_follow{Eigen::Matrix3d::Identity(),
+                                                    Eigen::Matrix3d::Identity()};
   bool integrator_valid = false;
   JointVector theta_a = JointVector::Zero();  ///< integrated theta_dd_a, Eq. (17)
   JointVector theta_dot_a = JointVector::Zero();

@@ -23,6 +23,21 @@ enum class ForceRegularization {
   kForce,  ///< each foot's force f_i = beta_i rho_i
 };
 
+/// Where Eq. (3) wants the CoM on moving ground.
+enum class ComReference {
+  kSoleMidpoint,  ///< over the loaded soles' mid-point, moving with it (the support's acceleration
+                  ///< is asked of the CoM through the feedback alone)
+  kSupportLipm,   ///< leaning into the measured support acceleration so that the LIPM's ZMP stays
+                  ///< at the mid-point, with that acceleration fed forward
+};
+
+/// A loaded foot's desired motion in Eq. (15).
+enum class FootReference {
+  kFixed,          ///< the orientation at the reference, no translational acceleration
+  kFollowSupport,  ///< the foot's own measured (filtered) motion: its orientation integrates
+                   ///< its angular velocity, its acceleration is fed forward
+};
+
 /// How the tick turns desired momentum rates into torques.
 enum class BalanceMethod {
   kMomentum,   ///< the paper: per-foot forces (Eq. 9-11) and CoPs (Eq. 12-13)
@@ -42,6 +57,8 @@ struct BalanceParams {
   Eigen::Vector3d gamma21{20, 20, 20};
   std::optional<double> com_height_m;
   double support_velocity_cutoff_hz = 5.0;  ///< low-pass on the desired CoM velocity
+  ComReference com_reference = ComReference::kSoleMidpoint;
+  double support_acceleration_cutoff_hz = 1.0;  ///< low-pass on the differentiated velocities
 
   // Eq. (9)-(11)
   double force_w = 0.1;
@@ -64,6 +81,7 @@ struct BalanceParams {
   double accel_w = 0.97;
   double foot_kp = 400;
   double foot_kd = 0;
+  FootReference foot_reference = FootReference::kFixed;
   double posture_kp = 100;
   double posture_kd = 20;
 
@@ -71,6 +89,8 @@ struct BalanceParams {
   double gamma_p = 100;
   double gamma_d = 20;
   double tracking_limit_rad = 0.1;  ///< |theta_a - theta| is kept below this (anti-windup)
+
+  double contact_debounce_s = 0.0;  ///< a contact flag must hold this long to change the support
 
   double stale_period_s = 0.02;
   double safe_damping = 5.0;
