@@ -4,6 +4,7 @@
 // answer is known, monotonic or not.
 #include <cmath>
 #include <map>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -64,8 +65,11 @@ TEST(EnvelopeBound, AnkleBoundTendsToTheCaptureBound) {
 
 /// Runs the search on `survives`, recording every trial, and checks what its
 /// result must say of those trials whatever the survival function is.
-SearchResult SearchAndCheck(const std::function<bool(double)>& survives, double max_impulse,
-                            double tolerance, std::map<double, bool>* trials) {
+SearchResult SearchAndCheck(
+    const std::function<bool(double)>& survives, double max_impulse, double tolerance,
+    std::map<double, bool>* trials,
+    const std::vector<double>& probes = std::vector<double>(mbc::envelope::kProbeFractions.begin(),
+                                                            mbc::envelope::kProbeFractions.end())) {
   SearchResult r;
   EXPECT_TRUE(SearchLargestSurvived(
       max_impulse, tolerance,
@@ -76,7 +80,7 @@ SearchResult SearchAndCheck(const std::function<bool(double)>& survives, double 
         (*trials)[x] = survives(x);
         return (*trials)[x] ? 1 : 0;
       },
-      {}, &r));
+      {}, &r, probes));
   EXPECT_EQ(r.trials, static_cast<int>(trials->size()));
   double smallest_fall = max_impulse, largest_survivor = 0;
   for (const auto& [x, ok] : *trials) {
@@ -116,6 +120,80 @@ TEST(EnvelopeSearch, AFallBelowTheBisectionsAnswerIsFoundAndReported) {
   EXPECT_LT(r.falls_at_ns, 18.6);
   EXPECT_FALSE(r.monotonic) << "it survived " << r.largest_survived_ns << " N s, above the fall";
   EXPECT_GT(r.largest_survived_ns, 18.6);
+}
+
+// Survival with a narrow window of falls below impulses that survive, as the
+// forward push has near its limit (docs/results.md): here 17.5 and 18.125 N s
+// survive, 17.8125 and 18.75 N s fall, so a search up to 40 N s with a 1 N s
+// bracket meets 18.125 and stops there, and one up to 60 meets 17.8125 and
+// answers 16.875.
+bool ForwardLikeSurvives(double x) { return x < 18.5 && !(x > 17.7 && x < 17.9); }
+
+TEST(EnvelopeSearch, WithoutProbesTheAnswerDependsOnWhereTheBisectionLands) {
+  std::map<double, bool> to40, to60;
+  const SearchResult r40 = SearchAndCheck(ForwardLikeSurvives, 40, 1.0, &to40, {});
+  const SearchResult r60 = SearchAndCheck(ForwardLikeSurvives, 60, 1.0, &to60, {});
+  EXPECT_EQ(r40.impulse_ns, 18.125);
+  EXPECT_EQ(r40.falls_at_ns, 18.75);
+  EXPECT_EQ(r60.impulse_ns, 16.875);
+  EXPECT_EQ(r60.falls_at_ns, 17.8125);
+  // Plain bisection: ceil(log2(range / tolerance)) trials, each a midpoint.
+  EXPECT_EQ(r40.trials, 6);
+  EXPECT_EQ(r60.trials, 6);
+  // Neither saw a survivor above a fall.
+  EXPECT_TRUE(r40.monotonic);
+  EXPECT_TRUE(r60.monotonic);
+}
+
+TEST(EnvelopeSearch, ProbesCloseToTheAnswerFindTheFallBelowIt) {
+  // The default probes (97 % of 18.125 is 17.58) step over the narrow window
+  // of falls; of probes at 99 and 98 % (17.94, 17.76) the second lands in it.
+  std::map<double, bool> coarse, fine;
+  const SearchResult rc = SearchAndCheck(ForwardLikeSurvives, 40, 1.0, &coarse);
+  EXPECT_EQ(rc.impulse_ns, 18.125);
+  const SearchResult rf = SearchAndCheck(ForwardLikeSurvives, 40, 1.0, &fine, {0.99, 0.98});
+  EXPECT_FALSE(rf.monotonic);
+  EXPECT_EQ(rf.largest_survived_ns, 18.125);
+  EXPECT_GT(rf.falls_at_ns, 17.7);
+  EXPECT_LT(rf.falls_at_ns, 17.9);
+  EXPECT_EQ(rf.impulse_ns, 17.5) << "the largest survivor below the fall";
+  // Both searches now report a fall in the window, and the answer of the one
+  // up to 40 is no longer above the one up to 60.
+  std::map<double, bool> to60;
+  const SearchResult r60 = SearchAndCheck(ForwardLikeSurvives, 60, 1.0, &to60, {0.99, 0.98});
+  EXPECT_LT(r60.falls_at_ns, 17.9);
+  EXPECT_LE(r60.impulse_ns, rf.impulse_ns);
+}
+
+TEST(EnvelopeSearch, ProbeFractionsParse) {
+  std::vector<double> f = {0.5};
+  EXPECT_TRUE(mbc::envelope::ParseProbeFractions("0.9,0.97,0.7", &f));
+  EXPECT_EQ(f, (std::vector<double>{0.97, 0.9, 0.7})) << "largest first";
+  EXPECT_TRUE(mbc::envelope::ParseProbeFractions("none", &f));
+  EXPECT_TRUE(f.empty());
+  f = {0.5};
+  for (const char* bad : {"", "1", "0", "-0.5", "0.9,", ",0.9", "0.9,,0.8", "0.9x", "abc", "nan"}) {
+    EXPECT_FALSE(mbc::envelope::ParseProbeFractions(bad, &f)) << bad;
+    EXPECT_EQ(f, std::vector<double>{0.5}) << bad;
+  }
+}
+
+TEST(EnvelopeSearch, TheReportSaysWhichProbesTheSearchTried) {
+  mbc::envelope::EnvelopeOptions options;
+  options.probe_fractions = {0.99, 0.5};
+  options.push_duration_s = 0.2;
+  mbc::envelope::DirectionResult r;
+  r.impulse_ns = 10;
+  r.falls_at_ns = 11;
+  r.largest_survived_ns = 12;
+  r.monotonic = false;
+  const nlohmann::json report = mbc::envelope::EnvelopeReport(options, {r}, 52, 0.9, 0.11, 0.15);
+  EXPECT_EQ(report["probe_fractions"], nlohmann::json({0.99, 0.5}));
+  const nlohmann::json& d = report["directions"][0];
+  EXPECT_EQ(d["largest_survived_ns"], 12.0);
+  EXPECT_EQ(d["monotonic"], false);
+  EXPECT_DOUBLE_EQ(d["ankle_bound_ns"].get<double>(), AnkleBoundNs(52, 0.9, 0, 0.11, 0.15, 0.2));
+  EXPECT_DOUBLE_EQ(d["capture_bound_ns"].get<double>(), CaptureBoundNs(52, 0.9, 0, 0.11, 0.15));
 }
 
 TEST(EnvelopeSearch, NothingSurvivesAndNothingFalls) {

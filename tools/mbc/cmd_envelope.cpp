@@ -46,6 +46,21 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
   cmd_->add_option("--tolerance", opt_.tolerance_ns, "Width of the final bracket [N s]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  for (double f : envelope::kProbeFractions) {
+    std::ostringstream os;
+    os << f;
+    probes_ += (probes_.empty() ? "" : ",") + os.str();
+  }
+  cmd_->add_option("--probes", probes_,
+                   "Fractions of the answer tried once the bracket has closed, comma-separated, "
+                   "each in (0, 1), or none; a probe that falls resumes the bisection below it")
+      ->capture_default_str()
+      ->check([](const std::string& text) {
+        std::vector<double> fractions;
+        return envelope::ParseProbeFractions(text, &fractions)
+                   ? std::string()
+                   : std::string("expected fractions in (0, 1) separated by commas, or none");
+      });
   cmd_->add_option("--jobs", opt_.jobs, "Trials at once")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
@@ -162,6 +177,7 @@ int EnvelopeCommand::PrintJobs() const {
     add("--body", opt_.body);
     add("--max-impulse", number(opt_.max_impulse_ns));
     add("--tolerance", number(opt_.tolerance_ns));
+    add("--probes", probes_);
     add("--jobs", std::to_string(opt_.jobs));
     if (!opt_.mode.empty()) add("--mode", opt_.mode);
     if (!opt_.strategy.empty()) add("--strategy", opt_.strategy);
@@ -183,6 +199,7 @@ int EnvelopeCommand::Execute() {
   opt_.mbc_exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
   if (!merge_.empty()) return Merge();
   if (!shard_.empty()) envelope::ParseShard(shard_, &opt_);
+  envelope::ParseProbeFractions(probes_, &opt_.probe_fractions);
   opt_.in_process = !lcm_;
   if (print_jobs_ > 0) {
     if (!shard_.empty()) {

@@ -29,6 +29,7 @@ class EnvelopeCommand {
   bool no_plot_ = false;
   bool lcm_ = false;  ///< --lcm: trials as processes on a private bus
   std::string shard_;
+  std::string probes_;  ///< --probes as given (ParseProbeFractions reads it)
   std::vector<std::string> merge_;
   int print_jobs_ = 0;
 };

@@ -6,7 +6,10 @@ direction (0 deg = forward, +x; 90 deg = left, +y). The first file's LIPM
 bounds are drawn for reference: dashed, the ankle strategy's bound for a push
 of that file's duration T (m w d * wT / (1 - exp(-wT)), w = sqrt(g / z), d the
 CoM's distance to the support edge); dotted, the instantaneous capture bound
-m d w that it tends to as T goes to zero.
+m d w that it tends to as T goes to zero (both with a marker per direction,
+so that a shard's few directions show them too). Where a search saw a trial
+survive above a fall (monotonic false), an open circle marks the largest
+impulse survived in that direction.
 
 usage: mbc_envelope_plot.py OUT.png ENVELOPE.json[=LABEL] [ENVELOPE.json[=LABEL] ...]
 """
@@ -42,14 +45,21 @@ def main():
             return 1
         theta = closed([math.radians(d["angle_deg"]) for d in dirs])
         impulse = closed([d["impulse_ns"] for d in dirs])
-        ax.plot(theta, impulse, marker="o", markersize=3, label=label or path)
+        line, = ax.plot(theta, impulse, marker="o", markersize=3, label=label or path)
+        above = [d for d in dirs if not d.get("monotonic", True)]
+        if above:
+            ax.plot([math.radians(d["angle_deg"]) for d in above],
+                    [d["largest_survived_ns"] for d in above], linestyle="none", marker="o",
+                    markersize=6, markerfacecolor="none", color=line.get_color(),
+                    label="%s: survived above a fall" % (label or path))
         if first is None:
             first = (theta, closed([d["capture_bound_ns"] for d in dirs]),
                      closed([d.get("ankle_bound_ns", d["capture_bound_ns"]) for d in dirs]),
                      env.get("push_duration_s", 0))
-    ax.plot(first[0], first[2], "k--", linewidth=1,
+    ax.plot(first[0], first[2], "k--", linewidth=1, marker="+", markersize=6,
             label="ankle-strategy bound for a %.2f s push (LIPM)" % first[3])
-    ax.plot(first[0], first[1], "k:", linewidth=1, label="instantaneous capture bound (LIPM)")
+    ax.plot(first[0], first[1], "k:", linewidth=1, marker="x", markersize=4,
+            label="instantaneous capture bound (LIPM)")
     ax.set_theta_zero_location("N")  # forward up
     ax.set_theta_direction(1)         # counter-clockwise: left is 90 deg
     ax.set_title("largest survivable push impulse [N s]\n(0 deg forward, 90 deg left)")

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -192,7 +193,8 @@ std::vector<DirectionResult> ComputeEnvelope(
       std::lock_guard<std::mutex> lock(mutex);
       if (progress) progress(os.str());
     };
-    return SearchLargestSurvived(opt.max_impulse_ns, opt.tolerance_ns, trial, report, &r);
+    return SearchLargestSurvived(opt.max_impulse_ns, opt.tolerance_ns, trial, report, &r,
+                                 opt.probe_fractions);
   });
   if (!error.empty()) throw std::runtime_error(error);
   return results;
@@ -201,7 +203,8 @@ std::vector<DirectionResult> ComputeEnvelope(
 bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
                            const std::function<int(double)>& survives,
                            const std::function<void(const SearchResult&)>& progress,
-                           SearchResult* result, int max_restarts) {
+                           SearchResult* result, const std::vector<double>& probe_fractions,
+                           int max_restarts) {
   SearchResult& r = *result;
   r = SearchResult{};
   r.falls_at_ns = max_impulse_ns;
@@ -233,7 +236,7 @@ bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
       if (!run(0.5 * (lo + hi))) return false;
     }
     const double before = hi;
-    for (double fraction : kProbeFractions) {
+    for (double fraction : probe_fractions) {
       const double x = fraction * lo;
       if (x <= 0 || x >= lo) continue;
       bool seen = false;
@@ -244,6 +247,32 @@ bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
     }
     if (hi == before) break;
   }
+  return true;
+}
+
+bool ParseProbeFractions(const std::string& text, std::vector<double>* fractions) {
+  if (text == "none") {
+    fractions->clear();
+    return true;
+  }
+  std::vector<double> parsed;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string word = text.substr(begin, comma - begin);
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(word, &used);
+    } catch (const std::exception&) {
+      return false;
+    }
+    if (used != word.size() || !(x > 0 && x < 1)) return false;
+    parsed.push_back(x);
+    begin = comma + 1;
+  }
+  std::sort(parsed.begin(), parsed.end(), std::greater<double>());
+  *fractions = parsed;
   return true;
 }
 
@@ -297,6 +326,7 @@ nlohmann::json EnvelopeReport(const EnvelopeOptions& options,
                            {"body", options.body},
                            {"tolerance_ns", options.tolerance_ns},
                            {"max_impulse_ns", options.max_impulse_ns},
+                           {"probe_fractions", options.probe_fractions},
                            {"directions_total", options.directions},
                            {"mass_kg", mass},
                            {"com_height_m", com_height},

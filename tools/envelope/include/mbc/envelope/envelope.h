@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -9,6 +10,11 @@
 #include "mbc/simulator/scenario.h"
 
 namespace mbc::envelope {
+
+/// The fractions of the bracket's lower end that SearchLargestSurvived tries
+/// by default once the bisection has closed, so that a fall below the
+/// bisection's answer is found (survival is not monotonic near the limit).
+inline constexpr std::array<double, 4> kProbeFractions = {0.97, 0.94, 0.9, 0.8};
 
 struct EnvelopeOptions {
   std::string scenario_path;     ///< the base scenario (stance, plates, controller)
@@ -20,10 +26,12 @@ struct EnvelopeOptions {
   std::string body = "torso";
   double max_impulse_ns = 60;  ///< upper end of the search [N s]
   double tolerance_ns = 0.5;   ///< bisection stops when the bracket is this narrow [N s]
-  int jobs = 2;                ///< trials run at once (one direction each)
-  std::string mode;            ///< controller.mode of the trials; empty = the base scenario's
-  std::string strategy;        ///< controller.strategy of the trials; empty = the base scenario's
-  std::string params;          ///< controller.params of the trials; empty = the base scenario's
+  /// Fractions of the answer tried once the bracket has closed (SearchLargestSurvived).
+  std::vector<double> probe_fractions{kProbeFractions.begin(), kProbeFractions.end()};
+  int jobs = 2;          ///< trials run at once (one direction each)
+  std::string mode;      ///< controller.mode of the trials; empty = the base scenario's
+  std::string strategy;  ///< controller.strategy of the trials; empty = the base scenario's
+  std::string params;    ///< controller.params of the trials; empty = the base scenario's
   /// This run computes only the directions k with k % shard_count == shard_index,
   /// so that shards of one envelope run anywhere and MergeReports joins them.
   int shard_index = 0;
@@ -49,22 +57,25 @@ struct DirectionResult : SearchResult {
   double angle_rad = 0;  ///< push direction, 0 = forward (+x), pi/2 = left (+y)
 };
 
-/// Fractions of the bracket's lower end that SearchLargestSurvived tries once
-/// the bisection has closed, so that a fall below the bisection's answer is
-/// found (survival is not monotonic near the limit).
-inline constexpr double kProbeFractions[] = {0.97, 0.94, 0.9, 0.8};
-
 /// The largest impulse in [0, max_impulse_ns] that survives, by bisection
 /// until the bracket is `tolerance_ns` wide, then trials at
-/// kProbeFractions of its lower end; a probe that falls becomes the new
-/// upper end and the bisection resumes below it (at most `max_restarts`
-/// times). `survives(impulse)` runs one trial; it returns 1 survived, 0 fell,
-/// anything else stops the search (returned as false). `progress` (may be
-/// empty) sees the bracket after every trial.
-bool SearchLargestSurvived(double max_impulse_ns, double tolerance_ns,
-                           const std::function<int(double)>& survives,
-                           const std::function<void(const SearchResult&)>& progress,
-                           SearchResult* result, int max_restarts = 8);
+/// `probe_fractions` (each in (0, 1); empty: none) of its lower end, in
+/// their order; a probe that falls becomes the new upper end and the bisection
+/// resumes below it (at most `max_restarts` times). `survives(impulse)` runs
+/// one trial; it returns 1 survived, 0 fell, anything else stops the search
+/// (returned as false). `progress` (may be empty) sees the bracket after
+/// every trial. No impulse is tried twice.
+bool SearchLargestSurvived(
+    double max_impulse_ns, double tolerance_ns, const std::function<int(double)>& survives,
+    const std::function<void(const SearchResult&)>& progress, SearchResult* result,
+    const std::vector<double>& probe_fractions = std::vector<double>(kProbeFractions.begin(),
+                                                                     kProbeFractions.end()),
+    int max_restarts = 8);
+
+/// Parses --probes: "none" (no probes) or fractions separated by commas, each
+/// in (0, 1), into *fractions sorted from the largest down. Returns false,
+/// leaving *fractions unchanged, when text is not of that form.
+bool ParseProbeFractions(const std::string& text, std::vector<double>* fractions);
 
 /// The scenario as YAML text that LoadScenario reads back to the same
 /// Scenario (lockstep; doubles to 17 digits).
@@ -108,13 +119,13 @@ double CaptureBoundNs(double mass, double com_height, double angle_rad, double h
 /// `duration_s`: with the CoP held at the support's edge d from the start of
 /// the push, the LIPM's divergent component of motion ξ = x + ẋ/ω obeys
 /// ξ̇ = ω(ξ − d) + F/(m ω) and must end the push at most at d, which bounds
-/// the impulse F T by m ω d · ωT / (1 − e^(−ωT)), ω = √(g/z) [N s]. It tends
-/// to CaptureBoundNs as the duration goes to zero (1.18× it at 0.1 s on the
-/// biped).
+/// the impulse F T by m ω d · ωT / (1 − e^(−ωT)), ω = √(g/z) [N s]
+/// (docs/results.md derives it). It tends to CaptureBoundNs as the duration
+/// goes to zero (1.17× it at 0.1 s on the biped, z = 0.92 m).
 double AnkleBoundNs(double mass, double com_height, double angle_rad, double half_x, double half_y,
                     double duration_s);
 
-/// envelope.json: the options, and per direction what the search found
+/// envelope.json: the options (probe_fractions among them), and per direction what the search found
 /// (impulse_ns, falls_at_ns, largest_survived_ns, monotonic), the
 /// instantaneous capture bound and the ankle-strategy bound for the push's
 /// duration. A shard's report says which shard it is ("shard": "K/N")
