@@ -50,6 +50,46 @@ TEST(EnvelopeBound, AnkleBoundLeavesTheDcmAtTheEdge) {
   EXPECT_NEAR(DcmAfterPush(m, z, half_y, side / 0.1, 0.1), half_y, 1e-9);
 }
 
+/// Whether the pendulum, pushed by `impulse` spread evenly over `duration`
+/// with the CoP at `d` from the push's start on, turns back (its CoM velocity
+/// reaches zero) before its CoM passes the edge: ẍ = ω²(x − d) + F/m from
+/// rest, by RK4 in steps of duration / 1000 (the push ends on a step), for at
+/// most 20 s.
+bool TurnsBack(double mass, double z, double d, double impulse, double duration) {
+  const double w2 = 9.81 / z;
+  const int push_steps = 1000;
+  const double h = duration / push_steps;
+  double x = 0, v = 0;
+  for (int k = 0; h * k < 20; ++k) {
+    const double f = k < push_steps ? impulse / duration / mass : 0.0;
+    auto acc = [&](double xx) { return w2 * (xx - d) + f; };
+    const double k1x = v, k1v = acc(x);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x);
+    x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (k >= push_steps && v <= 0) return true;
+    if (x > d) return false;
+  }
+  ADD_FAILURE() << "undecided after 20 s at " << impulse << " N s";
+  return false;
+}
+
+TEST(EnvelopeBound, AnkleBoundIsTheLargestImpulseWhosePendulumTurnsBack) {
+  // The largest impulse found by bisection on the integrated pendulum alone,
+  // without the divergent component of motion.
+  const double m = 52, z = 0.922, d = 0.11;
+  for (double duration : {0.05, 0.1, 0.2}) {
+    double lo = 0, hi = 3 * CaptureBoundNs(m, z, 0, d, 0.15);
+    while (hi - lo > 1e-4) {
+      const double mid = 0.5 * (lo + hi);
+      (TurnsBack(m, z, d, mid, duration) ? lo : hi) = mid;
+    }
+    EXPECT_NEAR(0.5 * (lo + hi), AnkleBoundNs(m, z, 0, d, 0.15, duration), 1e-3) << duration;
+  }
+}
+
 TEST(EnvelopeBound, AnkleBoundTendsToTheCaptureBound) {
   const double m = 52, z = 0.9;
   for (double angle : {0.0, 0.7, M_PI / 2, 2.5}) {
