@@ -5,6 +5,12 @@ target_include_directories(mbc_scenario PUBLIC include)
 target_link_libraries(mbc_scenario PRIVATE mbc_yaml)
 mbc_warnings(mbc_scenario)
 
+# The sensors' configuration (config/sensors.yaml) and noise model (no Simbody).
+add_library(mbc_sensors src/sensors.cpp)
+target_include_directories(mbc_sensors PUBLIC include)
+target_link_libraries(mbc_sensors PRIVATE mbc_yaml mbc_paths)
+mbc_warnings(mbc_sensors)
+
 add_library(mbc_sim_core src/world.cpp src/simulator.cpp)
 target_include_directories(mbc_sim_core PUBLIC include)
 target_include_directories(mbc_sim_core SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
