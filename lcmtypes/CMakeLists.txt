@@ -8,6 +8,7 @@ set(MBC_LCM_TYPES
   lcmt_push_request
   lcmt_controller_status
   lcmt_sim_truth
+  lcmt_sensors
   lcmt_text_status)
 
 set(cpp_dir ${CMAKE_CURRENT_BINARY_DIR}/cpp)

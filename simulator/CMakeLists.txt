@@ -17,7 +17,7 @@ target_include_directories(mbc_sim_core SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
 target_include_directories(mbc_sim_core SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_compile_definitions(mbc_sim_core PRIVATE TIXML_USE_STL)
 target_link_libraries(mbc_sim_core
-  PUBLIC mbc_scenario SimTKsimbody SimTKmath SimTKcommon
+  PUBLIC mbc_scenario mbc_sensors SimTKsimbody SimTKmath SimTKcommon
   PRIVATE Eigen3::Eigen urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
 mbc_warnings(mbc_sim_core)
 # GCC 12 at -O3 reports false -Warray-bounds inside Simbody's Vec/Mat templates.

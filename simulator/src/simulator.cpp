@@ -26,6 +26,8 @@ using SimTK::Vec3;
 
 namespace {
 
+static_assert(kSensorJoints == kNumJoints, "one encoder per joint");
+
 constexpr double kGravity = 9.81;
 constexpr double kContactFlagForce = 1.0;  // [N] normal force above which a foot "touches"
 constexpr double kTimeEps = 1e-12;
@@ -161,6 +163,8 @@ struct Simulator::Impl {
   std::array<int, 2> sole_link{{-1, -1}};
   std::array<Transform, 2> X_BS;  // sole frame in its body frame
   std::array<int, 2> sole_body{{-1, -1}};
+  int imu_body = 0;
+  Transform X_BI;             // IMU frame in its body's frame
   std::vector<Shape> shapes;  // every collision shape, in body order
 
   SimTK::MultibodySystem system;
@@ -184,6 +188,7 @@ struct Simulator::Impl {
   double next_viz_time = 0.0;
 
   void LoadUrdf(const std::string& path);
+  void PlaceImu(const std::string& urdf_path);
   void SolveInitialPosture(State* state) const;
   void MoveWithSupports(State* state) const;
   Vec3 RobotCom(const State& s, Vec3* v_com) const;
@@ -447,6 +452,24 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   matter.setShowDefaultGeometry(false);
 }
 
+// The IMU frame of config.sensors on its link's body: X_BI = X_BL X_LI,
+// X_LI from xyz and URDF rpy (R = Rz(yaw) Ry(pitch) Rx(roll)).
+void Simulator::Impl::PlaceImu(const std::string& urdf_path) {
+  const SensorConfig& c = config.sensors;
+  const LinkInfo* link = nullptr;
+  for (const LinkInfo& l : links) {
+    if (l.name == c.imu_link) link = &l;
+  }
+  if (link == nullptr) {
+    throw std::runtime_error((c.file.empty() ? std::string("sensors") : c.file) +
+                             ": imu.link: " + c.imu_link + ": not a link of " + urdf_path);
+  }
+  const Rotation R_LI = Rotation(c.imu_rpy[2], SimTK::ZAxis) *
+                        Rotation(c.imu_rpy[1], SimTK::YAxis) * Rotation(c.imu_rpy[0], SimTK::XAxis);
+  imu_body = link->body;
+  X_BI = link->X_BL * Transform(R_LI, Vec3(c.imu_xyz[0], c.imu_xyz[1], c.imu_xyz[2]));
+}
+
 Vec3 Simulator::Impl::RobotCom(const State& s, Vec3* v_com) const {
   double m = 0.0;
   Vec3 c(0), v(0);
@@ -683,6 +706,7 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   const std::string path =
       config.urdf_path.empty() ? std::string(MBC_MODELS_DIR) + "/biped.urdf" : config.urdf_path;
   m.LoadUrdf(path);
+  m.PlaceImu(path);
   if (config.visualize) {
     try {
       m.viz = std::make_unique<SimTK::Visualizer>(m.system);
@@ -1043,6 +1067,44 @@ void Simulator::GetTruth(SimTruth* out) const {
   }
   m.RobotMomentum(s, out->momentum, &out->energy);
 }
+
+void Simulator::GetIdealSensors(SensorReadings* out) const {
+  const Impl& m = *impl_;
+  const State& s = m.S();
+  // The accelerations of the state as it is: realizing does not change the
+  // state, and the next Step() restarts the integrator at Stage::Dynamics.
+  if (!m.Realize(s, SimTK::Stage::Acceleration)) return;
+  out->time_s = s.getTime();
+  const MobilizedBody& imu = m.mobods[m.imu_body];
+  const Rotation R_WI = imu.getBodyRotation(s) * m.X_BI.R();
+  const Vec3 g_W(0, 0, m.config.gravity ? -kGravity : 0.0);
+  const Vec3 w_I = ~R_WI * imu.getBodyAngularVelocity(s);
+  const Vec3 f_I = ~R_WI * (imu.findStationAccelerationInGround(s, m.X_BI.p()) - g_W);
+  for (int i = 0; i < 3; ++i) {
+    out->gyro[i] = w_I[i];
+    out->accelerometer[i] = f_I[i];
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    out->joint_position[i] = m.mobods[i + 1].getOneQ(s, 0);
+    out->joint_velocity[i] = m.mobods[i + 1].getOneU(s, 0);
+  }
+  for (int f = 0; f < 2; ++f) {
+    // The mobilizer's wrench on the foot at the foot frame origin (the ankle
+    // joint's centre: a URDF child link's frame is its joint's frame); the
+    // foot exerts the opposite on the leg.
+    const MobilizedBody& foot = m.mobods[m.sole_body[f]];
+    const SpatialVec on_foot_W = foot.findMobilizerReactionOnBodyAtOriginInGround(s);
+    const Rotation& R_WF = foot.getBodyRotation(s);
+    const Vec3 torque_F = -(~R_WF * on_foot_W[0]);
+    const Vec3 force_F = -(~R_WF * on_foot_W[1]);
+    for (int i = 0; i < 3; ++i) {
+      out->ankle_wrench[f][i] = torque_F[i];
+      out->ankle_wrench[f][3 + i] = force_F[i];
+    }
+  }
+}
+
+const SimConfig& Simulator::config() const { return impl_->config; }
 
 double Simulator::time() const { return impl_->integ->getTime(); }
 long Simulator::steps() const { return impl_->steps; }

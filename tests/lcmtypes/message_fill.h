@@ -10,6 +10,7 @@
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sensors.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
 
@@ -112,6 +113,17 @@ class Filler {
     Fill(m.other_contact);
     Fill(m.other_contact_link);
     Fill(m.energy);
+  }
+  void Fill(lcmt_sensors& m) {
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.seq);
+    Fill(m.gyro);
+    Fill(m.accelerometer);
+    Fill(m.joint_position);
+    Fill(m.joint_velocity);
+    Fill(m.ankle_wrench);
+    Fill(m.crc32);
   }
   void Fill(lcmt_text_status& m) {
     Fill(m.utime);

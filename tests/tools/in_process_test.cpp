@@ -1,6 +1,6 @@
 // `mbc run --in-process` against `mbc run` (processes on a private LCM bus)
 // for every shipped lockstep scenario: the same command stream (hash), the
-// same states in the log, the same outcome and graded numbers, and a
+// same states and sensor readings in the log, the same outcome and graded numbers, and a
 // summary.json with the same keys. Options that need the processes or a bus
 // are refused with exit status 2.
 #include <algorithm>
@@ -17,6 +17,7 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sensors.hpp"
 #include "mbc/simulator/scenario.h"
 #include "run_command.h"
 
@@ -62,6 +63,26 @@ std::vector<LoggedState> States(const std::string& log_path) {
                    std::vector<double>(s.q, s.q + 19),
                    std::vector<double>(s.v, s.v + 18),
                    {s.foot_contact[0], s.foot_contact[1]}});
+  }
+  return out;
+}
+
+/// The encoded MBC_SENSORS messages of a log with run_id and crc32 (which
+/// covers it) zeroed: what depends on the seed and the simulation only.
+std::vector<std::vector<std::uint8_t>> SensorBytes(const std::string& log_path) {
+  std::vector<std::vector<std::uint8_t>> out;
+  lcm::LogFile log(log_path, "r");
+  EXPECT_TRUE(log.good()) << log_path;
+  if (!log.good()) return out;
+  for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+    if (ev->channel != mbc::bus::kSensorsChannel) continue;
+    mbc::lcmt_sensors m;
+    EXPECT_TRUE(mbc::bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &m));
+    m.run_id = 0;
+    m.crc32 = 0;
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+    m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    out.push_back(std::move(bytes));
   }
   return out;
 }
@@ -114,8 +135,9 @@ TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
       EXPECT_EQ(mem[key], lcm[key]) << key;
     }
     // Its log is readable, complete and holds the very states of the process run.
-    for (const char* channel : {mbc::bus::kStateChannel, mbc::bus::kCommandChannel,
-                                mbc::bus::kSimTruthChannel, mbc::bus::kControllerStatusChannel}) {
+    for (const char* channel :
+         {mbc::bus::kStateChannel, mbc::bus::kCommandChannel, mbc::bus::kSimTruthChannel,
+          mbc::bus::kSensorsChannel, mbc::bus::kControllerStatusChannel}) {
       EXPECT_EQ(mem["log"]["messages"][channel], lcm["log"]["messages"][channel]) << channel;
     }
     EXPECT_EQ(mem["log"]["state_seq_gaps"].get<int>(), 0);
@@ -123,6 +145,10 @@ TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
     const std::vector<LoggedState> b = States(dir + "_memq/log.lcm");
     EXPECT_FALSE(b.empty());
     EXPECT_TRUE(a == b) << a.size() << " states against " << b.size();
+    // The sensors' noise is seeded by the sensors file, not by the run.
+    const auto sensors_lcm = SensorBytes(dir + "_lcm/log.lcm");
+    EXPECT_EQ(sensors_lcm.size(), a.size());
+    EXPECT_TRUE(sensors_lcm == SensorBytes(dir + "_memq/log.lcm"));
     for (const char* file : {"sim_summary.json", "controller_summary.json"}) {
       EXPECT_TRUE(fs::exists(dir + "_memq/" + file)) << file;
     }

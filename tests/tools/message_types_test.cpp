@@ -78,9 +78,10 @@ TEST(MessageTypes, FieldListsMatchTheSchemaFiles) {
   CheckType<lcmt_joint_command>("lcmt_joint_command", 2);
   CheckType<lcmt_controller_status>("lcmt_controller_status", 3);
   CheckType<lcmt_sim_truth>("lcmt_sim_truth", 4);
-  CheckType<lcmt_push_request>("lcmt_push_request", 5);
-  CheckType<lcmt_text_status>("lcmt_text_status", 6);
-  EXPECT_EQ(KnownTypes().size(), 6u);
+  CheckType<lcmt_sensors>("lcmt_sensors", 5);
+  CheckType<lcmt_push_request>("lcmt_push_request", 6);
+  CheckType<lcmt_text_status>("lcmt_text_status", 7);
+  EXPECT_EQ(KnownTypes().size(), 7u);
 }
 
 TEST(MessageTypes, ValuesAndSequence) {

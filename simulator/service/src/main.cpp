@@ -43,6 +43,10 @@ struct Options {
   double accuracy = 1e-3;
   bool realtime = false;
   int cpu = -1;
+  std::string sensors;
+  std::string sensor_preset;
+  std::uint64_t sensor_seed = 0;
+  bool sensor_seed_given = false;
 };
 
 std::int64_t RandomRunId() {
@@ -56,7 +60,7 @@ int Main(int argc, char** argv) {
   Options opt;
   CLI::App app{
       "mbc-sim: Simbody simulator of the mbc biped (publishes MBC_STATE, "
-      "MBC_SIM_TRUTH; applies MBC_COMMAND; takes MBC_PUSH)"};
+      "MBC_SIM_TRUTH, MBC_SENSORS; applies MBC_COMMAND; takes MBC_PUSH)"};
   app.add_option("scenario", opt.scenario, "scenario YAML file")->required();
   app.add_option("--clock", opt.clock, "override the scenario clock")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -85,7 +89,17 @@ int Main(int argc, char** argv) {
                "(says what was granted)");
   app.add_option("--cpu", opt.cpu, "pin the simulation and receive threads to this CPU")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--sensors", opt.sensors,
+                 "sensors file: IMU placement, seed and noise presets (default: "
+                 "config/sensors.yaml)");
+  app.add_option("--sensor-preset", opt.sensor_preset,
+                 "preset of the sensors file to use (default: the file's `preset`), e.g. ideal, "
+                 "realistic, noisy3x");
+  CLI::Option* seed_option = app.add_option("--sensor-seed", opt.sensor_seed,
+                                            "seed of the sensor noise (default: the "
+                                            "file's `seed`)");
   CLI11_PARSE(app, argc, argv);
+  opt.sensor_seed_given = seed_option->count() > 0;
 
   mbc::Scenario scenario;
   try {
@@ -105,6 +119,14 @@ int Main(int argc, char** argv) {
     return 2;
   }
   mbc::sim::SimConfig config = mbc::sim::ConfigFromScenario(scenario);
+  try {
+    config.sensors = mbc::sim::LoadSensorConfig(
+        opt.sensors.empty() ? mbc::sim::DefaultSensorConfigPath() : opt.sensors, opt.sensor_preset);
+  } catch (const std::exception& e) {
+    std::cerr << "mbc-sim: " << e.what() << "\n";
+    return 2;
+  }
+  if (opt.sensor_seed_given) config.sensors.seed = opt.sensor_seed;
   config.visualize = opt.visualize;
   config.accuracy = opt.accuracy;
   if (!mbc::sim::ParseIntegratorKind(opt.integrator, &config.integrator)) {

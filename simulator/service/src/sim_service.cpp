@@ -46,7 +46,12 @@ nlohmann::json Percentiles(const bus::DurationHistogram& h) {
 
 SimService::SimService(const Scenario& scenario, const SimServiceOptions& options, Simulator* sim,
                        lcm::LCM* lcm)
-    : scenario_(scenario), options_(options), sim_(*sim), lcm_(*lcm) {
+    : scenario_(scenario),
+      options_(options),
+      sim_(*sim),
+      lcm_(*lcm),
+      sensor_model_(sim->config().sensors.noise, sim->config().sensors.seed,
+                    sim->control_period()) {
   mailbox_.set_run_id(options_.run_id);
   mailbox_.set_effort_limits(sim_.effort_limits());
   command_subscription_ =
@@ -124,6 +129,7 @@ void SimService::Publish(std::int64_t seq) {
   truth_msg_.other_contact_link = static_cast<std::int16_t>(truth_.other_contact_link);
   truth_msg_.energy = truth_.energy;
   lcm_.publish(bus::kSimTruthChannel, &truth_msg_);
+  PublishSensors(seq);
 
   // Facts for the summary.
   const double ratio = truth_.trunk_height / sim_.initial_trunk_height();
@@ -133,6 +139,32 @@ void SimService::Publish(std::int64_t seq) {
     other_contact_time_s_ = sim_.time();
     other_contact_link_ = sim_.link_names().at(static_cast<std::size_t>(truth_.other_contact_link));
   }
+}
+
+void SimService::PublishSensors(std::int64_t seq) {
+  sim_.GetIdealSensors(&ideal_sensors_);
+  sensor_model_.Measure(ideal_sensors_, &sensors_);
+  static_assert(sizeof(sensors_msg_.joint_position) / sizeof(double) == kSensorJoints,
+                "one encoder per joint");
+  sensors_msg_.utime = state_msg_.utime;
+  sensors_msg_.run_id = options_.run_id;
+  sensors_msg_.seq = seq;
+  for (int i = 0; i < 3; ++i) {
+    sensors_msg_.gyro[i] = sensors_.gyro[static_cast<std::size_t>(i)];
+    sensors_msg_.accelerometer[i] = sensors_.accelerometer[static_cast<std::size_t>(i)];
+  }
+  for (int j = 0; j < kSensorJoints; ++j) {
+    sensors_msg_.joint_position[j] = sensors_.joint_position[static_cast<std::size_t>(j)];
+    sensors_msg_.joint_velocity[j] = sensors_.joint_velocity[static_cast<std::size_t>(j)];
+  }
+  for (int f = 0; f < 2; ++f) {
+    for (int i = 0; i < 6; ++i) {
+      sensors_msg_.ankle_wrench[f][i] =
+          sensors_.ankle_wrench[static_cast<std::size_t>(f)][static_cast<std::size_t>(i)];
+    }
+  }
+  const int n = bus::EncodeSealed(&sensors_msg_, sensors_buffer_, sizeof(sensors_buffer_));
+  if (n > 0) lcm_.publish(bus::kSensorsChannel, sensors_buffer_, static_cast<unsigned>(n));
 }
 
 void SimService::HandlePushes() {

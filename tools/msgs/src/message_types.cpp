@@ -10,6 +10,7 @@
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sensors.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
 
@@ -130,6 +131,18 @@ void Visit(const lcmt_sim_truth& m, V& v) {
   MBC_F(energy);
 }
 template <class V>
+void Visit(const lcmt_sensors& m, V& v) {
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(seq);
+  MBC_F(gyro);
+  MBC_F(accelerometer);
+  MBC_F(joint_position);
+  MBC_F(joint_velocity);
+  MBC_F(ankle_wrench);
+  MBC_F(crc32);
+}
+template <class V>
 void Visit(const lcmt_text_status& m, V& v) {
   MBC_F(utime);
   MBC_F(run_id);
@@ -196,7 +209,8 @@ const std::vector<MessageType>& KnownTypes() {
   static const std::vector<MessageType> types = {
       Entry<lcmt_robot_state, true>(),       Entry<lcmt_joint_command, true>(),
       Entry<lcmt_controller_status, true>(), Entry<lcmt_sim_truth, true>(),
-      Entry<lcmt_push_request, false>(),     Entry<lcmt_text_status, false>()};
+      Entry<lcmt_sensors, true>(),           Entry<lcmt_push_request, false>(),
+      Entry<lcmt_text_status, false>()};
   return types;
 }
 

@@ -1,6 +1,7 @@
 #include "mbc/run/in_process.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include "mbc/controller_service/controller_service.h"
 #include "mbc/record/recorder.h"
 #include "mbc/sim_service/sim_service.h"
+#include "mbc/simulator/sensors.h"
 #include "mbc/simulator/simulator.h"
 
 namespace mbc::run {
@@ -22,11 +24,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The simulator's --integrator and --accuracy among `args` (as --sim-arg
-/// passes them: "--name=value" or "--name", "value") into *config; false,
-/// with *error, on any other argument or a value mbc-sim would refuse.
+/// The simulator's --integrator, --accuracy, --sensors, --sensor-preset and
+/// --sensor-seed among `args` (as --sim-arg passes them: "--name=value" or
+/// "--name", "value") into *config, the sensors file read as mbc-sim reads it
+/// (config/sensors.yaml when not given); false, with *error, on any other
+/// argument or a value mbc-sim would refuse.
 bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
                   std::string* error) {
+  std::string sensors_file = sim::DefaultSensorConfigPath(), sensor_preset, sensor_seed;
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string name = args[i], value;
     const std::size_t eq = name.find('=');
@@ -50,11 +55,35 @@ bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
         return false;
       }
       config->accuracy = static_cast<double>(a);
+    } else if (name == "--sensors") {
+      sensors_file = value;
+    } else if (name == "--sensor-preset") {
+      sensor_preset = value;
+    } else if (name == "--sensor-seed") {
+      sensor_seed = value;
     } else {
       *error = "--sim-arg " + args[i] +
-               ": an in-process run takes only the simulator's --integrator and --accuracy";
+               ": an in-process run takes only the simulator's --integrator, --accuracy, "
+               "--sensors, --sensor-preset and --sensor-seed";
       return false;
     }
+  }
+  try {
+    config->sensors = sim::LoadSensorConfig(sensors_file, sensor_preset);
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return false;
+  }
+  if (!sensor_seed.empty()) {
+    // As mbc-sim's CLI11 reads an unsigned 64-bit integer.
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long seed = std::strtoull(sensor_seed.c_str(), &end, 0);
+    if (*end != '\0' || errno != 0 || sensor_seed[0] == '-') {
+      *error = "--sim-arg --sensor-seed " + sensor_seed + ": expected an unsigned integer";
+      return false;
+    }
+    config->sensors.seed = seed;
   }
   return true;
 }

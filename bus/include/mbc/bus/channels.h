@@ -7,6 +7,8 @@ inline constexpr const char* kCommandChannel = "MBC_COMMAND";
 inline constexpr const char* kPushChannel = "MBC_PUSH";
 inline constexpr const char* kControllerStatusChannel = "MBC_CONTROLLER_STATUS";
 inline constexpr const char* kSimTruthChannel = "MBC_SIM_TRUTH";
+/// What the simulated sensors read (lcmt_sensors), with every state.
+inline constexpr const char* kSensorsChannel = "MBC_SENSORS";
 inline constexpr const char* kSimStatusChannel = "MBC_SIM_STATUS";
 inline constexpr const char* kControllerEventsChannel = "MBC_CONTROLLER_EVENTS";
 /// What the fault injector (`mbc faults`, `mbc run --faults`) hands on: the

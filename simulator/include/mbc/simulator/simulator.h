@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "mbc/simulator/scenario.h"
+#include "mbc/simulator/sensors.h"
 
 namespace mbc {
 namespace sim {
@@ -62,6 +63,9 @@ struct SimConfig {
   double lifted_foot_clearance_m = 0.04;
   double initial_knee_rad = 0.4;
   ContactParams contact_params;
+  /// The IMU's link and pose, and the noise figures SimService applies
+  /// (default: ideal sensors on the trunk origin).
+  SensorConfig sensors;
   bool visualize = false;
 };
 
@@ -158,6 +162,16 @@ class Simulator {
   void SetRobotState(const std::array<double, kNq>& q, const std::array<double, kNv>& v);
   void GetRobotState(RobotState* out) const;
   void GetTruth(SimTruth* out) const;
+  /// What ideal sensors read now (sensors.h): the IMU of config().sensors
+  /// (specific force from the accelerations at Stage::Acceleration, with the
+  /// torques and pushes of the period just integrated), the joint angles and
+  /// rates, and at each ankle the wrench the foot exerts on the leg through
+  /// its ankle joint (Simbody's mobilizer reaction, which includes the joint
+  /// torque), in the foot link's frame at that joint. Leaves *out unchanged
+  /// when the state cannot be realized. Simbody allocates twice in the
+  /// realization of Stage::Acceleration.
+  void GetIdealSensors(SensorReadings* out) const;
+  const SimConfig& config() const;
 
   double time() const;
   long steps() const;

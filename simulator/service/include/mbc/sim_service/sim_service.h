@@ -1,7 +1,8 @@
 #pragma once
-// mbc-sim's service around the Simbody core: publishes MBC_STATE and
-// MBC_SIM_TRUTH every control period, applies MBC_COMMAND, takes pushes from
-// MBC_PUSH, reports on MBC_SIM_STATUS and sums the run up (docs/simulator.md).
+// mbc-sim's service around the Simbody core: publishes MBC_STATE,
+// MBC_SIM_TRUTH and MBC_SENSORS every control period, applies MBC_COMMAND,
+// takes pushes from MBC_PUSH, reports on MBC_SIM_STATUS and sums the run up
+// (docs/simulator.md).
 
 #include <array>
 #include <atomic>
@@ -13,9 +14,11 @@
 
 #include "mbc/bus/duration_histogram.h"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sensors.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/sim_service/command_mailbox.h"
 #include "mbc/simulator/scenario.h"
+#include "mbc/simulator/sensors.h"
 #include "mbc/simulator/simulator.h"
 
 namespace mbc {
@@ -74,7 +77,7 @@ class SimService {
   /// reports the commands and pushes refused so far.
   void Stop(bool interrupted);
 
-  /// Publishes state k and its truth (seq k, utime of the simulated time)
+  /// Publishes state k, its truth and its sensor readings (seq k, utime of the simulated time)
   /// and schedules the pushes received since the last period. Returns false
   /// when the duration is reached: state k is then the last and needs no answer.
   bool PublishLockstepState(std::int64_t k);
@@ -97,6 +100,7 @@ class SimService {
   void Status(std::int8_t level, std::int32_t code, const std::string& text);
   std::int64_t Utime() const;
   void Publish(std::int64_t seq);
+  void PublishSensors(std::int64_t seq);
   void HandlePushes();
   /// Says on MBC_SIM_STATUS why commands and pushes were refused in the
   /// handler (the first of each kind and every 1000th).
@@ -120,6 +124,12 @@ class SimService {
   lcmt_robot_state state_msg_;
   lcmt_sim_truth truth_msg_;
   std::uint8_t state_buffer_[1024] = {};
+  /// The noise of the simulator's sensors (SimConfig::sensors), one sample per state.
+  SensorModel sensor_model_;
+  SensorReadings ideal_sensors_;
+  SensorReadings sensors_;
+  lcmt_sensors sensors_msg_;
+  std::uint8_t sensors_buffer_[512] = {};
   std::int64_t version_ = 0;  ///< the mailbox version of the newest command looked at
   MailboxRejections reported_;
 

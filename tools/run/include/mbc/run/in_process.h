@@ -10,7 +10,8 @@ namespace mbc::run {
 /// Why `options` cannot run in-process, or an empty string: in-process runs
 /// are lockstep, with neither a fault injector, snapshots, controller
 /// restarts, a SCHED_FIFO priority, another logger or bus, nor options for
-/// the processes but the simulator's --integrator and --accuracy.
+/// the processes but the simulator's --integrator, --accuracy and sensor
+/// options (--sensors, --sensor-preset, --sensor-seed).
 std::string InProcessRefusal(const LaunchOptions& options, const RunPlan& plan);
 
 /// Runs `plan` in this process: one lcm::LCM on memq:// carries the
