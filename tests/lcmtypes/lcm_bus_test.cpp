@@ -93,6 +93,7 @@ TEST(PrivateBusTest, EveryTypeRoundTripsBetweenProcesses) {
   ExpectEchoed<lcmt_controller_status>(&lcm, "STATUS", 14);
   ExpectEchoed<lcmt_sim_truth>(&lcm, "TRUTH", 15);
   ExpectEchoed<lcmt_text_status>(&lcm, "TEXT", 16);
+  ExpectEchoed<lcmt_sensors>(&lcm, "SENSORS", 17);
   lcm.publish("MBC_RT_QUIT", "", 0);
   EXPECT_EQ(peer.Wait(), 0);
 }
