@@ -30,12 +30,13 @@ target_link_libraries(mbc_sim_messages PUBLIC mbc_lcmtypes mbc_bus)
 mbc_warnings(mbc_sim_messages)
 
 # The LCM service around the core (mailbox, lockstep and realtime loops,
-# summary): mbc_sim_service and mbc-sim.
-add_library(mbc_sim_service service/src/command_mailbox.cpp service/src/sim_service.cpp)
+# summary, mbc-sim's options): mbc_sim_service and mbc-sim.
+add_library(mbc_sim_service service/src/command_mailbox.cpp service/src/sim_service.cpp
+  service/src/sim_options.cpp)
 target_include_directories(mbc_sim_service PUBLIC service/include)
 target_link_libraries(mbc_sim_service
   PUBLIC mbc_sim_core mbc_sim_messages mbc_lcmtypes mbc_bus Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 mbc_warnings(mbc_sim_service)
 
 add_executable(mbc-sim service/src/main.cpp)

@@ -19,3 +19,4 @@ mbc_test(sim_service_test SOURCES sim_service_test.cpp LIBS mbc_sim_service nloh
 mbc_test(sensors_test SOURCES sensors_test.cpp LIBS mbc_sensors mbc_test_support)
 mbc_test(simulator_sensors_test SOURCES simulator_sensors_test.cpp
   LIBS mbc_sim_core Eigen3::Eigen urdfdom::urdfdom_model)
+mbc_test(sim_options_test SOURCES sim_options_test.cpp LIBS mbc_sim_service)

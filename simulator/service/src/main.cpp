@@ -19,6 +19,7 @@
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/netns.h"
 #include "mbc/bus/realtime.h"
+#include "mbc/sim_service/sim_options.h"
 #include "mbc/sim_service/sim_service.h"
 #include "mbc/simulator/scenario.h"
 #include "mbc/simulator/simulator.h"
@@ -28,27 +29,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
-struct Options {
-  std::string scenario;
-  std::string clock;
-  std::string lcm_url;
-  std::string command_channel = mbc::bus::kCommandChannel;
-  std::int64_t run_id = 0;
-  double duration = -1.0;
-  double command_timeout = 5.0;
-  double hold_time = 0.02;
-  bool visualize = false;
-  std::string summary;
-  std::string integrator = "rk3";
-  double accuracy = 1e-3;
-  bool realtime = false;
-  int cpu = -1;
-  std::string sensors;
-  std::string sensor_preset;
-  std::uint64_t sensor_seed = 0;
-  bool sensor_seed_given = false;
-};
-
 std::int64_t RandomRunId() {
   std::random_device rd;
   const std::int64_t id =
@@ -57,49 +37,12 @@ std::int64_t RandomRunId() {
 }
 
 int Main(int argc, char** argv) {
-  Options opt;
+  mbc::sim::SimOptions opt;
   CLI::App app{
       "mbc-sim: Simbody simulator of the mbc biped (publishes MBC_STATE, "
       "MBC_SIM_TRUTH, MBC_SENSORS; applies MBC_COMMAND; takes MBC_PUSH)"};
-  app.add_option("scenario", opt.scenario, "scenario YAML file")->required();
-  app.add_option("--clock", opt.clock, "override the scenario clock")
-      ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--lcm-url", opt.lcm_url, "LCM URL (default: $LCM_DEFAULT_URL, else the mbc bus)");
-  app.add_option("--command-channel", opt.command_channel,
-                 "channel to take commands from (MBC_COMMAND_FAULTED behind `mbc faults`)")
-      ->capture_default_str();
-  app.add_option("--run-id", opt.run_id, "run id stamped on every message (default: random)");
-  app.add_option("--duration", opt.duration, "override the scenario duration [s]");
-  app.add_option("--command-timeout", opt.command_timeout,
-                 "stop when the controller is silent this long [s]")
-      ->default_val(5.0)
-      ->check(CLI::PositiveNumber);
-  app.add_option("--hold-time", opt.hold_time,
-                 "realtime: longest a command is held (by the age of the state it answers) "
-                 "before zero torque, i.e. joint damping only [s]")
-      ->default_val(0.02)
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--summary", opt.summary, "write the final JSON summary here instead of stdout");
-  app.add_option("--integrator", opt.integrator, "rk3 | rk-merson | semi-explicit-euler2 | cpodes")
-      ->default_val("rk3");
-  app.add_option("--accuracy", opt.accuracy, "integrator accuracy")->default_val(1e-3);
-  app.add_flag("--visualize", opt.visualize, "open Simbody's visualizer");
-  app.add_flag("--realtime", opt.realtime,
-               "ask for SCHED_FIFO 80 and mlockall for the simulation and receive threads "
-               "(says what was granted)");
-  app.add_option("--cpu", opt.cpu, "pin the simulation and receive threads to this CPU")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--sensors", opt.sensors,
-                 "sensors file: IMU placement, seed and noise presets (default: "
-                 "config/sensors.yaml)");
-  app.add_option("--sensor-preset", opt.sensor_preset,
-                 "preset of the sensors file to use (default: the file's `preset`), e.g. ideal, "
-                 "realistic, noisy3x");
-  CLI::Option* seed_option = app.add_option("--sensor-seed", opt.sensor_seed,
-                                            "seed of the sensor noise (default: the "
-                                            "file's `seed`)");
+  mbc::sim::AddSimOptions(&app, &opt);
   CLI11_PARSE(app, argc, argv);
-  opt.sensor_seed_given = seed_option->count() > 0;
 
   mbc::Scenario scenario;
   try {
@@ -119,18 +62,9 @@ int Main(int argc, char** argv) {
     return 2;
   }
   mbc::sim::SimConfig config = mbc::sim::ConfigFromScenario(scenario);
-  try {
-    config.sensors = mbc::sim::LoadSensorConfig(
-        opt.sensors.empty() ? mbc::sim::DefaultSensorConfigPath() : opt.sensors, opt.sensor_preset);
-  } catch (const std::exception& e) {
-    std::cerr << "mbc-sim: " << e.what() << "\n";
-    return 2;
-  }
-  if (opt.sensor_seed_given) config.sensors.seed = opt.sensor_seed;
-  config.visualize = opt.visualize;
-  config.accuracy = opt.accuracy;
-  if (!mbc::sim::ParseIntegratorKind(opt.integrator, &config.integrator)) {
-    std::cerr << "mbc-sim: --integrator: " << opt.integrator << ": unknown integrator\n";
+  std::string error;
+  if (!mbc::sim::ApplySimOptions(opt, &config, &error)) {
+    std::cerr << "mbc-sim: " << error << "\n";
     return 2;
   }
   std::unique_ptr<mbc::sim::Simulator> sim;

@@ -1,7 +1,6 @@
 #include "mbc/run/in_process.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,8 +14,8 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/controller_service/controller_service.h"
 #include "mbc/record/recorder.h"
+#include "mbc/sim_service/sim_options.h"
 #include "mbc/sim_service/sim_service.h"
-#include "mbc/simulator/sensors.h"
 #include "mbc/simulator/simulator.h"
 
 namespace mbc::run {
@@ -24,66 +23,33 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The simulator's --integrator, --accuracy, --sensors, --sensor-preset and
-/// --sensor-seed among `args` (as --sim-arg passes them: "--name=value" or
-/// "--name", "value") into *config, the sensors file read as mbc-sim reads it
-/// (config/sensors.yaml when not given); false, with *error, on any other
-/// argument or a value mbc-sim would refuse.
+/// The options of mbc-sim an in-process run takes (the others need its process).
+constexpr const char* kInProcessSimOptions[] = {"--integrator", "--accuracy", "--sensors",
+                                                "--sensor-preset", "--sensor-seed"};
+
+/// `args` (as --sim-arg passes them to mbc-sim) read by mbc-sim's own parser
+/// (sim_options.h) into *config; false, with *error, when mbc-sim would refuse
+/// them or one is not among kInProcessSimOptions.
 bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
                   std::string* error) {
-  std::string sensors_file = sim::DefaultSensorConfigPath(), sensor_preset, sensor_seed;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string name = args[i], value;
-    const std::size_t eq = name.find('=');
-    if (eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name.resize(eq);
-    } else if (i + 1 < args.size()) {
-      value = args[++i];
-    }
-    if (name == "--integrator") {
-      if (!sim::ParseIntegratorKind(value, &config->integrator)) {
-        *error = "--sim-arg --integrator " + value + ": unknown integrator";
-        return false;
-      }
-    } else if (name == "--accuracy") {
-      // As mbc-sim's CLI11 reads a double: strtold, then rounded.
-      char* end = nullptr;
-      const long double a = std::strtold(value.c_str(), &end);
-      if (value.empty() || *end != '\0' || !(a > 0)) {
-        *error = "--sim-arg --accuracy " + value + ": expected a positive number";
-        return false;
-      }
-      config->accuracy = static_cast<double>(a);
-    } else if (name == "--sensors") {
-      sensors_file = value;
-    } else if (name == "--sensor-preset") {
-      sensor_preset = value;
-    } else if (name == "--sensor-seed") {
-      sensor_seed = value;
-    } else {
-      *error = "--sim-arg " + args[i] +
+  sim::SimOptions opt;
+  std::vector<std::string> given;
+  if (!sim::ParseSimOptions(args, &opt, &given, error)) {
+    *error = "--sim-arg: " + *error;
+    return false;
+  }
+  for (const std::string& name : given) {
+    if (std::find(std::begin(kInProcessSimOptions), std::end(kInProcessSimOptions), name) ==
+        std::end(kInProcessSimOptions)) {
+      *error = "--sim-arg " + name +
                ": an in-process run takes only the simulator's --integrator, --accuracy, "
                "--sensors, --sensor-preset and --sensor-seed";
       return false;
     }
   }
-  try {
-    config->sensors = sim::LoadSensorConfig(sensors_file, sensor_preset);
-  } catch (const std::exception& e) {
-    *error = e.what();
+  if (!sim::ApplySimOptions(opt, config, error)) {
+    *error = "--sim-arg " + *error;
     return false;
-  }
-  if (!sensor_seed.empty()) {
-    // As mbc-sim's CLI11 reads an unsigned 64-bit integer.
-    char* end = nullptr;
-    errno = 0;
-    const unsigned long long seed = std::strtoull(sensor_seed.c_str(), &end, 0);
-    if (*end != '\0' || errno != 0 || sensor_seed[0] == '-') {
-      *error = "--sim-arg --sensor-seed " + sensor_seed + ": expected an unsigned integer";
-      return false;
-    }
-    config->sensors.seed = seed;
   }
   return true;
 }

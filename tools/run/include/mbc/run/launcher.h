@@ -54,8 +54,8 @@ struct LaunchOptions {
   std::vector<std::string> sim_args;
   /// The simulator, the controller and the logger in this one process on
   /// memq:// (in_process.h): lockstep only, no fault injector, snapshots,
-  /// restarts or processes' options but the simulator's --integrator and
-  /// --accuracy.
+  /// restarts or processes' options but the simulator's --integrator,
+  /// --accuracy, --sensors, --sensor-preset and --sensor-seed.
   bool in_process = false;
 };
 
