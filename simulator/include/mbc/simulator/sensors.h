@@ -45,9 +45,9 @@ struct SensorConfig {
   std::array<double, 3> imu_xyz{0, 0, 0};  ///< IMU origin in that link's frame [m]
   std::array<double, 3> imu_rpy{0, 0, 0};  ///< IMU axes in that link's frame, URDF rpy [rad]
   std::uint64_t seed = 1;                  ///< of every noise stream
-  std::string preset = "ideal";            ///< name of the preset whose figures `noise` holds
-  SensorNoise noise;                       ///< default: no noise, no quantisation
-  std::vector<std::string> preset_names;   ///< every preset of the file, in file order
+  std::string preset = "exact";            ///< name of the preset whose figures `noise` holds
+  SensorNoise noise;                      ///< default (no file, "exact"): no noise, no quantisation
+  std::vector<std::string> preset_names;  ///< every preset of the file, in file order
 };
 
 /// Thrown for an unreadable file, an unknown key or a bad value; what() reads
