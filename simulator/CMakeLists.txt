@@ -5,13 +5,19 @@ target_include_directories(mbc_scenario PUBLIC include)
 target_link_libraries(mbc_scenario PRIVATE mbc_yaml)
 mbc_warnings(mbc_scenario)
 
+# The sensors' configuration (config/sensors.yaml) and noise model (no Simbody).
+add_library(mbc_sensors src/sensors.cpp)
+target_include_directories(mbc_sensors PUBLIC include)
+target_link_libraries(mbc_sensors PRIVATE mbc_yaml mbc_paths)
+mbc_warnings(mbc_sensors)
+
 add_library(mbc_sim_core src/world.cpp src/simulator.cpp)
 target_include_directories(mbc_sim_core PUBLIC include)
 target_include_directories(mbc_sim_core SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
 target_include_directories(mbc_sim_core SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_compile_definitions(mbc_sim_core PRIVATE TIXML_USE_STL)
 target_link_libraries(mbc_sim_core
-  PUBLIC mbc_scenario SimTKsimbody SimTKmath SimTKcommon
+  PUBLIC mbc_scenario mbc_sensors SimTKsimbody SimTKmath SimTKcommon
   PRIVATE Eigen3::Eigen urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
 mbc_warnings(mbc_sim_core)
 # GCC 12 at -O3 reports false -Warray-bounds inside Simbody's Vec/Mat templates.
@@ -24,12 +30,13 @@ target_link_libraries(mbc_sim_messages PUBLIC mbc_lcmtypes mbc_bus)
 mbc_warnings(mbc_sim_messages)
 
 # The LCM service around the core (mailbox, lockstep and realtime loops,
-# summary): mbc_sim_service and mbc-sim.
-add_library(mbc_sim_service service/src/command_mailbox.cpp service/src/sim_service.cpp)
+# summary, mbc-sim's options): mbc_sim_service and mbc-sim.
+add_library(mbc_sim_service service/src/command_mailbox.cpp service/src/sim_service.cpp
+  service/src/sim_options.cpp)
 target_include_directories(mbc_sim_service PUBLIC service/include)
 target_link_libraries(mbc_sim_service
   PUBLIC mbc_sim_core mbc_sim_messages mbc_lcmtypes mbc_bus Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 mbc_warnings(mbc_sim_service)
 
 add_executable(mbc-sim service/src/main.cpp)
