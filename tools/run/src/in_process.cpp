@@ -14,6 +14,7 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/controller_service/controller_service.h"
 #include "mbc/record/recorder.h"
+#include "mbc/sim_service/sim_options.h"
 #include "mbc/sim_service/sim_service.h"
 #include "mbc/simulator/simulator.h"
 
@@ -22,39 +23,33 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The simulator's --integrator and --accuracy among `args` (as --sim-arg
-/// passes them: "--name=value" or "--name", "value") into *config; false,
-/// with *error, on any other argument or a value mbc-sim would refuse.
+/// The options of mbc-sim an in-process run takes (the others need its process).
+constexpr const char* kInProcessSimOptions[] = {"--integrator", "--accuracy", "--sensors",
+                                                "--sensor-preset", "--sensor-seed"};
+
+/// `args` (as --sim-arg passes them to mbc-sim) read by mbc-sim's own parser
+/// (sim_options.h) into *config; false, with *error, when mbc-sim would refuse
+/// them or one is not among kInProcessSimOptions.
 bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
                   std::string* error) {
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string name = args[i], value;
-    const std::size_t eq = name.find('=');
-    if (eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name.resize(eq);
-    } else if (i + 1 < args.size()) {
-      value = args[++i];
-    }
-    if (name == "--integrator") {
-      if (!sim::ParseIntegratorKind(value, &config->integrator)) {
-        *error = "--sim-arg --integrator " + value + ": unknown integrator";
-        return false;
-      }
-    } else if (name == "--accuracy") {
-      // As mbc-sim's CLI11 reads a double: strtold, then rounded.
-      char* end = nullptr;
-      const long double a = std::strtold(value.c_str(), &end);
-      if (value.empty() || *end != '\0' || !(a > 0)) {
-        *error = "--sim-arg --accuracy " + value + ": expected a positive number";
-        return false;
-      }
-      config->accuracy = static_cast<double>(a);
-    } else {
-      *error = "--sim-arg " + args[i] +
-               ": an in-process run takes only the simulator's --integrator and --accuracy";
+  sim::SimOptions opt;
+  std::vector<std::string> given;
+  if (!sim::ParseSimOptions(args, &opt, &given, error)) {
+    *error = "--sim-arg: " + *error;
+    return false;
+  }
+  for (const std::string& name : given) {
+    if (std::find(std::begin(kInProcessSimOptions), std::end(kInProcessSimOptions), name) ==
+        std::end(kInProcessSimOptions)) {
+      *error = "--sim-arg " + name +
+               ": an in-process run takes only the simulator's --integrator, --accuracy, "
+               "--sensors, --sensor-preset and --sensor-seed";
       return false;
     }
+  }
+  if (!sim::ApplySimOptions(opt, config, error)) {
+    *error = "--sim-arg " + *error;
+    return false;
   }
   return true;
 }
