@@ -34,6 +34,8 @@ GroundEnvelopeCommand::GroundEnvelopeCommand(CLI::App* app) {
                    ? std::string()
                    : std::string("must be ") + envelope::kGroundFamilyNames;
       });
+  cmd_->add_option("--params", opt_.params, "Override the scenario's controller.params (YAML)")
+      ->check(CLI::ExistingFile);
   cmd_->add_option("--incline-deg", opt_.incline_deg,
                    "Plate inclination of the pitched and rolled families (negative: the other "
                    "way) [deg]")
