@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cstdlib>
+#include <filesystem>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -131,6 +133,9 @@ BalanceParams Read(const std::string& path, const yaml::Value& root, int depth) 
         !name.empty() && name[0] == '/'
             ? name
             : (slash == std::string::npos ? name : path.substr(0, slash + 1) + name);
+    // A device or a pipe (/dev/zero, /dev/stdin) would be read without end.
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(base, ec)) v.Fail("not a readable regular file");
     p = Load(base, depth + 1);
   }
   if (top.Has("control_period_s")) {

@@ -193,6 +193,9 @@ TEST(BalanceParamsTest, ExtendsErrorsNameTheFileTheyAreIn) {
   EXPECT_NE(
       Error(Write("uses-missing.yaml", "extends: no-such-file.yaml\n")).find("no-such-file.yaml"),
       std::string::npos);
+  EXPECT_NE(Error(Write("uses-device.yaml", "extends: /dev/zero\n"))
+                .find("uses-device.yaml:1: extends: /dev/zero: not a readable regular file"),
+            std::string::npos);
   // A file that extends itself stops at the nesting limit, not the stack.
   EXPECT_NE(Error(Write("self.yaml", "extends: self.yaml\n")).find("extends nests more than 4"),
             std::string::npos);
