@@ -29,3 +29,6 @@ mbc_warnings(mbc_controller_service)
 add_executable(mbc-controller service/src/main.cpp)
 target_link_libraries(mbc-controller PRIVATE mbc_controller_service CLI11::CLI11)
 mbc_warnings(mbc-controller)
+
+# The state estimator (docs/estimation.md), run inside mbc-controller.
+add_subdirectory(estimator)

@@ -20,3 +20,6 @@ mbc_test(controller_service_inline_test SOURCES controller_service_inline_test.c
   LIBS mbc_controller_service mbc_bus)
 mbc_test(state_check_test SOURCES state_check_test.cpp LIBS mbc_controller_service mbc_test_support)
 mbc_test(schema_check_test SOURCES schema_check_test.cpp LIBS mbc_controller_service)
+mbc_test(leg_kinematics_test SOURCES leg_kinematics_test.cpp LIBS mbc_estimator mbc_test_support)
+mbc_test(estimator_params_test SOURCES estimator_params_test.cpp LIBS mbc_estimator)
+mbc_test(estimator_test SOURCES estimator_test.cpp LIBS mbc_estimator mbc_test_support)

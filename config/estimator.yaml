@@ -1,0 +1,40 @@
+# Parameters of the floating-base state estimator (docs/estimation.md): the
+# contact-aided invariant EKF of Hartley et al. (IJRR 2020) with IMU biases.
+# Every key is optional (the value shown is the built-in default); unknown
+# keys are errors. Noise figures are continuous-time densities; the defaults
+# match the `realistic` preset of config/sensors.yaml.
+
+imu:
+  link: torso                 # URDF link the IMU is fixed to; must be welded to the base [-]
+  xyz_m: [0.0, 0.0, 0.20]     # IMU origin in that link's frame [m]
+  rpy_rad: [0.0, 0.0, 0.0]    # IMU axes in that link's frame, URDF roll pitch yaw [rad]
+
+noise:
+  gyro_noise_density: 1.4e-4              # white noise [rad/s/sqrt(Hz)]
+  accelerometer_noise_density: 6.2e-4     # white noise [m/s^2/sqrt(Hz)]
+  gyro_bias_random_walk: 4.0e-6           # [rad/s^2/sqrt(Hz)]
+  accelerometer_bias_random_walk: 1.3e-5  # [m/s^3/sqrt(Hz)]
+  foot_velocity_noise_density: 2.0e-3     # slip of a foot in contact [m/s/sqrt(Hz)]
+  encoder_noise_rad: 3.0e-5               # joint angle, std, quantisation included [rad]
+  kinematics_noise_m: 1.0e-4              # model error of the ankle position, std per axis [m]
+
+initial:                      # the start's uncertainty (Reset and the standing start)
+  roll_pitch_std_rad: 0.02    # [rad]
+  yaw_std_rad: 1.0e-3         # [rad]
+  velocity_std_m_s: 0.05      # [m/s]
+  position_std_m: 1.0e-3      # [m]
+  gyro_bias_std_rad_s: 2.0e-3           # [rad/s]
+  accelerometer_bias_std_m_s2: 0.05     # [m/s^2]
+  yaw_rad: 0.0                # yaw of the IMU frame at the standing start [rad]
+
+contact:                      # Schmitt trigger on each ankle's normal force
+  on_threshold_n: 60.0        # contact starts at a normal force >= this [N]
+  off_threshold_n: 30.0       # and ends at <= this; must be below on_threshold_n [N]
+  min_dwell_s: 0.0            # a change needs its condition held this long [s]
+
+limits:
+  max_dt_s: 0.02              # longest accepted sample interval [s]
+  max_gyro_rad_s: 35.0        # a larger angular rate is rejected [rad/s]
+  max_specific_force_m_s2: 160.0  # a larger specific force is rejected [m/s^2]
+  nis_gate: 16.27             # chi-square(3) at 0.999: a larger innovation is not applied [-]
+  max_no_contact_s: 0.5       # unhealthy after this long with no foot in contact [s]

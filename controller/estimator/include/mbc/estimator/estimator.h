@@ -1,0 +1,162 @@
+#pragma once
+// The floating-base state estimator (docs/estimation.md): the contact-aided
+// invariant EKF of Hartley, Ghaffari, Eustice and Grizzle, "Contact-aided
+// invariant extended Kalman filtering for robot state estimation", IJRR 39(4),
+// 2020, with the IMU biases appended to the group state as in their paper.
+// The state is the IMU frame's orientation R, velocity v and position p and
+// the two ankle points d_l, d_r in world, as one element of SE_4(3), plus the
+// gyro and accelerometer biases. The IMU drives the prediction; the leg
+// kinematics of each foot in contact is the measurement. Contact comes from
+// the ankle force/torque sensors, never from the simulator.
+
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mbc/controller/dynamics.h"
+#include "mbc/controller/robot_model.h"
+#include "mbc/estimator/estimator_params.h"
+#include "mbc/estimator/leg_kinematics.h"
+
+namespace mbc {
+
+/// Error-state size: rotation, velocity, position, two feet, gyro bias,
+/// accelerometer bias (3 each).
+constexpr int kEstimatorDim = 21;
+using EstimatorCovariance = Eigen::Matrix<double, kEstimatorDim, kEstimatorDim>;
+using EstimatorVector = Eigen::Matrix<double, kEstimatorDim, 1>;
+
+/// Offsets of the blocks of the error state.
+namespace est {
+constexpr int kRot = 0, kVel = 3, kPos = 6, kFoot = 9, kGyroBias = 15, kAccelBias = 18;
+constexpr int FootBlock(Foot f) { return kFoot + 3 * index(f); }
+}  // namespace est
+
+/// One sample of every sensor the estimator reads (what MBC_SENSORS carries).
+struct EstimatorInput {
+  double dt_s = 0;  ///< time since the previous sample given to Tick, accepted or not [s]
+  Eigen::Vector3d gyro_I = Eigen::Vector3d::Zero();   ///< angular velocity, IMU axes [rad/s]
+  Eigen::Vector3d accel_I = Eigen::Vector3d::Zero();  ///< specific force a - g, IMU axes [m/s^2]
+  JointVector joint_position = JointVector::Zero();   ///< encoder angles, model order [rad]
+  /// Per foot (index(Foot)): the wrench the foot exerts on the leg at the
+  /// ankle, torque about the ankle-frame origin then force, ankle-frame
+  /// axes [N m, N]. Its force z is the foot's normal load.
+  std::array<Vector6d, kNumFeet> ankle_wrench{Vector6d::Zero(), Vector6d::Zero()};
+};
+
+/// Why the estimate is not healthy, as bits of EstimatorOutput::faults.
+enum EstimatorFault : std::uint32_t {
+  kEstimatorNotInitialized = 1u << 0,     ///< no Reset yet and no standing start possible
+  kEstimatorInputRejected = 1u << 1,      ///< this tick's input was rejected (state kept)
+  kEstimatorInnovationGated = 1u << 2,    ///< a foot's innovation failed the NIS gate this tick
+  kEstimatorNoContact = 1u << 3,          ///< no foot in contact for longer than max_no_contact_s
+  kEstimatorCovarianceInvalid = 1u << 4,  ///< the covariance lost finiteness or positivity
+};
+
+/// What one tick gives the controller, in the layouts of q and v (DESIGN.md).
+struct EstimatorOutput {
+  /// Base position in world (3), base orientation (4, w x y z): q's first 7.
+  Eigen::Matrix<double, 7, 1> base_q =
+      (Eigen::Matrix<double, 7, 1>() << 0, 0, 0, 1, 0, 0, 0).finished();
+  /// Velocity of the base origin (3) and base angular velocity (3), world axes: v's first 6.
+  Vector6d base_v = Vector6d::Zero();
+  std::array<bool, kNumFeet> contact{false, false};  ///< Schmitt trigger on the ankle normal force
+  /// Variances of the errors in physical terms: base orientation (world axes,
+  /// rad^2), base velocity (m^2/s^2), base position (m^2), left and right ankle
+  /// points (m^2), gyro bias ((rad/s)^2), accelerometer bias ((m/s^2)^2).
+  EstimatorVector covariance_diagonal = EstimatorVector::Zero();
+  /// Per foot: the normalised innovation squared r^T S^-1 r of this tick's
+  /// kinematic update (chi-square with 3 degrees of freedom when the filter
+  /// is consistent); 0 when the foot had no update.
+  std::array<double, kNumFeet> nis{0, 0};
+  /// Per foot: the innovation r (measured minus predicted ankle point relative
+  /// to the IMU, world axes) [m]; zero when the foot had no update.
+  std::array<Eigen::Vector3d, kNumFeet> innovation{Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d::Zero()};
+  std::uint32_t faults = kEstimatorNotInitialized;  ///< EstimatorFault bits; 0 when healthy
+  bool healthy = false;                             ///< faults == 0
+  std::int64_t ticks = 0;                           ///< accepted ticks
+  std::int64_t rejected_inputs = 0;                 ///< rejected ticks, in total
+  std::int64_t gated_updates = 0;  ///< kinematic updates refused by the gate, in total
+};
+
+/// The estimator: constructed once from the model and the parameters, then
+/// ticked once per sensor sample. Tick allocates nothing and throws nothing.
+class StateEstimator {
+ public:
+  /// Throws EstimatorParamsError when the IMU link is unknown or not welded
+  /// to the floating base, or a parameter is inconsistent.
+  StateEstimator(const RobotModel& model, const EstimatorParams& params);
+
+  /// Starts from a known base state at the time of the next sample (world):
+  /// position, orientation, velocity of the base origin, angular velocity.
+  /// The biases start at zero, the ankle points from the kinematics of the
+  /// next sample; the covariance is diagonal in the error xi, from the
+  /// initial_* parameters. Not for the control tick.
+  void Reset(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& quat_WB,
+             const Eigen::Vector3d& v_WB, const Eigen::Vector3d& w_WB = Eigen::Vector3d::Zero());
+
+  /// One sample: check it, update the contacts, predict with the IMU over
+  /// dt_s, correct with each foot in contact. Without a Reset, the first
+  /// sample with both feet in contact starts the filter standing: roll and
+  /// pitch from the accelerometer, yaw = initial_yaw_rad, the mid-point of
+  /// the soles at the world origin. A rejected sample changes nothing but the
+  /// counters and faults. Returns output().
+  const EstimatorOutput& Tick(const EstimatorInput& in) noexcept;
+
+  const EstimatorOutput& output() const { return out_; }
+  bool initialized() const { return initialized_; }
+
+  // The filter's own state (IMU frame in world, world axes).
+  const Eigen::Matrix3d& R_WI() const { return R_; }
+  const Eigen::Vector3d& v_WI() const { return v_; }
+  const Eigen::Vector3d& p_WI() const { return p_; }
+  const Eigen::Vector3d& p_WA(Foot f) const { return d_[index(f)]; }  ///< ankle point
+  const Eigen::Vector3d& gyro_bias() const { return bg_; }
+  const Eigen::Vector3d& accel_bias() const { return ba_; }
+  /// Covariance of the right-invariant error xi (docs/estimation.md):
+  /// X_true = exp(xi) X_estimate on the group, b_true = b_estimate + xi_b.
+  const EstimatorCovariance& covariance() const { return P_; }
+  /// The IMU frame in the base frame.
+  const Eigen::Isometry3d& X_BI() const { return X_BI_; }
+
+ private:
+  bool Accept(const EstimatorInput& in) const;
+  void UpdateContacts(const EstimatorInput& in, double dt);
+  bool StartStanding(const EstimatorInput& in);
+  void Propagate(const Eigen::Vector3d& w_I, const Eigen::Vector3d& a_I, double dt);
+  void AddFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
+  void CorrectFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
+  void Kinematics();
+  void WriteOutput(const Eigen::Vector3d& w_I);
+
+  const RobotModel& model_;
+  EstimatorParams params_;
+  Eigen::Isometry3d X_BI_;
+  Eigen::Vector3d gravity_;
+
+  bool initialized_ = false;
+  bool reset_pending_ = false;  ///< Reset given; the feet join at the next tick
+  Eigen::Matrix3d R_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d v_ = Eigen::Vector3d::Zero(), p_ = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, kNumFeet> d_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::Vector3d bg_ = Eigen::Vector3d::Zero(), ba_ = Eigen::Vector3d::Zero();
+  EstimatorCovariance P_ = EstimatorCovariance::Identity();
+
+  // Sensor history and contact state.
+  Eigen::Vector3d previous_gyro_I_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d previous_accel_I_ = Eigen::Vector3d::Zero();
+  double pending_dt_ = 0;  ///< dt of rejected samples, added to the next accepted one
+  std::array<bool, kNumFeet> contact_{false, false};
+  std::array<bool, kNumFeet> foot_in_filter_{false, false};  ///< d_f tracks a contact
+  std::array<double, kNumFeet> dwell_s_{0, 0};
+  double no_contact_s_ = 0;
+
+  // Per-tick scratch.
+  std::array<LegKinematics, kNumFeet> legs_;
+  EstimatorOutput out_;
+};
+
+}  // namespace mbc

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace mbc {
+
+/// A bad estimator parameter file or value; what() reads
+/// "FILE:LINE: KEY: VALUE: reason" (mbc/yaml/reader.h).
+class EstimatorParamsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Estimator parameters (config/estimator.yaml documents each with its
+/// unit). Parsed once at start-up, then constant. Noise figures are
+/// continuous-time densities, as a datasheet gives them.
+struct EstimatorParams {
+  // Where the IMU is: a URDF link welded to the floating base, and the IMU
+  // frame in that link's frame (URDF xyz and roll-pitch-yaw).
+  std::string imu_link = "torso";
+  Eigen::Vector3d imu_xyz_m{0, 0, 0.20};
+  Eigen::Vector3d imu_rpy_rad = Eigen::Vector3d::Zero();
+
+  // Process noise.
+  double gyro_noise_density = 1.4e-4;              ///< [rad/s/sqrt(Hz)]
+  double accelerometer_noise_density = 6.2e-4;     ///< [m/s^2/sqrt(Hz)]
+  double gyro_bias_random_walk = 4.0e-6;           ///< [rad/s^2/sqrt(Hz)]
+  double accelerometer_bias_random_walk = 1.3e-5;  ///< [m/s^3/sqrt(Hz)]
+  double foot_velocity_noise_density = 2.0e-3;     ///< contact point slip [m/s/sqrt(Hz)]
+  // Measurement noise of the leg kinematics.
+  double encoder_noise_rad = 3.0e-5;   ///< joint angle, std [rad]
+  double kinematics_noise_m = 1.0e-4;  ///< model error of the foot position, std per axis [m]
+
+  // Initial standard deviations.
+  double initial_roll_pitch_std_rad = 0.02;
+  double initial_yaw_std_rad = 1e-3;
+  double initial_velocity_std_m_s = 0.05;
+  double initial_position_std_m = 1e-3;
+  double initial_gyro_bias_std_rad_s = 2e-3;
+  double initial_accelerometer_bias_std_m_s2 = 0.05;
+  double initial_yaw_rad = 0.0;  ///< yaw of the IMU frame at the standing start [rad]
+
+  // Contact from the ankle force's normal component (Schmitt trigger).
+  double contact_on_n = 60.0;    ///< contact starts at a normal force of at least this [N]
+  double contact_off_n = 30.0;   ///< and ends at or below this [N]
+  double contact_dwell_s = 0.0;  ///< a change needs its condition held this long [s]
+
+  // Input checks and health.
+  double max_dt_s = 0.02;                  ///< longest accepted sample interval [s]
+  double max_gyro_rad_s = 35.0;            ///< larger readings are rejected [rad/s]
+  double max_specific_force_m_s2 = 160.0;  ///< larger readings are rejected [m/s^2]
+  double nis_gate = 16.27;                 ///< chi-square(3) at 0.999: larger is not applied [-]
+  double max_no_contact_s = 0.5;           ///< unhealthy after this long without contact [s]
+};
+
+/// config/estimator.yaml of the source tree.
+std::string DefaultEstimatorParamsPath();
+
+/// Reads a parameter file; keys not given keep the defaults above. Throws
+/// EstimatorParamsError for an unreadable file, an unknown key or a bad value.
+EstimatorParams LoadEstimatorParams(const std::string& path);
+/// The same from YAML text; `file_label` names it in messages.
+EstimatorParams ParseEstimatorParams(const std::string& yaml_text, const std::string& file_label);
+
+}  // namespace mbc

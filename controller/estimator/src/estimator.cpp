@@ -1,0 +1,399 @@
+#include "mbc/estimator/estimator.h"
+
+#include <cmath>
+#include <string>
+
+#include "mbc/controller/se3.h"
+
+namespace mbc {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using namespace est;
+
+/// Exp of so(3) and the SO(3) integrals of Hartley et al. (2020), after
+/// Barrau: Gamma0 = Exp(phi), Gamma1 = sum_n [phi]x^n / (n+1)! (the left
+/// Jacobian J_l), Gamma2 = sum_n [phi]x^n / (n+2)!. For a body turning at a
+/// constant rate w and accelerating at a constant a (body axes) over dt, with
+/// phi = w dt: R(dt) = R Gamma0, v(dt) = v + R Gamma1 a dt + g dt,
+/// p(dt) = p + v dt + R Gamma2 a dt^2 + g dt^2 / 2.
+struct SO3Integrals {
+  Matrix3d G0, G1, G2;
+};
+
+void ComputeSO3Integrals(const Vector3d& phi, SO3Integrals* g) {
+  const double t2 = phi.squaredNorm();
+  const double t = std::sqrt(t2);
+  const Matrix3d K = Skew(phi);
+  const Matrix3d K2 = K * K;
+  double a0, b0, a1, b1, a2, b2;  // Gamma_i = c I + a_i K + b_i K^2
+  if (t < 1e-4) {
+    // Taylor series to the order below double precision at this angle.
+    a0 = 1 - t2 / 6;
+    b0 = 0.5 - t2 / 24;
+    a1 = 0.5 - t2 / 24;
+    b1 = 1.0 / 6 - t2 / 120;
+    a2 = 1.0 / 6 - t2 / 120;
+    b2 = 1.0 / 24 - t2 / 720;
+  } else {
+    const double s = std::sin(t), c = std::cos(t);
+    a0 = s / t;
+    b0 = (1 - c) / t2;
+    a1 = (1 - c) / t2;
+    b1 = (t - s) / (t2 * t);
+    a2 = (t - s) / (t2 * t);
+    b2 = (t2 + 2 * c - 2) / (2 * t2 * t2);
+  }
+  g->G0 = Matrix3d::Identity() + a0 * K + b0 * K2;
+  g->G1 = Matrix3d::Identity() + a1 * K + b1 * K2;
+  g->G2 = 0.5 * Matrix3d::Identity() + a2 * K + b2 * K2;
+}
+
+/// Diagonal of the covariance of e_x + L e_R, from the blocks of P at x and R.
+Vector3d MappedVariance(const EstimatorCovariance& P, int x, const Matrix3d& L) {
+  const Matrix3d C = P.block<3, 3>(x, x) + L * P.block<3, 3>(kRot, x) +
+                     P.block<3, 3>(x, kRot) * L.transpose() +
+                     L * P.block<3, 3>(kRot, kRot) * L.transpose();
+  return C.diagonal();
+}
+
+bool Finite(const Vector3d& x) { return x.allFinite(); }
+
+Matrix3d RotationFromRpy(const Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+}  // namespace
+
+StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params)
+    : model_(model), params_(params), gravity_(model.gravity()) {
+  const int frame = model.FindFrame(params.imu_link);
+  if (frame < 0) {
+    throw EstimatorParamsError("estimator: imu.link: " + params.imu_link + ": no such link in " +
+                               model.urdf_path());
+  }
+  if (model.frames()[frame].body != 0) {
+    throw EstimatorParamsError("estimator: imu.link: " + params.imu_link +
+                               ": not welded to the floating base " + model.body(0).name);
+  }
+  if (!(params.contact_off_n < params.contact_on_n)) {
+    throw EstimatorParamsError("estimator: contact.off_threshold_n must be below on_threshold_n");
+  }
+  Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();
+  X_LI.linear() = RotationFromRpy(params.imu_rpy_rad);
+  X_LI.translation() = params.imu_xyz_m;
+  X_BI_ = model.frames()[frame].X_BF * X_LI;
+  out_.faults = kEstimatorNotInitialized;
+}
+
+void StateEstimator::Reset(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& quat_WB,
+                           const Eigen::Vector3d& v_WB, const Eigen::Vector3d& w_WB) {
+  const Matrix3d R_WB = quat_WB.normalized().toRotationMatrix();
+  const Vector3d r_W = R_WB * X_BI_.translation();  // base origin to IMU origin
+  R_ = R_WB * X_BI_.linear();
+  p_ = p_WB + r_W;
+  v_ = v_WB + w_WB.cross(r_W);
+  bg_.setZero();
+  ba_.setZero();
+  P_.setZero();
+  P_.block<3, 3>(kRot, kRot).diagonal() << std::pow(params_.initial_roll_pitch_std_rad, 2),
+      std::pow(params_.initial_roll_pitch_std_rad, 2), std::pow(params_.initial_yaw_std_rad, 2);
+  P_.block<3, 3>(kVel, kVel).diagonal().setConstant(std::pow(params_.initial_velocity_std_m_s, 2));
+  P_.block<3, 3>(kPos, kPos).diagonal().setConstant(std::pow(params_.initial_position_std_m, 2));
+  for (Foot f : kFeet) {
+    // Until a foot joins, its block is the position's, as AddFoot would make it.
+    d_[index(f)] = p_;
+    P_.block<3, 3>(FootBlock(f), FootBlock(f)) = P_.block<3, 3>(kPos, kPos);
+    foot_in_filter_[index(f)] = false;
+  }
+  P_.block<3, 3>(kGyroBias, kGyroBias)
+      .diagonal()
+      .setConstant(std::pow(params_.initial_gyro_bias_std_rad_s, 2));
+  P_.block<3, 3>(kAccelBias, kAccelBias)
+      .diagonal()
+      .setConstant(std::pow(params_.initial_accelerometer_bias_std_m_s2, 2));
+  initialized_ = true;
+  reset_pending_ = true;
+  no_contact_s_ = 0;
+  out_.faults &= ~(kEstimatorNotInitialized | kEstimatorCovarianceInvalid);
+}
+
+bool StateEstimator::Accept(const EstimatorInput& in) const {
+  if (!(std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s)) return false;
+  if (!Finite(in.gyro_I) || in.gyro_I.norm() > params_.max_gyro_rad_s) return false;
+  if (!Finite(in.accel_I) || in.accel_I.norm() > params_.max_specific_force_m_s2) return false;
+  if (!in.joint_position.allFinite()) return false;
+  for (const Vector6d& w : in.ankle_wrench) {
+    if (!w.allFinite()) return false;
+  }
+  return true;
+}
+
+void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
+  // A Schmitt trigger per foot: on at >= on_n, off at <= off_n, each change
+  // only after its condition has held for contact_dwell_s.
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    const double fz = in.ankle_wrench[i](5);
+    const bool wants_change =
+        contact_[i] ? fz <= params_.contact_off_n : fz >= params_.contact_on_n;
+    if (!wants_change) {
+      dwell_s_[i] = 0;
+      continue;
+    }
+    dwell_s_[i] += dt;
+    if (dwell_s_[i] >= params_.contact_dwell_s) {
+      contact_[i] = !contact_[i];
+      dwell_s_[i] = 0;
+    }
+  }
+}
+
+bool StateEstimator::StartStanding(const EstimatorInput& in) {
+  if (!contact_[0] || !contact_[1] || in.accel_I.norm() < 1e-3) return false;
+  // Standing still, the specific force is gravity's opposite: its direction
+  // in IMU axes is the world's z, R_WI^T e_z = (-sin(pitch), cos(pitch)
+  // sin(roll), cos(pitch) cos(roll)) for R_WI = Rz(yaw) Ry(pitch) Rx(roll).
+  const Vector3d u = in.accel_I.normalized();
+  const double roll = std::atan2(u.y(), u.z());
+  const double pitch = std::atan2(-u.x(), std::hypot(u.y(), u.z()));
+  const Matrix3d R_WI = RotationFromRpy(Vector3d(roll, pitch, params_.initial_yaw_rad));
+  // The world origin at the mid-point of the two sole centres.
+  const Eigen::Isometry3d X_IB = X_BI_.inverse();
+  Vector3d mid_I = Vector3d::Zero();
+  for (Foot f : kFeet) {
+    mid_I += 0.5 * (X_IB * (legs_[index(f)].X_BA * model_.foot(f).X_AS.translation()));
+  }
+  const Matrix3d R_WB = R_WI * X_BI_.linear().transpose();
+  const Vector3d p_WI = -R_WI * mid_I;
+  Reset(p_WI - R_WB * X_BI_.translation(), Eigen::Quaterniond(R_WB), Vector3d::Zero());
+  return true;
+}
+
+void StateEstimator::Propagate(const Vector3d& w_I, const Vector3d& a_I, double dt) {
+  // Covariance first, linearised at the prior state. The right-invariant
+  // error of Hartley et al. (2020) with the biases appended obeys
+  // d/dt xi = A xi + G w with (blocks R, v, p, d_l, d_r, b_g, b_a)
+  //   A[v,R] = [g]x, A[p,v] = I, A[R,bg] = -R, A[v,bg] = -[v]x R,
+  //   A[p,bg] = -[p]x R, A[d,bg] = -[d]x R, A[v,ba] = -R,
+  // nilpotent (A^4 = 0), so Phi = exp(A dt) = I + A dt + A^2 dt^2/2 + A^3 dt^3/6
+  // exactly for A held over the step.
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  const Matrix3d gx = Skew(gravity_);
+  EstimatorCovariance Phi = EstimatorCovariance::Identity();
+  Phi.block<3, 3>(kVel, kRot) = gx * dt;
+  Phi.block<3, 3>(kPos, kRot) = 0.5 * gx * dt2;
+  Phi.block<3, 3>(kPos, kVel) = Matrix3d::Identity() * dt;
+  const Matrix3d gxR = gx * R_;
+  const Matrix3d vxR = Skew(v_) * R_;
+  Phi.block<3, 3>(kRot, kGyroBias) = -R_ * dt;
+  Phi.block<3, 3>(kVel, kGyroBias) = -vxR * dt - 0.5 * gxR * dt2;
+  Phi.block<3, 3>(kPos, kGyroBias) = -Skew(p_) * R_ * dt - 0.5 * vxR * dt2 - gxR * (dt3 / 6);
+  for (Foot f : kFeet) {
+    Phi.block<3, 3>(FootBlock(f), kGyroBias) = -Skew(d_[index(f)]) * R_ * dt;
+  }
+  Phi.block<3, 3>(kVel, kAccelBias) = -R_ * dt;
+  Phi.block<3, 3>(kPos, kAccelBias) = -0.5 * R_ * dt2;
+
+  // G Q G^T: gyro noise enters as -Ad_X (e_gyro), isotropic, so its part is
+  // sigma_g^2 S S^T with S = [I; [v]x; [p]x; [d_l]x; [d_r]x]; the
+  // accelerometer's sigma_a^2 I on v; contact slip sigma_d^2 I on each foot;
+  // the bias random walks on the biases.
+  std::array<Matrix3d, 5> S;
+  S[0].setIdentity();
+  S[1] = Skew(v_);
+  S[2] = Skew(p_);
+  S[3] = Skew(d_[0]);
+  S[4] = Skew(d_[1]);
+  const double qg = params_.gyro_noise_density * params_.gyro_noise_density;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = i; j < 5; ++j) {
+      const Matrix3d B = qg * dt * (S[i] * S[j].transpose());
+      P_.block<3, 3>(3 * i, 3 * j) += B;
+      if (j != i) P_.block<3, 3>(3 * j, 3 * i) += B.transpose();
+    }
+  }
+  const double qa = params_.accelerometer_noise_density * params_.accelerometer_noise_density;
+  const double qd = params_.foot_velocity_noise_density * params_.foot_velocity_noise_density;
+  P_.block<3, 3>(kVel, kVel).diagonal().array() += qa * dt;
+  for (Foot f : kFeet) P_.block<3, 3>(FootBlock(f), FootBlock(f)).diagonal().array() += qd * dt;
+  P_.block<3, 3>(kGyroBias, kGyroBias).diagonal().array() +=
+      params_.gyro_bias_random_walk * params_.gyro_bias_random_walk * dt;
+  P_.block<3, 3>(kAccelBias, kAccelBias).diagonal().array() +=
+      params_.accelerometer_bias_random_walk * params_.accelerometer_bias_random_walk * dt;
+  // P <- Phi (P + G Q G^T dt) Phi^T, the discrete noise Phi G Q G^T Phi^T dt
+  // of Hartley et al. (2020).
+  EstimatorCovariance PhiP;
+  PhiP.noalias() = Phi * P_;
+  P_.noalias() = PhiP * Phi.transpose();
+
+  // The mean, exactly for w and a held over the step.
+  SO3Integrals g;
+  ComputeSO3Integrals(w_I * dt, &g);
+  p_ += v_ * dt + R_ * (g.G2 * a_I) * dt2 + 0.5 * gravity_ * dt2;
+  v_ += R_ * (g.G1 * a_I) * dt + gravity_ * dt;
+  const Matrix3d R_next = R_ * g.G0;
+  R_ = Eigen::Quaterniond(R_next).normalized().toRotationMatrix();
+}
+
+void StateEstimator::AddFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N_W) {
+  // d = p + R p_IA: in the right-invariant error the new point's error is
+  // the position's plus the kinematics' noise, xi_d = xi_p + R n, so its
+  // rows and columns are copies of the position's (Hartley et al. 2020,
+  // state augmentation at a new contact).
+  const int b = FootBlock(f);
+  d_[index(f)] = p_ + R_ * p_IA;
+  P_.block<3, kEstimatorDim>(b, 0) = P_.block<3, kEstimatorDim>(kPos, 0);
+  P_.block<kEstimatorDim, 3>(0, b) = P_.block<kEstimatorDim, 3>(0, kPos);
+  P_.block<3, 3>(b, b) += N_W;
+  foot_in_filter_[index(f)] = true;
+}
+
+void StateEstimator::CorrectFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N_W) {
+  // Right-invariant observation Y = X^-1 b + V (Hartley et al. 2020): the
+  // kinematics gives the ankle point in IMU axes, p_IA = R^T (d - p) + n.
+  // Innovation r = R p_IA - (d - p) = H xi + R n with H = [0 0 -I I 0 0 0].
+  const int b = FootBlock(f);
+  const int i = index(f);
+  const Vector3d r = R_ * p_IA - (d_[i] - p_);
+  Eigen::Matrix<double, 3, kEstimatorDim> HP =
+      P_.block<3, kEstimatorDim>(b, 0) - P_.block<3, kEstimatorDim>(kPos, 0);
+  Matrix3d S = HP.block<3, 3>(0, b) - HP.block<3, 3>(0, kPos) + N_W;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::LLT<Matrix3d> llt(S);
+  if (llt.info() != Eigen::Success) {
+    out_.faults |= kEstimatorCovarianceInvalid;
+    return;
+  }
+  const Vector3d Sinv_r = llt.solve(r);
+  const double nis = r.dot(Sinv_r);
+  out_.nis[i] = nis;
+  out_.innovation[i] = r;
+  if (!(nis <= params_.nis_gate)) {
+    ++out_.gated_updates;
+    out_.faults |= kEstimatorInnovationGated;
+    return;
+  }
+  // K = P H^T S^-1; delta = K r; P <- P - K H P.
+  Eigen::Matrix<double, kEstimatorDim, 3> K = llt.solve(HP).transpose();
+  const EstimatorVector delta = K * r;
+  P_.noalias() -= K * HP;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+
+  // X <- exp(delta) X on SE_4(3); the biases add.
+  SO3Integrals g;
+  ComputeSO3Integrals(delta.segment<3>(kRot), &g);
+  R_ = Eigen::Quaterniond(g.G0 * R_).normalized().toRotationMatrix();
+  v_ = g.G0 * v_ + g.G1 * delta.segment<3>(kVel);
+  p_ = g.G0 * p_ + g.G1 * delta.segment<3>(kPos);
+  for (Foot ft : kFeet) {
+    d_[index(ft)] = g.G0 * d_[index(ft)] + g.G1 * delta.segment<3>(FootBlock(ft));
+  }
+  bg_ += delta.segment<3>(kGyroBias);
+  ba_ += delta.segment<3>(kAccelBias);
+}
+
+void StateEstimator::Kinematics() {
+  const Matrix3d R_IB = X_BI_.linear().transpose();
+  const Matrix3d R_WB = R_ * R_IB;
+  const double enc2 = params_.encoder_noise_rad * params_.encoder_noise_rad;
+  const double kin2 = params_.kinematics_noise_m * params_.kinematics_noise_m;
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    out_.nis[i] = 0;
+    out_.innovation[i].setZero();
+    if (!contact_[i]) {
+      foot_in_filter_[i] = false;
+      continue;
+    }
+    const LegKinematics& leg = legs_[i];
+    const Vector3d p_IA = R_IB * (leg.X_BA.translation() - X_BI_.translation());
+    // Encoder noise through the leg Jacobian, plus the model's error, world axes.
+    Matrix3d N_B;
+    N_B.noalias() = enc2 * leg.J_BA * leg.J_BA.transpose();
+    N_B.diagonal().array() += kin2;
+    const Matrix3d N_W = R_WB * N_B * R_WB.transpose();
+    if (!foot_in_filter_[i]) {
+      AddFoot(f, p_IA, N_W);  // the measurement is spent on the new point
+    } else {
+      CorrectFoot(f, p_IA, N_W);
+    }
+  }
+}
+
+void StateEstimator::WriteOutput(const Vector3d& w_I) {
+  const Matrix3d R_WB = R_ * X_BI_.linear().transpose();
+  const Vector3d r_W = -R_WB * X_BI_.translation();  // IMU origin to base origin
+  const Vector3d p_WB = p_ + r_W;
+  const Vector3d w_W = R_ * w_I;
+  const Eigen::Quaterniond quat(R_WB);
+  out_.base_q << p_WB, quat.w(), quat.x(), quat.y(), quat.z();
+  out_.base_v << v_ + w_W.cross(r_W), w_W;
+  out_.contact = contact_;
+  out_.covariance_diagonal.segment<3>(kRot) = P_.block<3, 3>(kRot, kRot).diagonal();
+  out_.covariance_diagonal.segment<3>(kVel) =
+      MappedVariance(P_, kVel, -(Skew(v_) + Skew(w_W) * Skew(r_W)));
+  out_.covariance_diagonal.segment<3>(kPos) = MappedVariance(P_, kPos, -Skew(p_WB));
+  for (Foot f : kFeet) {
+    out_.covariance_diagonal.segment<3>(FootBlock(f)) =
+        MappedVariance(P_, FootBlock(f), -Skew(d_[index(f)]));
+  }
+  out_.covariance_diagonal.tail<6>() = P_.diagonal().tail<6>();
+  if (!P_.diagonal().allFinite() || (P_.diagonal().array() < 0).any()) {
+    out_.faults |= kEstimatorCovarianceInvalid;
+  }
+}
+
+const EstimatorOutput& StateEstimator::Tick(const EstimatorInput& in) noexcept {
+  out_.faults &= ~(kEstimatorInputRejected | kEstimatorInnovationGated);
+  if (!Accept(in)) {
+    ++out_.rejected_inputs;
+    if (std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s) {
+      pending_dt_ += in.dt_s;
+    }
+    out_.faults |= kEstimatorInputRejected;
+    out_.healthy = false;
+    return out_;
+  }
+  const double dt = in.dt_s + pending_dt_;
+  pending_dt_ = 0;
+  UpdateContacts(in, dt);
+  for (Foot f : kFeet) ComputeLegKinematics(model_, f, in.joint_position, &legs_[index(f)]);
+
+  if (!initialized_ && !StartStanding(in)) {
+    previous_gyro_I_ = in.gyro_I;
+    previous_accel_I_ = in.accel_I;
+    out_.contact = contact_;
+    out_.faults |= kEstimatorNotInitialized;
+    out_.healthy = false;
+    return out_;
+  }
+  if (reset_pending_) {
+    reset_pending_ = false;  // the reset state is the state at this sample
+  } else {
+    // The rates and specific forces at both ends of the interval, averaged.
+    const Vector3d w = 0.5 * (previous_gyro_I_ + in.gyro_I) - bg_;
+    const Vector3d a = 0.5 * (previous_accel_I_ + in.accel_I) - ba_;
+    Propagate(w, a, dt);
+  }
+  previous_gyro_I_ = in.gyro_I;
+  previous_accel_I_ = in.accel_I;
+  Kinematics();
+
+  no_contact_s_ = (contact_[0] || contact_[1]) ? 0 : no_contact_s_ + dt;
+  if (no_contact_s_ > params_.max_no_contact_s) {
+    out_.faults |= kEstimatorNoContact;
+  } else {
+    out_.faults &= ~kEstimatorNoContact;
+  }
+  ++out_.ticks;
+  WriteOutput(in.gyro_I - bg_);
+  out_.healthy = out_.faults == 0;
+  return out_;
+}
+
+}  // namespace mbc

@@ -1,0 +1,526 @@
+#include "mbc/estimator/estimator.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.h"
+#include "mbc/controller/dynamics.h"
+#include "mbc/controller/se3.h"
+
+namespace mbc {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using namespace est;
+
+constexpr double kDt = 0.001;
+constexpr double kLoad = 250;  // normal force on a loaded foot [N]
+
+const RobotModel& Model() {
+  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  return model;
+}
+
+Matrix3d Exp(const Vector3d& phi) {
+  const double t = phi.norm();
+  if (t < 1e-12) return Matrix3d::Identity();
+  return Eigen::AngleAxisd(t, phi / t).toRotationMatrix();
+}
+
+/// An IMU off the base origin and turned, so that the lever arm and the
+/// mounting rotation are exercised.
+EstimatorParams Params() {
+  EstimatorParams p;
+  p.imu_xyz_m = Vector3d(0.05, -0.02, 0.20);
+  p.imu_rpy_rad = Vector3d(0.1, -0.05, 0.2);
+  return p;
+}
+
+Eigen::Isometry3d ImuInBase(const EstimatorParams& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = (Eigen::AngleAxisd(p.imu_rpy_rad.z(), Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(p.imu_rpy_rad.y(), Vector3d::UnitY()) *
+                Eigen::AngleAxisd(p.imu_rpy_rad.x(), Vector3d::UnitX()))
+                   .toRotationMatrix();
+  X.translation() = p.imu_xyz_m;
+  return X;  // torso is the base, so its frame is the base frame
+}
+
+/// The true motion at one instant: the base and what ideal sensors read.
+struct Sample {
+  double t = 0;
+  Matrix3d R_WB;
+  Vector3d p_WB, v_WB, w_W;  // base origin, world axes
+  Matrix3d R_WI;
+  Vector3d p_WI, v_WI;  // IMU origin
+  EstimatorInput in;
+};
+
+/// A base swaying about a fixed axis (body axes) and along a smooth path,
+/// R(t) = R0 Exp(n theta(t)), p(t) = p0 + c sin(W t + phase): angular velocity
+/// n theta' and acceleration n theta'' in body axes, both exact. The feet stay
+/// where they are at t = 0; the joint angles follow by inverse kinematics.
+class Trajectory {
+ public:
+  Trajectory(const EstimatorParams& params, double sway) : X_BI_(ImuInBase(params)), sway_(sway) {
+    q0_ << 0, 0, 0.85, 1, 0, 0, 0, 0, 0, -0.3, 0.6, -0.3, 0, 0, 0, -0.3, 0.6, -0.3, 0;
+    DynamicsWorkspace ws(Model());
+    UpdateKinematics(Model(), q0_, VelocityVector::Zero(), &ws);
+    for (Foot f : kFeet) X_WA_[index(f)] = ws.feet[index(f)].X_WA;
+    joints_ = q0_.tail<kNumJoints>();
+  }
+
+  const Eigen::Isometry3d& X_WA(Foot f) const { return X_WA_[index(f)]; }
+
+  Sample At(double t) {
+    const Vector3d n = Vector3d(0.6, 0.8, 0.3).normalized();
+    const double W = 2 * M_PI * 0.7;
+    const double th = sway_ * 0.06 * std::sin(W * t);
+    const double thd = sway_ * 0.06 * W * std::cos(W * t);
+    const double thdd = -sway_ * 0.06 * W * W * std::sin(W * t);
+    const Vector3d c = sway_ * Vector3d(0.03, 0.02, 0.015);
+    const Vector3d ph(0.0, 1.0, 2.0);
+    const double Wp = 2 * M_PI * 0.5;
+    Sample s;
+    s.t = t;
+    s.R_WB = Exp(n * th);
+    s.p_WB = q0_.head<3>();
+    Vector3d a_WB;
+    for (int k = 0; k < 3; ++k) {
+      s.p_WB(k) += c(k) * std::sin(Wp * t + ph(k));
+      s.v_WB(k) = c(k) * Wp * std::cos(Wp * t + ph(k));
+      a_WB(k) = -c(k) * Wp * Wp * std::sin(Wp * t + ph(k));
+    }
+    const Vector3d w_B = n * thd, wd_B = n * thdd;
+    s.w_W = s.R_WB * w_B;
+    const Vector3d r_B = X_BI_.translation();
+    s.R_WI = s.R_WB * X_BI_.linear();
+    s.p_WI = s.p_WB + s.R_WB * r_B;
+    s.v_WI = s.v_WB + s.R_WB * w_B.cross(r_B);
+    const Vector3d a_WI = a_WB + s.R_WB * (wd_B.cross(r_B) + w_B.cross(w_B.cross(r_B)));
+    s.in.dt_s = kDt;
+    s.in.gyro_I = X_BI_.linear().transpose() * w_B;
+    s.in.accel_I = s.R_WI.transpose() * (a_WI - Model().gravity());
+    s.in.joint_position = SolveLegs(s.R_WB, s.p_WB);
+    for (Vector6d& w : s.in.ankle_wrench) w << 0, 0, 0, 0, 0, kLoad;
+    return s;
+  }
+
+ private:
+  /// Newton's method on each leg's six joints for the ankle poses of t = 0,
+  /// warm-started from the last answer; the ankle Jacobian is the controller's.
+  JointVector SolveLegs(const Matrix3d& R_WB, const Vector3d& p_WB) {
+    ConfigVector q = q0_;
+    const Eigen::Quaterniond quat(R_WB);
+    q.head<3>() = p_WB;
+    q.segment<4>(3) << quat.w(), quat.x(), quat.y(), quat.z();
+    q.tail<kNumJoints>() = joints_;
+    DynamicsWorkspace ws(Model());
+    for (int it = 0; it < 20; ++it) {
+      UpdateKinematics(Model(), q, VelocityVector::Zero(), &ws);
+      double err = 0;
+      for (Foot f : kFeet) {
+        const FootKinematics& fk = ws.feet[index(f)];
+        Vector6d e;
+        e.head<3>() = LogSO3(X_WA_[index(f)].linear() * fk.X_WA.linear().transpose());
+        e.tail<3>() = X_WA_[index(f)].translation() - fk.X_WA.translation();
+        err = std::max(err, e.norm());
+        const int c = 6 + 6 * index(f);
+        const Eigen::Matrix<double, 6, 6> J = fk.J.block<6, 6>(0, c);
+        q.segment<6>(7 + 6 * index(f)) += J.partialPivLu().solve(e);
+      }
+      if (err < 1e-13) break;
+    }
+    joints_ = q.tail<kNumJoints>();
+    return joints_;
+  }
+
+  Eigen::Isometry3d X_BI_;
+  double sway_;
+  ConfigVector q0_;
+  std::array<Eigen::Isometry3d, kNumFeet> X_WA_;
+  JointVector joints_;
+};
+
+double RotationError(const Matrix3d& A, const Matrix3d& B) {
+  return LogSO3(A * B.transpose()).norm();
+}
+
+Matrix3d BaseRotation(const EstimatorOutput& out) {
+  return Eigen::Quaterniond(out.base_q(3), out.base_q(4), out.base_q(5), out.base_q(6))
+      .toRotationMatrix();
+}
+
+TEST(StateEstimatorTest, IdealSensorsTrackASwayingBaseExactly) {
+  const EstimatorParams p = Params();
+  Trajectory traj(p, 1.0);
+  StateEstimator est(Model(), p);
+  Sample s = traj.At(0);
+  est.Reset(s.p_WB, Eigen::Quaterniond(s.R_WB), s.v_WB, s.w_W);
+  double max_rot = 0, max_pos = 0, max_vel = 0, max_w = 0;
+  for (int k = 0; k <= 4000; ++k) {
+    s = traj.At(k * kDt);
+    const EstimatorOutput& out = est.Tick(s.in);
+    ASSERT_TRUE(out.healthy) << "tick " << k << " faults " << out.faults;
+    max_rot = std::max(max_rot, RotationError(BaseRotation(out), s.R_WB));
+    max_pos = std::max(max_pos, (out.base_q.head<3>() - s.p_WB).norm());
+    max_vel = std::max(max_vel, (out.base_v.head<3>() - s.v_WB).norm());
+    max_w = std::max(max_w, (out.base_v.tail<3>() - s.w_W).norm());
+    EXPECT_TRUE(out.contact[0] && out.contact[1]);
+  }
+  std::printf(
+      "max errors: rotation %.3g rad, position %.3g m, velocity %.3g m/s, rate %.3g rad/s\n",
+      max_rot, max_pos, max_vel, max_w);
+  // The mean is integrated exactly for rates held over a step; what is left
+  // is the second-order error of holding the average of the two ends
+  // (about 4e-7 here, against a sway of 0.06 rad and 3 cm).
+  EXPECT_LT(max_rot, 1e-6);
+  EXPECT_LT(max_pos, 1e-6);
+  EXPECT_LT(max_vel, 2e-6);
+  EXPECT_LT(max_w, 1e-6);
+  for (Foot f : kFeet) {
+    EXPECT_LT((est.p_WA(f) - traj.X_WA(f).translation()).norm(), 1e-6);
+  }
+  EXPECT_LT(est.gyro_bias().norm(), 1e-6);
+  EXPECT_LT(est.accel_bias().norm(), 1e-4);
+}
+
+TEST(StateEstimatorTest, StandingStartTakesRollAndPitchFromGravityAndTheOriginAtTheSoles) {
+  const EstimatorParams p = Params();
+  Trajectory traj(p, 0.0);
+  Sample s = traj.At(0);
+  // Tilt the whole standing robot (feet included) by 0.05 rad roll and
+  // -0.03 pitch, the IMU frame's yaw kept at 0: the readings of a robot at rest.
+  const Matrix3d R_WI =
+      (Eigen::AngleAxisd(-0.03, Vector3d::UnitY()) * Eigen::AngleAxisd(0.05, Vector3d::UnitX()))
+          .toRotationMatrix();
+  s.in.accel_I = R_WI.transpose() * -Model().gravity();
+  StateEstimator est(Model(), p);
+  const EstimatorOutput& out = est.Tick(s.in);  // both feet loaded: the start
+  ASSERT_TRUE(est.initialized()) << out.faults;
+  EXPECT_TRUE(out.healthy);
+  EXPECT_LT(RotationError(est.R_WI(), R_WI), 1e-12);
+  // The mid-point of the sole centres is the world origin.
+  Vector3d mid = Vector3d::Zero();
+  for (Foot f : kFeet) {
+    LegKinematics leg;
+    ComputeLegKinematics(Model(), f, s.in.joint_position, &leg);
+    const Eigen::Isometry3d X_WB =
+        Eigen::Translation3d(out.base_q.head<3>()) * Eigen::Isometry3d(BaseRotation(out));
+    mid += 0.5 * (X_WB * (leg.X_BA * Model().foot(f).X_AS.translation()));
+  }
+  EXPECT_LT(mid.norm(), 1e-12);
+  EXPECT_TRUE(est.Tick(s.in).healthy);
+  // One foot loaded is no start.
+  StateEstimator one(Model(), p);
+  s.in.ankle_wrench[1](5) = 0;
+  EXPECT_FALSE(one.Tick(s.in).healthy);
+  EXPECT_FALSE(one.initialized());
+  EXPECT_TRUE(one.output().faults & kEstimatorNotInitialized);
+}
+
+/// One seeded run with noisy sensors; returns the NEES of the filter's
+/// right-invariant error at the end.
+double NoisyRunNees(const EstimatorParams& p, const std::vector<Sample>& ideal,
+                    const std::array<Vector3d, kNumFeet>& p_WA, std::uint32_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N(0, 1);
+  auto gauss = [&] { return Vector3d(N(rng), N(rng), N(rng)); };
+  // The initial error is drawn from the initial covariance: X = exp(e0) X_hat.
+  const Sample& s0 = ideal.front();
+  const Vector3d eR(p.initial_roll_pitch_std_rad * N(rng), p.initial_roll_pitch_std_rad * N(rng),
+                    p.initial_yaw_std_rad * N(rng));
+  const Vector3d ev = p.initial_velocity_std_m_s * gauss();
+  const Vector3d ep = p.initial_position_std_m * gauss();
+  const Matrix3d dR = Exp(eR);
+  const Matrix3d R_WI_hat = dR.transpose() * s0.R_WI;
+  const Vector3d v_WI_hat = dR.transpose() * (s0.v_WI - ev);
+  const Vector3d p_WI_hat = dR.transpose() * (s0.p_WI - ep);
+  Vector3d bg = p.initial_gyro_bias_std_rad_s * gauss();
+  Vector3d ba = p.initial_accelerometer_bias_std_m_s2 * gauss();
+
+  StateEstimator est(Model(), p);
+  const Eigen::Isometry3d X_BI = ImuInBase(p);
+  const Matrix3d R_WB_hat = R_WI_hat * X_BI.linear().transpose();
+  // The base state whose IMU frame is the estimate above, turning at the true rate.
+  const Vector3d r_W = R_WB_hat * X_BI.translation();
+  est.Reset(p_WI_hat - r_W, Eigen::Quaterniond(R_WB_hat), v_WI_hat - s0.w_W.cross(r_W), s0.w_W);
+
+  const double sg = p.gyro_noise_density / std::sqrt(kDt);
+  const double sa = p.accelerometer_noise_density / std::sqrt(kDt);
+  for (const Sample& s : ideal) {
+    EstimatorInput in = s.in;
+    in.gyro_I += bg + sg * gauss();
+    in.accel_I += ba + sa * gauss();
+    for (int j = 0; j < kNumJoints; ++j) in.joint_position(j) += p.encoder_noise_rad * N(rng);
+    est.Tick(in);
+    bg += p.gyro_bias_random_walk * std::sqrt(kDt) * gauss();
+    ba += p.accelerometer_bias_random_walk * std::sqrt(kDt) * gauss();
+  }
+  EXPECT_TRUE(est.output().healthy);
+  // The error the covariance describes: X_true X_hat^-1 = exp(e) to first order.
+  const Sample& s = ideal.back();
+  const Matrix3d D = s.R_WI * est.R_WI().transpose();
+  EstimatorVector e;
+  e.segment<3>(kRot) = LogSO3(D);
+  e.segment<3>(kVel) = s.v_WI - D * est.v_WI();
+  e.segment<3>(kPos) = s.p_WI - D * est.p_WI();
+  for (Foot f : kFeet) e.segment<3>(FootBlock(f)) = p_WA[index(f)] - D * est.p_WA(f);
+  // Biases: the truth's was advanced after the last tick; the difference is
+  // one step of the random walk, far below the covariance's scale.
+  e.segment<3>(kGyroBias) = bg - est.gyro_bias();
+  e.segment<3>(kAccelBias) = ba - est.accel_bias();
+  return e.dot(est.covariance().ldlt().solve(e));
+}
+
+TEST(StateEstimatorTest, NoisyErrorsAreConsistentWithTheReportedCovariance) {
+  EstimatorParams p = Params();
+  // The truth has no slip and no kinematic model error; the filter is told so.
+  p.foot_velocity_noise_density = 1e-5;
+  p.kinematics_noise_m = 1e-6;
+  p.encoder_noise_rad = 1e-4;
+  Trajectory traj(p, 0.5);
+  std::vector<Sample> ideal;
+  for (int k = 0; k <= 2000; ++k) ideal.push_back(traj.At(k * kDt));
+  std::array<Vector3d, kNumFeet> p_WA;
+  for (Foot f : kFeet) p_WA[index(f)] = traj.X_WA(f).translation();
+  constexpr int kRuns = 30;
+  double sum = 0;
+  for (int run = 0; run < kRuns; ++run) sum += NoisyRunNees(p, ideal, p_WA, 100 + run);
+  const double mean = sum / kRuns;
+  // kRuns * mean NEES ~ chi-square with 21 kRuns degrees of freedom when the
+  // filter is consistent: 630 +- 3.29 sqrt(1260) at 0.999, a mean in [17.1, 24.9].
+  RecordProperty("mean_nees", std::to_string(mean));
+  std::printf("mean NEES over %d runs: %.2f (21 states)\n", kRuns, mean);
+  EXPECT_GT(mean, 17.1);
+  EXPECT_LT(mean, 24.9);
+}
+
+TEST(StateEstimatorTest, YawAndPositionAreUnobservedWhileTiltAndVelocityConverge) {
+  EstimatorParams p = Params();
+  p.initial_roll_pitch_std_rad = 0.05;
+  p.initial_yaw_std_rad = 0.05;
+  p.initial_velocity_std_m_s = 0.2;
+  p.initial_accelerometer_bias_std_m_s2 = 0.01;
+  Trajectory traj(p, 0.0);
+  const Sample s = traj.At(0);
+  StateEstimator est(Model(), p);
+  // Start 0.03 rad off in roll, -0.02 in pitch, 0.02 in yaw and 0.1 m/s off.
+  const Matrix3d R_err = Exp(Vector3d(0.03, -0.02, 0.02));
+  est.Reset(s.p_WB, Eigen::Quaterniond(R_err * s.R_WB), s.v_WB + Vector3d(0.1, -0.05, 0.05));
+  est.Tick(s.in);
+  std::vector<EstimatorVector> var;
+  for (int k = 1; k <= 5000; ++k) {
+    est.Tick(s.in);
+    if (k % 1000 == 0) var.push_back(est.output().covariance_diagonal);
+  }
+  const EstimatorOutput& out = est.output();
+  ASSERT_TRUE(out.healthy);
+  const Vector3d e = LogSO3(s.R_WB * BaseRotation(out).transpose());
+  EXPECT_LT(std::abs(e.x()), 1e-3);
+  EXPECT_LT(std::abs(e.y()), 1e-3);
+  EXPECT_NEAR(e.z(), -0.02, 1e-3);  // the yaw error is never seen
+  EXPECT_LT((out.base_v.head<3>() - s.v_WB).norm(), 1e-3);
+  // Variances: roll, pitch and velocity shrink far below their start; yaw
+  // and the three position axes only grow.
+  EXPECT_LT(out.covariance_diagonal(kRot), 1e-3 * std::pow(0.05, 2));
+  EXPECT_LT(out.covariance_diagonal(kRot + 1), 1e-3 * std::pow(0.05, 2));
+  for (int i = 0; i < 3; ++i) EXPECT_LT(out.covariance_diagonal(kVel + i), 1e-3 * std::pow(0.2, 2));
+  for (std::size_t k = 1; k < var.size(); ++k) {
+    EXPECT_GT(var[k](kRot + 2), var[k - 1](kRot + 2)) << k;
+    for (int i = 0; i < 3; ++i) EXPECT_GT(var[k](kPos + i), var[k - 1](kPos + i)) << k;
+  }
+  EXPECT_GT(var.back()(kRot + 2), std::pow(0.05, 2));
+}
+
+EstimatorInput StandingInput() {
+  static Trajectory traj(Params(), 0.0);
+  static const Sample s = traj.At(0);
+  return s.in;
+}
+
+TEST(StateEstimatorTest, ContactIsASchmittTriggerOnTheAnkleNormalForce) {
+  EstimatorParams p = Params();
+  p.contact_on_n = 60;
+  p.contact_off_n = 30;
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  in.ankle_wrench[1](5) = 0;  // the right foot stays unloaded
+  const std::vector<std::pair<double, bool>> steps = {
+      {0, false},  {59, false}, {60, true},    {45, true},  {31, true},
+      {30, false}, {45, false}, {59.9, false}, {200, true}, {29, false}};
+  for (const auto& [fz, contact] : steps) {
+    in.ankle_wrench[0](5) = fz;
+    // The torque and the tangential force do not decide.
+    in.ankle_wrench[0].head<5>().setConstant(fz > 50 ? -80 : 80);
+    EXPECT_EQ(est.Tick(in).contact[0], contact) << fz;
+    EXPECT_FALSE(est.output().contact[1]);
+  }
+}
+
+TEST(StateEstimatorTest, ContactDwellIgnoresShortSpikes) {
+  EstimatorParams p = Params();
+  p.contact_dwell_s = 0.0045;  // five 1 ms samples
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  in.ankle_wrench[0](5) = 0;
+  auto run = [&](double fz, int n) {
+    in.ankle_wrench[0](5) = fz;
+    for (int i = 0; i < n; ++i) est.Tick(in);
+    return est.output().contact[0];
+  };
+  EXPECT_FALSE(run(0, 3));
+  EXPECT_FALSE(run(300, 4));  // four samples are not enough
+  EXPECT_FALSE(run(0, 1));
+  EXPECT_FALSE(run(300, 4));
+  EXPECT_TRUE(run(300, 1));  // the fifth in a row
+  EXPECT_TRUE(run(0, 4));
+  EXPECT_TRUE(run(45, 1));  // between the thresholds: the count restarts
+  EXPECT_TRUE(run(0, 4));
+  EXPECT_FALSE(run(0, 1));
+}
+
+TEST(StateEstimatorTest, BadSamplesAreRejectedCountedAndLeaveTheStateAlone) {
+  const EstimatorParams p = Params();
+  StateEstimator est(Model(), p);
+  const EstimatorInput good = StandingInput();
+  for (int k = 0; k < 50; ++k) est.Tick(good);
+  ASSERT_TRUE(est.output().healthy);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<EstimatorInput> bad(9, good);
+  bad[0].gyro_I.x() = nan;
+  bad[1].accel_I.z() = inf;
+  bad[2].joint_position(3) = nan;
+  bad[3].ankle_wrench[1](2) = nan;
+  bad[4].dt_s = 0;
+  bad[5].dt_s = -kDt;
+  bad[6].dt_s = nan;
+  bad[7].dt_s = 2 * p.max_dt_s;
+  bad[8].gyro_I.setConstant(100);  // beyond the gyro's range
+  const EstimatorCovariance P = est.covariance();
+  const Matrix3d R = est.R_WI();
+  const Vector3d v = est.v_WI(), pos = est.p_WI();
+  const std::int64_t ticks = est.output().ticks;
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const EstimatorOutput& out = est.Tick(bad[i]);
+    EXPECT_EQ(out.rejected_inputs, static_cast<std::int64_t>(i + 1));
+    EXPECT_FALSE(out.healthy);
+    EXPECT_TRUE(out.faults & kEstimatorInputRejected);
+    EXPECT_TRUE(out.base_q.allFinite() && out.base_v.allFinite());
+  }
+  EXPECT_EQ(est.output().ticks, ticks);
+  EXPECT_EQ(est.covariance(), P);
+  EXPECT_EQ(est.R_WI(), R);
+  EXPECT_EQ(est.v_WI(), v);
+  EXPECT_EQ(est.p_WI(), pos);
+  EXPECT_TRUE(est.Tick(good).healthy);
+}
+
+TEST(StateEstimatorTest, RejectedSamplesTimeIsCarriedToTheNextOne) {
+  // A rejected sample's interval is not lost: NaN then dt gives the state
+  // that one sample after 2 dt gives.
+  const EstimatorParams p = Params();
+  EstimatorInput in = StandingInput();
+  in.accel_I += Vector3d(0.3, -0.2, 0.1);  // something to integrate
+  StateEstimator a(Model(), p), b(Model(), p);
+  a.Tick(in);
+  b.Tick(in);
+  EstimatorInput nan = in;
+  nan.gyro_I.y() = std::numeric_limits<double>::quiet_NaN();
+  a.Tick(nan);
+  a.Tick(in);
+  EstimatorInput twice = in;
+  twice.dt_s = 2 * kDt;
+  b.Tick(twice);
+  EXPECT_TRUE(a.v_WI().isApprox(b.v_WI(), 1e-14));
+  EXPECT_TRUE(a.p_WI().isApprox(b.p_WI(), 1e-14));
+  EXPECT_TRUE(a.covariance().isApprox(b.covariance(), 1e-14));
+  EXPECT_GT((a.v_WI()).norm(), 1e-6);
+}
+
+TEST(StateEstimatorTest, LiftOffAndTouchDownRestartTheFootFromTheKinematics) {
+  const EstimatorParams p = Params();
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  for (int k = 0; k < 100; ++k) est.Tick(in);
+  const double var_before = est.covariance()(FootBlock(Foot::kRight), FootBlock(Foot::kRight));
+  in.ankle_wrench[1](5) = 0;
+  for (int k = 0; k < 200; ++k) ASSERT_TRUE(est.Tick(in).healthy);
+  EXPECT_FALSE(est.output().contact[1]);
+  EXPECT_EQ(est.output().nis[1], 0);
+  in.ankle_wrench[1](5) = kLoad;
+  est.Tick(in);
+  EXPECT_TRUE(est.output().contact[1]);
+  // The new point is p + R p_IA and its block is the position's plus the
+  // kinematics' noise: at least the position's variance.
+  const Eigen::Isometry3d X_IB = est.X_BI().inverse();
+  LegKinematics leg;
+  ComputeLegKinematics(Model(), Foot::kRight, in.joint_position, &leg);
+  const Vector3d expected = est.p_WI() + est.R_WI() * (X_IB * leg.X_BA.translation());
+  EXPECT_LT((est.p_WA(Foot::kRight) - expected).norm(), 1e-12);
+  const int b = FootBlock(Foot::kRight);
+  EXPECT_GE(est.covariance()(b, b), est.covariance()(kPos, kPos));
+  EXPECT_GT(est.covariance()(b, b), var_before);
+  // The next sample updates the new point: its variance falls.
+  const double var_new = est.covariance()(b, b);
+  est.Tick(in);
+  EXPECT_LT(est.covariance()(b, b), var_new);
+}
+
+TEST(StateEstimatorTest, AnInnovationBeyondTheGateIsNotApplied) {
+  const EstimatorParams p = Params();
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  for (int k = 0; k < 100; ++k) est.Tick(in);
+  const Vector3d p_before = est.p_WI();
+  // The left ankle read 5 cm off: a jump of the kinematics, not slip noise.
+  in.joint_position(3) += 0.2;
+  const EstimatorOutput& out = est.Tick(in);
+  EXPECT_GT(out.nis[0], p.nis_gate);
+  EXPECT_TRUE(out.faults & kEstimatorInnovationGated);
+  EXPECT_EQ(out.gated_updates, 1);
+  EXPECT_LT((est.p_WI() - p_before).norm(), 1e-6);
+}
+
+TEST(StateEstimatorTest, NoContactForLongIsUnhealthy) {
+  EstimatorParams p = Params();
+  p.max_no_contact_s = 0.05;
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  est.Tick(in);
+  in.ankle_wrench[0](5) = in.ankle_wrench[1](5) = 0;
+  for (int k = 0; k < 45; ++k) EXPECT_TRUE(est.Tick(in).healthy) << k;
+  for (int k = 0; k < 10; ++k) est.Tick(in);
+  EXPECT_FALSE(est.output().healthy);
+  EXPECT_TRUE(est.output().faults & kEstimatorNoContact);
+}
+
+TEST(StateEstimatorTest, TickAllocatesNothing) {
+  const EstimatorParams p = Params();
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  est.Tick(in);
+  est.Tick(in);
+  EstimatorInput nan = in;
+  nan.accel_I.x() = std::numeric_limits<double>::quiet_NaN();
+  mbc::testing::AllocationCounter counter;
+  est.Tick(in);  // both feet
+  in.ankle_wrench[0](5) = 0;
+  est.Tick(in);  // one foot
+  in.ankle_wrench[0](5) = kLoad;
+  est.Tick(in);   // touch-down
+  est.Tick(nan);  // rejected
+  est.Tick(in);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(est.output().healthy);
+}
+
+}  // namespace
+}  // namespace mbc
