@@ -32,7 +32,7 @@ done
 out=${out:-$build/benchmark-results}
 bench=$build/tests/benchmarks
 mbc=$build/tools/mbc
-for exe in "$bench"/{dynamics,tick,solvers,sim,roundtrip}_benchmark "$mbc" "$build/controller/mbc-controller"; do
+for exe in "$bench"/{dynamics,tick,solvers,estimator,sim,roundtrip}_benchmark "$mbc" "$build/controller/mbc-controller"; do
   [[ -x $exe ]] || { echo "benchmarks.sh: $exe missing; build first (scripts/build.sh)" >&2; exit 2; }
 done
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
@@ -47,7 +47,7 @@ scenarios=$root/config/scenarios
 rm -rf "$out"
 mkdir -p "$out"
 start=$(date +%s)
-sections=10
+sections=11
 n=0
 # One line of progress per step, and its start/end load in sections.jsonl.
 step() {
@@ -109,6 +109,11 @@ done_step
 
 step "controller tick and stages (tick_benchmark)"
 gbench tick "$bench/tick_benchmark" --benchmark_filter='BM_Tick|BM_Stage' \
+  --benchmark_repetitions=$reps --benchmark_min_time=$min_time
+done_step
+
+step "state estimator tick (estimator_benchmark)"
+gbench estimator "$bench/estimator_benchmark" \
   --benchmark_repetitions=$reps --benchmark_min_time=$min_time
 done_step
 

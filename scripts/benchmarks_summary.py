@@ -176,6 +176,21 @@ def tick_section(r, sections):
     return lines
 
 
+def estimator_section(r, sections):
+    e = Bench(os.path.join(r, "estimator.json"))
+    lines = ["## State estimator tick", "",
+             "One tick of the invariant EKF (docs/estimation.md), sensors in, base state out "
+             "(`estimator_benchmark`), on noisy samples of a robot standing; per-call percentiles "
+             "and CPU time per call, medians over %d repetitions. The target is 20 µs. %s." % (
+                 e.reps("BM_EstimatorTickDouble"), loads(sections, "state estimator")),
+             "", "| tick | p50 | p99 | CPU time |", "|---|---|---|---|"]
+    for label, name in [("double support (two kinematic updates)", "BM_EstimatorTickDouble"),
+                        ("single support (one)", "BM_EstimatorTickSingle")]:
+        lines.append(f"| {label} | {us(e.median(name, 'p50_us'))} | {us(e.median(name, 'p99_us'))} | {ns_as_us(e.cpu_ns(name))} |")
+    lines.append(f"| leg kinematics, both feet (part of the tick) | – | – | {ns_as_us(e.cpu_ns('BM_LegKinematicsBothFeet'))} |")
+    return lines
+
+
 def roundtrip_section(r, sections):
     lines = ["## State → command round trip over LCM", "",
              "`roundtrip_benchmark`: a private loopback-only network namespace, the real "
@@ -287,7 +302,7 @@ def main():
              "machine, shared with other work (the load column or line of each section says "
              "how busy it was).", ""]
     block += machine_table(machine, sections)
-    for section in (dynamics_section, tick_section, roundtrip_section, runs_section, envelope_section):
+    for section in (dynamics_section, tick_section, estimator_section, roundtrip_section, runs_section, envelope_section):
         block += [""] + section(r, sections)
     block += ["", END]
     text = "\n".join(block) + "\n"

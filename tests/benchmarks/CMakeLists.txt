@@ -8,6 +8,7 @@ endfunction()
 mbc_benchmark(dynamics_benchmark SOURCES dynamics_benchmark.cpp LIBS mbc_controller)
 mbc_benchmark(tick_benchmark SOURCES tick_benchmark.cpp LIBS mbc_controller)
 mbc_benchmark(solvers_benchmark SOURCES solvers_benchmark.cpp LIBS mbc_controller)
+mbc_benchmark(estimator_benchmark SOURCES estimator_benchmark.cpp LIBS mbc_estimator)
 mbc_benchmark(sim_benchmark SOURCES sim_benchmark.cpp LIBS mbc_sim_core mbc_process nlohmann_json::nlohmann_json)
 mbc_benchmark(roundtrip_benchmark SOURCES roundtrip_benchmark.cpp
   LIBS mbc_bus mbc_sim_core mbc_process nlohmann_json::nlohmann_json Threads::Threads)
