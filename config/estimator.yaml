@@ -36,5 +36,6 @@ limits:
   max_dt_s: 0.02              # longest accepted sample interval [s]
   max_gyro_rad_s: 35.0        # a larger angular rate is rejected [rad/s]
   max_specific_force_m_s2: 160.0  # a larger specific force is rejected [m/s^2]
-  nis_gate: 16.27             # chi-square(3) at 0.999: a larger innovation is not applied [-]
+  nis_gate: 30.66             # chi-square(3) at 1 - 1e-6: a larger innovation is not applied,
+                              # the foot taken to have slipped (one false alarm in 10^6 updates) [-]
   max_no_contact_s: 0.5       # unhealthy after this long with no foot in contact [s]

@@ -228,7 +228,8 @@ TEST(StateEstimatorTest, StandingStartTakesRollAndPitchFromGravityAndTheOriginAt
 /// One seeded run with noisy sensors; returns the NEES of the filter's
 /// right-invariant error at the end.
 double NoisyRunNees(const EstimatorParams& p, const std::vector<Sample>& ideal,
-                    const std::array<Vector3d, kNumFeet>& p_WA, std::uint32_t seed) {
+                    const std::array<Vector3d, kNumFeet>& p_WA, std::uint32_t seed, double* nis_sum,
+                    int* nis_count) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> N(0, 1);
   auto gauss = [&] { return Vector3d(N(rng), N(rng), N(rng)); };
@@ -259,7 +260,13 @@ double NoisyRunNees(const EstimatorParams& p, const std::vector<Sample>& ideal,
     in.gyro_I += bg + sg * gauss();
     in.accel_I += ba + sa * gauss();
     for (int j = 0; j < kNumJoints; ++j) in.joint_position(j) += p.encoder_noise_rad * N(rng);
-    est.Tick(in);
+    const EstimatorOutput& out = est.Tick(in);
+    for (double nis : out.nis) {
+      if (nis > 0) {
+        *nis_sum += nis;
+        ++*nis_count;
+      }
+    }
     bg += p.gyro_bias_random_walk * std::sqrt(kDt) * gauss();
     ba += p.accelerometer_bias_random_walk * std::sqrt(kDt) * gauss();
   }
@@ -291,15 +298,22 @@ TEST(StateEstimatorTest, NoisyErrorsAreConsistentWithTheReportedCovariance) {
   std::array<Vector3d, kNumFeet> p_WA;
   for (Foot f : kFeet) p_WA[index(f)] = traj.X_WA(f).translation();
   constexpr int kRuns = 30;
-  double sum = 0;
-  for (int run = 0; run < kRuns; ++run) sum += NoisyRunNees(p, ideal, p_WA, 100 + run);
+  double sum = 0, nis_sum = 0;
+  int nis_count = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    sum += NoisyRunNees(p, ideal, p_WA, 100 + run, &nis_sum, &nis_count);
+  }
   const double mean = sum / kRuns;
   // kRuns * mean NEES ~ chi-square with 21 kRuns degrees of freedom when the
   // filter is consistent: 630 +- 3.29 sqrt(1260) at 0.999, a mean in [17.1, 24.9].
   RecordProperty("mean_nees", std::to_string(mean));
-  std::printf("mean NEES over %d runs: %.2f (21 states)\n", kRuns, mean);
+  std::printf("mean NEES over %d runs: %.2f (21 states); mean NIS %.3f over %d updates\n", kRuns,
+              mean, nis_sum / nis_count, nis_count);
   EXPECT_GT(mean, 17.1);
   EXPECT_LT(mean, 24.9);
+  // The innovations' NIS is chi-square with 3 degrees of freedom: mean 3,
+  // with a standard error of about 0.01 over this many updates.
+  EXPECT_NEAR(nis_sum / nis_count, 3.0, 0.1);
 }
 
 TEST(StateEstimatorTest, YawAndPositionAreUnobservedWhileTiltAndVelocityConverge) {
@@ -480,13 +494,23 @@ TEST(StateEstimatorTest, AnInnovationBeyondTheGateIsNotApplied) {
   EstimatorInput in = StandingInput();
   for (int k = 0; k < 100; ++k) est.Tick(in);
   const Vector3d p_before = est.p_WI();
-  // The left ankle read 5 cm off: a jump of the kinematics, not slip noise.
+  // A knee reading 0.2 rad off moves the left ankle by centimetres: a jump,
+  // not slip noise.
   in.joint_position(3) += 0.2;
   const EstimatorOutput& out = est.Tick(in);
   EXPECT_GT(out.nis[0], p.nis_gate);
   EXPECT_TRUE(out.faults & kEstimatorInnovationGated);
   EXPECT_EQ(out.gated_updates, 1);
   EXPECT_LT((est.p_WI() - p_before).norm(), 1e-6);
+  // The point restarted where the kinematics now puts it, so the foot is
+  // tracked again from the next sample (a foot that slid and stopped).
+  LegKinematics leg;
+  ComputeLegKinematics(Model(), Foot::kLeft, in.joint_position, &leg);
+  const Vector3d p_WA = est.p_WI() + est.R_WI() * (est.X_BI().inverse() * leg.X_BA.translation());
+  EXPECT_LT((est.p_WA(Foot::kLeft) - p_WA).norm(), 1e-12);
+  EXPECT_TRUE(est.Tick(in).healthy);
+  EXPECT_LT(est.output().nis[0], 1.0);
+  EXPECT_EQ(est.output().gated_updates, 1);
 }
 
 TEST(StateEstimatorTest, NoContactForLongIsUnhealthy) {

@@ -274,8 +274,12 @@ void StateEstimator::CorrectFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N
   out_.nis[i] = nis;
   out_.innovation[i] = r;
   if (!(nis <= params_.nis_gate)) {
+    // Not slip noise: the foot moved (or a reading jumped). The base state
+    // is left alone and the point restarts from this kinematics, as at a
+    // touch-down, so that a foot that slid and stopped is tracked again.
     ++out_.gated_updates;
     out_.faults |= kEstimatorInnovationGated;
+    AddFoot(f, p_IA, N_W);
     return;
   }
   // K = P H^T S^-1; delta = K r; P <- P - K H P.

@@ -48,9 +48,11 @@ struct EstimatorInput {
 
 /// Why the estimate is not healthy, as bits of EstimatorOutput::faults.
 enum EstimatorFault : std::uint32_t {
-  kEstimatorNotInitialized = 1u << 0,     ///< no Reset yet and no standing start possible
-  kEstimatorInputRejected = 1u << 1,      ///< this tick's input was rejected (state kept)
-  kEstimatorInnovationGated = 1u << 2,    ///< a foot's innovation failed the NIS gate this tick
+  kEstimatorNotInitialized = 1u << 0,  ///< no Reset yet and no standing start possible
+  kEstimatorInputRejected = 1u << 1,   ///< this tick's input was rejected (state kept)
+  /// A foot's innovation failed the NIS gate this tick: not applied, the
+  /// foot's point restarted from the kinematics.
+  kEstimatorInnovationGated = 1u << 2,
   kEstimatorNoContact = 1u << 3,          ///< no foot in contact for longer than max_no_contact_s
   kEstimatorCovarianceInvalid = 1u << 4,  ///< the covariance lost finiteness or positivity
 };

@@ -52,7 +52,7 @@ struct EstimatorParams {
   double max_dt_s = 0.02;                  ///< longest accepted sample interval [s]
   double max_gyro_rad_s = 35.0;            ///< larger readings are rejected [rad/s]
   double max_specific_force_m_s2 = 160.0;  ///< larger readings are rejected [m/s^2]
-  double nis_gate = 16.27;                 ///< chi-square(3) at 0.999: larger is not applied [-]
+  double nis_gate = 30.66;                 ///< chi-square(3) at 1 - 1e-6: larger is not applied [-]
   double max_no_contact_s = 0.5;           ///< unhealthy after this long without contact [s]
 };
 
