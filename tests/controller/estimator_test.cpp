@@ -77,6 +77,8 @@ class Trajectory {
   }
 
   const Eigen::Isometry3d& X_WA(Foot f) const { return X_WA_[index(f)]; }
+  /// Moves where a foot stands from now on (a step).
+  void SetFoot(Foot f, const Eigen::Isometry3d& X_WA) { X_WA_[index(f)] = X_WA; }
 
   Sample At(double t) {
     const Vector3d n = Vector3d(0.6, 0.8, 0.3).normalized();
@@ -122,9 +124,10 @@ class Trajectory {
     q.segment<4>(3) << quat.w(), quat.x(), quat.y(), quat.z();
     q.tail<kNumJoints>() = joints_;
     DynamicsWorkspace ws(Model());
+    double err = 0;
     for (int it = 0; it < 20; ++it) {
       UpdateKinematics(Model(), q, VelocityVector::Zero(), &ws);
-      double err = 0;
+      err = 0;
       for (Foot f : kFeet) {
         const FootKinematics& fk = ws.feet[index(f)];
         Vector6d e;
@@ -137,6 +140,7 @@ class Trajectory {
       }
       if (err < 1e-13) break;
     }
+    EXPECT_LT(err, 1e-13) << "inverse kinematics did not converge";
     joints_ = q.tail<kNumJoints>();
     return joints_;
   }
@@ -486,6 +490,42 @@ TEST(StateEstimatorTest, LiftOffAndTouchDownRestartTheFootFromTheKinematics) {
   const double var_new = est.covariance()(b, b);
   est.Tick(in);
   EXPECT_LT(est.covariance()(b, b), var_new);
+}
+
+TEST(StateEstimatorTest, AStepElsewhereKeepsTheBaseExactAndAnchorsTheNewFoothold) {
+  // Ideal sensors, the base swaying; the right foot lifts, its joints swing
+  // freely, and it comes down 6 cm forward and 2 cm outward.
+  const EstimatorParams p = Params();
+  Trajectory traj(p, 0.5);
+  StateEstimator est(Model(), p);
+  Sample s = traj.At(0);
+  est.Reset(s.p_WB, Eigen::Quaterniond(s.R_WB), s.v_WB, s.w_W);
+  Eigen::Isometry3d X_WA_new = traj.X_WA(Foot::kRight);
+  X_WA_new.translation() += Vector3d(0.06, -0.02, 0);
+  double max_rot = 0, max_pos = 0, max_vel = 0;
+  for (int k = 0; k <= 1500; ++k) {
+    const double t = k * kDt;
+    const bool swing = t >= 0.4 && t < 0.8;
+    if (k == 800) traj.SetFoot(Foot::kRight, X_WA_new);
+    s = traj.At(t);
+    if (swing) {
+      // Any joint motion in the air: the knee and hip pitch wave.
+      s.in.joint_position(9) += 0.3 * std::sin(M_PI * (t - 0.4) / 0.4);
+      s.in.joint_position(8) -= 0.2 * std::sin(M_PI * (t - 0.4) / 0.4);
+      s.in.ankle_wrench[1](5) = 5;
+    }
+    const EstimatorOutput& out = est.Tick(s.in);
+    ASSERT_TRUE(out.healthy) << k;
+    EXPECT_EQ(out.contact[1], !swing) << k;
+    max_rot = std::max(max_rot, RotationError(BaseRotation(out), s.R_WB));
+    max_pos = std::max(max_pos, (out.base_q.head<3>() - s.p_WB).norm());
+    max_vel = std::max(max_vel, (out.base_v.head<3>() - s.v_WB).norm());
+  }
+  EXPECT_LT(max_rot, 1e-6);
+  EXPECT_LT(max_pos, 1e-6);
+  EXPECT_LT(max_vel, 2e-6);
+  EXPECT_LT((est.p_WA(Foot::kRight) - X_WA_new.translation()).norm(), 1e-6);
+  EXPECT_LT((est.p_WA(Foot::kLeft) - traj.X_WA(Foot::kLeft).translation()).norm(), 1e-6);
 }
 
 TEST(StateEstimatorTest, AnInnovationBeyondTheGateIsNotApplied) {
