@@ -210,8 +210,8 @@ void StateEstimator::Propagate(const Vector3d& w_I, const Vector3d& a_I, double 
   S[3] = Skew(d_[0]);
   S[4] = Skew(d_[1]);
   const double qg = params_.gyro_noise_density * params_.gyro_noise_density;
-  for (int i = 0; i < 5; ++i) {
-    for (int j = i; j < 5; ++j) {
+  for (Eigen::Index i = 0; i < 5; ++i) {
+    for (Eigen::Index j = i; j < 5; ++j) {
       const Matrix3d B = qg * dt * (S[i] * S[j].transpose());
       P_.block<3, 3>(3 * i, 3 * j) += B;
       if (j != i) P_.block<3, 3>(3 * j, 3 * i) += B.transpose();
