@@ -78,9 +78,9 @@ Errors StandAndEstimate(const std::string& preset, double seconds) {
     const Eigen::Vector3d dtheta = LogSO3(R_true * R_est.transpose());  // world axes
     const Eigen::Vector3d dv = Eigen::Vector3d(s.v[0], s.v[1], s.v[2]) - out.base_v.head<3>();
     // The robot starts a few millimetres up and lands in the first 10 ms;
-    // the feet sink into the compliant contact for some 20 ms more after
-    // their load passes the on threshold, which the kinematics read as the
-    // base moving. Graded after that.
+    // the feet are still sinking into the compliant contact when their load
+    // passes the on threshold, which the kinematics read as the base
+    // moving. Graded after that.
     if (k < settle) {
       e.landing_velocity = std::max(e.landing_velocity, dv.norm());
     } else {
