@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the binary seeds of tests/fuzz/corpus (state, command, tick).
+"""Writes the binary seeds of tests/fuzz/corpus (state, command, tick, estimator).
 
 The LCM messages are encoded by the Python code that lcm-gen writes for
 lcmtypes/ (into a temporary folder); the tick records are raw doubles in
@@ -63,6 +63,10 @@ def push(mbc, body="torso"):
 def tick_record(q, v=None, friction=(0.8, 0.8), contact=(1, 1)):
     v = v if v is not None else [0.0] * 18
     return struct.pack("<19d18d2d2B", *q, *v, *friction, *contact)
+
+
+def estimator_record(dt, gyro, accel, joints, wrenches):
+    return struct.pack("<31d", dt, *gyro, *accel, *joints, *wrenches)
 
 
 def main():
@@ -131,6 +135,19 @@ def main():
         huge[0] = 1e300
         write("tick", "huge_position", b"\1" + tick_record(huge))
         write("tick", "nan_then_standing", b"\0" + tick_record([math.nan] * 19) + standing)
+
+        loaded = [0.0] * 5 + [250.0]
+        still = estimator_record(1e-3, [0.0] * 3, [0.0, 0.0, 9.81], STANDING_Q[7:], loaded + loaded)
+        write("estimator", "standing_start", b"\0" + still * 4)
+        write("estimator", "reset_standing", b"\1" + still * 4)
+        write("estimator", "left_only", b"\1" + estimator_record(
+            1e-3, [0.1, -0.2, 0.05], [0.3, 0.2, 9.7], STANDING_Q[7:], loaded + [0.0] * 6) * 3)
+        write("estimator", "nan_then_standing", b"\1" + estimator_record(
+            math.nan, [math.nan] * 3, [math.nan] * 3, [math.nan] * 12, [math.nan] * 12) + still * 2)
+        write("estimator", "spinning_no_contact", b"\1" + estimator_record(
+            0.02, [30.0, -10.0, 5.0], [150.0, 0.0, 0.0], STANDING_Q[7:], [0.0] * 12) * 16)
+        write("estimator", "huge_joints", b"\1" + estimator_record(
+            1e-3, [0.0] * 3, [0.0, 0.0, 9.81], [1e300] * 12, loaded + loaded) * 2)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,66 @@
+// Up to 16 state-estimator ticks (StateEstimator::Tick) on arbitrary sensor
+// samples. Input: one byte of options (bit 0: Reset to a standing base
+// first instead of the standing start), then per tick dt, gyro (3),
+// accelerometer (3), the 12 joint angles and both ankle wrenches (12) as
+// doubles in the host's byte order. Contract: Tick returns (it is noexcept);
+// a sample with a NaN is rejected and counted; whenever the filter is
+// running, the base pose and twist are finite, the quaternion is a unit one
+// and every reported variance is finite and non-negative.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "fuzz_check.h"
+#include "mbc/estimator/estimator.h"
+
+namespace {
+
+constexpr int kDoubles = 1 + 3 + 3 + mbc::kNumJoints + 6 * mbc::kNumFeet;
+constexpr std::size_t kRecord = sizeof(double) * kDoubles;
+constexpr int kMaxTicks = 16;
+
+const mbc::RobotModel& Model() {
+  static const mbc::RobotModel model = mbc::RobotModel::Load(mbc::RobotModel::DefaultUrdfPath());
+  return model;
+}
+
+const mbc::EstimatorParams& Params() {
+  static const mbc::EstimatorParams params =
+      mbc::LoadEstimatorParams(mbc::DefaultEstimatorParamsPath());
+  return params;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1 + kRecord) return 0;
+  mbc::StateEstimator est(Model(), Params());
+  if (data[0] & 1) {
+    est.Reset(Eigen::Vector3d(0, 0, 0.85), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+  }
+  const std::uint8_t* p = data + 1;
+  for (int tick = 0; tick < kMaxTicks && p + kRecord <= data + size; ++tick, p += kRecord) {
+    double x[kDoubles];
+    std::memcpy(x, p, kRecord);
+    mbc::EstimatorInput in;
+    in.dt_s = x[0];
+    in.gyro_I = Eigen::Vector3d(x[1], x[2], x[3]);
+    in.accel_I = Eigen::Vector3d(x[4], x[5], x[6]);
+    for (int j = 0; j < mbc::kNumJoints; ++j) in.joint_position(j) = x[7 + j];
+    for (int f = 0; f < mbc::kNumFeet; ++f) {
+      for (int i = 0; i < 6; ++i) in.ankle_wrench[f](i) = x[7 + mbc::kNumJoints + 6 * f + i];
+    }
+    bool has_nan = false;
+    for (double v : x) has_nan = has_nan || std::isnan(v);
+    const std::int64_t rejected = est.output().rejected_inputs;
+    const mbc::EstimatorOutput& out = est.Tick(in);
+    if (has_nan) MBC_FUZZ_CHECK(out.rejected_inputs == rejected + 1);
+    MBC_FUZZ_CHECK(out.rejected_inputs >= rejected && out.rejected_inputs <= rejected + 1);
+    if (!est.initialized()) continue;
+    MBC_FUZZ_CHECK(out.base_q.allFinite() && out.base_v.allFinite());
+    MBC_FUZZ_CHECK(std::abs(out.base_q.tail<4>().norm() - 1) < 1e-9);
+    MBC_FUZZ_CHECK(out.covariance_diagonal.allFinite());
+    MBC_FUZZ_CHECK((out.covariance_diagonal.array() >= 0).all());
+  }
+  return 0;
+}
