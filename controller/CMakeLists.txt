@@ -22,7 +22,7 @@ mbc_warnings(mbc_controller)
 add_library(mbc_controller_service service/src/controller_service.cpp service/src/schema_check.cpp
   service/src/state_check.cpp)
 target_include_directories(mbc_controller_service PUBLIC service/include)
-target_link_libraries(mbc_controller_service PUBLIC mbc_controller mbc_bus Threads::Threads
+target_link_libraries(mbc_controller_service PUBLIC mbc_controller mbc_estimator mbc_bus Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 mbc_warnings(mbc_controller_service)
 

@@ -9,6 +9,7 @@ set(MBC_LCM_TYPES
   lcmt_controller_status
   lcmt_sim_truth
   lcmt_sensors
+  lcmt_estimate
   lcmt_text_status)
 
 set(cpp_dir ${CMAKE_CURRENT_BINARY_DIR}/cpp)

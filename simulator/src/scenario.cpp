@@ -110,7 +110,7 @@ PushSpec ReadPush(const yaml::Value& value) {
 }
 
 ControllerSpec ReadController(const yaml::Value& value) {
-  const yaml::Map m = value.Mapping({"params", "strategy", "mode"});
+  const yaml::Map m = value.Mapping({"params", "strategy", "mode", "state"});
   ControllerSpec c;
   if (m.Has("params")) c.params = m.Required("params").String();
   if (const yaml::Value strategy = m.Optional("strategy"); strategy.present()) {
@@ -128,6 +128,10 @@ ControllerSpec ReadController(const yaml::Value& value) {
     if (!ParseControllerMode(mode.String(), &c.mode)) {
       mode.Fail(std::string("must be ") + kControllerModeNames);
     }
+  }
+  if (const yaml::Value state = m.Optional("state"); state.present()) {
+    c.state = state.String();
+    if (c.state != "true" && c.state != "estimated") state.Fail("must be true or estimated");
   }
   return c;
 }

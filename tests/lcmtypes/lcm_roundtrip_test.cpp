@@ -11,9 +11,9 @@ namespace {
 template <class Msg>
 class RoundTripTest : public ::testing::Test {};
 
-using AllTypes =
-    ::testing::Types<lcmt_robot_state, lcmt_joint_command, lcmt_push_request,
-                     lcmt_controller_status, lcmt_sim_truth, lcmt_sensors, lcmt_text_status>;
+using AllTypes = ::testing::Types<lcmt_robot_state, lcmt_joint_command, lcmt_push_request,
+                                  lcmt_controller_status, lcmt_sim_truth, lcmt_sensors,
+                                  lcmt_estimate, lcmt_text_status>;
 TYPED_TEST_SUITE(RoundTripTest, AllTypes);
 
 TYPED_TEST(RoundTripTest, EncodeDecodePreservesValues) {

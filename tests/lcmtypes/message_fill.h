@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
@@ -124,6 +125,20 @@ class Filler {
     Fill(m.joint_velocity);
     Fill(m.ankle_wrench);
     Fill(m.crc32);
+  }
+  void Fill(lcmt_estimate& m) {
+    Fill(m.utime);
+    Fill(m.run_id);
+    Fill(m.seq);
+    Fill(m.base_q);
+    Fill(m.base_v);
+    Fill(m.contact);
+    Fill(m.healthy);
+    Fill(m.faults);
+    Fill(m.nis);
+    Fill(m.variance);
+    Fill(m.rejected_inputs);
+    Fill(m.gated_updates);
   }
   void Fill(lcmt_text_status& m) {
     Fill(m.utime);

@@ -260,6 +260,20 @@ TEST(Scenario, ControllerModesAndStrategyBlends) {
       HasSubstr("controller.mode: pid: must be balance, net_wrench, joint_pd or zero_torque"));
 }
 
+TEST(Scenario, ControllerState) {
+  const std::string base = kMinimal;
+  EXPECT_EQ(ParseScenario(base, "scenario.yaml").controller.state, "true");
+  EXPECT_EQ(
+      ParseScenario(base + "controller: {state: estimated}\n", "scenario.yaml").controller.state,
+      "estimated");
+  EXPECT_EQ(ParseScenario(base + "controller: {state: true}\n", "scenario.yaml").controller.state,
+            "true");
+  EXPECT_THAT(Error(base + "controller: {state: estimate}\n"),
+              HasSubstr("scenario.yaml:3: controller.state: estimate: must be true or estimated"));
+  EXPECT_THAT(Error(base + "controller:\n  mode: balance\n  state: [1]\n"),
+              HasSubstr("scenario.yaml:5: controller.state"));
+}
+
 // A list or a mapping used as a key once escaped as yaml-cpp's own "bad
 // conversion" exception, which named neither the file nor the key
 // (tests/fuzz/corpus/scenario/non_scalar_keys).

@@ -237,6 +237,9 @@ TEST(ControllerConfig, ArgsCarryModeOnlyWhenNotBalance) {
   std::vector<std::string> zero = balance;
   zero.insert(zero.end(), {"--mode", ToString(ControllerMode::kZeroTorque)});
   EXPECT_EQ(ControllerArgs(c), zero);
+  c.state = "estimated";
+  zero.insert(zero.end(), {"--state", "estimated"});
+  EXPECT_EQ(ControllerArgs(c), zero);
 }
 
 }  // namespace

@@ -81,7 +81,8 @@ TEST(MessageTypes, FieldListsMatchTheSchemaFiles) {
   CheckType<lcmt_sensors>("lcmt_sensors", 5);
   CheckType<lcmt_push_request>("lcmt_push_request", 6);
   CheckType<lcmt_text_status>("lcmt_text_status", 7);
-  EXPECT_EQ(KnownTypes().size(), 7u);
+  CheckType<lcmt_estimate>("lcmt_estimate", 8);
+  EXPECT_EQ(KnownTypes().size(), 8u);
 }
 
 TEST(MessageTypes, ValuesAndSequence) {

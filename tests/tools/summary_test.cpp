@@ -17,6 +17,7 @@
 #include "log_test_util.h"
 #include "mbc/bus/channels.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
@@ -210,6 +211,78 @@ TEST_F(Summary, NoStateMeansNoCommandGap) {
     for (std::int64_t k = 0; k < 5; ++k) w.Write(bus::kCommandChannel, k * 100'000, Command(k));
   }
   EXPECT_DOUBLE_EQ(Summarize()["max_command_gap_s"].get<double>(), 0.0);
+}
+
+TEST_F(Summary, EstimationIsGradedAgainstTheStateAndTheTruthBySeq) {
+  constexpr double kDeg = M_PI / 180.0;
+  {
+    mbc::testing::LogWriter w(path_);
+    for (std::int64_t k = 0; k < 5; ++k) {
+      lcmt_robot_state s = State(k);
+      s.q[0] = 0.5;
+      s.q[1] = -0.2;
+      s.q[2] = 0.9;
+      s.v[0] = 0.1;
+      lcmt_sim_truth t{};
+      t.utime = k * 1000;
+      t.run_id = kRunId;
+      t.seq = k;
+      t.trunk_height = 1.0;
+      t.foot_loaded[0] = k >= 1;  // the left foot lands at step 1, the right never
+      lcmt_estimate e{};
+      e.utime = k * 1000;
+      e.run_id = kRunId;
+      e.seq = k;
+      e.healthy = 1;
+      // Another origin (1, 2, 3) m away, and a drift of 1 mm per step along x.
+      e.base_q[0] = s.q[0] + 1 + 0.001 * static_cast<double>(k);
+      e.base_q[1] = s.q[1] + 2;
+      e.base_q[2] = s.q[2] + 3;
+      // Turned 2 deg about z at step 2, 1 deg about x at step 3.
+      const double half = (k == 2 ? 2 : k == 3 ? 1 : 0) * kDeg / 2;
+      e.base_q[3] = std::cos(half);
+      e.base_q[4] = k == 3 ? std::sin(half) : 0;
+      e.base_q[6] = k == 2 ? std::sin(half) : 0;
+      // Velocity 5 cm/s off at steps 0 and 1.
+      e.base_v[0] = s.v[0] + (k <= 1 ? 0.03 : 0);
+      e.base_v[1] = k <= 1 ? 0.04 : 0;
+      e.contact[0] = k >= 3;  // 2 ms after the truth
+      e.contact[1] = k == 2;  // a false contact of one sample
+      // The estimate of step 4 never reaches the log: that step is not graded.
+      const std::int64_t us = k * 1000 + 100;
+      w.Write(bus::kSimTruthChannel, us, t);
+      if (k != 4) w.Write(bus::kEstimateChannel, us + 1, e);
+      w.Write(bus::kStateChannel, us + 2, s);  // after its estimate: paired by seq
+    }
+  }
+  const nlohmann::json s = Summarize();
+  ASSERT_TRUE(s.contains("estimation")) << s.dump();
+  const nlohmann::json& e = s["estimation"];
+  EXPECT_EQ(e["samples"].get<int>(), 4);
+  EXPECT_EQ(e["unhealthy_samples"].get<int>(), 0);
+  EXPECT_NEAR(e["base_velocity_rmse_m_s"].get<double>(), std::sqrt(2 * 0.05 * 0.05 / 4), 1e-12);
+  EXPECT_NEAR(e["base_velocity_max_error_m_s"].get<double>(), 0.05, 1e-12);
+  EXPECT_NEAR(e["roll_pitch_error_max_deg"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(e["roll_pitch_error_rms_deg"].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(e["yaw_error_max_deg"].get<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(e["yaw_error_final_deg"].get<double>(), 0.0, 1e-9);
+  // 3 mm in the 3 ms from step 0 to step 3: 60 m per minute.
+  EXPECT_NEAR(e["position_drift_max_m"].get<double>(), 0.003, 1e-12);
+  EXPECT_NEAR(e["position_drift_m_per_min"].get<double>(), 60.0, 1e-6);
+  EXPECT_EQ(e["contact_onsets"].get<int>(), 1);
+  EXPECT_EQ(e["contact_onsets_detected"].get<int>(), 1);
+  EXPECT_NEAR(e["contact_delay_mean_ms"].get<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(e["contact_delay_max_ms"].get<double>(), 2.0, 1e-9);
+  EXPECT_EQ(e["false_contacts"].get<int>(), 1);
+  EXPECT_EQ(e["false_contact_samples"].get<int>(), 1);
+}
+
+TEST_F(Summary, NoEstimationWithoutAnEstimate) {
+  {
+    mbc::testing::LogWriter w(path_);
+    for (std::int64_t k = 0; k < 3; ++k) w.Write(bus::kStateChannel, k * 1000, State(k));
+  }
+  EXPECT_FALSE(Summarize().contains("estimation"));
 }
 
 }  // namespace

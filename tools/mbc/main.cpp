@@ -141,6 +141,10 @@ int Main(int argc, char** argv) {
   run->add_flag("--in-process", run_opt.in_process,
                 "Run the simulator, the controller and the logger in this one process, exchanging "
                 "the same messages on memq:// (lockstep only; the same log and summary, faster)");
+  run->add_option("--state", run_opt.state,
+                  "What the controller controls on, overriding the scenario's controller.state: "
+                  "true (MBC_STATE) or estimated (MBC_SENSORS through the state estimator)")
+      ->check(CLI::IsMember({"true", "estimated"}));
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 

@@ -30,6 +30,21 @@ const std::string kEventsChannel = bus::kControllerEventsChannel;
 
 }  // namespace
 
+const char* ToString(StateSource source) {
+  return source == StateSource::kEstimated ? "estimated" : "true";
+}
+
+bool ParseStateSource(const std::string& name, StateSource* source) {
+  if (name == "true") {
+    *source = StateSource::kTrue;
+  } else if (name == "estimated") {
+    *source = StateSource::kEstimated;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 bool ApplyModeAndStrategy(const std::string& mode, const std::string& strategy,
                           BalanceParams* params, ControllerServiceOptions* options,
                           std::string* error) {
@@ -66,8 +81,15 @@ ControllerService::ControllerService(const RobotModel& model, const BalanceParam
   sem_init(&state_ready_, 0, 0);
   input_.friction = options.friction;
   // Large enough for any of our messages; publishing encodes into it.
-  buffer_.resize(std::max(command_.getEncodedSize(), status_.getEncodedSize()) + 64);
-  lcm_->subscribe(options.state_channel, &ControllerService::HandleState, this);
+  buffer_.resize(std::max({command_.getEncodedSize(), status_.getEncodedSize(),
+                           estimate_msg_.getEncodedSize()}) +
+                 64);
+  if (options.state_source == StateSource::kEstimated) {
+    estimator_ = std::make_unique<StateEstimator>(model, options.estimator);
+    lcm_->subscribe(bus::kSensorsChannel, &ControllerService::HandleSensors, this);
+  } else {
+    lcm_->subscribe(options.state_channel, &ControllerService::HandleState, this);
+  }
   if (options.io_thread) io_thread_ = std::thread([this] { IoLoop(); });
 }
 
@@ -110,6 +132,100 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
   }
   latest_.Publish(scratch_);
   sem_post(&state_ready_);
+}
+
+void ControllerService::HandleSensors(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  // The same checks as a state's: the sample is this period's state as the
+  // robot measures it.
+  if (!bus::DecodeExact(rbuf->data, rbuf->data_size, &scratch_.sensors)) {
+    counters_.decode_errors.fetch_add(1, std::memory_order_relaxed);
+    Reject(StateRejection::kUndecodable);
+    return;
+  }
+  counters_.sensors_received.fetch_add(1, std::memory_order_relaxed);
+  if (!bus::SealIntact(rbuf->data, rbuf->data_size)) {
+    Reject(StateRejection::kCorrupted);
+    return;
+  }
+  if (options_.run_id != 0 && scratch_.sensors.run_id != options_.run_id) {
+    Reject(StateRejection::kOtherRun);
+    return;
+  }
+  // What AnswerState looks at before the state is made from the sample.
+  scratch_.msg.run_id = scratch_.sensors.run_id;
+  scratch_.msg.seq = scratch_.sensors.seq;
+  scratch_.msg.utime = scratch_.sensors.utime;
+  scratch_.received_ns = MonotonicNs();
+  if (!options_.io_thread) {
+    AnswerState(scratch_);
+    return;
+  }
+  latest_.Publish(scratch_);
+  sem_post(&state_ready_);
+}
+
+bool ControllerService::Estimate(const lcmt_sensors& m) {
+  EstimatorInput& in = estimator_input_;
+  // The first sample has no interval: the estimator rejects it (dt 0) and
+  // starts with the next.
+  in.dt_s = last_sensor_utime_ >= 0 ? static_cast<double>(m.utime - last_sensor_utime_) * 1e-6 : 0;
+  last_sensor_utime_ = m.utime;
+  for (int i = 0; i < 3; ++i) {
+    in.gyro_I(i) = m.gyro[i];
+    in.accel_I(i) = m.accelerometer[i];
+  }
+  for (int j = 0; j < kNumJoints; ++j) in.joint_position(j) = m.joint_position[j];
+  for (Foot f : kFeet) {
+    for (int i = 0; i < 6; ++i) in.ankle_wrench[index(f)](i) = m.ankle_wrench[index(f)][i];
+  }
+  const EstimatorOutput& out = estimator_->Tick(in);
+  counters_.estimator_rejected_inputs.store(out.rejected_inputs, std::memory_order_relaxed);
+  counters_.estimator_gated_updates.store(out.gated_updates, std::memory_order_relaxed);
+
+  lcmt_robot_state& s = estimated_state_;
+  s.utime = m.utime;
+  s.run_id = m.run_id;
+  s.seq = m.seq;
+  for (int i = 0; i < 7; ++i) s.q[i] = out.base_q(i);
+  for (int i = 0; i < 6; ++i) s.v[i] = out.base_v(i);
+  for (int j = 0; j < kNumJoints; ++j) {
+    s.q[7 + j] = m.joint_position[j];
+    s.v[6 + j] = m.joint_velocity[j];
+  }
+  for (Foot f : kFeet) s.foot_contact[index(f)] = out.contact[index(f)] ? 1 : 0;
+  s.crc32 = 0;
+
+  lcmt_estimate& e = estimate_msg_;
+  e.utime = m.utime;
+  e.run_id = m.run_id;
+  e.seq = m.seq;
+  for (int i = 0; i < 7; ++i) e.base_q[i] = out.base_q(i);
+  for (int i = 0; i < 6; ++i) e.base_v[i] = out.base_v(i);
+  for (Foot f : kFeet) {
+    e.contact[index(f)] = out.contact[index(f)] ? 1 : 0;
+    e.nis[index(f)] = out.nis[index(f)];
+  }
+  e.healthy = out.healthy ? 1 : 0;
+  e.faults = static_cast<std::int32_t>(out.faults);
+  for (int i = 0; i < kEstimatorDim; ++i) e.variance[i] = out.covariance_diagonal(i);
+  e.rejected_inputs = out.rejected_inputs;
+  e.gated_updates = out.gated_updates;
+  const int n = e.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));
+  if (n > 0) lcm_->publish(bus::kEstimateChannel, buffer_.data(), static_cast<unsigned>(n));
+
+  // A rejected sample keeps the previous estimate and a gated update leaves
+  // the base alone: both still give a state to control on. Not started, no
+  // contact for too long or a broken covariance do not.
+  constexpr std::uint32_t kUnusable =
+      kEstimatorNotInitialized | kEstimatorNoContact | kEstimatorCovarianceInvalid;
+  return (out.faults & kUnusable) == 0;
+}
+
+const lcmt_robot_state* ControllerService::StateOf(const StampedState& st) {
+  if (options_.state_source == StateSource::kTrue) return &st.msg;
+  if (Estimate(st.sensors)) return &estimated_state_;
+  counters_.estimate_unusable.fetch_add(1, std::memory_order_relaxed);
+  return nullptr;
 }
 
 bool ControllerService::Accept(const lcmt_robot_state& s) {
@@ -324,13 +440,27 @@ bool ControllerService::WaitForState(std::int64_t until_ns) {
 void ControllerService::AnswerState(const StampedState& st) {
   const std::int64_t run_id = acceptor_.run_id();
   if (run_id == 0 || st.msg.run_id == run_id) last_arrival_ns_ = st.received_ns;
-  const bool accepted = Accept(st.msg);
+  const lcmt_robot_state* s = StateOf(st);
+  if (s == nullptr) {
+    // kEstimated, no usable estimate: the damping safe mode, answering the
+    // sample's seq as lockstep expects.
+    if (!counters_.in_safe_mode) {
+      counters_.in_safe_mode = true;
+      counters_.safe_mode_entries.fetch_add(1);
+      Event(lcmt_text_status::LEVEL_WARNING, kEventSafeModeEnter,
+            "no usable state estimate: damping safe mode");
+    }
+    SendDamping(st.msg);
+    PublishStatus(st.msg, 0.0);
+    return;
+  }
+  const bool accepted = Accept(*s);
   ReportRejections();
   if (!accepted) {
     // Lockstep waits for an answer to every state of this run: answer a
     // bad one with damping. A state of another run on the same bus is not
     // ours to answer (its own controller does).
-    if (run_id == 0 || st.msg.run_id == run_id) SendDamping(st.msg);
+    if (run_id == 0 || st.msg.run_id == run_id) SendDamping(*s);
     return;
   }
   if (counters_.in_safe_mode) {
@@ -341,7 +471,7 @@ void ControllerService::AnswerState(const StampedState& st) {
     Event(lcmt_text_status::LEVEL_INFO, kEventResumedLockstep,
           "fresh state again: balancing (lockstep: control state kept)");
   }
-  Control(st.msg, MonotonicNs());
+  Control(*s, MonotonicNs());
 }
 
 int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
@@ -373,7 +503,8 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
       last_fault_flags_ |= lcmt_controller_status::FAULT_DEADLINE_MISS;
     }
     deadline = tick_start + period;
-    const bool accepted = fresh && Accept(st.msg);
+    const lcmt_robot_state* s = fresh ? StateOf(st) : nullptr;
+    const bool accepted = s != nullptr && Accept(*s);
     ReportRejections();
     if (accepted) {
       last_state_ns_ = st.received_ns;
@@ -382,7 +513,7 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
         ws_.integrator_valid = false;
         Event(lcmt_text_status::LEVEL_INFO, kEventSafeModeLeave, "fresh state again: balancing");
       }
-      Control(st.msg, tick_start);
+      Control(*s, tick_start);
     } else if (have_state_) {
       const std::int64_t age = tick_start - last_state_ns_;
       if (!options_.stale_guard) {
@@ -438,6 +569,17 @@ std::string ControllerService::SummaryJson() const {
        {{"p50", stats_.Quantile(0.5)}, {"p99", stats_.Quantile(0.99)}, {"max", stats_.max_us()}}},
       {"command_stream_hash", hash},
   };
+  if (options_.state_source == StateSource::kEstimated) {
+    nlohmann::ordered_json with = j;
+    with["state"] = ToString(options_.state_source);
+    with["estimator"] = {
+        {"sensors_received", counters_.sensors_received.load()},
+        {"estimate_unusable", counters_.estimate_unusable.load()},
+        {"rejected_inputs", counters_.estimator_rejected_inputs.load()},
+        {"gated_updates", counters_.estimator_gated_updates.load()},
+    };
+    return with.dump();
+  }
   return j.dump();
 }
 

@@ -21,8 +21,8 @@ void OnSignal(int) { g_stop = true; }
 int Main(int argc, char** argv) {
   CLI::App app{
       "mbc-controller: momentum-based balance controller (Lee & Goswami) as an LCM service.\n"
-      "Subscribes MBC_STATE, publishes MBC_COMMAND, MBC_CONTROLLER_STATUS and "
-      "MBC_CONTROLLER_EVENTS."};
+      "Subscribes MBC_STATE (or MBC_SENSORS with --state estimated), publishes MBC_COMMAND, "
+      "MBC_CONTROLLER_STATUS and MBC_CONTROLLER_EVENTS (and MBC_ESTIMATE)."};
   std::string url = mbc::bus::DefaultLcmUrl();
   std::string urdf = mbc::RobotModel::DefaultUrdfPath();
   std::string params_file = mbc::DefaultBalanceParamsPath();
@@ -79,6 +79,17 @@ int Main(int argc, char** argv) {
   app.add_flag("--no-stale-guard", no_stale_guard,
                "Wall clock, for tests of the guard: never enter the damping safe mode; tick the "
                "balance controller on the newest state however old it is");
+  std::string state = "true";
+  app.add_option("--state", state,
+                 "true: control on MBC_STATE, the simulator's exact state; estimated: on "
+                 "MBC_SENSORS through the state estimator (docs/estimation.md), MBC_STATE unread")
+      ->check(CLI::IsMember({"true", "estimated"}))
+      ->capture_default_str();
+  std::string estimator_file = mbc::DefaultEstimatorParamsPath();
+  app.add_option("--estimator-params", estimator_file,
+                 "State estimator parameters (YAML), with --state estimated")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
   std::string summary_file;
   app.add_option("--summary", summary_file,
                  "At exit, write counters, tick times and the command-stream hash here (JSON)");
@@ -91,6 +102,10 @@ int Main(int argc, char** argv) {
     if (!mbc::ApplyModeAndStrategy(mode, strategy, &params, &opt, &error)) {
       std::fprintf(stderr, "mbc-controller: %s\n", error.c_str());
       return 2;
+    }
+    mbc::ParseStateSource(state, &opt.state_source);
+    if (opt.state_source == mbc::StateSource::kEstimated) {
+      opt.estimator = mbc::LoadEstimatorParams(estimator_file);
     }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
     opt.stale_guard = !no_stale_guard;
@@ -140,6 +155,8 @@ int Main(int argc, char** argv) {
   } catch (const mbc::ModelError& e) {
     std::fprintf(stderr, "mbc-controller: %s\n", e.what());
   } catch (const mbc::ParamsError& e) {
+    std::fprintf(stderr, "mbc-controller: %s\n", e.what());
+  } catch (const mbc::EstimatorParamsError& e) {
     std::fprintf(stderr, "mbc-controller: %s\n", e.what());
   }
   return 2;

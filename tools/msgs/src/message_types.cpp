@@ -7,6 +7,7 @@
 
 #include "mbc/bus/inbox.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
 #include "mbc/lcmt_robot_state.hpp"
@@ -143,6 +144,21 @@ void Visit(const lcmt_sensors& m, V& v) {
   MBC_F(crc32);
 }
 template <class V>
+void Visit(const lcmt_estimate& m, V& v) {
+  MBC_F(utime);
+  MBC_F(run_id);
+  MBC_F(seq);
+  MBC_F(base_q);
+  MBC_F(base_v);
+  MBC_F(contact);
+  MBC_F(healthy);
+  MBC_F(faults);
+  MBC_F(nis);
+  MBC_F(variance);
+  MBC_F(rejected_inputs);
+  MBC_F(gated_updates);
+}
+template <class V>
 void Visit(const lcmt_text_status& m, V& v) {
   MBC_F(utime);
   MBC_F(run_id);
@@ -210,7 +226,7 @@ const std::vector<MessageType>& KnownTypes() {
       Entry<lcmt_robot_state, true>(),       Entry<lcmt_joint_command, true>(),
       Entry<lcmt_controller_status, true>(), Entry<lcmt_sim_truth, true>(),
       Entry<lcmt_sensors, true>(),           Entry<lcmt_push_request, false>(),
-      Entry<lcmt_text_status, false>()};
+      Entry<lcmt_estimate, true>(),          Entry<lcmt_text_status, false>()};
   return types;
 }
 

@@ -20,6 +20,7 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
   c.params_path = ScenarioParamsPath(sc.controller.params, scenario_path);
   c.strategy = sc.controller.strategy;
   c.mode = sc.controller.mode;
+  c.state = sc.controller.state;
   c.friction = {sc.plates[0].friction, sc.plates[1].friction};
   return c;
 }
@@ -45,6 +46,7 @@ std::vector<std::string> ControllerArgs(const ControllerConfig& c) {
       "--params", c.params_path, "--strategy",
       c.strategy, "--friction",  ExactDouble(c.friction[0]) + "," + ExactDouble(c.friction[1])};
   if (c.mode != ControllerMode::kBalance) args.insert(args.end(), {"--mode", ToString(c.mode)});
+  if (c.state != "true") args.insert(args.end(), {"--state", c.state});
   return args;
 }
 

@@ -132,6 +132,13 @@ RunOutcome RunInProcess(const RunPlan& plan, const LaunchOptions& opt,
     model = std::make_unique<RobotModel>(RobotModel::Load(plan.urdf_path));
     params = LoadBalanceParams(cc.params_path);
     std::string error;
+    if (!ParseStateSource(cc.state, &copt.state_source)) {
+      out.failure = "controller.state " + cc.state + ": must be true or estimated";
+      return out;
+    }
+    if (copt.state_source == StateSource::kEstimated) {
+      copt.estimator = LoadEstimatorParams(DefaultEstimatorParamsPath());
+    }
     if (!ApplyModeAndStrategy(ToString(cc.mode), cc.strategy, &params, &copt, &error) ||
         !ApplySimArgs(opt.sim_args, &config, &error)) {
       out.failure = error;

@@ -400,6 +400,7 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
   plan.scenario_path = opt.scenario_path;
   try {
     plan.scenario = LoadScenario(opt.scenario_path);
+    if (!opt.state.empty()) plan.scenario.controller.state = opt.state;
     plan.controller_config = ControllerConfigOf(plan.scenario, opt.scenario_path);
     LoadBalanceParams(plan.controller_config.params_path);  // checked here, read by the controller
   } catch (const ScenarioError& e) {

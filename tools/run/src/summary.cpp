@@ -13,6 +13,7 @@
 #include "mbc/bus/inbox.h"
 #include "mbc/controller/dynamics.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/lcmt_sim_truth.hpp"
@@ -27,6 +28,113 @@ double Quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const auto i = static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
   return v[std::min(i, v.size() - 1)];
+}
+
+/// What the estimation grade needs of one seq.
+struct EstimationSample {
+  bool have_state = false, have_truth = false, have_estimate = false;
+  double t = 0;                                      // [s]
+  Eigen::Vector3d p_true = Eigen::Vector3d::Zero();  // base position, MBC_STATE
+  Eigen::Quaterniond q_true = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_true = Eigen::Vector3d::Zero();  // base origin velocity
+  std::array<bool, 2> loaded{false, false};          // MBC_SIM_TRUTH foot_loaded
+  Eigen::Vector3d p_est = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_est = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_est = Eigen::Vector3d::Zero();
+  std::array<bool, 2> contact{false, false};  // MBC_ESTIMATE contact
+  bool healthy = false;
+};
+
+/// A contact onset of the estimate is matched to a truth onset of the same
+/// foot at most this much earlier [s].
+constexpr double kContactMatchWindow_s = 0.1;
+
+/// The summary's "estimation" object: the controller's published estimate
+/// (MBC_ESTIMATE) against the simulator's exact base state (MBC_STATE) and
+/// its contacts (MBC_SIM_TRUTH), seq by seq. Positions are compared as
+/// displacements from the first graded sample, since the estimate's world
+/// has its origin at the soles' mid-point at the start.
+nlohmann::json GradeEstimation(const std::map<std::int64_t, EstimationSample>& by_seq) {
+  constexpr double kDeg = 180.0 / M_PI;
+  std::int64_t n = 0, unhealthy = 0;
+  double v_sq = 0, v_max = 0, tilt_sq = 0, tilt_max = 0, yaw_max = 0, yaw_final = 0;
+  double t0 = 0, t_end = 0, drift_max = 0, drift_final = 0;
+  Eigen::Vector3d offset0 = Eigen::Vector3d::Zero();
+  std::array<bool, 2> prev_loaded{false, false}, prev_contact{false, false};
+  std::array<double, 2> truth_onset{-1, -1};
+  std::vector<double> delays;
+  std::int64_t truth_onsets = 0, false_contacts = 0, false_contact_samples = 0;
+  bool first = true;
+  for (const auto& [seq, e] : by_seq) {
+    if (!e.have_estimate || !e.have_state || !e.have_truth) continue;
+    if (!e.healthy) ++unhealthy;
+    // Contacts: every sample, from the first, healthy or not.
+    for (int f = 0; f < 2; ++f) {
+      if (e.loaded[f] && !prev_loaded[f]) {
+        ++truth_onsets;
+        truth_onset[f] = e.t;
+      }
+      if (e.contact[f] && !e.loaded[f]) ++false_contact_samples;
+      if (e.contact[f] && !prev_contact[f]) {
+        if (!e.loaded[f]) {
+          ++false_contacts;
+        } else if (truth_onset[f] >= 0 && e.t - truth_onset[f] <= kContactMatchWindow_s) {
+          delays.push_back(e.t - truth_onset[f]);
+          truth_onset[f] = -1;  // each truth onset once
+        }
+      }
+      prev_loaded[f] = e.loaded[f];
+      prev_contact[f] = e.contact[f];
+    }
+    // The base: from the first healthy estimate on.
+    if (!e.healthy && first) continue;
+    const Eigen::Vector3d offset = e.p_est - e.p_true;
+    if (first) {
+      first = false;
+      t0 = e.t;
+      offset0 = offset;
+    }
+    ++n;
+    t_end = e.t;
+    const double ev = (e.v_est - e.v_true).norm();
+    v_sq += ev * ev;
+    v_max = std::max(v_max, ev);
+    // The rotation error in world axes: R_true R_est^T = Exp(phi).
+    const Eigen::AngleAxisd err(e.q_true.normalized() * e.q_est.normalized().conjugate());
+    const Eigen::Vector3d phi = err.angle() * err.axis();
+    const double tilt = std::hypot(phi.x(), phi.y()) * kDeg;
+    const double yaw = std::abs(phi.z()) * kDeg;
+    tilt_sq += tilt * tilt;
+    tilt_max = std::max(tilt_max, tilt);
+    yaw_max = std::max(yaw_max, yaw);
+    yaw_final = yaw;
+    drift_final = (offset - offset0).norm();
+    drift_max = std::max(drift_max, drift_final);
+  }
+  double delay_mean = 0, delay_max = 0;
+  for (double d : delays) {
+    delay_mean += d / static_cast<double>(delays.size());
+    delay_max = std::max(delay_max, d);
+  }
+  const double minutes = (t_end - t0) / 60.0;
+  return {
+      {"samples", n},
+      {"unhealthy_samples", unhealthy},
+      {"base_velocity_rmse_m_s", n > 0 ? std::sqrt(v_sq / static_cast<double>(n)) : 0.0},
+      {"base_velocity_max_error_m_s", v_max},
+      {"roll_pitch_error_rms_deg", n > 0 ? std::sqrt(tilt_sq / static_cast<double>(n)) : 0.0},
+      {"roll_pitch_error_max_deg", tilt_max},
+      {"yaw_error_max_deg", yaw_max},
+      {"yaw_error_final_deg", yaw_final},
+      {"position_drift_max_m", drift_max},
+      {"position_drift_m_per_min", minutes > 0 ? drift_final / minutes : 0.0},
+      {"contact_onsets", truth_onsets},
+      {"contact_onsets_detected", static_cast<std::int64_t>(delays.size())},
+      {"contact_delay_mean_ms", delay_mean * 1e3},
+      {"contact_delay_max_ms", delay_max * 1e3},
+      {"false_contacts", false_contacts},
+      {"false_contact_samples", false_contact_samples},
+  };
 }
 
 }  // namespace
@@ -78,6 +186,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   };
   std::array<Desired, kPairing> desired_by_seq{};  // statuses waiting for their truth
   std::array<TruthCom, kPairing> truth_by_seq{};
+  std::map<std::int64_t, EstimationSample> estimation;  // by seq, when there is an estimate
+  bool have_estimate = false;
   auto slot = [&](std::int64_t seq) { return static_cast<std::size_t>(seq % kPairing); };
   auto grade = [&](TruthCom* truth, const Desired& want) {
     if (truth->graded) return;  // each state once
@@ -109,6 +219,13 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       if (last_state_seq >= 0 && s.seq != last_state_seq + 1)
         state_gaps += std::abs(s.seq - last_state_seq - 1);
       last_state_seq = s.seq;
+      {
+        EstimationSample& e = estimation[s.seq];
+        e.have_state = true;
+        e.p_true = Eigen::Vector3d(s.q[0], s.q[1], s.q[2]);
+        e.q_true = Eigen::Quaterniond(s.q[3], s.q[4], s.q[5], s.q[6]);
+        e.v_true = Eigen::Vector3d(s.v[0], s.v[1], s.v[2]);
+      }
       for (int i = 0; i < kNq; ++i) q(i) = s.q[i];
       have_q = q.allFinite();
       q_seq = s.seq;
@@ -156,6 +273,25 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       } else {
         desired_by_seq[slot(st.seq)] = want;
       }
+    } else if (ev->channel == bus::kEstimateChannel) {
+      lcmt_estimate m;
+      if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &m)) {
+        ++decode_errors;
+        continue;
+      }
+      if (facts.run_id != 0 && m.run_id != facts.run_id) {
+        ++other_runs;
+        continue;
+      }
+      have_estimate = true;
+      EstimationSample& e = estimation[m.seq];
+      e.have_estimate = true;
+      e.t = static_cast<double>(m.utime) * 1e-6;
+      e.p_est = Eigen::Vector3d(m.base_q[0], m.base_q[1], m.base_q[2]);
+      e.q_est = Eigen::Quaterniond(m.base_q[3], m.base_q[4], m.base_q[5], m.base_q[6]);
+      e.v_est = Eigen::Vector3d(m.base_v[0], m.base_v[1], m.base_v[2]);
+      e.contact = {m.contact[0] != 0, m.contact[1] != 0};
+      e.healthy = m.healthy != 0;
     } else if (ev->channel == bus::kSimTruthChannel) {
       lcmt_sim_truth t;
       if (!bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &t)) {
@@ -167,6 +303,11 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         continue;
       }
       sim_time = std::max(sim_time, static_cast<double>(t.utime) * 1e-6);
+      {
+        EstimationSample& e = estimation[t.seq];
+        e.have_truth = true;
+        e.loaded = {t.foot_loaded[0] != 0, t.foot_loaded[1] != 0};
+      }
       if (t.seq >= 0) {
         TruthCom& truth = truth_by_seq[slot(t.seq)];
         truth = {t.seq, {t.com[0], t.com[1], t.com[2]}, false};
@@ -300,6 +441,13 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         {"other_runs", other_runs}}},
   };
   if (!facts.faults_summary.empty()) out["faults"] = facts.faults_summary;
+  if (have_estimate) {
+    out["estimation"] = GradeEstimation(estimation);
+    if (facts.controller_summary.contains("estimator")) {
+      out["estimation"]["estimate_unusable"] =
+          facts.controller_summary["estimator"].value("estimate_unusable", 0);
+    }
+  }
   if (!facts.controller_restarts.empty()) {
     nlohmann::json r = nlohmann::json::array();
     for (const auto& [why, t] : facts.controller_restarts) {

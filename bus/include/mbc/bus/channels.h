@@ -9,6 +9,8 @@ inline constexpr const char* kControllerStatusChannel = "MBC_CONTROLLER_STATUS";
 inline constexpr const char* kSimTruthChannel = "MBC_SIM_TRUTH";
 /// What the simulated sensors read (lcmt_sensors), with every state.
 inline constexpr const char* kSensorsChannel = "MBC_SENSORS";
+/// The state estimate mbc-controller controls on with --state estimated (lcmt_estimate).
+inline constexpr const char* kEstimateChannel = "MBC_ESTIMATE";
 inline constexpr const char* kSimStatusChannel = "MBC_SIM_STATUS";
 inline constexpr const char* kControllerEventsChannel = "MBC_CONTROLLER_EVENTS";
 /// What the fault injector (`mbc faults`, `mbc run --faults`) hands on: the

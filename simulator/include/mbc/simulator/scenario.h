@@ -68,6 +68,9 @@ struct ControllerSpec {
   std::string params = "config/controller.yaml";  ///< relative to the source tree
   std::string strategy = "linear_priority";
   ControllerMode mode = ControllerMode::kBalance;
+  /// What the controller controls on: "true" (MBC_STATE) or "estimated"
+  /// (MBC_SENSORS through the state estimator; mbc-controller --state).
+  std::string state = "true";
 };
 
 struct Scenario {

@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -15,13 +16,26 @@
 #include "mbc/bus/latest.h"
 #include "mbc/controller/balance_controller.h"
 #include "mbc/controller_service/state_check.h"
+#include "mbc/estimator/estimator.h"
+#include "mbc/estimator/estimator_params.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sensors.hpp"
 
 namespace mbc {
 
 enum class ControllerClock { kSim, kWall };
+
+/// Where the base state and the contacts the controller uses come from.
+/// kTrue: MBC_STATE, the simulator's exact state. kEstimated: MBC_SENSORS
+/// through the state estimator (docs/estimation.md); nothing else from the
+/// simulator reaches the controller, MBC_STATE is not subscribed.
+enum class StateSource { kTrue, kEstimated };
+/// "true" / "estimated", and back (false for any other name).
+const char* ToString(StateSource source);
+bool ParseStateSource(const std::string& name, StateSource* source);
 
 struct ControllerServiceOptions {
   ControllerClock clock = ControllerClock::kSim;
@@ -47,6 +61,9 @@ struct ControllerServiceOptions {
   /// (one process holding the simulator too, on memq://) has each sim-clock
   /// state answered inside the handler, as RunSimClock would answer it.
   bool io_thread = true;
+  StateSource state_source = StateSource::kTrue;
+  /// kEstimated: the estimator's parameters (config/estimator.yaml).
+  EstimatorParams estimator;
 };
 
 /// What the service counted; readable from any thread.
@@ -62,6 +79,13 @@ struct ControllerServiceCounters {
   /// (the balance tick clamps already: this is the last line).
   std::atomic<std::int64_t> torques_sanitized{0};
   std::atomic<bool> in_safe_mode{false};
+  // kEstimated only.
+  std::atomic<std::int64_t> sensors_received{0};
+  /// Sensor samples answered with damping because the estimate was not
+  /// usable (not started, no contact for too long, covariance invalid).
+  std::atomic<std::int64_t> estimate_unusable{0};
+  std::atomic<std::int64_t> estimator_rejected_inputs{0};  ///< the estimator's own counter
+  std::atomic<std::int64_t> estimator_gated_updates{0};    ///< the estimator's own counter
 };
 
 /// mbc-controller: subscribes MBC_STATE, runs the balance tick, publishes
@@ -98,10 +122,20 @@ class ControllerService {
   struct StampedState {
     lcmt_robot_state msg;
     std::int64_t received_ns;
+    lcmt_sensors sensors;  ///< kEstimated: the sample (msg is then unused)
   };
 
   void IoLoop();
   void HandleState(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void HandleSensors(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  /// kEstimated: ticks the estimator on st.sensors and writes the state the
+  /// controller sees into estimated_state_ (seq, utime and run id of the
+  /// sample, base from the estimate, joints from the encoders) and publishes
+  /// MBC_ESTIMATE. False when the estimate is not usable.
+  bool Estimate(const lcmt_sensors& m);
+  /// The state to control on: st.msg, or (kEstimated) the estimate of
+  /// st.sensors; nullptr when that is not usable.
+  const lcmt_robot_state* StateOf(const StampedState& st);
   int RunSimClock(const std::atomic<bool>* stop);
   /// The sim clock's answer to one state: accepted, it is controlled (and a
   /// safe mode left, the control state kept); rejected, it is answered with
@@ -145,6 +179,11 @@ class ControllerService {
   StateAcceptor acceptor_;
   std::array<std::int64_t, kNumStateRejections> rejections_reported_{};
   const char* last_rejection_reason_[kNumStateRejections] = {};
+  std::unique_ptr<StateEstimator> estimator_;  ///< kEstimated only
+  EstimatorInput estimator_input_;
+  lcmt_robot_state estimated_state_{};
+  lcmt_estimate estimate_msg_{};
+  std::int64_t last_sensor_utime_ = -1;
   bool have_state_ = false;
   lcmt_robot_state last_state_{};
   std::int64_t last_state_ns_ = 0;

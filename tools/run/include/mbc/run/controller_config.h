@@ -15,6 +15,7 @@ struct ControllerConfig {
   std::string strategy;     ///< the scenario's controller.strategy (a name or a number)
   ControllerMode mode = ControllerMode::kBalance;
   std::array<double, 2> friction{0.8, 0.8};  ///< friction under the left and right foot [-]
+  std::string state = "true";                ///< the scenario's controller.state
 };
 
 /// A scenario's `controller.params` resolved: an absolute path as it is, else
@@ -26,7 +27,7 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
 
 /// mbc-controller's arguments for `c`: --params, --strategy, --friction L,R
 /// (each by ExactDouble, so that the controller reads back the very doubles
-/// of the scenario), and --mode unless it is balance.
+/// of the scenario), --mode unless it is balance and --state unless it is true.
 std::vector<std::string> ControllerArgs(const ControllerConfig& c);
 
 /// x as text that reads back as x by strtod and by strtold then rounded to

@@ -57,6 +57,9 @@ struct LaunchOptions {
   /// restarts or processes' options but the simulator's --integrator,
   /// --accuracy, --sensors, --sensor-preset and --sensor-seed.
   bool in_process = false;
+  /// "true" or "estimated": overrides the scenario's controller.state; empty
+  /// keeps it.
+  std::string state;
 };
 
 /// Exit statuses of `mbc run` (DESIGN.md): survived, fell, usage or configuration error.
