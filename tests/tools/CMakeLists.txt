@@ -89,3 +89,7 @@ add_dependencies(fault_injector_test mbc)
 mbc_test(spawn_test SOURCES spawn_test.cpp LIBS mbc_process)
 mbc_test(summary_test SOURCES summary_test.cpp LIBS mbc_run)
 mbc_test(launcher_test SOURCES launcher_test.cpp LIBS mbc_run CLI11::CLI11 mbc_paths)
+mbc_test(estimated_run_test SOURCES estimated_run_test.cpp
+  LIBS nlohmann_json::nlohmann_json mbc_test_support SERIAL LONG)
+target_compile_definitions(estimated_run_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
+add_dependencies(estimated_run_test mbc)
