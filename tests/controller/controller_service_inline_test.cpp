@@ -21,9 +21,13 @@
 #include "mbc/controller/balance_params.h"
 #include "mbc/controller/robot_model.h"
 #include "mbc/controller_service/controller_service.h"
+#include "mbc/estimator/estimator.h"
+#include "mbc/estimator/estimator_params.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
+#include "mbc/lcmt_sensors.hpp"
 #include "mbc/lcmt_text_status.hpp"
 
 namespace mbc {
@@ -205,6 +209,118 @@ TEST_F(ControllerServiceInlineTest, CommandStreamHashIsTheHashOfTheCommandsSent)
     mix(c.tau, sizeof(c.tau));
   }
   EXPECT_EQ(service.command_stream_hash(), h);
+}
+
+/// What the sensors of a robot standing level and still in the posture of
+/// Standing read: gravity's opposite on the accelerometer, no rate, the
+/// encoders, and (loaded) 300 N on each ankle.
+lcmt_sensors StandingSensors(std::int64_t seq, bool loaded) {
+  const lcmt_robot_state st = Standing(seq);
+  lcmt_sensors m{};
+  m.seq = seq;
+  m.utime = st.utime;
+  m.run_id = kRunId;
+  m.accelerometer[2] = 9.81;
+  for (int j = 0; j < kNumJoints; ++j) {
+    m.joint_position[j] = st.q[7 + j];
+    m.joint_velocity[j] = 0.001 * static_cast<double>(j);
+  }
+  for (int f = 0; f < 2; ++f) m.ankle_wrench[f][5] = loaded ? 300.0 : 0.0;
+  return m;
+}
+
+TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheEstimator) {
+  options_.state_source = StateSource::kEstimated;
+  options_.estimator = LoadEstimatorParams(DefaultEstimatorParamsPath());
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  std::vector<lcmt_estimate> estimates;
+  struct EstimateSink {
+    std::vector<lcmt_estimate>* out;
+    void On(const lcm::ReceiveBuffer*, const std::string&, const lcmt_estimate* m) {
+      out->push_back(*m);
+    }
+  } sink{&estimates};
+  peer_.lcm.subscribe(bus::kEstimateChannel, &EstimateSink::On, &sink);
+  service.Start();
+  peer_.Drain();
+  auto send = [&](lcmt_sensors m) {
+    std::uint8_t buf[1024];
+    const int n = bus::EncodeSealed(&m, buf, static_cast<int>(sizeof(buf)));
+    ASSERT_GT(n, 0);
+    peer_.lcm.publish(bus::kSensorsChannel, buf, static_cast<unsigned>(n));
+    peer_.Drain();
+  };
+
+  // MBC_STATE is not read.
+  peer_.Send(Standing(0));
+  EXPECT_TRUE(peer_.commands.empty());
+  EXPECT_EQ(service.counters().states_received.load(), 0);
+
+  // Unloaded feet: no standing start, each sample answered with damping
+  // (its own seq), one safe-mode entry.
+  for (int k = 0; k < 3; ++k) send(StandingSensors(k, false));
+  ASSERT_EQ(peer_.commands.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(peer_.commands[static_cast<std::size_t>(k)].seq, k);
+    EXPECT_EQ(peer_.commands[static_cast<std::size_t>(k)].mode, lcmt_joint_command::MODE_DAMPING);
+  }
+  EXPECT_EQ(service.counters().estimate_unusable.load(), 3);
+  EXPECT_EQ(service.counters().safe_mode_entries.load(), 1);
+
+  // Loaded: the estimator starts standing and the controller balances on
+  // its estimate; the same estimator fed the same samples and the tick on
+  // the state made of its output and the encoders give the same torques.
+  StateEstimator reference_estimator(model_, options_.estimator);
+  EstimatorInput in;
+  Reference ref(model_, params_);
+  std::int64_t last_utime = -1;
+  auto reference = [&](const lcmt_sensors& m) {
+    in.dt_s = last_utime >= 0 ? static_cast<double>(m.utime - last_utime) * 1e-6 : 0.0;
+    last_utime = m.utime;
+    in.accel_I = Eigen::Vector3d(m.accelerometer[0], m.accelerometer[1], m.accelerometer[2]);
+    in.gyro_I.setZero();
+    for (int j = 0; j < kNumJoints; ++j) in.joint_position(j) = m.joint_position[j];
+    for (int f = 0; f < 2; ++f) {
+      for (int i = 0; i < 6; ++i)
+        in.ankle_wrench[static_cast<std::size_t>(f)](i) = m.ankle_wrench[f][i];
+    }
+    return reference_estimator.Tick(in);
+  };
+  for (int k = 0; k < 3; ++k) reference(StandingSensors(k, false));
+  int balanced = 0;
+  for (int k = 3; k < 20; ++k) {
+    const lcmt_sensors m = StandingSensors(k, true);
+    send(m);
+    const EstimatorOutput& out = reference(m);
+    ASSERT_EQ(peer_.commands.size(), static_cast<std::size_t>(k + 1));
+    const lcmt_joint_command& c = peer_.commands.back();
+    EXPECT_EQ(c.seq, k);
+    EXPECT_EQ(c.utime, m.utime);
+    ASSERT_FALSE(estimates.empty());
+    EXPECT_EQ(estimates.back().seq, k);
+    EXPECT_EQ(estimates.back().healthy != 0, out.healthy);
+    if (!out.healthy) continue;
+    ++balanced;
+    EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
+    lcmt_robot_state s{};
+    for (int i = 0; i < 7; ++i) s.q[i] = out.base_q(i);
+    for (int i = 0; i < 6; ++i) s.v[i] = out.base_v(i);
+    for (int j = 0; j < kNumJoints; ++j) {
+      s.q[7 + j] = m.joint_position[j];
+      s.v[6 + j] = m.joint_velocity[j];
+    }
+    s.foot_contact[0] = out.contact[0];
+    s.foot_contact[1] = out.contact[1];
+    Tick(&ref, s);
+    for (int i = 0; i < kNumJoints; ++i) EXPECT_EQ(c.tau[i], ref.tau(i)) << "k " << k << " i " << i;
+    for (int i = 0; i < 7; ++i) EXPECT_EQ(estimates.back().base_q[i], out.base_q(i));
+  }
+  // Standing level at the soles' mid-point: the base estimate is level, at rest.
+  EXPECT_GE(balanced, 15);
+  EXPECT_NEAR(estimates.back().base_q[3], 1.0, 1e-6);
+  EXPECT_NEAR(estimates.back().base_v[0], 0.0, 1e-6);
+  EXPECT_EQ(service.counters().safe_mode_entries.load(), 1);
+  EXPECT_EQ(service.counters().states_rejected.load(), 0);
 }
 
 TEST_F(ControllerServiceInlineTest, WallClockNeedsTheIoThread) {
