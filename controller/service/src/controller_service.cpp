@@ -108,23 +108,29 @@ void ControllerService::Reject(StateRejection why) {
   counters_.states_rejected.fetch_add(1, std::memory_order_relaxed);
 }
 
-void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-  if (!bus::DecodeExact(rbuf->data, rbuf->data_size, &scratch_.msg)) {
+template <class Msg>
+bool ControllerService::Admit(const lcm::ReceiveBuffer* rbuf, Msg* msg,
+                              std::atomic<std::int64_t>* received) {
+  if (!bus::DecodeExact(rbuf->data, rbuf->data_size, msg)) {
     counters_.decode_errors.fetch_add(1, std::memory_order_relaxed);
     Reject(StateRejection::kUndecodable);
-    return;
+    return false;
   }
-  counters_.states_received.fetch_add(1, std::memory_order_relaxed);
+  received->fetch_add(1, std::memory_order_relaxed);
   if (!bus::SealIntact(rbuf->data, rbuf->data_size)) {
     Reject(StateRejection::kCorrupted);
-    return;
+    return false;
   }
-  // Another run's state on a shared bus must not displace ours from the
+  // Another run's message on a shared bus must not displace ours from the
   // one-slot hand-over: drop it here (counted).
-  if (options_.run_id != 0 && scratch_.msg.run_id != options_.run_id) {
+  if (options_.run_id != 0 && msg->run_id != options_.run_id) {
     Reject(StateRejection::kOtherRun);
-    return;
+    return false;
   }
+  return true;
+}
+
+void ControllerService::HandOver() {
   scratch_.received_ns = MonotonicNs();
   if (!options_.io_thread) {  // the sim clock only (the constructor says so)
     AnswerState(scratch_);
@@ -134,34 +140,20 @@ void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::s
   sem_post(&state_ready_);
 }
 
+void ControllerService::HandleState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  if (!Admit(rbuf, &scratch_.msg, &counters_.states_received)) return;
+  HandOver();
+}
+
 void ControllerService::HandleSensors(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   // The same checks as a state's: the sample is this period's state as the
   // robot measures it.
-  if (!bus::DecodeExact(rbuf->data, rbuf->data_size, &scratch_.sensors)) {
-    counters_.decode_errors.fetch_add(1, std::memory_order_relaxed);
-    Reject(StateRejection::kUndecodable);
-    return;
-  }
-  counters_.sensors_received.fetch_add(1, std::memory_order_relaxed);
-  if (!bus::SealIntact(rbuf->data, rbuf->data_size)) {
-    Reject(StateRejection::kCorrupted);
-    return;
-  }
-  if (options_.run_id != 0 && scratch_.sensors.run_id != options_.run_id) {
-    Reject(StateRejection::kOtherRun);
-    return;
-  }
+  if (!Admit(rbuf, &scratch_.sensors, &counters_.sensors_received)) return;
   // What AnswerState looks at before the state is made from the sample.
   scratch_.msg.run_id = scratch_.sensors.run_id;
   scratch_.msg.seq = scratch_.sensors.seq;
   scratch_.msg.utime = scratch_.sensors.utime;
-  scratch_.received_ns = MonotonicNs();
-  if (!options_.io_thread) {
-    AnswerState(scratch_);
-    return;
-  }
-  latest_.Publish(scratch_);
-  sem_post(&state_ready_);
+  HandOver();
 }
 
 bool ControllerService::Estimate(const lcmt_sensors& m) {

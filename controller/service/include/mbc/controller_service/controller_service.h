@@ -128,6 +128,13 @@ class ControllerService {
   void IoLoop();
   void HandleState(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void HandleSensors(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  /// The admission both handlers apply: decodes rbuf exactly into *msg
+  /// (counting it in *received), checks its seal and run id; false, counted
+  /// as a rejection, for any that fails.
+  template <class Msg>
+  bool Admit(const lcm::ReceiveBuffer* rbuf, Msg* msg, std::atomic<std::int64_t>* received);
+  /// Stamps scratch_ and answers it (sim clock) or hands it to the control thread.
+  void HandOver();
   /// kEstimated: ticks the estimator on st.sensors and writes the state the
   /// controller sees into estimated_state_ (seq, utime and run id of the
   /// sample, base from the estimate, joints from the encoders) and publishes
