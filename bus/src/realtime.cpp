@@ -44,6 +44,18 @@ std::string RequestRealtime(int priority, int cpu) {
   return os.str();
 }
 
+int SetOwnFifoPriority(int priority) {
+  int policy = 0;
+  sched_param before{};
+  if (pthread_getschedparam(pthread_self(), &policy, &before) != 0 || policy != SCHED_FIFO) {
+    return 0;
+  }
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) return 0;
+  return before.sched_priority;
+}
+
 bool MayScheduleRealtime(std::string* why_not) {
   int policy = 0;
   sched_param before{};

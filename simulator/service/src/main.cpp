@@ -77,7 +77,8 @@ int Main(int argc, char** argv) {
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   // Before LCM starts its receive thread and before Run starts the
-  // service's: both inherit the policy and the CPU.
+  // service's: both inherit the policy and the CPU. The loop itself then
+  // steps at kSimLoopPriority, below them.
   if (opt.realtime || opt.cpu >= 0) {
     std::cerr << "mbc-sim: "
               << mbc::bus::RequestRealtime(opt.realtime ? mbc::bus::kLoopPriority : 0, opt.cpu)
@@ -97,6 +98,7 @@ int Main(int argc, char** argv) {
   service_opt.command_timeout_s = opt.command_timeout;
   service_opt.hold_time_s = opt.hold_time;
   service_opt.command_channel = opt.command_channel;
+  if (opt.realtime) service_opt.loop_priority = mbc::bus::kSimLoopPriority;
   mbc::sim::SimService service(scenario, service_opt, sim.get(), &lcm);
   const int rc = service.Run(&g_stop);
   const std::string summary = service.SummaryJson();

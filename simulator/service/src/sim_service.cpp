@@ -10,6 +10,7 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/monotonic_clock.h"
+#include "mbc/bus/realtime.h"
 #include "mbc/bus/seal.h"
 #include "mbc/lcmt_text_status.hpp"
 
@@ -406,11 +407,21 @@ int SimService::Run(const std::atomic<bool>* stop) {
   std::thread receiver([&] {
     while (receiving) lcm_.handleTimeout(20);
   });
+  // Below the receive thread (started above at the caller's priority) and
+  // the controller: a loop behind its schedule, stepping without a sleep,
+  // is preempted by every command on its way instead of holding it back.
+  const int caller_priority =
+      options_.loop_priority > 0 ? bus::SetOwnFifoPriority(options_.loop_priority) : 0;
+  if (caller_priority > 0) {
+    std::cerr << "mbc-sim: simulation loop: SCHED_FIFO " << options_.loop_priority
+              << " (the receive threads: " << caller_priority << ")\n";
+  }
   Start();
   const int rc =
       options_.lockstep
           ? RunLockstep(stop, [this](std::int64_t ns) { mailbox_.WaitNewer(version_, ns); })
           : RunRealtime(stop);
+  if (caller_priority > 0) bus::SetOwnFifoPriority(caller_priority);
   Stop(*stop);
   receiving = false;
   receiver.join();

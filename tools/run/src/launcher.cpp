@@ -168,7 +168,9 @@ void PlanScheduling(const LaunchOptions& opt, RunPlan* plan) {
   for (ProcessPlan* p : {&plan->controller, &plan->sim}) {
     p->argv.insert(p->argv.end(), args.begin(), args.end());
   }
-  plan->scheduling = "SCHED_FIFO " + std::to_string(bus::kLoopPriority) + ", memory locked";
+  plan->scheduling = "SCHED_FIFO " + std::to_string(bus::kLoopPriority) +
+                     " (the simulator's stepping loop " + std::to_string(bus::kSimLoopPriority) +
+                     "), memory locked";
   if (cpu >= 0) {
     plan->scheduling += ", both on CPU " + std::to_string(cpu) + " (the tools keep the others)";
   }

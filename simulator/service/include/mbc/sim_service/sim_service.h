@@ -32,6 +32,11 @@ struct SimServiceOptions {
   double hold_time_s = 0.02;     ///< realtime: longest a command is held, by its state's age [s]
   /// Where the commands come from (MBC_COMMAND_FAULTED behind `mbc faults`).
   std::string command_channel = "MBC_COMMAND";
+  /// When > 0 and Run()'s caller runs SCHED_FIFO: the caller's priority for
+  /// the loop, taken once the receive thread has started at the caller's own
+  /// (mbc-sim --realtime: bus::kSimLoopPriority, below the receive threads
+  /// and the controller's), given back when the loop ends.
+  int loop_priority = 0;
 };
 
 /// One lockstep exchange's outcome (TakeCommandAndStep).
@@ -60,9 +65,10 @@ class SimService {
   SimService& operator=(const SimService&) = delete;
 
   /// Runs the loop of options.lockstep until the duration, *stop, a command
-  /// timeout or a failed integration. Returns 0 (completed or stopped), 3 (the
-  /// controller was silent past the command timeout) or 4 (the integration
-  /// failed).
+  /// timeout or a failed integration, on the calling thread at
+  /// options.loop_priority (the receive thread keeps the caller's). Returns 0
+  /// (completed or stopped), 3 (the controller was silent past the command
+  /// timeout) or 4 (the integration failed).
   int Run(const std::atomic<bool>* stop);
 
   /// Says on MBC_SIM_STATUS that the run starts, and starts its wall clock.

@@ -45,7 +45,8 @@ struct LaunchOptions {
   /// the machine's load.
   int rt_priority = 0;
   /// Realtime runs: the simulator's and the controller's loops at SCHED_FIFO
-  /// (bus::kLoopPriority) with memory locked, pinned to bus::LoopCpu(), when
+  /// (bus::kLoopPriority; the simulator's stepping loop bus::kSimLoopPriority)
+  /// with memory locked, pinned to bus::LoopCpu(), when
   /// this process may (root or CAP_SYS_NICE); otherwise said once.
   bool rt_scheduling = true;
   /// Extra arguments for the controller and the simulator (tests of their
