@@ -3,6 +3,10 @@
 // lockstep exchange applies exactly that answer and integrates one period
 // (checked against a second simulator driven directly), and the summary
 // carries the run's facts.
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +16,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -19,6 +24,7 @@
 
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
+#include "mbc/bus/realtime.h"
 #include "mbc/bus/seal.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_push_request.hpp"
@@ -389,6 +395,55 @@ TEST_F(SimServiceTest, RunOverMemqCompletesWithAnInProcessController) {
   for (std::size_t k = 0; k < responder.states.size(); ++k) {
     EXPECT_EQ(responder.states[k].seq, static_cast<std::int64_t>(k));
   }
+}
+
+/// The SCHED_FIFO priority of thread `tid` of this process (-1 when it is not SCHED_FIFO).
+int FifoPriorityOf(pid_t tid) {
+  if (sched_getscheduler(tid) != SCHED_FIFO) return -1;
+  sched_param p{};
+  return sched_getparam(tid, &p) == 0 ? p.sched_priority : -1;
+}
+
+/// On each state it is handed (on the thread that handles the LCM): the
+/// priority of that thread and of thread `loop_tid`.
+struct PriorityProbe {
+  pid_t loop_tid = 0;
+  std::vector<std::pair<int, int>> seen;  ///< (handling thread, loop thread)
+  void OnState(const lcm::ReceiveBuffer*, const std::string&) {
+    seen.emplace_back(FifoPriorityOf(gettid()), FifoPriorityOf(loop_tid));
+  }
+};
+
+TEST_F(SimServiceTest, RealtimeLoopStepsBelowItsReceiveThread) {
+  // What mbc-sim --realtime does: the process at kLoopPriority, the loop at
+  // kSimLoopPriority. At one priority on one CPU a loop behind its schedule
+  // (stepping without a sleep) would keep the receive thread, and the
+  // controller, from the CPU until it caught up.
+  sched_param fifo{};
+  fifo.sched_priority = bus::kLoopPriority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0) {
+    GTEST_SKIP() << "SCHED_FIFO refused (needs root or an rtprio limit)";
+  }
+  options_.lockstep = false;
+  options_.duration_s = 0.02;
+  options_.loop_priority = bus::kSimLoopPriority;
+  auto service = MakeService();
+  Responder responder(&lcm_, q_ref_, sim_->effort_limits(), /*answer=*/true);
+  PriorityProbe probe;
+  probe.loop_tid = gettid();
+  lcm_.subscribe(bus::kStateChannel, &PriorityProbe::OnState, &probe);
+  std::atomic<bool> stop{false};
+  const int rc = service->Run(&stop);
+  const int after = FifoPriorityOf(gettid());
+  sched_param other{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &other);
+  EXPECT_EQ(rc, 0);
+  ASSERT_GT(probe.seen.size(), 10u);
+  for (const auto& [handler, loop] : probe.seen) {
+    EXPECT_EQ(handler, bus::kLoopPriority);
+    EXPECT_EQ(loop, bus::kSimLoopPriority);
+  }
+  EXPECT_EQ(after, bus::kLoopPriority);  // given back when the loop ends
 }
 
 TEST_F(SimServiceTest, RunStopsWhenNoCommandAnswers) {
