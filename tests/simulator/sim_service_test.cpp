@@ -391,6 +391,10 @@ TEST_F(SimServiceTest, RunOverMemqCompletesWithAnInProcessController) {
   EXPECT_EQ(service->Run(&stop), 0);
   EXPECT_EQ(service->exit_reason(), "completed");
   EXPECT_EQ(sim_->steps(), 20);
+  // The last state (seq 20, which needs no answer) is published just before
+  // Run stops its receive thread; on memq:// it reaches the responder only
+  // when someone handles the queue, which after Run is the caller.
+  Drain(&lcm_);
   ASSERT_EQ(responder.states.size(), 21u);
   for (std::size_t k = 0; k < responder.states.size(); ++k) {
     EXPECT_EQ(responder.states[k].seq, static_cast<std::int64_t>(k));
