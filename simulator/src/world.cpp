@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace mbc {
@@ -115,6 +116,28 @@ SimTK::MobilizedBody AddSupportPlate(SimTK::SimbodyMatterSubsystem* matter, cons
   return bushing;
 }
 
+namespace {
+// Vectors of at most 1e6 m in magnitude and poses whose rotation entries are
+// at most 2 besides (false for NaN): the bounds of MayReach() hold for them.
+bool Moderate(const Vec3& v) {
+  return std::abs(v[0]) <= 1e6 && std::abs(v[1]) <= 1e6 && std::abs(v[2]) <= 1e6;
+}
+
+bool Moderate(const Transform& X) {
+  if (!Moderate(X.p())) return false;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (!(std::abs(X.R()[i][j]) <= 2.0)) return false;
+    }
+  }
+  return true;
+}
+
+double MaxAbs(const Vec3& v) {
+  return std::max(std::abs(v[0]), std::max(std::abs(v[1]), std::abs(v[2])));
+}
+}  // namespace
+
 PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter,
                                      const ContactParams& params, std::vector<ContactPlane> planes,
                                      std::vector<ContactPoint> points)
@@ -124,29 +147,145 @@ PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter
   }
   anchor_P_.assign(points_.size() * planes_.size(), Vec3(0));
   has_anchor_.assign(points_.size() * planes_.size(), 0);
+  pairs_.reserve(points_.size() * planes_.size());
+  applied_.reserve(points_.size() * planes_.size());
+
+  int max_body = 0;
+  for (const ContactPoint& p : points_) max_body = std::max(max_body, static_cast<int>(p.body));
+  for (const ContactPlane& p : planes_) max_body = std::max(max_body, static_cast<int>(p.body));
+  slot_of_body_.assign(max_body + 1, -1);
+  for (const ContactPoint& p : points_) {
+    int& slot = slot_of_body_[p.body];
+    if (slot < 0) {
+      slot = static_cast<int>(point_bodies_.size());
+      point_bodies_.push_back({p.body, p.station, p.station});
+    }
+    PointBody& pb = point_bodies_[slot];
+    for (int k = 0; k < 3; ++k) {
+      pb.lo[k] = std::min(pb.lo[k], p.station[k]);
+      pb.hi[k] = std::max(pb.hi[k], p.station[k]);
+    }
+  }
+  for (PointBody& pb : point_bodies_) {
+    // Stations beyond the bounds of MayReach() (or NaN) disable its test.
+    if (!Moderate(pb.lo) || !Moderate(pb.hi)) pb.lo = pb.hi = Vec3(SimTK::NaN);
+  }
+  for (int b = 0; b <= max_body; ++b) {
+    bool read = slot_of_body_[b] >= 0;
+    for (const ContactPlane& p : planes_) read = read || static_cast<int>(p.body) == b;
+    if (read) read_bodies_.push_back(SimTK::MobilizedBodyIndex(b));
+  }
+}
+
+bool PointContactForce::MayReach(int slot, int plane) const {
+  const PointBody& pb = point_bodies_[slot];
+  const SimTK::MobilizedBodyIndex b_P = planes_[plane].body;
+  if (!bounded_[pb.body] || !bounded_[b_P]) return true;
+  // The height above the plane of any station s of the body is
+  // n_W . (p_B - p_P) + (R_WB^T n_W) . s; its least value over the stations'
+  // box, less a margin far above the rounding of this bound and of Reach()'s
+  // height (both ~1e-16 relative), must be positive for Reach() to fail.
+  const Transform& X_WB = X_WB_[pb.body];
+  const Transform& X_WP = X_WB_[b_P];
+  const Vec3 n_W = X_WP.z();
+  const Vec3 n_B = ~X_WB.R() * n_W;
+  double low = SimTK::dot(n_W, X_WB.p() - X_WP.p());
+  for (int k = 0; k < 3; ++k) low += std::min(n_B[k] * pb.lo[k], n_B[k] * pb.hi[k]);
+  const double scale =
+      1.0 + MaxAbs(X_WB.p()) + MaxAbs(X_WP.p()) + std::max(MaxAbs(pb.lo), MaxAbs(pb.hi));
+  return !(low > 1e-9 * scale);
+}
+
+const SpatialVec& PointContactForce::Velocity(const SimTK::State& state,
+                                              SimTK::MobilizedBodyIndex b) const {
+  if (!has_V_[b]) {
+    V_WB_[b] = mobods_[b]->getBodyVelocity(state);
+    has_V_[b] = 1;
+  }
+  return V_WB_[b];
 }
 
 void PointContactForce::Gather(const SimTK::State& state) const {
+  SimTK_STAGECHECK_GE_ALWAYS(matter_.getStage(state), SimTK::Stage::Velocity,
+                             "PointContactForce::Evaluate");
+  const double t = state.getTime();
+  const SimTK::Vector& y = state.getY();
+  const int ny = y.size();
+  const bool contiguous = y.hasContiguousData();
+  if (gathered_ && static_cast<int>(gathered_y_.size()) == ny &&
+      std::memcmp(&t, &gathered_time_, sizeof t) == 0) {
+    bool same = true;
+    if (contiguous) {
+      same = ny == 0 ||
+             std::memcmp(y.getContiguousScalarData(), gathered_y_.data(), ny * sizeof(double)) == 0;
+    } else {
+      for (int i = 0; i < ny && same; ++i) {
+        const double yi = y[i];
+        same = std::memcmp(&yi, &gathered_y_[i], sizeof yi) == 0;
+      }
+    }
+    if (same) return;
+  }
+  gathered_ = false;
+  forces_valid_ = false;
+
   const int n = matter_.getNumBodies();
-  if (static_cast<int>(X_WB_.size()) != n) {
+  if (static_cast<int>(mobods_.size()) != n) {
+    mobods_.resize(n);
+    for (SimTK::MobilizedBodyIndex b(0); b < n; ++b) mobods_[b] = &matter_.getMobilizedBody(b);
     X_WB_.resize(n);
     V_WB_.resize(n);
+    has_V_.assign(n, 0);
+    bounded_.assign(n, 0);
   }
-  for (SimTK::MobilizedBodyIndex b(0); b < n; ++b) {
-    const MobilizedBody& body = matter_.getMobilizedBody(b);
-    X_WB_[b] = body.getBodyTransform(state);
-    V_WB_[b] = body.getBodyVelocity(state);
+  for (SimTK::MobilizedBodyIndex b : read_bodies_) {
+    X_WB_[b] = mobods_[b]->getBodyTransform(state);
+    bounded_[b] = Moderate(X_WB_[b]);
+    has_V_[b] = 0;
   }
+  const int num_planes = static_cast<int>(planes_.size());
+  may_reach_.resize(point_bodies_.size() * num_planes);
+  for (int slot = 0; slot < static_cast<int>(point_bodies_.size()); ++slot) {
+    for (int j = 0; j < num_planes; ++j) may_reach_[slot * num_planes + j] = MayReach(slot, j);
+  }
+  pairs_.clear();
+  Pair pair;
+  for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+    const ContactPoint& pt = points_[i];
+    const char* may = &may_reach_[slot_of_body_[pt.body] * num_planes];
+    bool placed = false;
+    Vec3 p_W;
+    for (int j = 0; j < num_planes; ++j) {
+      if (!may[j]) continue;
+      if (!placed) {
+        p_W = X_WB_[pt.body] * pt.station;
+        placed = true;
+      }
+      pair.point = i;
+      pair.plane = j;
+      if (Reach(i, j, p_W, &pair) && Press(state, &pair)) pairs_.push_back(pair);
+    }
+  }
+
+  if (static_cast<int>(gathered_y_.size()) != ny) gathered_y_.resize(ny);
+  for (int i = 0; i < ny; ++i) gathered_y_[i] = contiguous ? y.getContiguousScalarData()[i] : y[i];
+  gathered_time_ = t;
+  gathered_ = true;
 }
 
-bool PointContactForce::Touch(int i, int j, const Vec3& p_W, Pair* pair) const {
+bool PointContactForce::Reach(int i, int j, const Vec3& p_W, Pair* pair) const {
   const ContactPoint& pt = points_[i];
   const ContactPlane& plane = planes_[j];
   if (pt.own_plane >= 0 && j != pt.own_plane && j != 0) return false;
+  // p_P = ~X_WP * p_W row by row, the same operations as the whole product
+  // (~R (p_W - p), each row a dot product): the height first.
   const Transform& X_WP = X_WB_[plane.body];
-  const Vec3 p_P = ~X_WP * p_W;
-  const double depth = -p_P[2];
+  const Vec3 d = p_W - X_WP.p();
+  const SimTK::Mat33::TransposeType& R_PW = (~X_WP.R()).asMat33();
+  const double z_P = R_PW[2] * d;
+  const double depth = -z_P;
   if (depth <= 0.0) return false;
+  const Vec3 p_P(R_PW[0] * d, R_PW[1] * d, z_P);
   const bool over = !plane.finite ||
                     (std::abs(p_P[0]) <= plane.half_length && std::abs(p_P[1]) <= plane.half_width);
   if (pt.own_plane >= 0) {
@@ -154,17 +293,33 @@ bool PointContactForce::Touch(int i, int j, const Vec3& p_W, Pair* pair) const {
     if (j == pt.own_plane && !over) return false;
     if (j == 0 && pt.own_plane != 0) {
       const ContactPlane& own = planes_[pt.own_plane];
-      const Vec3 p_O = ~X_WB_[own.body] * p_W;
-      if (std::abs(p_O[0]) <= own.half_length && std::abs(p_O[1]) <= own.half_width) return false;
+      const Transform& X_WO = X_WB_[own.body];
+      const Vec3 d_O = p_W - X_WO.p();
+      const SimTK::Mat33::TransposeType& R_OW = (~X_WO.R()).asMat33();
+      if (std::abs(R_OW[0] * d_O) <= own.half_length && std::abs(R_OW[1] * d_O) <= own.half_width) {
+        return false;
+      }
     }
   } else if (!over) {
     return false;
   }
+  pair->p_W = p_W;
+  pair->p_P = p_P;
+  pair->depth = depth;
+  return true;
+}
+
+bool PointContactForce::Press(const SimTK::State& state, Pair* pair) const {
+  const ContactPoint& pt = points_[pair->point];
+  const ContactPlane& plane = planes_[pair->plane];
+  const Transform& X_WP = X_WB_[plane.body];
+  const double depth = pair->depth;
+  const Vec3& p_W = pair->p_W;
   const Vec3 n_W = X_WP.z();
   const Vec3 p_contact_W = p_W + depth * n_W;
   const Transform& X_WB = X_WB_[pt.body];
-  const SpatialVec& V_B = V_WB_[pt.body];
-  const SpatialVec& V_P = V_WB_[plane.body];
+  const SpatialVec& V_B = Velocity(state, pt.body);
+  const SpatialVec& V_P = Velocity(state, plane.body);
   const Vec3 v_W = V_B[1] + SimTK::cross(V_B[0], p_W - X_WB.p());
   const Vec3 v_plate = V_P[1] + SimTK::cross(V_P[0], p_contact_W - X_WP.p());
   const Vec3 v_rel = v_W - v_plate;
@@ -172,71 +327,76 @@ bool PointContactForce::Touch(int i, int j, const Vec3& p_W, Pair* pair) const {
   const double fn = params_.stiffness * depth * std::sqrt(depth) *
                     (1.0 + 1.5 * params_.dissipation * depth_rate);  // Hunt-Crossley
   if (fn <= 0.0) return false;
-  pair->p_W = p_W;
-  pair->p_P = p_P;
   pair->p_contact_W = p_contact_W;
   pair->v_rel_W = v_rel;
   pair->n_W = n_W;
-  pair->depth = depth;
   pair->fn = fn;
   return true;
+}
+
+void PointContactForce::ComputeForces() const {
+  const int num_planes = static_cast<int>(planes_.size());
+  applied_.clear();
+  for (const Pair& pair : pairs_) {
+    const int i = pair.point;
+    const int j = pair.plane;
+    const ContactPoint& pt = points_[i];
+    const int k = i * num_planes + j;
+    const Transform& X_WB = X_WB_[pt.body];
+    const Transform& X_WP = X_WB_[planes_[j].body];
+    const Vec3 v_t = pair.v_rel_W - SimTK::dot(pair.v_rel_W, pair.n_W) * pair.n_W;
+    Vec3 f_t = -params_.tangential_damping * v_t;
+    if (has_anchor_[k]) {
+      Vec3 d_P = pair.p_P - anchor_P_[k];
+      d_P[2] = 0.0;
+      f_t -= params_.tangential_stiffness * (X_WP.R() * d_P);
+    }
+    const double cap = planes_[j].friction * pair.fn;
+    const double ft = f_t.norm();
+    if (ft > cap) f_t *= cap / ft;
+    const Vec3 f_W = pair.fn * pair.n_W + f_t;
+    Applied a;
+    a.body = pt.body;
+    a.F = SpatialVec(SimTK::cross(pair.p_W - X_WB.p(), f_W), f_W);
+    a.sample.point = i;
+    a.sample.plane = j;
+    a.sample.p_W = pair.p_contact_W;
+    a.sample.f_W = f_W;
+    a.sample.normal_force = pair.fn;
+    applied_.push_back(a);
+  }
+  forces_valid_ = true;
 }
 
 int PointContactForce::Evaluate(const SimTK::State& state,
                                 SimTK::Vector_<SimTK::SpatialVec>* body_forces,
                                 std::vector<ContactSample>* samples) const {
   Gather(state);
+  if (!forces_valid_) ComputeForces();
   int count = 0;
-  const int num_planes = static_cast<int>(planes_.size());
-  Pair pair;
-  for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
-    const ContactPoint& pt = points_[i];
-    const Transform& X_WB = X_WB_[pt.body];
-    const Vec3 p_W = X_WB * pt.station;
-    for (int j = 0; j < num_planes; ++j) {
-      if (!Touch(i, j, p_W, &pair)) continue;
-      const int k = i * num_planes + j;
-      const Transform& X_WP = X_WB_[planes_[j].body];
-      const Vec3 v_t = pair.v_rel_W - SimTK::dot(pair.v_rel_W, pair.n_W) * pair.n_W;
-      Vec3 f_t = -params_.tangential_damping * v_t;
-      if (has_anchor_[k]) {
-        Vec3 d_P = pair.p_P - anchor_P_[k];
-        d_P[2] = 0.0;
-        f_t -= params_.tangential_stiffness * (X_WP.R() * d_P);
-      }
-      const double cap = planes_[j].friction * pair.fn;
-      const double ft = f_t.norm();
-      if (ft > cap) f_t *= cap / ft;
-      const Vec3 f_W = pair.fn * pair.n_W + f_t;
-      if (body_forces != nullptr) {
-        (*body_forces)[pt.body] += SpatialVec(SimTK::cross(p_W - X_WB.p(), f_W), f_W);
-      }
-      if (samples != nullptr && count < static_cast<int>(samples->size())) {
-        ContactSample& s = (*samples)[count];
-        s.point = i;
-        s.plane = j;
-        s.p_W = pair.p_contact_W;
-        s.f_W = f_W;
-        s.normal_force = pair.fn;
-      }
-      ++count;
+  for (const Applied& a : applied_) {
+    if (body_forces != nullptr) (*body_forces)[a.body] += a.F;
+    if (samples != nullptr && count < static_cast<int>(samples->size())) {
+      (*samples)[count] = a.sample;
     }
+    ++count;
   }
   return count;
 }
 
 void PointContactForce::UpdateAnchors(const SimTK::State& state) {
   Gather(state);
+  forces_valid_ = false;
   const int num_planes = static_cast<int>(planes_.size());
-  Pair pair;
+  std::size_t next = 0;  // pairs_ is in (point, plane) order
   for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
-    const Vec3 p_W = X_WB_[points_[i].body] * points_[i].station;
     for (int j = 0; j < num_planes; ++j) {
       const int k = i * num_planes + j;
-      if (!Touch(i, j, p_W, &pair)) {
+      if (next == pairs_.size() || pairs_[next].point != i || pairs_[next].plane != j) {
         has_anchor_[k] = 0;
         continue;
       }
+      const Pair& pair = pairs_[next++];
       Vec3 p = pair.p_P;
       p[2] = 0.0;
       if (!has_anchor_[k]) {
@@ -253,7 +413,10 @@ void PointContactForce::UpdateAnchors(const SimTK::State& state) {
   }
 }
 
-void PointContactForce::ResetAnchors() { std::fill(has_anchor_.begin(), has_anchor_.end(), 0); }
+void PointContactForce::ResetAnchors() {
+  std::fill(has_anchor_.begin(), has_anchor_.end(), 0);
+  forces_valid_ = false;
+}
 
 void PointContactForce::calcForce(const SimTK::State& state,
                                   SimTK::Vector_<SimTK::SpatialVec>& body_forces,

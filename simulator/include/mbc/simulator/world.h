@@ -65,7 +65,10 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
 
   /// Evaluates every point at `state` (Stage::Velocity). When `samples` is not
   /// null it receives the active contacts (capacity points().size(), never
-  /// reallocated); returns their number.
+  /// reallocated); returns their number. Repeated calls at the same time and
+  /// state variables (bitwise) with the same anchors reuse the forces found
+  /// by the first: the simulator evaluates the end of each period several
+  /// times (truth, state, sensors, the next step's start).
   int Evaluate(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>* body_forces,
                std::vector<ContactSample>* samples) const;
 
@@ -91,17 +94,54 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
   std::vector<SimTK::Vec3> anchor_P_;  // per (point, plane), plate frame
   std::vector<char> has_anchor_;
 
-  // Geometry of one point against one plane; false when not in contact.
+  // One point touching one plane.
   struct Pair {
+    int point = -1, plane = -1;
     SimTK::Vec3 p_W, p_P, p_contact_W, v_rel_W, n_W;
     double depth = 0.0, fn = 0.0;
   };
-  bool Touch(int point, int plane, const SimTK::Vec3& p_W, Pair* pair) const;
-  // Body poses and velocities read once per evaluation (Simbody's cache
-  // look-ups per contact pair dominated the run time).
+  // The stations of the points on one body bound by a box in its frame.
+  struct PointBody {
+    SimTK::MobilizedBodyIndex body;
+    SimTK::Vec3 lo, hi;
+  };
+  // The pose part of the contact test (depth, over the face); false when not
+  // in contact.
+  bool Reach(int point, int plane, const SimTK::Vec3& p_W, Pair* pair) const;
+  // The velocity part (normal force > 0); false when not in contact.
+  bool Press(const SimTK::State& state, Pair* pair) const;
+  // False when no station of point_bodies_[slot] can be below `plane`.
+  bool MayReach(int slot, int plane) const;
+  const SimTK::SpatialVec& Velocity(const SimTK::State& state, SimTK::MobilizedBodyIndex b) const;
+  // Finds the touching pairs of `state` unless the time and the state
+  // variables are those of the last call (bitwise).
   void Gather(const SimTK::State& state) const;
-  mutable std::vector<SimTK::Transform> X_WB_;  // per mobilized body
+  // The force of each touching pair with the current anchors.
+  void ComputeForces() const;
+
+  std::vector<PointBody> point_bodies_;  // bodies carrying points, in index order
+  std::vector<int> slot_of_body_;        // per mobilized body: index in point_bodies_ or -1
+  std::vector<SimTK::MobilizedBodyIndex> read_bodies_;  // carrying points or planes
+  // Per state (Gather): body poses, velocities (read when a pair needs them),
+  // which (point body, plane) may touch, the touching pairs.
+  mutable std::vector<const SimTK::MobilizedBody*> mobods_;  // per mobilized body
+  mutable std::vector<SimTK::Transform> X_WB_;
   mutable std::vector<SimTK::SpatialVec> V_WB_;
+  mutable std::vector<char> has_V_;
+  mutable std::vector<char> bounded_;    // per mobilized body: pose finite and moderate
+  mutable std::vector<char> may_reach_;  // per (point body, plane)
+  mutable std::vector<Pair> pairs_;      // (point, plane) order
+  mutable bool gathered_ = false;
+  mutable double gathered_time_ = 0.0;
+  mutable std::vector<double> gathered_y_;
+  // Per state and anchors (ComputeForces).
+  struct Applied {
+    SimTK::MobilizedBodyIndex body;
+    SimTK::SpatialVec F;  // on body, about its origin
+    ContactSample sample;
+  };
+  mutable std::vector<Applied> applied_;  // one per pair
+  mutable bool forces_valid_ = false;
 };
 
 /// Makes an integrator of the given kind for `system` with the accuracy set
