@@ -191,8 +191,18 @@ struct Simulator::Impl {
   void PlaceImu(const std::string& urdf_path);
   void SolveInitialPosture(State* state) const;
   void MoveWithSupports(State* state) const;
+  // Per body, the mass properties read from the State once (Stage::Instance).
+  struct BodyMass {
+    double mass = 0.0;
+    Vec3 com_B{0};          // mass centre, body frame (BodyInfo's first_moment / mass)
+    Vec3 mass_center_B{0};  // Simbody's
+    SimTK::Mat33 I_c_B{0};  // central inertia, body frame
+  };
+  std::vector<BodyMass> body_mass;
+  void ReadMassProperties(const State& s);
   Vec3 RobotCom(const State& s, Vec3* v_com) const;
-  void RobotMomentum(const State& s, double h[6], double* energy) const;
+  // Momentum about `com` (RobotCom(s)) and, when energy is not null, energy.
+  void RobotMomentum(const State& s, const Vec3& com, double h[6], double* energy) const;
   const State& S() const { return integ->getState(); }
   // realize() that reports failure (a diverged state) instead of throwing.
   bool Realize(const State& s, SimTK::Stage stage) const {
@@ -470,40 +480,57 @@ void Simulator::Impl::PlaceImu(const std::string& urdf_path) {
   X_BI = link->X_BL * Transform(R_LI, Vec3(c.imu_xyz[0], c.imu_xyz[1], c.imu_xyz[2]));
 }
 
+void Simulator::Impl::ReadMassProperties(const State& s) {
+  body_mass.resize(mobods.size());
+  for (std::size_t b = 0; b < mobods.size(); ++b) {
+    const SimTK::MassProperties& mp = mobods[b].getBodyMassProperties(s);
+    BodyMass& bm = body_mass[b];
+    bm.mass = mp.getMass();
+    bm.com_B = bodies[b].first_moment / bodies[b].mass;
+    bm.mass_center_B = mp.getMassCenter();
+    bm.I_c_B = mp.calcCentralInertia().toMat33();
+  }
+}
+
+// Station positions and velocities as MobilizedBody's findStation*InGround
+// compute them, from one read of the body's pose and velocity.
 Vec3 Simulator::Impl::RobotCom(const State& s, Vec3* v_com) const {
   double m = 0.0;
   Vec3 c(0), v(0);
   for (std::size_t b = 0; b < mobods.size(); ++b) {
     const double mb = bodies[b].mass;
-    const Vec3 com_B = bodies[b].first_moment / mb;
-    c += mb * mobods[b].findStationLocationInGround(s, com_B);
-    if (v_com != nullptr) v += mb * mobods[b].findStationVelocityInGround(s, com_B);
+    const Vec3& com_B = body_mass[b].com_B;
+    const Transform& X = mobods[b].getBodyTransform(s);
+    c += mb * (X * com_B);
+    if (v_com != nullptr) {
+      const SpatialVec& V = mobods[b].getBodyVelocity(s);
+      v += mb * (V[1] + V[0] % (X.R() * com_B));
+    }
     m += mb;
   }
   if (v_com != nullptr) *v_com = v / m;
   return c / m;
 }
 
-void Simulator::Impl::RobotMomentum(const State& s, double h[6], double* energy) const {
-  Vec3 v_com;
-  const Vec3 com = RobotCom(s, &v_com);
+void Simulator::Impl::RobotMomentum(const State& s, const Vec3& com, double h[6],
+                                    double* energy) const {
   Vec3 k(0), l(0);
   double kinetic = 0.0, potential = 0.0;
   const double g = config.gravity ? kGravity : 0.0;
   for (std::size_t b = 0; b < mobods.size(); ++b) {
-    const MobilizedBody& mb = mobods[b];
-    const SimTK::MassProperties& mp = mb.getBodyMassProperties(s);
-    const Vec3 p = mb.findStationLocationInGround(s, mp.getMassCenter());
-    const Vec3 v = mb.findStationVelocityInGround(s, mp.getMassCenter());
-    const Vec3 w = mb.getBodyAngularVelocity(s);
-    const Rotation& R = mb.getBodyRotation(s);
-    const SimTK::Inertia I_c_B = mp.calcCentralInertia();
-    const SimTK::Mat33 I_W = R.asMat33() * I_c_B.toMat33() * ~R.asMat33();
+    const BodyMass& bm = body_mass[b];
+    const Transform& X = mobods[b].getBodyTransform(s);
+    const SpatialVec& V = mobods[b].getBodyVelocity(s);
+    const Vec3 p = X * bm.mass_center_B;
+    const Vec3 v = V[1] + V[0] % (X.R() * bm.mass_center_B);
+    const Vec3& w = V[0];
+    const Rotation& R = X.R();
+    const SimTK::Mat33 I_W = R.asMat33() * bm.I_c_B * ~R.asMat33();
     const Vec3 Iw = I_W * w;
-    k += Iw + mp.getMass() * SimTK::cross(p - com, v);
-    l += mp.getMass() * v;
-    kinetic += 0.5 * mp.getMass() * v.normSqr() + 0.5 * SimTK::dot(w, Iw);
-    potential += mp.getMass() * g * p[2];
+    k += Iw + bm.mass * SimTK::cross(p - com, v);
+    l += bm.mass * v;
+    kinetic += 0.5 * bm.mass * v.normSqr() + 0.5 * SimTK::dot(w, Iw);
+    potential += bm.mass * g * p[2];
   }
   for (int i = 0; i < 3; ++i) {
     h[i] = k[i];
@@ -674,7 +701,7 @@ void Simulator::Impl::MoveWithSupports(State* state) const {
       }
     }
     double h[6];
-    RobotMomentum(*state, h, nullptr);
+    RobotMomentum(*state, RobotCom(*state, nullptr), h, nullptr);
     for (int k = 0; k < 6; ++k) (*y)[12 + k] = h[k];
   };
   Eigen::Matrix<double, kNv, kNv> M;
@@ -720,6 +747,7 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   State state = m.system.realizeTopology();
   m.system.realizeModel(state);
   m.system.realize(state, SimTK::Stage::Time);
+  m.ReadMassProperties(state);
   m.system.prescribe(state);  // plates at their t = 0 positions before the posture is solved
   m.SolveInitialPosture(&state);
   m.system.realize(state, SimTK::Stage::Velocity);
@@ -1065,7 +1093,7 @@ void Simulator::GetTruth(SimTruth* out) const {
       for (int k = 0; k < 3; ++k) out->push_point[k] = p[k];
     }
   }
-  m.RobotMomentum(s, out->momentum, &out->energy);
+  m.RobotMomentum(s, com, out->momentum, &out->energy);
 }
 
 void Simulator::GetIdealSensors(SensorReadings* out) const {
