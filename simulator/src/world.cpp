@@ -169,6 +169,7 @@ PointContactForce::PointContactForce(const SimTK::SimbodyMatterSubsystem& matter
   for (PointBody& pb : point_bodies_) {
     // Stations beyond the bounds of MayReach() (or NaN) disable its test.
     if (!Moderate(pb.lo) || !Moderate(pb.hi)) pb.lo = pb.hi = Vec3(SimTK::NaN);
+    pb.size = std::max(MaxAbs(pb.lo), MaxAbs(pb.hi));
   }
   for (int b = 0; b <= max_body; ++b) {
     bool read = slot_of_body_[b] >= 0;
@@ -191,8 +192,7 @@ bool PointContactForce::MayReach(int slot, int plane) const {
   const Vec3 n_B = ~X_WB.R() * n_W;
   double low = SimTK::dot(n_W, X_WB.p() - X_WP.p());
   for (int k = 0; k < 3; ++k) low += std::min(n_B[k] * pb.lo[k], n_B[k] * pb.hi[k]);
-  const double scale =
-      1.0 + MaxAbs(X_WB.p()) + MaxAbs(X_WP.p()) + std::max(MaxAbs(pb.lo), MaxAbs(pb.hi));
+  const double scale = 1.0 + MaxAbs(X_WB.p()) + MaxAbs(X_WP.p()) + pb.size;
   return !(low > 1e-9 * scale);
 }
 
@@ -245,14 +245,22 @@ void PointContactForce::Gather(const SimTK::State& state) const {
   }
   const int num_planes = static_cast<int>(planes_.size());
   may_reach_.resize(point_bodies_.size() * num_planes);
+  may_reach_any_.resize(point_bodies_.size());
   for (int slot = 0; slot < static_cast<int>(point_bodies_.size()); ++slot) {
-    for (int j = 0; j < num_planes; ++j) may_reach_[slot * num_planes + j] = MayReach(slot, j);
+    may_reach_any_[slot] = 0;
+    for (int j = 0; j < num_planes; ++j) {
+      const bool may = MayReach(slot, j);
+      may_reach_[slot * num_planes + j] = may;
+      if (may) may_reach_any_[slot] = 1;
+    }
   }
   pairs_.clear();
   Pair pair;
   for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
     const ContactPoint& pt = points_[i];
-    const char* may = &may_reach_[slot_of_body_[pt.body] * num_planes];
+    const int slot = slot_of_body_[pt.body];
+    if (!may_reach_any_[slot]) continue;
+    const char* may = &may_reach_[slot * num_planes];
     bool placed = false;
     Vec3 p_W;
     for (int j = 0; j < num_planes; ++j) {
@@ -268,7 +276,11 @@ void PointContactForce::Gather(const SimTK::State& state) const {
   }
 
   if (static_cast<int>(gathered_y_.size()) != ny) gathered_y_.resize(ny);
-  for (int i = 0; i < ny; ++i) gathered_y_[i] = contiguous ? y.getContiguousScalarData()[i] : y[i];
+  if (contiguous) {
+    if (ny > 0) std::memcpy(gathered_y_.data(), y.getContiguousScalarData(), ny * sizeof(double));
+  } else {
+    for (int i = 0; i < ny; ++i) gathered_y_[i] = y[i];
+  }
   gathered_time_ = t;
   gathered_ = true;
 }

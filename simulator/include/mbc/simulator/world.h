@@ -104,6 +104,7 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
   struct PointBody {
     SimTK::MobilizedBodyIndex body;
     SimTK::Vec3 lo, hi;
+    double size = 0.0;  // largest |coordinate| of lo and hi
   };
   // The pose part of the contact test (depth, over the face); false when not
   // in contact.
@@ -128,9 +129,10 @@ class PointContactForce : public SimTK::Force::Custom::Implementation {
   mutable std::vector<SimTK::Transform> X_WB_;
   mutable std::vector<SimTK::SpatialVec> V_WB_;
   mutable std::vector<char> has_V_;
-  mutable std::vector<char> bounded_;    // per mobilized body: pose finite and moderate
-  mutable std::vector<char> may_reach_;  // per (point body, plane)
-  mutable std::vector<Pair> pairs_;      // (point, plane) order
+  mutable std::vector<char> bounded_;        // per mobilized body: pose finite and moderate
+  mutable std::vector<char> may_reach_;      // per (point body, plane)
+  mutable std::vector<char> may_reach_any_;  // per point body
+  mutable std::vector<Pair> pairs_;          // (point, plane) order
   mutable bool gathered_ = false;
   mutable double gathered_time_ = 0.0;
   mutable std::vector<double> gathered_y_;
