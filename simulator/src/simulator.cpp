@@ -92,9 +92,8 @@ class ActuationForce : public SimTK::Force::Custom::Implementation {
   void calcForce(const State& state, SimTK::Vector_<SpatialVec>& body_forces, SimTK::Vector_<Vec3>&,
                  SimTK::Vector& mobility_forces) const override {
     for (int i = 0; i < kNumJoints; ++i) {
-      if (!joints_[i].isValid()) continue;
-      matter_.getMobilizedBody(joints_[i])
-          .applyOneMobilityForce(state, 0, tau_[i], mobility_forces);
+      if (joints_[i] == nullptr) continue;
+      joints_[i]->applyOneMobilityForce(state, 0, tau_[i], mobility_forces);
     }
     for (int i = 0; i < num_active_; ++i) {
       matter_.getMobilizedBody(active_[i].body)
@@ -103,7 +102,7 @@ class ActuationForce : public SimTK::Force::Custom::Implementation {
   }
   SimTK::Real calcPotentialEnergy(const State&) const override { return 0.0; }
 
-  std::array<SimTK::MobilizedBodyIndex, kNumJoints> joints_;
+  std::array<const MobilizedBody*, kNumJoints> joints_{};  // the matter subsystem's handles
   std::array<double, kNumJoints> tau_{};
   std::array<ActivePush, kMaxActivePushes> active_;
   int num_active_ = 0;
@@ -449,7 +448,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   }
   actuation = new ActuationForce(matter);
   for (int i = 0; i < kNumJoints; ++i)
-    actuation->joints_[i] = mobods[i + 1].getMobilizedBodyIndex();
+    actuation->joints_[i] = &matter.getMobilizedBody(mobods[i + 1].getMobilizedBodyIndex());
   // Simbody's force elements are handles: constructing one adds it to the
   // subsystem, which owns it (and the implementation passed in); the
   // temporary handle is not needed.
