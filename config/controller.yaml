@@ -48,3 +48,6 @@ contact:
 safety:
   stale_period_s: 0.02          # state older than this enters the damping safe mode [s]
   damping_nms_per_rad: 5.0      # joint damping in safe mode [N m s/rad]
+  hold_stiffness_nm_per_rad: 500  # --state estimated, until the estimate starts: joint PD to the first measured posture [N m/rad]
+  hold_damping_nms_per_rad: 10  # and its damping, hips and knees [N m s/rad]
+  hold_ankle_damping_nms_per_rad: 1  # ankles: more chatters, the loaded foot rocking on its support [N m s/rad]

@@ -18,14 +18,20 @@ noise:
   encoder_noise_rad: 3.0e-5               # joint angle, std, quantisation included [rad]
   kinematics_noise_m: 1.0e-4              # model error of the ankle position, std per axis [m]
 
-initial:                      # the start's uncertainty (Reset and the standing start)
+initial:                      # the start: its uncertainty (Reset and the quiet start), and when it comes
   roll_pitch_std_rad: 0.02    # [rad]
   yaw_std_rad: 1.0e-3         # [rad]
   velocity_std_m_s: 0.05      # [m/s]
   position_std_m: 1.0e-3      # [m]
   gyro_bias_std_rad_s: 2.0e-3           # [rad/s]
   accelerometer_bias_std_m_s2: 0.05     # [m/s^2]
-  yaw_rad: 0.0                # yaw of the IMU frame at the standing start [rad]
+  yaw_rad: 0.0                # yaw of the IMU frame at the quiet start [rad]
+  quiet_s: 0.03               # without Reset, the filter starts after a foot has been in contact and
+                              # the IMU quiet (the two keys below) this long, tilt from the mean specific force [s]
+  max_specific_force_error_m_s2: 0.5  # quiet: the specific force's norm within this of g [m/s^2]
+  max_gyro_rad_s: 0.2         # quiet: the angular rate's norm below this [rad/s]
+  quiet_roll_pitch_std_rad: 0.05    # the quiet start's roll and pitch std (a swaying robot's mean specific force) [rad]
+  settled_roll_pitch_std_rad: 0.0087  # usable once the roll and pitch std are below this (0.5 deg; 0: at once) [rad]
 
 contact:                      # Schmitt trigger on each ankle's normal force
   on_threshold_n: 60.0        # contact starts at a normal force >= this [N]

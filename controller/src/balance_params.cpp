@@ -112,6 +112,15 @@ void ReadSafety(const yaml::Map& m, BalanceParams* p) {
   if (m.Has("damping_nms_per_rad")) {
     p->safe_damping = m.Required("damping_nms_per_rad").Number(Range::Closed(0, 1000));
   }
+  if (m.Has("hold_stiffness_nm_per_rad")) {
+    p->hold_kp = m.Required("hold_stiffness_nm_per_rad").Number(Range::Closed(0, 1e5));
+  }
+  if (m.Has("hold_damping_nms_per_rad")) {
+    p->hold_kd = m.Required("hold_damping_nms_per_rad").Number(Range::Closed(0, 1000));
+  }
+  if (m.Has("hold_ankle_damping_nms_per_rad")) {
+    p->hold_ankle_kd = m.Required("hold_ankle_damping_nms_per_rad").Number(Range::Closed(0, 1000));
+  }
 }
 
 BalanceParams Load(const std::string& path, int depth);
@@ -167,7 +176,9 @@ BalanceParams Read(const std::string& path, const yaml::Value& root, int depth) 
     ReadContact(v.Mapping({"debounce_s"}), &p);
   }
   if (const yaml::Value v = top.Optional("safety"); v.present()) {
-    ReadSafety(v.Mapping({"stale_period_s", "damping_nms_per_rad"}), &p);
+    ReadSafety(v.Mapping({"stale_period_s", "damping_nms_per_rad", "hold_stiffness_nm_per_rad",
+                           "hold_damping_nms_per_rad", "hold_ankle_damping_nms_per_rad"}),
+               &p);
   }
   return p;
 }

@@ -23,7 +23,7 @@ const char* describe(CommandRejection r) {
       "could not decode (wrong type or size)",
       "crc32 does not match (corrupted on the way)",
       "from another run",
-      "mode is not one of MODE_BALANCE, MODE_DAMPING, MODE_ZERO",
+      "mode is not one of MODE_BALANCE, MODE_DAMPING, MODE_ZERO, MODE_HOLD",
       "non-finite torque",
       "torque beyond the URDF effort limit",
       "answers a state not yet published",
@@ -54,7 +54,8 @@ bool CommandChecker::Check(const void* data, std::size_t size, lcmt_joint_comman
   // A command of another run on a shared bus must not displace ours.
   if (run_id_ != 0 && msg->run_id != run_id_) return reject(CommandRejection::kOtherRun);
   if (msg->mode != lcmt_joint_command::MODE_BALANCE &&
-      msg->mode != lcmt_joint_command::MODE_DAMPING && msg->mode != lcmt_joint_command::MODE_ZERO) {
+      msg->mode != lcmt_joint_command::MODE_DAMPING && msg->mode != lcmt_joint_command::MODE_ZERO &&
+      msg->mode != lcmt_joint_command::MODE_HOLD) {
     return reject(CommandRejection::kInvalidMode);
   }
   for (int i = 0; i < kCommandJoints; ++i) {

@@ -39,6 +39,10 @@ EstimatorParams Params() {
   EstimatorParams p;
   p.imu_xyz_m = Vector3d(0.05, -0.02, 0.20);
   p.imu_rpy_rad = Vector3d(0.1, -0.05, 0.2);
+  // Without a Reset, start at the first quiet sample and use it at once
+  // (QuietStart* and Settling* test the waits).
+  p.start_quiet_s = 0;
+  p.start_settled_roll_pitch_std_rad = 0;
   return p;
 }
 
@@ -195,8 +199,22 @@ TEST(StateEstimatorTest, IdealSensorsTrackASwayingBaseExactly) {
   EXPECT_LT(est.accel_bias().norm(), 1e-4);
 }
 
-TEST(StateEstimatorTest, StandingStartTakesRollAndPitchFromGravityAndTheOriginAtTheSoles) {
-  const EstimatorParams p = Params();
+/// The mid-point of the sole centres of `feet` in the estimate's world.
+Vector3d SoleMidpoint(const EstimatorOutput& out, const JointVector& q, std::vector<Foot> feet) {
+  Vector3d mid = Vector3d::Zero();
+  for (Foot f : feet) {
+    LegKinematics leg;
+    ComputeLegKinematics(Model(), f, q, &leg);
+    const Eigen::Isometry3d X_WB =
+        Eigen::Translation3d(out.base_q.head<3>()) * Eigen::Isometry3d(BaseRotation(out));
+    mid += (X_WB * (leg.X_BA * Model().foot(f).X_AS.translation())) / feet.size();
+  }
+  return mid;
+}
+
+TEST(StateEstimatorTest, QuietStartWaitsForAQuietImuAndTakesTheTiltFromItsMeanSpecificForce) {
+  EstimatorParams p = Params();
+  p.start_quiet_s = 0.03;
   Trajectory traj(p, 0.0);
   Sample s = traj.At(0);
   // Tilt the whole standing robot (feet included) by 0.05 rad roll and
@@ -204,29 +222,89 @@ TEST(StateEstimatorTest, StandingStartTakesRollAndPitchFromGravityAndTheOriginAt
   const Matrix3d R_WI =
       (Eigen::AngleAxisd(-0.03, Vector3d::UnitY()) * Eigen::AngleAxisd(0.05, Vector3d::UnitX()))
           .toRotationMatrix();
-  s.in.accel_I = R_WI.transpose() * -Model().gravity();
+  const Vector3d f_I = R_WI.transpose() * -Model().gravity();
+  // A horizontal wobble of +-0.3 m/s^2 on alternate samples: quiet, and its
+  // mean is the specific force at rest.
+  const Vector3d wobble = 0.3 * R_WI.transpose() * Vector3d::UnitX();
   StateEstimator est(Model(), p);
-  const EstimatorOutput& out = est.Tick(s.in);  // both feet loaded: the start
-  ASSERT_TRUE(est.initialized()) << out.faults;
-  EXPECT_TRUE(out.healthy);
-  EXPECT_LT(RotationError(est.R_WI(), R_WI), 1e-12);
-  // The mid-point of the sole centres is the world origin.
-  Vector3d mid = Vector3d::Zero();
-  for (Foot f : kFeet) {
-    LegKinematics leg;
-    ComputeLegKinematics(Model(), f, s.in.joint_position, &leg);
-    const Eigen::Isometry3d X_WB =
-        Eigen::Translation3d(out.base_q.head<3>()) * Eigen::Isometry3d(BaseRotation(out));
-    mid += 0.5 * (X_WB * (leg.X_BA * Model().foot(f).X_AS.translation()));
+  EstimatorInput landing = s.in;
+  landing.accel_I = 1.5 * f_I;  // a landing's transient: not quiet
+  EXPECT_FALSE(est.Tick(landing).healthy);
+  for (int k = 0; k < 29; ++k) {
+    s.in.accel_I = f_I + (k % 2 == 0 ? wobble : Vector3d(-wobble));
+    EXPECT_FALSE(est.Tick(s.in).healthy) << k;
+    EXPECT_TRUE(est.output().faults & kEstimatorNotInitialized);
   }
-  EXPECT_LT(mid.norm(), 1e-12);
-  EXPECT_TRUE(est.Tick(s.in).healthy);
-  // One foot loaded is no start.
+  // A rate above the limit starts the wait again.
+  EstimatorInput turning = s.in;
+  turning.gyro_I = Vector3d(0, 1.1 * p.start_max_gyro_rad_s, 0);
+  EXPECT_FALSE(est.Tick(turning).healthy);
+  for (int k = 0; k < 30; ++k) {
+    s.in.accel_I = f_I + (k % 2 == 0 ? wobble : Vector3d(-wobble));
+    est.Tick(s.in);
+    EXPECT_EQ(est.initialized(), k == 29) << k;
+    if (est.initialized()) break;
+  }
+  ASSERT_TRUE(est.initialized());
+  EXPECT_TRUE(est.output().healthy) << est.output().faults;
+  EXPECT_LT(RotationError(est.R_WI(), R_WI), 1e-12);
+  // At rest, the mid-point of the sole centres at the world origin.
+  EXPECT_LT(est.v_WI().norm(), 1e-15);
+  EXPECT_LT(SoleMidpoint(est.output(), s.in.joint_position, {Foot::kLeft, Foot::kRight}).norm(),
+            1e-12);
+}
+
+TEST(StateEstimatorTest, QuietStartOnOneFootPutsItsSoleAtTheOriginAndNoFootIsNoStart) {
+  const EstimatorParams p = Params();
+  Trajectory traj(p, 0.0);
+  Sample s = traj.At(0);
+  s.in.ankle_wrench[index(Foot::kLeft)](5) = 0;
   StateEstimator one(Model(), p);
-  s.in.ankle_wrench[1](5) = 0;
-  EXPECT_FALSE(one.Tick(s.in).healthy);
-  EXPECT_FALSE(one.initialized());
-  EXPECT_TRUE(one.output().faults & kEstimatorNotInitialized);
+  ASSERT_TRUE(one.Tick(s.in).healthy) << one.output().faults;
+  EXPECT_FALSE(one.output().contact[index(Foot::kLeft)]);
+  EXPECT_LT(SoleMidpoint(one.output(), s.in.joint_position, {Foot::kRight}).norm(), 1e-12);
+  s.in.ankle_wrench[index(Foot::kRight)](5) = 0;
+  StateEstimator none(Model(), p);
+  EXPECT_FALSE(none.Tick(s.in).healthy);
+  EXPECT_FALSE(none.initialized());
+  EXPECT_TRUE(none.output().faults & kEstimatorNotInitialized);
+}
+
+TEST(StateEstimatorTest, SettlingAfterAQuietStartLastsUntilTheTiltVarianceIsBelowItsLimit) {
+  EstimatorParams p = Params();
+  p.start_roll_pitch_std_rad = 0.05;
+  p.start_settled_roll_pitch_std_rad = 0.0087;
+  Trajectory traj(p, 0.0);
+  const Sample s = traj.At(0);
+  StateEstimator est(Model(), p);
+  est.Tick(s.in);
+  ASSERT_TRUE(est.initialized());
+  // The start's roll and pitch variance is the quiet start's, not Reset's.
+  EXPECT_DOUBLE_EQ(est.covariance()(kRot, kRot), 0.05 * 0.05);
+  EXPECT_DOUBLE_EQ(est.covariance()(kRot + 1, kRot + 1), 0.05 * 0.05);
+  const double limit = p.start_settled_roll_pitch_std_rad * p.start_settled_roll_pitch_std_rad;
+  int settled_at = -1;
+  for (int k = 0; k < 2000 && settled_at < 0; ++k) {
+    const EstimatorOutput& out = est.Tick(s.in);
+    const bool small =
+        est.covariance()(kRot, kRot) <= limit && est.covariance()(kRot + 1, kRot + 1) <= limit;
+    EXPECT_EQ((out.faults & kEstimatorSettling) == 0, small) << k;
+    EXPECT_EQ(out.healthy, small) << k;
+    if (small) settled_at = k;
+  }
+  // Standing still the tilt is known to about sigma(b_a)/g = 0.05/9.81 =
+  // 0.0051 rad: below the limit, so it settles (measured: in about 0.2 s).
+  ASSERT_GT(settled_at, 0);
+  // Once settled it stays so, whatever the variance does next.
+  EstimatorInput lifted = s.in;
+  lifted.ankle_wrench[0](5) = lifted.ankle_wrench[1](5) = 0;
+  for (int k = 0; k < 100; ++k) {
+    EXPECT_FALSE(est.Tick(lifted).faults & kEstimatorSettling) << k;
+  }
+  // A Reset from a known state needs no settling.
+  StateEstimator known(Model(), p);
+  known.Reset(Vector3d::Zero(), Eigen::Quaterniond::Identity(), Vector3d::Zero());
+  EXPECT_TRUE(known.Tick(s.in).healthy) << known.output().faults;
 }
 
 /// One seeded run with noisy sensors; returns the NEES of the filter's

@@ -118,6 +118,7 @@ void StateEstimator::Reset(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond
       .setConstant(std::pow(params_.initial_accelerometer_bias_std_m_s2, 2));
   initialized_ = true;
   reset_pending_ = true;
+  settled_ = true;  // a known state; the quiet start clears it
   no_contact_s_ = 0;
   out_.faults &= ~(kEstimatorNotInitialized | kEstimatorCovarianceInvalid);
 }
@@ -153,24 +154,48 @@ void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
   }
 }
 
-bool StateEstimator::StartStanding(const EstimatorInput& in) {
-  if (!contact_[0] || !contact_[1] || in.accel_I.norm() < 1e-3) return false;
-  // Standing still, the specific force is gravity's opposite: its direction
-  // in IMU axes is the world's z, R_WI^T e_z = (-sin(pitch), cos(pitch)
-  // sin(roll), cos(pitch) cos(roll)) for R_WI = Rz(yaw) Ry(pitch) Rx(roll).
-  const Vector3d u = in.accel_I.normalized();
+bool StateEstimator::StartQuiet(const EstimatorInput& in, double dt) {
+  // At rest on its support: a foot in contact, the specific force of
+  // gravity's size and the rate small, for start_quiet_s on end. A landing or
+  // a push is not quiet, so that its transient is not read as the tilt.
+  const bool quiet = (contact_[0] || contact_[1]) &&
+                     std::abs(in.accel_I.norm() - gravity_.norm()) <=
+                         params_.start_max_specific_force_error_m_s2 &&
+                     in.gyro_I.norm() <= params_.start_max_gyro_rad_s;
+  if (!quiet) {
+    quiet_s_ = 0;
+    quiet_accel_sum_.setZero();
+    quiet_samples_ = 0;
+    return false;
+  }
+  quiet_s_ += dt;
+  quiet_accel_sum_ += in.accel_I;
+  ++quiet_samples_;
+  // (The sum of the intervals, with a margin for its rounding.)
+  if (quiet_s_ + 1e-9 < params_.start_quiet_s) return false;
+  // At rest the specific force is gravity's opposite: its direction in IMU
+  // axes is the world's z, R_WI^T e_z = (-sin(pitch), cos(pitch) sin(roll),
+  // cos(pitch) cos(roll)) for R_WI = Rz(yaw) Ry(pitch) Rx(roll); the mean
+  // over the quiet samples averages the accelerometer's noise.
+  const Vector3d u = (quiet_accel_sum_ / quiet_samples_).normalized();
   const double roll = std::atan2(u.y(), u.z());
   const double pitch = std::atan2(-u.x(), std::hypot(u.y(), u.z()));
   const Matrix3d R_WI = RotationFromRpy(Vector3d(roll, pitch, params_.initial_yaw_rad));
-  // The world origin at the mid-point of the two sole centres.
+  // The world origin at the mid-point of the sole centres in contact.
   const Eigen::Isometry3d X_IB = X_BI_.inverse();
   Vector3d mid_I = Vector3d::Zero();
+  int feet = 0;
   for (Foot f : kFeet) {
-    mid_I += 0.5 * (X_IB * (legs_[index(f)].X_BA * model_.foot(f).X_AS.translation()));
+    if (!contact_[index(f)]) continue;
+    mid_I += X_IB * (legs_[index(f)].X_BA * model_.foot(f).X_AS.translation());
+    ++feet;
   }
+  mid_I /= feet;
   const Matrix3d R_WB = R_WI * X_BI_.linear().transpose();
   const Vector3d p_WI = -R_WI * mid_I;
   Reset(p_WI - R_WB * X_BI_.translation(), Eigen::Quaterniond(R_WB), Vector3d::Zero());
+  P_(kRot, kRot) = P_(kRot + 1, kRot + 1) = std::pow(params_.start_roll_pitch_std_rad, 2);
+  settled_ = !(params_.start_settled_roll_pitch_std_rad > 0);
   return true;
 }
 
@@ -368,7 +393,7 @@ const EstimatorOutput& StateEstimator::Tick(const EstimatorInput& in) noexcept {
   UpdateContacts(in, dt);
   for (Foot f : kFeet) ComputeLegKinematics(model_, f, in.joint_position, &legs_[index(f)]);
 
-  if (!initialized_ && !StartStanding(in)) {
+  if (!initialized_ && !StartQuiet(in, dt)) {
     previous_gyro_I_ = in.gyro_I;
     previous_accel_I_ = in.accel_I;
     out_.contact = contact_;
@@ -396,6 +421,16 @@ const EstimatorOutput& StateEstimator::Tick(const EstimatorInput& in) noexcept {
   }
   ++out_.ticks;
   WriteOutput(in.gyro_I - bg_);
+  if (!settled_) {
+    // xi_R is in world axes: its x and y are the roll and pitch errors.
+    const double limit = std::pow(params_.start_settled_roll_pitch_std_rad, 2);
+    settled_ = P_(kRot, kRot) <= limit && P_(kRot + 1, kRot + 1) <= limit;
+  }
+  if (settled_) {
+    out_.faults &= ~kEstimatorSettling;
+  } else {
+    out_.faults |= kEstimatorSettling;
+  }
   out_.healthy = out_.faults == 0;
   return out_;
 }

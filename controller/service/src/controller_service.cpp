@@ -171,6 +171,12 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
     for (int i = 0; i < 6; ++i) in.ankle_wrench[index(f)](i) = m.ankle_wrench[index(f)][i];
   }
   const EstimatorOutput& out = estimator_->Tick(in);
+  const bool was_holding = holding_;
+  holding_ = (out.faults & kEstimatorNotInitialized) != 0;
+  if (was_holding && !holding_) {
+    Event(lcmt_text_status::LEVEL_INFO, kEventEstimateStarted,
+          "state estimate started (a foot in contact, the IMU quiet): balancing");
+  }
   counters_.estimator_rejected_inputs.store(out.rejected_inputs, std::memory_order_relaxed);
   counters_.estimator_gated_updates.store(out.gated_updates, std::memory_order_relaxed);
 
@@ -278,6 +284,25 @@ void ControllerService::SendDamping(const lcmt_robot_state& s) {
   PublishCommand(s, lcmt_joint_command::MODE_DAMPING);
 }
 
+void ControllerService::SendHold(const lcmt_robot_state& s, const lcmt_sensors& m) {
+  if (!hold_posture_set_) {
+    for (int i = 0; i < kNumJoints; ++i) hold_posture_(i) = m.joint_position[i];
+    hold_posture_set_ = true;
+    Event(lcmt_text_status::LEVEL_INFO, kEventPostureHold,
+          "state estimate not started: holding the first measured posture (joint PD)");
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    // Each leg's joints run hip to ankle (DESIGN.md): its last two are the ankle's.
+    const bool ankle = i % (kNumJoints / 2) >= kNumJoints / 2 - 2;
+    const double kd = ankle ? params_.hold_ankle_kd : params_.hold_kd;
+    tau_(i) = params_.hold_kp * (hold_posture_(i) - m.joint_position[i]) - kd * m.joint_velocity[i];
+    if (!std::isfinite(tau_(i))) tau_(i) = 0.0;
+    const double lim = model_.joint(i).effort_limit;
+    tau_(i) = std::max(-lim, std::min(lim, tau_(i)));
+  }
+  PublishCommand(s, lcmt_joint_command::MODE_HOLD);
+}
+
 void ControllerService::PublishCommand(const lcmt_robot_state& s, std::int8_t mode) {
   command_.utime = s.utime;
   command_.run_id = s.run_id;
@@ -322,7 +347,8 @@ void ControllerService::PublishStatus(const lcmt_robot_state& s, double tick_us)
   st.run_id = s.run_id;
   st.seq = s.seq;
   st.tick = ws_.ticks;
-  st.mode = counters_.in_safe_mode ? lcmt_joint_command::MODE_DAMPING
+  st.mode = holding_                 ? lcmt_joint_command::MODE_HOLD
+            : counters_.in_safe_mode ? lcmt_joint_command::MODE_DAMPING
             : options_.zero_torque ? lcmt_joint_command::MODE_ZERO
                                    : lcmt_joint_command::MODE_BALANCE;
   st.support = static_cast<std::int8_t>(ws_.support);
@@ -433,6 +459,13 @@ void ControllerService::AnswerState(const StampedState& st) {
   const std::int64_t run_id = acceptor_.run_id();
   if (run_id == 0 || st.msg.run_id == run_id) last_arrival_ns_ = st.received_ns;
   const lcmt_robot_state* s = StateOf(st);
+  if (s == nullptr && holding_) {
+    // kEstimated, the estimate not started yet: hold the posture, answering
+    // the sample's seq as lockstep expects.
+    SendHold(st.msg, st.sensors);
+    PublishStatus(st.msg, 0.0);
+    return;
+  }
   if (s == nullptr) {
     // kEstimated, no usable estimate: the damping safe mode, answering the
     // sample's seq as lockstep expects.
@@ -496,6 +529,13 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
     }
     deadline = tick_start + period;
     const lcmt_robot_state* s = fresh ? StateOf(st) : nullptr;
+    if (fresh && s == nullptr && holding_) {
+      // kEstimated, the estimate not started yet: hold the posture.
+      last_state_ns_ = st.received_ns;
+      SendHold(st.msg, st.sensors);
+      PublishStatus(st.msg, 0.0);
+      continue;
+    }
     const bool accepted = s != nullptr && Accept(*s);
     ReportRejections();
     if (accepted) {

@@ -94,6 +94,13 @@ struct BalanceParams {
 
   double stale_period_s = 0.02;
   double safe_damping = 5.0;
+  /// --state estimated, until the estimate starts: joint PD to the first
+  /// measured posture, tau = hold_kp (theta_0 - theta) - hold_kd theta_dot.
+  double hold_kp = 500.0;  ///< [N m/rad]
+  double hold_kd = 10.0;   ///< hips and knees [N m s/rad]
+  /// The two ankle joints of each leg: a loaded foot rocks on its compliant
+  /// support, and more damping there chatters at half the control rate.
+  double hold_ankle_kd = 1.0;  ///< [N m s/rad]
 };
 
 /// Reads and checks a parameter file; keys not in the file keep their

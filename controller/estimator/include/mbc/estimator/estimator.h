@@ -48,13 +48,16 @@ struct EstimatorInput {
 
 /// Why the estimate is not healthy, as bits of EstimatorOutput::faults.
 enum EstimatorFault : std::uint32_t {
-  kEstimatorNotInitialized = 1u << 0,  ///< no Reset yet and no standing start possible
+  kEstimatorNotInitialized = 1u << 0,  ///< no Reset yet and not yet quiet for the start
   kEstimatorInputRejected = 1u << 1,   ///< this tick's input was rejected (state kept)
   /// A foot's innovation failed the NIS gate this tick: not applied, the
   /// foot's point restarted from the kinematics.
   kEstimatorInnovationGated = 1u << 2,
   kEstimatorNoContact = 1u << 3,          ///< no foot in contact for longer than max_no_contact_s
   kEstimatorCovarianceInvalid = 1u << 4,  ///< the covariance lost finiteness or positivity
+  /// Started without a Reset, and the roll and pitch not yet known to
+  /// start_settled_roll_pitch_std_rad (the covariance says so).
+  kEstimatorSettling = 1u << 5,
 };
 
 /// What one tick gives the controller, in the layouts of q and v (DESIGN.md).
@@ -101,11 +104,12 @@ class StateEstimator {
              const Eigen::Vector3d& v_WB, const Eigen::Vector3d& w_WB = Eigen::Vector3d::Zero());
 
   /// One sample: check it, update the contacts, predict with the IMU over
-  /// dt_s, correct with each foot in contact. Without a Reset, the first
-  /// sample with both feet in contact starts the filter standing: roll and
-  /// pitch from the accelerometer, yaw = initial_yaw_rad, the mid-point of
-  /// the soles at the world origin. A rejected sample changes nothing but the
-  /// counters and faults. Returns output().
+  /// dt_s, correct with each foot in contact. Without a Reset, the filter
+  /// starts once a foot has been in contact and the IMU quiet for
+  /// start_quiet_s (EstimatorParams): roll and pitch from the mean specific
+  /// force of those samples, yaw = initial_yaw_rad, the mid-point of the soles
+  /// in contact at the world origin, at rest. A rejected sample changes
+  /// nothing but the counters and faults. Returns output().
   const EstimatorOutput& Tick(const EstimatorInput& in) noexcept;
 
   const EstimatorOutput& output() const { return out_; }
@@ -127,7 +131,7 @@ class StateEstimator {
  private:
   bool Accept(const EstimatorInput& in) const;
   void UpdateContacts(const EstimatorInput& in, double dt);
-  bool StartStanding(const EstimatorInput& in);
+  bool StartQuiet(const EstimatorInput& in, double dt);
   void Propagate(const Eigen::Vector3d& w_I, const Eigen::Vector3d& a_I, double dt);
   void AddFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
   void CorrectFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
@@ -155,6 +159,12 @@ class StateEstimator {
   std::array<bool, kNumFeet> foot_in_filter_{false, false};  ///< d_f tracks a contact
   std::array<double, kNumFeet> dwell_s_{0, 0};
   double no_contact_s_ = 0;
+  // The quiet start: how long the IMU has been quiet with a foot in contact,
+  // and the specific forces of those samples.
+  double quiet_s_ = 0;
+  Eigen::Vector3d quiet_accel_sum_ = Eigen::Vector3d::Zero();
+  int quiet_samples_ = 0;
+  bool settled_ = true;  ///< false from a quiet start until the tilt's variance is small
 
   // Per-tick scratch.
   std::array<LegKinematics, kNumFeet> legs_;

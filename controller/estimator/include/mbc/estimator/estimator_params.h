@@ -41,7 +41,19 @@ struct EstimatorParams {
   double initial_position_std_m = 1e-3;
   double initial_gyro_bias_std_rad_s = 2e-3;
   double initial_accelerometer_bias_std_m_s2 = 0.05;
-  double initial_yaw_rad = 0.0;  ///< yaw of the IMU frame at the standing start [rad]
+  double initial_yaw_rad = 0.0;  ///< yaw of the IMU frame at the start [rad]
+  // The start without a Reset: a foot in contact and the IMU quiet (the
+  // specific force's norm within start_max_specific_force_error of g, the
+  // rate below start_max_gyro) for start_quiet_s.
+  double start_quiet_s = 0.03;                       ///< [s]
+  double start_max_specific_force_error_m_s2 = 0.5;  ///< [m/s^2]
+  double start_max_gyro_rad_s = 0.2;                 ///< [rad/s]
+  /// The quiet start's roll and pitch standard deviation: the mean specific
+  /// force of a robot that still sways a little is not quite gravity's.
+  double start_roll_pitch_std_rad = 0.05;  ///< [rad]
+  /// The estimate is usable (kEstimatorSettling cleared) once the roll and
+  /// pitch standard deviations are both below this; 0: at once.
+  double start_settled_roll_pitch_std_rad = 0.0087;  ///< [rad]
 
   // Contact from the ankle force's normal component (Schmitt trigger).
   double contact_on_n = 60.0;    ///< contact starts at a normal force of at least this [N]

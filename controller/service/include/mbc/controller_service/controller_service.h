@@ -162,6 +162,9 @@ class ControllerService {
   void Control(const lcmt_robot_state& s, std::int64_t tick_start_ns);
   /// Joint damping on the last accepted state's rates, answering s.
   void SendDamping(const lcmt_robot_state& s);
+  /// kEstimated, before the estimate starts: joint PD to the posture of the
+  /// first sample (safety.hold_*), on sample m's encoders, answering s.
+  void SendHold(const lcmt_robot_state& s, const lcmt_sensors& m);
   void PublishCommand(const lcmt_robot_state& s, std::int8_t mode);
   void PublishStatus(const lcmt_robot_state& s, double tick_us);
   void Event(std::int8_t level, std::int32_t code, const char* text);
@@ -191,6 +194,9 @@ class ControllerService {
   lcmt_robot_state estimated_state_{};
   lcmt_estimate estimate_msg_{};
   std::int64_t last_sensor_utime_ = -1;
+  bool holding_ = false;         ///< kEstimated: the estimate has not started; SendHold answers
+  bool hold_posture_set_ = false;
+  JointVector hold_posture_ = JointVector::Zero();  ///< the first sample's joint angles
   bool have_state_ = false;
   lcmt_robot_state last_state_{};
   std::int64_t last_state_ns_ = 0;

@@ -15,6 +15,10 @@ enum ControllerEventCode : std::int32_t {
   kEventTimeout = 5,          ///< no state past --timeout: the controller exits
   kEventResumedLockstep = 6,  ///< lockstep: the states resume (no reset)
   kEventTorqueSanitized = 7,  ///< reserved (not sent at present)
+  /// --state estimated: the estimate started; the posture hold ends, balance begins
+  kEventEstimateStarted = 8,
+  /// --state estimated: no estimate yet; the posture hold answers (once, at its start)
+  kEventPostureHold = 9,
 };
 
 }  // namespace mbc
