@@ -177,7 +177,7 @@ BalanceParams Read(const std::string& path, const yaml::Value& root, int depth) 
   }
   if (const yaml::Value v = top.Optional("safety"); v.present()) {
     ReadSafety(v.Mapping({"stale_period_s", "damping_nms_per_rad", "hold_stiffness_nm_per_rad",
-                           "hold_damping_nms_per_rad", "hold_ankle_damping_nms_per_rad"}),
+                          "hold_damping_nms_per_rad", "hold_ankle_damping_nms_per_rad"}),
                &p);
   }
   return p;

@@ -256,20 +256,29 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
   EXPECT_TRUE(peer_.commands.empty());
   EXPECT_EQ(service.counters().states_received.load(), 0);
 
-  // Unloaded feet: no standing start, each sample answered with damping
-  // (its own seq), one safe-mode entry.
+  // Unloaded feet: no start, each sample answered (its own seq) by the
+  // posture hold, PD to the first sample's joint angles: here
+  // -kd theta_dot, with the ankles' own damping. No safe mode.
   for (int k = 0; k < 3; ++k) send(StandingSensors(k, false));
   ASSERT_EQ(peer_.commands.size(), 3u);
   for (int k = 0; k < 3; ++k) {
-    EXPECT_EQ(peer_.commands[static_cast<std::size_t>(k)].seq, k);
-    EXPECT_EQ(peer_.commands[static_cast<std::size_t>(k)].mode, lcmt_joint_command::MODE_DAMPING);
+    const lcmt_joint_command& c = peer_.commands[static_cast<std::size_t>(k)];
+    EXPECT_EQ(c.seq, k);
+    EXPECT_EQ(c.mode, lcmt_joint_command::MODE_HOLD);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const bool ankle = j % 6 >= 4;  // hip yaw, roll, pitch, knee, ankle pitch, roll
+      const double kd = ankle ? params_.hold_ankle_kd : params_.hold_kd;
+      EXPECT_DOUBLE_EQ(c.tau[j], -kd * 0.001 * j) << "k " << k << " joint " << j;
+    }
   }
   EXPECT_EQ(service.counters().estimate_unusable.load(), 3);
-  EXPECT_EQ(service.counters().safe_mode_entries.load(), 1);
+  EXPECT_EQ(service.counters().safe_mode_entries.load(), 0);
 
-  // Loaded: the estimator starts standing and the controller balances on
-  // its estimate; the same estimator fed the same samples and the tick on
-  // the state made of its output and the encoders give the same torques.
+  // Loaded: once the IMU has been quiet for initial.quiet_s the estimator
+  // starts, and once its roll and pitch have settled the controller
+  // balances on its estimate (held until then);
+  // the same estimator fed the same samples and the tick on the state made
+  // of its output and the encoders give the same torques.
   StateEstimator reference_estimator(model_, options_.estimator);
   EstimatorInput in;
   Reference ref(model_, params_);
@@ -288,7 +297,9 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
   };
   for (int k = 0; k < 3; ++k) reference(StandingSensors(k, false));
   int balanced = 0;
-  for (int k = 3; k < 20; ++k) {
+  const int start =
+      3 + static_cast<int>(std::ceil(options_.estimator.start_quiet_s / 0.001 - 1e-6));
+  for (int k = 3; k < start + 400; ++k) {
     const lcmt_sensors m = StandingSensors(k, true);
     send(m);
     const EstimatorOutput& out = reference(m);
@@ -299,7 +310,10 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
     ASSERT_FALSE(estimates.empty());
     EXPECT_EQ(estimates.back().seq, k);
     EXPECT_EQ(estimates.back().healthy != 0, out.healthy);
-    if (!out.healthy) continue;
+    if (!out.healthy) {
+      EXPECT_EQ(c.mode, lcmt_joint_command::MODE_HOLD) << k;
+      continue;
+    }
     ++balanced;
     EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
     lcmt_robot_state s{};
@@ -316,10 +330,10 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
     for (int i = 0; i < 7; ++i) EXPECT_EQ(estimates.back().base_q[i], out.base_q(i));
   }
   // Standing level at the soles' mid-point: the base estimate is level, at rest.
-  EXPECT_GE(balanced, 15);
+  EXPECT_GE(balanced, 100);
   EXPECT_NEAR(estimates.back().base_q[3], 1.0, 1e-6);
   EXPECT_NEAR(estimates.back().base_v[0], 0.0, 1e-6);
-  EXPECT_EQ(service.counters().safe_mode_entries.load(), 1);
+  EXPECT_EQ(service.counters().safe_mode_entries.load(), 0);
   EXPECT_EQ(service.counters().states_rejected.load(), 0);
 }
 

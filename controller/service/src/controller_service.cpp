@@ -172,7 +172,7 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
   }
   const EstimatorOutput& out = estimator_->Tick(in);
   const bool was_holding = holding_;
-  holding_ = (out.faults & kEstimatorNotInitialized) != 0;
+  holding_ = (out.faults & (kEstimatorNotInitialized | kEstimatorSettling)) != 0;
   if (was_holding && !holding_) {
     Event(lcmt_text_status::LEVEL_INFO, kEventEstimateStarted,
           "state estimate started (a foot in contact, the IMU quiet): balancing");
@@ -214,8 +214,8 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
   // A rejected sample keeps the previous estimate and a gated update leaves
   // the base alone: both still give a state to control on. Not started, no
   // contact for too long or a broken covariance do not.
-  constexpr std::uint32_t kUnusable =
-      kEstimatorNotInitialized | kEstimatorNoContact | kEstimatorCovarianceInvalid;
+  constexpr std::uint32_t kUnusable = kEstimatorNotInitialized | kEstimatorSettling |
+                                      kEstimatorNoContact | kEstimatorCovarianceInvalid;
   return (out.faults & kUnusable) == 0;
 }
 
@@ -349,8 +349,8 @@ void ControllerService::PublishStatus(const lcmt_robot_state& s, double tick_us)
   st.tick = ws_.ticks;
   st.mode = holding_                 ? lcmt_joint_command::MODE_HOLD
             : counters_.in_safe_mode ? lcmt_joint_command::MODE_DAMPING
-            : options_.zero_torque ? lcmt_joint_command::MODE_ZERO
-                                   : lcmt_joint_command::MODE_BALANCE;
+            : options_.zero_torque   ? lcmt_joint_command::MODE_ZERO
+                                     : lcmt_joint_command::MODE_BALANCE;
   st.support = static_cast<std::int8_t>(ws_.support);
   st.solver_status = static_cast<std::int8_t>(ws_.status);
   st.fault_flags = ws_.fault_flags | last_fault_flags_ |

@@ -194,7 +194,7 @@ class ControllerService {
   lcmt_robot_state estimated_state_{};
   lcmt_estimate estimate_msg_{};
   std::int64_t last_sensor_utime_ = -1;
-  bool holding_ = false;         ///< kEstimated: the estimate has not started; SendHold answers
+  bool holding_ = false;  ///< kEstimated: the estimate has not started; SendHold answers
   bool hold_posture_set_ = false;
   JointVector hold_posture_ = JointVector::Zero();  ///< the first sample's joint angles
   bool have_state_ = false;
