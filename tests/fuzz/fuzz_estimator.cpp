@@ -1,6 +1,6 @@
 // Up to 16 state-estimator ticks (StateEstimator::Tick) on arbitrary sensor
 // samples. Input: one byte of options (bit 0: Reset to a standing base
-// first instead of the standing start), then per tick dt, gyro (3),
+// first instead of the quiet start), then per tick dt, gyro (3),
 // accelerometer (3), the 12 joint angles and both ankle wrenches (12) as
 // doubles in the host's byte order. Contract: Tick returns (it is noexcept);
 // a sample with a NaN is rejected and counted; whenever the filter is
@@ -25,8 +25,16 @@ const mbc::RobotModel& Model() {
 }
 
 const mbc::EstimatorParams& Params() {
-  static const mbc::EstimatorParams params =
-      mbc::LoadEstimatorParams(mbc::DefaultEstimatorParamsPath());
+  // The shipped parameters, but the quiet start taken at the first sample
+  // with a foot in contact whatever the IMU reads: arbitrary readings are
+  // seldom quiet, and the filter is what is fuzzed.
+  static const mbc::EstimatorParams params = [] {
+    mbc::EstimatorParams p = mbc::LoadEstimatorParams(mbc::DefaultEstimatorParamsPath());
+    p.start_quiet_s = 0;
+    p.start_max_specific_force_error_m_s2 = 1e3;
+    p.start_max_gyro_rad_s = 1e3;
+    return p;
+  }();
   return params;
 }
 

@@ -88,6 +88,11 @@ TEST(CommandChecker, RefusesEachFaultWithItsReason) {
   lcmt_joint_command c = Command(7);
   c.mode = 9;
   EXPECT_EQ(Verdict(Sealed(c)), CommandRejection::kInvalidMode);
+  for (std::int8_t mode : {lcmt_joint_command::MODE_BALANCE, lcmt_joint_command::MODE_DAMPING,
+                           lcmt_joint_command::MODE_ZERO, lcmt_joint_command::MODE_HOLD}) {
+    c.mode = mode;
+    EXPECT_EQ(Verdict(Sealed(c)), kAccepted) << static_cast<int>(mode);
+  }
   c = Command(7);
   c.tau[3] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(Verdict(Sealed(c)), CommandRejection::kNonFinite);
