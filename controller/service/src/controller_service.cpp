@@ -617,6 +617,11 @@ std::string ControllerService::SummaryJson() const {
 
 std::string ControllerService::SummaryLine() const {
   std::ostringstream os;
+  if (options_.state_source == StateSource::kEstimated) {
+    // The states are made from the sensor samples by the estimator.
+    os << "sensor samples " << counters_.sensors_received << " (estimate not usable "
+       << counters_.estimate_unusable << "), ";
+  }
   os << "states " << counters_.states_received << " (rejected " << counters_.states_rejected
      << ", undecodable " << counters_.decode_errors << "), commands " << counters_.commands_sent
      << ", deadline misses " << counters_.deadline_misses << ", safe-mode entries "
