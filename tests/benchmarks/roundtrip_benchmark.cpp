@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -42,6 +43,7 @@
 #include "mbc/bus/lcm_url.h"
 #include "mbc/bus/monotonic_clock.h"
 #include "mbc/bus/netns.h"
+#include "mbc/bus/seal.h"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_robot_state.hpp"
 #include "mbc/process/spawn.h"
@@ -175,12 +177,15 @@ void StateCommandRoundTrip(benchmark::State& bm) {
   }
 
   mbc::lcmt_robot_state msg{};
+  std::vector<std::uint8_t> buffer(static_cast<std::size_t>(msg.getEncodedSize()) + 64);
+  // Sealed (crc32) as mbc-sim sends it: the controller rejects a state whose seal does not match.
   auto publish = [&](std::int64_t seq) {
     msg = states[static_cast<std::size_t>(seq) % states.size()];
     msg.run_id = clock.run_id;
     msg.seq = seq;
     msg.utime = seq * period_ns / 1000;
-    lcm.publish(mbc::bus::kStateChannel, &msg);
+    const int n = mbc::bus::EncodeSealed(&msg, buffer.data(), static_cast<int>(buffer.size()));
+    if (n > 0) lcm.publish(mbc::bus::kStateChannel, buffer.data(), static_cast<unsigned>(n));
   };
 
   // Until the controller answers (it may not have subscribed yet), one state
