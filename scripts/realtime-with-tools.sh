@@ -9,9 +9,10 @@
 #   the simulator's steps), no hold expiry, simulator overruns <= 0.1 % of
 #   its periods, the robot standing.
 #   scripts/realtime-with-tools.sh [--seconds S (40)] [--out DIR (runs/realtime-with-tools)]
-#                                  [--no-tools] [--no-rt-scheduling] [--no-build]
+#                                  [--no-tools] [--no-rt-scheduling] [--no-build] [--build DIR]
 # --no-tools runs the same stand alone (the reference); --no-rt-scheduling
-# passes mbc run's flag (the loops at SCHED_OTHER). Needs root (a named
+# passes mbc run's flag (the loops at SCHED_OTHER); --build DIR takes mbc
+# from that build tree instead of building build/. Needs root (a named
 # private bus, which the tools join with --bus) and tmux, Xvfb and lcm-spy
 # (scripts/install-deps.sh installs them). Not part of the test suite.
 set -euo pipefail
@@ -20,6 +21,7 @@ seconds=40
 out=$root/runs/realtime-with-tools
 tools=1
 build=1
+build_dir=$root/build
 run_args=()
 while (($#)); do
   case $1 in
@@ -28,8 +30,9 @@ while (($#)); do
     --no-tools) tools=0; shift ;;
     --no-rt-scheduling) run_args+=(--no-rt-scheduling); shift ;;
     --no-build) build=0; shift ;;
+    --build) build_dir=$(cd "${2:?}" && pwd); build=0; shift 2 ;;
     *)
-      echo "usage: scripts/realtime-with-tools.sh [--seconds S] [--out DIR] [--no-tools] [--no-rt-scheduling] [--no-build]" >&2
+      echo "usage: scripts/realtime-with-tools.sh [--seconds S] [--out DIR] [--no-tools] [--no-rt-scheduling] [--no-build] [--build DIR]" >&2
       exit 2
       ;;
   esac
@@ -39,7 +42,7 @@ if [[ $(id -u) -ne 0 ]]; then
   exit 2
 fi
 ((build)) && bash "$root/scripts/build.sh"
-mbc=$root/build/tools/mbc
+mbc=$build_dir/tools/mbc
 rm -rf "$out"
 mkdir -p "$out"
 cat >"$out/stand.yaml" <<YAML
