@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # The speed record: the Google Benchmarks (JSON out), the state -> command
 # round trip over a private LCM bus, lockstep runs for the simulator's
-# real-time factor and a coarse envelope at 1 and 2 jobs, then the summary
-# in docs/performance.md (between its GENERATED markers) by
-# scripts/benchmarks_summary.py. About 5 minutes on an idle 2-core machine
-# (twice that when it is loaded twice over); --quick for a 1-minute try.
+# real-time factor, the same runs in one process against LCM processes, a
+# realtime stand with the tools attached (scripts/realtime-with-tools.sh) and
+# a coarse envelope at 1 and 2 jobs, then the summary in docs/performance.md
+# (between its GENERATED markers) by scripts/benchmarks_summary.py. About 7
+# minutes on an idle 2-core machine (twice that when it is loaded twice
+# over); --quick for a 2-minute try.
 #
 #   scripts/benchmarks.sh [--build DIR] [--out DIR] [--quick] [--no-doc]
 #
 # Needs a Release build (scripts/build.sh). valgrind (instruction counts)
-# and GNU parallel (the sharded envelope) are used when installed
-# (scripts/install-deps.sh installs both). Everything that opens an LCM
-# socket runs in a private loopback-only network namespace: mbc run makes
-# its own, roundtrip_benchmark enters one itself.
+# and GNU parallel (the sharded envelope) are used when installed, and the
+# realtime stand needs root, tmux, Xvfb and lcm-spy (scripts/install-deps.sh
+# installs them all); a step whose tools are missing says so and is skipped.
+# Everything that opens an LCM socket runs in a private loopback-only network
+# namespace: mbc run makes its own, roundtrip_benchmark enters one itself.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build
@@ -25,7 +28,7 @@ while (($#)); do
     --out) out=$2; shift 2 ;;
     --quick) quick=1; shift ;;
     --no-doc) doc=0; shift ;;
-    -h | --help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "benchmarks.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -39,15 +42,15 @@ build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
 [[ $build_type == Release ]] || echo "benchmarks.sh: warning: $build is a '$build_type' build, not Release" >&2
 
 if ((quick)); then
-  reps=2 min_time=0.05 roundtrip_s=5 env_dirs=4 env_tol=20 run_count=1
+  reps=2 min_time=0.05 roundtrip_s=5 env_dirs=4 env_tol=20 run_count=1 stand_s=10
 else
-  reps=5 min_time=0.2 roundtrip_s=60 env_dirs=4 env_tol=10 run_count=3
+  reps=5 min_time=0.2 roundtrip_s=60 env_dirs=4 env_tol=10 run_count=3 stand_s=40
 fi
 scenarios=$root/config/scenarios
 rm -rf "$out"
 mkdir -p "$out"
 start=$(date +%s)
-sections=11
+sections=13
 n=0
 # One line of progress per step, and its start/end load in sections.jsonl.
 step() {
@@ -72,6 +75,16 @@ gbench() {  # gbench NAME BINARY ARGS...: JSON to $out/NAME.json, console to NAM
   local name=$1 exe=$2
   shift 2
   "$exe" "$@" --benchmark_out="$out/$name.json" --benchmark_out_format=json >"$out/$name.txt" 2>&1
+}
+timed() {  # timed FILE CMD...: CMD's exit code, wall and CPU time (its children's too) as JSON to FILE
+  python3 -c 'import json, resource, subprocess, sys, time
+t0 = time.monotonic()
+rc = subprocess.call(sys.argv[2:])
+wall = time.monotonic() - t0
+ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+with open(sys.argv[1], "w") as f:
+    json.dump({"rc": rc, "wall_s": wall, "cpu_s": ru.ru_utime + ru.ru_stime}, f)
+sys.exit(rc)' "$@"
 }
 
 step "machine"
@@ -133,6 +146,41 @@ for s in forward-push lateral-push-single-support; do
 done
 done_step
 
+step "in-process against LCM processes (mbc run)"
+# The two ways alternating, so that a change of the machine's load hits both
+# alike. Every run of a scenario must give the same command stream.
+mkdir -p "$out/inprocess"
+for k in $(seq 1 $run_count); do
+  for s in forward-push moving-plates; do
+    for way in lcm in-process; do
+      args=()
+      [[ $way == in-process ]] && args=(--in-process)
+      d=$out/inprocess/$s-$way-$k
+      rc=0
+      timed "$d.time.json" "$mbc" run "$scenarios/$s.yaml" --out "$d" --quiet "${args[@]}" >/dev/null 2>"$d.log" || rc=$?
+      ((rc <= 1)) || { echo "benchmarks.sh: mbc run $s ($way) failed (exit $rc), see $d.log" >&2; exit 1; }
+    done
+  done
+done
+python3 - "$out/inprocess" <<'EOF'
+import collections, json, os, sys
+d = sys.argv[1]
+hashes = collections.defaultdict(lambda: collections.defaultdict(list))
+for run in sorted(e for e in os.listdir(d) if os.path.isdir(os.path.join(d, e))):
+    try:
+        with open(os.path.join(d, run, "summary.json")) as f:
+            s = json.load(f)
+    except (OSError, ValueError):
+        sys.exit(f"benchmarks.sh: {d}/{run}/summary.json missing or unreadable")
+    hashes[s["scenario"]][s.get("command_stream_hash", "none")].append(run)
+bad = {name: h for name, h in hashes.items() if len(h) != 1}
+for name, h in bad.items():
+    print(f"benchmarks.sh: {name}: the command streams of the runs DIFFER: " +
+          "; ".join(f"{k} ({', '.join(runs)})" for k, runs in h.items()), file=sys.stderr)
+sys.exit(1 if bad else 0)
+EOF
+done_step
+
 step "simulator alone, in process (sim_benchmark)"
 gbench sim "$bench/sim_benchmark" --benchmark_filter='BM_Standing/rk3/1e-3/(flat|pitched10)/'
 done_step
@@ -148,6 +196,23 @@ if chrt -f 1 true 2>/dev/null; then
     --roundtrip_states="$out/runs/forward-push-1/log.lcm" --roundtrip_realtime
 else
   echo "  SCHED_FIFO refused here: skipped"
+fi
+done_step
+
+step "realtime stand, tools attached (${stand_s} s)"
+# realtime-with-tools.sh exits 1 when a target is missed: that is a result,
+# graded in the summary, not a failure of this script.
+missing=$(for t in tmux Xvfb lcm-spy; do command -v $t >/dev/null || printf ' %s' $t; done)
+if [[ $(id -u) -ne 0 ]]; then
+  echo "  not root (the tools join a named private bus): skipped" | tee "$out/realtime-with-tools.skipped"
+elif [[ -n $missing ]]; then
+  echo "  not installed:$missing: skipped" | tee "$out/realtime-with-tools.skipped"
+else
+  rc=0
+  bash "$root/scripts/realtime-with-tools.sh" --build "$build" --seconds $stand_s \
+    --out "$out/realtime-with-tools" >"$out/realtime-with-tools.txt" 2>&1 || rc=$?
+  echo "$rc" >"$out/realtime-with-tools.rc"
+  ((rc <= 1)) || { echo "benchmarks.sh: realtime-with-tools.sh failed (exit $rc), see $out/realtime-with-tools.txt" >&2; exit 1; }
 fi
 done_step
 

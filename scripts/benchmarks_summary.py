@@ -206,6 +206,10 @@ def roundtrip_section(r, sections):
         b = Bench(os.path.join(r, name + ".json"))
         n = "BM_StateCommandRoundTrip/iterations:1/manual_time"
         if not b.has(n):
+            errors = [x.get("error_message", "?") for x in (load_json(os.path.join(r, name + ".json")) or {}).get("benchmarks", [])
+                      if x.get("error_occurred")]
+            if errors:
+                lines.append(f"| {label} | failed: {errors[0]} | | | | | | | | | |")
             continue
         g = lambda k: b.median(n, k)
         load = next((s for s in sections if s["step"].startswith(step)), None)
@@ -245,6 +249,123 @@ def runs_section(r, sections):
                   "(`sim_benchmark`, RK3 at accuracy 1e-3, 3 s standing): " +
                   ", ".join(f"{'flat' if 'flat' in n else 'plates pitched ±10°'} {v:.2f}×" for n, v in sim_rows) +
                   " real time."]
+    return lines
+
+
+def in_process_section(r, sections):
+    """The in-process against LCM lockstep step: DIR/inprocess/SCENARIO-WAY-K/summary.json."""
+    d = os.path.join(r, "inprocess")
+    if not os.path.isdir(d):
+        return []
+    lines = ["## In-process against LCM lockstep", "",
+             "The same lockstep `mbc run` as LCM processes (simulator, controller and logger on "
+             "a private bus) and with `--in-process` (one thread, `memq://`), the two ways "
+             "alternating: `real_time_factor` from each `summary.json` (it counts starting the "
+             "processes too), the simulator's own loop beside (`sim_summary.json`'s "
+             "`realtime_factor`), and the CPU "
+             "time of the run and its children per simulated second. %s." % loads(sections, "in-process against LCM"),
+             "",
+             "| scenario | runs each | real-time factor, processes: best, median (runs) | in-process: best, median (runs) | "
+             "in-process / processes (medians) | simulator's loop, processes / in-process (medians) | CPU s per simulated s, processes / in-process (medians) | "
+             "command_stream_hash, both ways |",
+             "|---|---|---|---|---|---|---|---|"]
+    runs = {}  # (scenario, way) -> [(summary, sim_summary, time)]
+    for e in sorted(os.listdir(d)):
+        m = re.fullmatch(r"(.+)-(lcm|in-process)-(\d+)", e)
+        s = load_json(os.path.join(d, e, "summary.json")) if m else None
+        if s:
+            runs.setdefault((s["scenario"], m.group(2)), []).append(
+                (s, load_json(os.path.join(d, e, "sim_summary.json")) or {},
+                 load_json(os.path.join(d, e + ".time.json")) or {}))
+
+    def rtf(rs):
+        v = [s["real_time_factor"] for s, _, _ in rs]
+        return v, max(v), statistics.median(v)
+
+    def cpu_per_sim_s(rs):
+        v = [t["cpu_s"] / s["sim_time_s"] for s, _, t in rs if "cpu_s" in t and s.get("sim_time_s")]
+        return f"{statistics.median(v):.2f}" if v else "–"
+
+    for name in dict.fromkeys(n for n, _ in runs):
+        lcm, ip = runs.get((name, "lcm"), []), runs.get((name, "in-process"), [])
+        if not lcm or not ip:
+            continue
+        (lv, lbest, lmed), (iv, ibest, imed) = rtf(lcm), rtf(ip)
+
+        def loop(rs):
+            v = [x["realtime_factor"] for _, x, _ in rs if x.get("realtime_factor")]
+            return f"{statistics.median(v):.2f}" if v else "–"
+        hashes = {}
+        for way, rs in (("processes", lcm), ("in-process", ip)):
+            for s, _, _ in rs:
+                hashes.setdefault(s.get("command_stream_hash") or "none", []).append(way)
+        if len(hashes) == 1:
+            hash_cell = f"`{next(iter(hashes))}`, equal in the {len(lcm) + len(ip)} runs"
+        else:
+            hash_cell = "DIFFER: " + "; ".join(f"`{h}` ({len(w)} runs: {', '.join(sorted(set(w)))})" for h, w in hashes.items())
+        lines.append(
+            f"| {name} | {len(lcm)} / {len(ip)} | {lbest:.2f}, {lmed:.2f} ({', '.join(f'{x:.2f}' for x in lv)}) | "
+            f"{ibest:.2f}, {imed:.2f} ({', '.join(f'{x:.2f}' for x in iv)}) | {imed / lmed:.2f} | "
+            f"{loop(lcm)} / {loop(ip)} | {cpu_per_sim_s(lcm)} / {cpu_per_sim_s(ip)} | {hash_cell} |")
+    return lines
+
+
+def realtime_section(r, sections):
+    """The realtime stand of scripts/realtime-with-tools.sh, from the summaries it leaves."""
+    d = os.path.join(r, "realtime-with-tools")
+    lines = ["## Realtime with the tools attached", ""]
+    try:
+        skipped = open(os.path.join(r, "realtime-with-tools.skipped")).read().strip()
+    except OSError:
+        skipped = None
+    if skipped:
+        return lines + ["`scripts/realtime-with-tools.sh` was not run: %s." % skipped.removesuffix(": skipped")]
+    if not os.path.isdir(d):
+        return []
+    summary = load_json(os.path.join(d, "summary.json")) or {}
+    sim = load_json(os.path.join(d, "sim_summary.json")) or {}
+    try:
+        text = open(os.path.join(r, "realtime-with-tools.txt")).read()
+    except OSError:
+        text = ""
+    try:
+        rc = int(open(os.path.join(r, "realtime-with-tools.rc")).read())
+    except (OSError, ValueError):
+        rc = None
+    loops = re.search(r"^realtime-with-tools: loops: (.*)$", text, re.M)
+    pushed = "the push was not accepted" not in text
+    load = next((s for s in sections if s["step"].startswith("realtime stand")), None)
+    push = "a 60 N push for 0.1 s a quarter of the way in" if pushed else "a push that was NOT accepted"
+    loops_text = f" Its loops: {loops.group(1).rstrip('.')}." if loops else ""
+    exited = "?" if rc is None else f"{rc} ({'every target met' if rc == 0 else 'a target missed'})"
+    load_text = "" if load is None else " Load (1-min average) %.1f → %.1f, %.0f s." % (
+        load["load_start"][0], load["load_end"][0], load["seconds"])
+    lines += [f"`scripts/realtime-with-tools.sh`: a {summary.get('sim_time_s', 0):.0f} s realtime stand "
+              f"(`mbc run --realtime`) with `mbc monitor --bus` in tmux, `mbc spy --bus` (lcm-spy) "
+              f"under Xvfb, a second `mbc record --bus` and {push}; graded from the run's "
+              f"`summary.json` and `sim_summary.json`.{loops_text} The script exited {exited}.{load_text}", ""]
+    if not summary or not sim:
+        return lines + ["The run left no summary (see `realtime-with-tools.txt` in the results)."]
+    steps = max(sim.get("steps", 0), 1)
+    on_time = sim.get("commands_on_time", 0)
+    hold = sim.get("hold_expired_steps", -1)
+    ovr = sim.get("realtime_overruns", -1)
+    survived = bool(summary.get("survived"))
+
+    def pct(name, d):
+        p = d.get(name, {})
+        return "%.0f / %.0f / %.0f µs" % (p.get("p50", 0), p.get("p99", 0), p.get("max", 0)) if p else "–"
+
+    met = lambda ok: "yes" if ok else "**no**"
+    lines += ["| | measured | target | met |", "|---|---|---|---|",
+              f"| states answered within their period | {100.0 * on_time / steps:.2f} % ({on_time} of {steps}) | ≥ 99.9 % | {met(on_time >= 0.999 * steps)} |",
+              f"| hold expiries | {hold} | 0 | {met(hold == 0)} |",
+              f"| simulator overruns | {100.0 * ovr / steps:.2f} % ({ovr} periods) | ≤ 0.1 % | {met(0 <= ovr <= 0.001 * steps)} |",
+              f"| robot | {'standing' if survived else 'FELL'} (max CoM error {1000 * summary.get('max_com_error_m', float('nan')):.1f} mm) | standing | {met(survived)} |",
+              f"| controller deadline misses, late commands | {summary.get('deadline_misses', '–')}, {summary.get('commands_late', '–')} | | |",
+              f"| state-to-command latency p50 / p99 / max | {pct('command_latency_us', summary)} | | |",
+              f"| controller tick p50 / p99 / max | {pct('tick_us', summary)} | | |",
+              f"| simulator step p50 / p99 / max | {pct('step_us', sim)} | | |"]
     return lines
 
 
@@ -302,8 +423,10 @@ def main():
              "machine, shared with other work (the load column or line of each section says "
              "how busy it was).", ""]
     block += machine_table(machine, sections)
-    for section in (dynamics_section, tick_section, estimator_section, roundtrip_section, runs_section, envelope_section):
-        block += [""] + section(r, sections)
+    for section in (dynamics_section, tick_section, estimator_section, roundtrip_section, runs_section,
+                    in_process_section, realtime_section, envelope_section):
+        lines = section(r, sections)
+        block += [""] + lines if lines else []
     block += ["", END]
     text = "\n".join(block) + "\n"
     if doc == "-":
