@@ -6,7 +6,7 @@
 # a coarse envelope at 1 and 2 jobs, then the summary in docs/performance.md
 # (between its GENERATED markers) by scripts/benchmarks_summary.py. About 7
 # minutes on an idle 2-core machine (twice that when it is loaded twice
-# over); --quick for a 2-minute try.
+# over); --quick for a try in about 3 minutes.
 #
 #   scripts/benchmarks.sh [--build DIR] [--out DIR] [--quick] [--no-doc]
 #
