@@ -45,7 +45,8 @@ void CheckCommandBytes(const std::uint8_t* data, std::size_t size) {
     MBC_FUZZ_CHECK(run_id == 0 || c.run_id == run_id);
     MBC_FUZZ_CHECK(c.mode == mbc::lcmt_joint_command::MODE_BALANCE ||
                    c.mode == mbc::lcmt_joint_command::MODE_DAMPING ||
-                   c.mode == mbc::lcmt_joint_command::MODE_ZERO);
+                   c.mode == mbc::lcmt_joint_command::MODE_ZERO ||
+                   c.mode == mbc::lcmt_joint_command::MODE_HOLD);
     for (double t : c.tau) MBC_FUZZ_CHECK(std::isfinite(t) && std::abs(t) <= kEffortLimit);
     MBC_FUZZ_CHECK(c.seq >= 0 && c.seq <= kPublished && c.utime == 1000 * c.seq);
     MBC_FUZZ_CHECK(!checker.Check(data, size, &c, &why) && why == CommandRejection::kRepeated);
