@@ -67,12 +67,14 @@ for w in "${which[@]}"; do
       # against the test responder and in process over memq://
       # (SimServiceTest.Run*); the timing tests (the realtime clock's, the
       # wall-clock controller's) stay in the main suite.
-      # SimServiceTest.RunOverMemq* is left out: LCM's memq:// queue is
+      # SimServiceTest.RunOverMemq* and .RealtimeLoopStepsBelowItsReceiveThread
+      # (a realtime run over memq://) are left out: LCM's memq:// queue is
       # guarded by GLib's GMutex, which locks with futexes that an
-      # uninstrumented libglib hides from ThreadSanitizer, so every handoff
-      # through it is reported as a race inside liblcm and glib.
+      # uninstrumented libglib hides from ThreadSanitizer, so a handoff
+      # through it is reported as a race inside liblcm and glib (g_str_equal
+      # on the channel name under LCM's own mutexes).
       run_ctest "$build" -R '^(ControllerServiceTest|MbcSimProcess|SimServiceTest)\.' -LE timing \
-        -E '^SimServiceTest\.RunOverMemq'
+        -E '^SimServiceTest\.(RunOverMemq|RealtimeLoopStepsBelowItsReceiveThread)'
       echo "test-sanitizers: tsan: build $((built - start)) s, tests $(($(date +%s) - built)) s"
       ;;
     *)
