@@ -212,8 +212,8 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
   if (n > 0) lcm_->publish(bus::kEstimateChannel, buffer_.data(), static_cast<unsigned>(n));
 
   // A rejected sample keeps the previous estimate and a gated update leaves
-  // the base alone: both still give a state to control on. Not started, no
-  // contact for too long or a broken covariance do not.
+  // the base alone: both still give a state to control on. Not started, still
+  // settling, no contact for too long or a broken covariance do not.
   constexpr std::uint32_t kUnusable = kEstimatorNotInitialized | kEstimatorSettling |
                                       kEstimatorNoContact | kEstimatorCovarianceInvalid;
   return (out.faults & kUnusable) == 0;
