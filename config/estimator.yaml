@@ -45,3 +45,17 @@ limits:
   nis_gate: 30.66             # chi-square(3) at 1 - 1e-6: a larger innovation is not applied,
                               # the foot taken to have slipped (one false alarm in 10^6 updates) [-]
   max_no_contact_s: 0.5       # unhealthy after this long with no foot in contact [s]
+
+checks:                       # sensor faults and the filter's own health (docs/estimation.md, Failure modes)
+  frozen_samples: 10          # a gyro, accelerometer or F/T reading bit-identical this many samples
+                              # in a row is frozen (all zeros excepted; encoders not checked); 0: off [-]
+  gyro_full_scale_rad_s: 34.9           # saturated at or over this on any axis (2000 deg/s) [rad/s]
+  accelerometer_full_scale_m_s2: 156.9  # (16 g) [m/s^2]
+  force_full_scale_n: 2800.0            # each ankle force axis [N]
+  torque_full_scale_nm: 120.0           # each ankle torque axis [N m]
+  encoder_full_scale_rad: 3.14159       # a joint angle at or beyond this: the end of the encoder's range [rad]
+  joint_rate_full_scale_rad_s: 50.0     # [rad/s]
+  max_rejected_s: 0.02        # rejected samples in a row for longer: the estimate unusable until a restart [s]
+  max_roll_pitch_std_rad: 0.1 # covariance check: unusable while the roll or pitch std is above this [rad]
+  max_velocity_std_m_s: 0.5   # and while a base velocity std is above this [m/s]
+  max_consecutive_gated: 10   # innovation check: unusable while a foot's update is gated this many times in a row [-]

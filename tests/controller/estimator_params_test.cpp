@@ -52,6 +52,41 @@ TEST(EstimatorParamsTest, ShippedFileStatesTheBuiltInDefaults) {
   EXPECT_EQ(p.max_specific_force_m_s2, d.max_specific_force_m_s2);
   EXPECT_EQ(p.nis_gate, d.nis_gate);
   EXPECT_EQ(p.max_no_contact_s, d.max_no_contact_s);
+  EXPECT_EQ(p.frozen_samples, d.frozen_samples);
+  EXPECT_EQ(p.gyro_full_scale_rad_s, d.gyro_full_scale_rad_s);
+  EXPECT_EQ(p.accelerometer_full_scale_m_s2, d.accelerometer_full_scale_m_s2);
+  EXPECT_EQ(p.force_full_scale_n, d.force_full_scale_n);
+  EXPECT_EQ(p.torque_full_scale_nm, d.torque_full_scale_nm);
+  EXPECT_EQ(p.encoder_full_scale_rad, d.encoder_full_scale_rad);
+  EXPECT_EQ(p.joint_rate_full_scale_rad_s, d.joint_rate_full_scale_rad_s);
+  EXPECT_EQ(p.max_rejected_s, d.max_rejected_s);
+  EXPECT_EQ(p.max_roll_pitch_std_rad, d.max_roll_pitch_std_rad);
+  EXPECT_EQ(p.max_velocity_std_m_s, d.max_velocity_std_m_s);
+  EXPECT_EQ(p.max_consecutive_gated, d.max_consecutive_gated);
+}
+
+TEST(EstimatorParamsTest, SensorChecksAreReadAndCheckedWithTheirUnits) {
+  const EstimatorParams p = ParseEstimatorParams(
+      "checks: {frozen_samples: 0, gyro_full_scale_rad_s: 8.7, max_rejected_s: 0.005,\n"
+      "         max_consecutive_gated: 3}\n",
+      "est.yaml");
+  EXPECT_EQ(p.frozen_samples, 0);
+  EXPECT_EQ(p.gyro_full_scale_rad_s, 8.7);
+  EXPECT_EQ(p.max_rejected_s, 0.005);
+  EXPECT_EQ(p.max_consecutive_gated, 3);
+  EXPECT_EQ(p.force_full_scale_n, EstimatorParams().force_full_scale_n);
+  EXPECT_THAT(Error("checks: {frozen_samples: 2.5}\n"),
+              StartsWith("est.yaml:1: checks.frozen_samples: 2.5: "));
+  EXPECT_THAT(Error("checks: {frozen_samples: -1}\n"),
+              StartsWith("est.yaml:1: checks.frozen_samples: -1: "));
+  EXPECT_THAT(Error("checks: {max_consecutive_gated: 0}\n"),
+              StartsWith("est.yaml:1: checks.max_consecutive_gated: 0: "));
+  EXPECT_THAT(Error("checks: {force_full_scale_n: 0}\n"),
+              StartsWith("est.yaml:1: checks.force_full_scale_n: 0: "));
+  EXPECT_THAT(Error("checks:\n  max_velocity_std_m_s: .nan\n"),
+              StartsWith("est.yaml:2: checks.max_velocity_std_m_s: .nan: "));
+  EXPECT_THAT(Error("checks: {frozen_sample: 3}\n"),
+              StartsWith("est.yaml:1: checks.frozen_sample: 3: unknown key"));
 }
 
 TEST(EstimatorParamsTest, GivenKeysReplaceTheDefaultsAndOthersStay) {

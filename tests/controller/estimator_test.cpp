@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -43,6 +45,9 @@ EstimatorParams Params() {
   // (QuietStart* and Settling* test the waits).
   p.start_quiet_s = 0;
   p.start_settled_roll_pitch_std_rad = 0;
+  // The synthetic samples repeat bit for bit (a standing robot without
+  // noise); the Frozen* tests switch the check on.
+  p.frozen_samples = 0;
   return p;
 }
 
@@ -494,7 +499,7 @@ TEST(StateEstimatorTest, BadSamplesAreRejectedCountedAndLeaveTheStateAlone) {
   bad[0].gyro_I.x() = nan;
   bad[1].accel_I.z() = inf;
   bad[2].joint_position(3) = nan;
-  bad[3].ankle_wrench[1](2) = nan;
+  bad[3].joint_velocity(7) = -inf;
   bad[4].dt_s = 0;
   bad[5].dt_s = -kDt;
   bad[6].dt_s = nan;
@@ -644,6 +649,248 @@ TEST(StateEstimatorTest, NoContactForLongIsUnhealthy) {
   EXPECT_TRUE(est.output().faults & kEstimatorNoContact);
 }
 
+/// Standing samples that differ from one to the next in every reading, as
+/// a real sensor's noise makes them: tiny offsets the filter does not mind.
+EstimatorInput Wobbled(const EstimatorInput& in, int k) {
+  EstimatorInput out = in;
+  const double e = 1e-9 * static_cast<double>(1 + k % 7);
+  out.gyro_I.array() += e;
+  out.accel_I.array() += e;
+  for (Vector6d& w : out.ankle_wrench) w.array() += 1e3 * e;
+  return out;
+}
+
+TEST(StateEstimatorTest, NanReadingsAreRefusedAndCountedPerSensorAndNeverReachTheFilter) {
+  const EstimatorParams p = Params();
+  StateEstimator est(Model(), p);
+  const EstimatorInput good = StandingInput();
+  for (int k = 0; k < 50; ++k) est.Tick(good);
+  ASSERT_TRUE(est.output().healthy);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // The IMU's and the encoders' readings take the sample with them.
+  std::vector<std::pair<Sensor, EstimatorInput>> whole;
+  for (Sensor s : {Sensor::kGyro, Sensor::kAccelerometer, Sensor::kEncoders}) {
+    EstimatorInput in = good;
+    if (s == Sensor::kGyro) in.gyro_I.z() = nan;
+    if (s == Sensor::kAccelerometer) in.accel_I.y() = nan;
+    if (s == Sensor::kEncoders) in.joint_position(5) = nan;
+    whole.emplace_back(s, in);
+  }
+  const Matrix3d R = est.R_WI();
+  const Vector3d v = est.v_WI();
+  for (const auto& [sensor, in] : whole) {
+    const EstimatorOutput& out = est.Tick(in);
+    EXPECT_EQ(out.bad_sensors, 1u << index(sensor)) << SensorName(sensor);
+    EXPECT_EQ(out.sensor_faults[index(sensor)].invalid, 1) << SensorName(sensor);
+    EXPECT_TRUE(out.faults & kEstimatorSensorFault);
+    EXPECT_TRUE(out.faults & kEstimatorInputRejected);
+    EXPECT_TRUE(out.base_q.allFinite() && out.base_v.allFinite());
+  }
+  EXPECT_EQ(est.R_WI(), R);
+  EXPECT_EQ(est.v_WI(), v);
+  EXPECT_EQ(est.output().rejected_inputs, 3);
+  // A NaN ankle wrench takes only its foot out of the update: the sample
+  // is used, the left foot has no innovation, the right foot still has one.
+  EstimatorInput ft = good;
+  ft.ankle_wrench[0](3) = nan;
+  const EstimatorOutput& out = est.Tick(ft);
+  EXPECT_EQ(out.bad_sensors, 1u << index(Sensor::kForceTorqueLeft));
+  EXPECT_EQ(out.sensor_faults[index(Sensor::kForceTorqueLeft)].invalid, 1);
+  EXPECT_EQ(out.rejected_inputs, 3);
+  EXPECT_EQ(out.nis[0], 0);
+  EXPECT_TRUE(out.contact[0]);  // held while its sensor is out
+  EXPECT_TRUE(out.covariance_diagonal.allFinite());
+  EXPECT_EQ(out.faults, static_cast<std::uint32_t>(kEstimatorSensorFault));
+  // Back: both feet again, healthy; the counts stay.
+  EXPECT_TRUE(est.Tick(good).healthy);
+  for (Sensor s :
+       {Sensor::kGyro, Sensor::kAccelerometer, Sensor::kEncoders, Sensor::kForceTorqueLeft}) {
+    EXPECT_EQ(est.output().sensor_faults[index(s)].invalid, 1) << SensorName(s);
+  }
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kForceTorqueRight)].invalid, 0);
+}
+
+TEST(StateEstimatorTest, FrozenGyroIsCaughtAfterFrozenSamplesAndMakesTheEstimateUnusable) {
+  EstimatorParams p = Params();
+  p.frozen_samples = 10;
+  p.max_rejected_s = 0.02;
+  StateEstimator est(Model(), p);
+  const EstimatorInput standing = StandingInput();
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(est.Tick(Wobbled(standing, k)).healthy) << k;
+  // From sample 50 on, the gyro repeats its reading of sample 49.
+  const Vector3d stuck = Wobbled(standing, 49).gyro_I;
+  int first_frozen = -1, first_lost = -1;
+  for (int k = 50; k < 100; ++k) {
+    EstimatorInput in = Wobbled(standing, k);
+    in.gyro_I = stuck;
+    const EstimatorOutput& out = est.Tick(in);
+    if (first_frozen < 0 && (out.bad_sensors & (1u << index(Sensor::kGyro)))) first_frozen = k;
+    if (first_lost < 0 && (out.faults & kEstimatorInputLost)) first_lost = k;
+  }
+  // Sample 49 and the nine after it are ten identical readings: the tenth,
+  // sample 58, is the first refused.
+  EXPECT_EQ(first_frozen, 58);
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kGyro)].frozen, 100 - 58);
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kGyro)].invalid, 0);
+  // Rejected for longer than 20 ms: the 21st rejected sample.
+  EXPECT_EQ(first_lost, 58 + 20);
+  // The gyro reads again: the estimate stays unusable until a Reset.
+  for (int k = 100; k < 110; ++k) est.Tick(Wobbled(standing, k));
+  EXPECT_TRUE(est.output().faults & kEstimatorInputLost);
+  EXPECT_EQ(est.output().bad_sensors, 0u);
+  est.Reset(Vector3d(0, 0, 0.85), Eigen::Quaterniond::Identity(), Vector3d::Zero());
+  EXPECT_FALSE(est.output().faults & kEstimatorInputLost);
+}
+
+TEST(StateEstimatorTest, FrozenForceTorqueTakesItsFootOutAndTheOtherFootCarries) {
+  EstimatorParams p = Params();
+  p.frozen_samples = 5;
+  p.max_no_contact_s = 0.05;
+  StateEstimator est(Model(), p);
+  const EstimatorInput standing = StandingInput();
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(est.Tick(Wobbled(standing, k)).healthy) << k;
+  const Vector6d stuck = Wobbled(standing, 49).ankle_wrench[1];
+  const int b = FootBlock(Foot::kRight);
+  double var_at_refusal = 0;
+  for (int k = 50; k < 150; ++k) {
+    EstimatorInput in = Wobbled(standing, k);
+    in.ankle_wrench[1] = stuck;
+    const EstimatorOutput& out = est.Tick(in);
+    const bool refused = k >= 53;  // samples 49..53 are five identical readings
+    EXPECT_EQ((out.bad_sensors & (1u << index(Sensor::kForceTorqueRight))) != 0, refused) << k;
+    if (refused) {
+      EXPECT_EQ(out.nis[1], 0) << k;
+    }
+    if (k == 53) var_at_refusal = est.covariance()(b, b);
+    // The left foot carries the estimate: usable, only the sensor bit.
+    EXPECT_EQ(out.faults & ~static_cast<std::uint32_t>(kEstimatorSensorFault), 0u) << k;
+  }
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kForceTorqueRight)].frozen, 150 - 53);
+  // Not updated: the right ankle point's variance grows by the slip noise alone.
+  EXPECT_GT(est.covariance()(b, b),
+            var_at_refusal + 90 * kDt * std::pow(p.foot_velocity_noise_density, 2));
+  // Both feet frozen: no foot is known to be in contact, and after
+  // max_no_contact_s the estimate is unusable.
+  const Vector6d stuck_left = Wobbled(standing, 149).ankle_wrench[0];
+  for (int k = 150; k < 260; ++k) {
+    EstimatorInput in = Wobbled(standing, k);
+    in.ankle_wrench = {stuck_left, stuck};
+    est.Tick(in);
+  }
+  EXPECT_TRUE(est.output().faults & kEstimatorNoContact);
+}
+
+TEST(StateEstimatorTest, SaturatedAccelerometerIsRefusedCountedAndTimesOut) {
+  EstimatorParams p = Params();
+  p.max_rejected_s = 0.005;
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  for (int k = 0; k < 50; ++k) est.Tick(in);
+  ASSERT_TRUE(est.output().healthy);
+  // One axis at its full scale: refused, though the norm is below the
+  // accepted range only just (156.9 < 160).
+  in.accel_I << 0, 0, p.accelerometer_full_scale_m_s2;
+  for (int k = 0; k < 5; ++k) {
+    const EstimatorOutput& out = est.Tick(in);
+    EXPECT_EQ(out.bad_sensors, 1u << index(Sensor::kAccelerometer));
+    EXPECT_FALSE(out.faults & kEstimatorInputLost) << k;
+  }
+  EXPECT_TRUE(est.Tick(in).faults & kEstimatorInputLost);  // the 6th: over 5 ms
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kAccelerometer)].saturated, 6);
+  // Just below full scale on every axis is a reading, though an
+  // implausible one (its norm beyond 160 m/s^2): counted as invalid.
+  in.accel_I.setConstant(p.accelerometer_full_scale_m_s2 - 1);
+  est.Tick(in);
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kAccelerometer)].invalid, 1);
+  // Every axis at full scale, as a clipped reading is: saturated, though
+  // its norm is beyond the range too.
+  in.accel_I.setConstant(-p.accelerometer_full_scale_m_s2);
+  est.Tick(in);
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kAccelerometer)].saturated, 7);
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kAccelerometer)].invalid, 1);
+  // Each sensor's own full scale: a gyro axis, an ankle force, a joint rate.
+  StateEstimator other(Model(), p);
+  EstimatorInput s = StandingInput();
+  other.Tick(s);
+  s.gyro_I.x() = -p.gyro_full_scale_rad_s;
+  s.ankle_wrench[0](4) = p.force_full_scale_n;
+  s.joint_velocity(2) = p.joint_rate_full_scale_rad_s;
+  const EstimatorOutput& out = other.Tick(s);
+  for (Sensor sensor : {Sensor::kGyro, Sensor::kForceTorqueLeft, Sensor::kEncoders}) {
+    EXPECT_EQ(out.sensor_faults[index(sensor)].saturated, 1) << SensorName(sensor);
+  }
+  EXPECT_EQ(out.sensor_faults[index(Sensor::kForceTorqueRight)].saturated, 0);
+}
+
+TEST(StateEstimatorTest, CovarianceCheckFlagsAVelocityLessCertainThanItsLimit) {
+  EstimatorParams p = Params();
+  p.initial_velocity_std_m_s = 0.05;
+  p.max_velocity_std_m_s = 0.04;
+  StateEstimator est(Model(), p);
+  const EstimatorInput in = StandingInput();
+  est.Reset(Vector3d(0, 0, 0.85), Eigen::Quaterniond::Identity(), Vector3d::Zero());
+  est.Tick(in);
+  // Right after the start the velocity is known to 0.05 m/s only.
+  EXPECT_TRUE(est.output().faults & kEstimatorUncertain);
+  EXPECT_GT(est.output().covariance_diagonal(kVel), 0.04 * 0.04);
+  // The kinematics of the feet in contact pins it down within a few samples.
+  int cleared = -1;
+  for (int k = 0; k < 100 && cleared < 0; ++k) {
+    if (!(est.Tick(in).faults & kEstimatorUncertain)) cleared = k;
+  }
+  EXPECT_GE(cleared, 0);
+  EXPECT_LE(est.output().covariance_diagonal.segment<3>(kVel).maxCoeff(), 0.04 * 0.04);
+  // Both ankle sensors out (NaN) for long: no update, and the tilt's
+  // variance, with a limit just above it, grows past it.
+  EstimatorParams q = Params();
+  StateEstimator drift(Model(), q);
+  for (int k = 0; k < 200; ++k) drift.Tick(in);
+  const double rp = std::sqrt(drift.covariance()(kRot, kRot));
+  EstimatorParams tight = Params();
+  tight.max_roll_pitch_std_rad = 1.2 * rp;
+  StateEstimator est2(Model(), tight);
+  for (int k = 0; k < 200; ++k) est2.Tick(in);
+  ASSERT_FALSE(est2.output().faults & kEstimatorUncertain);
+  EstimatorInput blind = in;
+  blind.ankle_wrench[0](5) = blind.ankle_wrench[1](5) = std::numeric_limits<double>::quiet_NaN();
+  int flagged = -1;
+  for (int k = 0; k < 20000 && flagged < 0; ++k) {
+    if (est2.Tick(blind).faults & kEstimatorUncertain) flagged = k;
+  }
+  EXPECT_GT(flagged, 0);
+}
+
+TEST(StateEstimatorTest, InnovationCheckFlagsKinematicsThatKeepDisagreeing) {
+  EstimatorParams p = Params();
+  p.max_consecutive_gated = 10;
+  StateEstimator est(Model(), p);
+  EstimatorInput in = StandingInput();
+  for (int k = 0; k < 100; ++k) est.Tick(in);
+  ASSERT_TRUE(est.output().healthy);
+  // A knee encoder that jumps by 0.2 rad every sample (within its range,
+  // finite, never repeating): every left-foot update is gated.
+  const double knee = in.joint_position(3);
+  for (int k = 0; k < 12; ++k) {
+    in.joint_position(3) = knee + (k % 2 == 0 ? 0.2 : 0.0);
+    const EstimatorOutput& out = est.Tick(in);
+    EXPECT_TRUE(out.faults & kEstimatorInnovationGated) << k;
+    EXPECT_EQ((out.faults & kEstimatorInconsistent) != 0, k >= 9) << k;
+  }
+  // It settles: the next update passes and the flag goes.
+  in.joint_position(3) = knee;
+  est.Tick(in);
+  est.Tick(in);
+  EXPECT_FALSE(est.output().faults & kEstimatorInconsistent);
+  EXPECT_EQ(est.output().sensor_faults[index(Sensor::kEncoders)].invalid, 0);
+}
+
+TEST(StateEstimatorTest, FaultNamesFollowTheBits) {
+  EXPECT_EQ(EstimatorFaultNames(0), std::vector<std::string>{});
+  EXPECT_EQ(EstimatorFaultNames(kEstimatorInputLost | kEstimatorNotInitialized),
+            (std::vector<std::string>{"not_initialized", "input_lost"}));
+  EXPECT_EQ(EstimatorFaultNames(kEstimatorInconsistent), std::vector<std::string>{"inconsistent"});
+}
+
 TEST(StateEstimatorTest, TickAllocatesNothing) {
   const EstimatorParams p = Params();
   StateEstimator est(Model(), p);
@@ -659,6 +906,9 @@ TEST(StateEstimatorTest, TickAllocatesNothing) {
   in.ankle_wrench[0](5) = kLoad;
   est.Tick(in);   // touch-down
   est.Tick(nan);  // rejected
+  EstimatorInput ft = in;
+  ft.ankle_wrench[1](0) = std::numeric_limits<double>::quiet_NaN();
+  est.Tick(ft);  // one foot out
   est.Tick(in);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_TRUE(est.output().healthy);

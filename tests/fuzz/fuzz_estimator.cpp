@@ -3,9 +3,12 @@
 // first instead of the quiet start), then per tick dt, gyro (3),
 // accelerometer (3), the 12 joint angles and both ankle wrenches (12) as
 // doubles in the host's byte order. Contract: Tick returns (it is noexcept);
-// a sample with a NaN is rejected and counted; whenever the filter is
+// a sample with a NaN in dt, the IMU or the encoders is rejected and
+// counted, a NaN in an ankle wrench is counted against that sensor
+// (its foot leaves the update, the sample stays); whenever the filter is
 // running, the base pose and twist are finite, the quaternion is a unit one
 // and every reported variance is finite and non-negative.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -59,10 +62,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int i = 0; i < 6; ++i) in.ankle_wrench[f](i) = x[7 + mbc::kNumJoints + 6 * f + i];
     }
     bool has_nan = false;
-    for (double v : x) has_nan = has_nan || std::isnan(v);
+    for (int i = 0; i < 7 + mbc::kNumJoints; ++i) has_nan = has_nan || std::isnan(x[i]);
+    std::array<bool, mbc::kNumFeet> wrench_nan{false, false};
+    for (int f = 0; f < mbc::kNumFeet; ++f) wrench_nan[f] = !in.ankle_wrench[f].allFinite();
     const std::int64_t rejected = est.output().rejected_inputs;
+    std::array<std::int64_t, mbc::kNumFeet> invalid{};
+    for (mbc::Foot f : mbc::kFeet) {
+      invalid[mbc::index(f)] =
+          est.output().sensor_faults[mbc::index(mbc::ForceTorqueSensor(f))].invalid;
+    }
     const mbc::EstimatorOutput& out = est.Tick(in);
     if (has_nan) MBC_FUZZ_CHECK(out.rejected_inputs == rejected + 1);
+    for (mbc::Foot f : mbc::kFeet) {
+      const auto& c = out.sensor_faults[mbc::index(mbc::ForceTorqueSensor(f))];
+      if (wrench_nan[mbc::index(f)]) MBC_FUZZ_CHECK(c.invalid == invalid[mbc::index(f)] + 1);
+    }
     MBC_FUZZ_CHECK(out.rejected_inputs >= rejected && out.rejected_inputs <= rejected + 1);
     if (!est.initialized()) continue;
     MBC_FUZZ_CHECK(out.base_q.allFinite() && out.base_v.allFinite());

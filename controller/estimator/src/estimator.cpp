@@ -1,6 +1,8 @@
 #include "mbc/estimator/estimator.h"
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <string>
 
 #include "mbc/controller/se3.h"
@@ -58,8 +60,6 @@ Vector3d MappedVariance(const EstimatorCovariance& P, int x, const Matrix3d& L) 
   return C.diagonal();
 }
 
-bool Finite(const Vector3d& x) { return x.allFinite(); }
-
 Matrix3d RotationFromRpy(const Vector3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy.y(), Vector3d::UnitY()) *
@@ -87,6 +87,7 @@ StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& p
   X_LI.linear() = RotationFromRpy(params.imu_rpy_rad);
   X_LI.translation() = params.imu_xyz_m;
   X_BI_ = model.frames()[frame].X_BF * X_LI;
+  for (Vector6d& r : last_reading_) r.setZero();
   out_.faults = kEstimatorNotInitialized;
 }
 
@@ -120,18 +121,102 @@ void StateEstimator::Reset(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond
   reset_pending_ = true;
   settled_ = true;  // a known state; the quiet start clears it
   no_contact_s_ = 0;
-  out_.faults &= ~(kEstimatorNotInitialized | kEstimatorCovarianceInvalid);
+  rejected_s_ = 0;
+  gated_in_row_ = {0, 0};
+  out_.faults &= ~(kEstimatorNotInitialized | kEstimatorCovarianceInvalid | kEstimatorInputLost);
 }
 
-bool StateEstimator::Accept(const EstimatorInput& in) const {
-  if (!(std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s)) return false;
-  if (!Finite(in.gyro_I) || in.gyro_I.norm() > params_.max_gyro_rad_s) return false;
-  if (!Finite(in.accel_I) || in.accel_I.norm() > params_.max_specific_force_m_s2) return false;
-  if (!in.joint_position.allFinite()) return false;
-  for (const Vector6d& w : in.ankle_wrench) {
-    if (!w.allFinite()) return false;
+const char* SensorName(Sensor s) {
+  switch (s) {
+    case Sensor::kGyro:
+      return "gyro";
+    case Sensor::kAccelerometer:
+      return "accelerometer";
+    case Sensor::kEncoders:
+      return "encoders";
+    case Sensor::kForceTorqueLeft:
+      return "ft_left";
+    case Sensor::kForceTorqueRight:
+      return "ft_right";
   }
-  return true;
+  return "?";
+}
+
+std::vector<std::string> EstimatorFaultNames(std::uint32_t faults) {
+  static const char* const kNames[] = {
+      "not_initialized", "input_rejected", "innovation_gated", "no_contact", "covariance_invalid",
+      "settling",        "sensor_fault",   "input_lost",       "uncertain",  "inconsistent"};
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < sizeof(kNames) / sizeof(kNames[0]); ++i) {
+    if ((faults & (1u << i)) != 0) names.emplace_back(kNames[i]);
+  }
+  return names;
+}
+
+bool StateEstimator::DtValid(const EstimatorInput& in) const {
+  return std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s;
+}
+
+int StateEstimator::Judge(Sensor s, const double* x, int n, double max_norm,
+                          const double* full_scale) {
+  double norm2 = 0;
+  bool finite = true, saturated = false, zero = true, same = true;
+  Vector6d& last = last_reading_[index(s)];
+  for (int i = 0; i < n; ++i) {
+    finite = finite && std::isfinite(x[i]);
+    norm2 += x[i] * x[i];
+    saturated = saturated || std::abs(x[i]) >= full_scale[i];
+    zero = zero && x[i] == 0;
+    // Bit-identical: -0.0 and 0.0 differ, NaN is never the same.
+    same = same && std::memcmp(&x[i], &last(i), sizeof(double)) == 0;
+    last(i) = x[i];
+  }
+  int& repeats = repeats_[index(s)];
+  repeats = same ? repeats + 1 : 0;
+  // An axis at full scale explains a norm beyond the range: saturated first.
+  if (!finite) return 1;
+  if (saturated) return 2;
+  if (!(std::sqrt(norm2) <= max_norm)) return 1;
+  if (params_.frozen_samples > 0 && !zero && repeats + 1 >= params_.frozen_samples) return 3;
+  return 0;
+}
+
+void StateEstimator::CheckSensors(const EstimatorInput& in) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  out_.bad_sensors = 0;
+  auto count = [this](Sensor s, int verdict) {
+    if (verdict == 0) return;
+    SensorFaultCounts& c = out_.sensor_faults[index(s)];
+    ++(verdict == 1 ? c.invalid : verdict == 2 ? c.saturated : c.frozen);
+    out_.bad_sensors |= 1u << index(s);
+  };
+  const double fs_gyro[3] = {params_.gyro_full_scale_rad_s, params_.gyro_full_scale_rad_s,
+                             params_.gyro_full_scale_rad_s};
+  count(Sensor::kGyro, Judge(Sensor::kGyro, in.gyro_I.data(), 3, params_.max_gyro_rad_s, fs_gyro));
+  const double a = params_.accelerometer_full_scale_m_s2;
+  const double fs_accel[3] = {a, a, a};
+  count(Sensor::kAccelerometer, Judge(Sensor::kAccelerometer, in.accel_I.data(), 3,
+                                      params_.max_specific_force_m_s2, fs_accel));
+  // The encoders: not finite first, then at the end of the range; no frozen check.
+  int encoders = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double q = in.joint_position(j), qd = in.joint_velocity(j);
+    if (!std::isfinite(q) || !std::isfinite(qd)) {
+      encoders = 1;
+      break;
+    }
+    if (std::abs(q) >= params_.encoder_full_scale_rad ||
+        std::abs(qd) >= params_.joint_rate_full_scale_rad_s) {
+      encoders = 2;
+    }
+  }
+  count(Sensor::kEncoders, encoders);
+  const double t = params_.torque_full_scale_nm, f = params_.force_full_scale_n;
+  const double fs_wrench[6] = {t, t, t, f, f, f};
+  for (Foot foot : kFeet) {
+    const Sensor s = ForceTorqueSensor(foot);
+    count(s, Judge(s, in.ankle_wrench[index(foot)].data(), 6, kInf, fs_wrench));
+  }
 }
 
 void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
@@ -139,6 +224,13 @@ void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
   // only after its condition has held for contact_dwell_s.
   for (Foot f : kFeet) {
     const int i = index(f);
+    // A refused reading holds the foot's contact state; the foot is left
+    // out of the update until its sensor reads again.
+    usable_contact_[i] = false;
+    if ((out_.bad_sensors & (1u << index(ForceTorqueSensor(f)))) != 0) {
+      dwell_s_[i] = 0;
+      continue;
+    }
     const double fz = in.ankle_wrench[i](5);
     const bool wants_change =
         contact_[i] ? fz <= params_.contact_off_n : fz >= params_.contact_on_n;
@@ -152,13 +244,18 @@ void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
       dwell_s_[i] = 0;
     }
   }
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    usable_contact_[i] =
+        contact_[i] && (out_.bad_sensors & (1u << index(ForceTorqueSensor(f)))) == 0;
+  }
 }
 
 bool StateEstimator::StartQuiet(const EstimatorInput& in, double dt) {
   // At rest on its support: a foot in contact, the specific force of
   // gravity's size and the rate small, for start_quiet_s on end. A landing or
   // a push is not quiet, so that its transient is not read as the tilt.
-  const bool quiet = (contact_[0] || contact_[1]) &&
+  const bool quiet = (usable_contact_[0] || usable_contact_[1]) &&
                      std::abs(in.accel_I.norm() - gravity_.norm()) <=
                          params_.start_max_specific_force_error_m_s2 &&
                      in.gyro_I.norm() <= params_.start_max_gyro_rad_s;
@@ -186,7 +283,7 @@ bool StateEstimator::StartQuiet(const EstimatorInput& in, double dt) {
   Vector3d mid_I = Vector3d::Zero();
   int feet = 0;
   for (Foot f : kFeet) {
-    if (!contact_[index(f)]) continue;
+    if (!usable_contact_[index(f)]) continue;
     mid_I += X_IB * (legs_[index(f)].X_BA * model_.foot(f).X_AS.translation());
     ++feet;
   }
@@ -303,10 +400,12 @@ void StateEstimator::CorrectFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N
     // is left alone and the point restarts from this kinematics, as at a
     // touch-down, so that a foot that slid and stopped is tracked again.
     ++out_.gated_updates;
+    ++gated_in_row_[i];
     out_.faults |= kEstimatorInnovationGated;
     AddFoot(f, p_IA, N_W);
     return;
   }
+  gated_in_row_[i] = 0;
   // K = P H^T S^-1; delta = K r; P <- P - K H P.
   Eigen::Matrix<double, kEstimatorDim, 3> K = llt.solve(HP).transpose();
   const EstimatorVector delta = K * r;
@@ -335,8 +434,9 @@ void StateEstimator::Kinematics() {
     const int i = index(f);
     out_.nis[i] = 0;
     out_.innovation[i].setZero();
-    if (!contact_[i]) {
+    if (!usable_contact_[i]) {
       foot_in_filter_[i] = false;
+      gated_in_row_[i] = 0;
       continue;
     }
     const LegKinematics& leg = legs_[i];
@@ -375,19 +475,43 @@ void StateEstimator::WriteOutput(const Vector3d& w_I) {
   if (!P_.diagonal().allFinite() || (P_.diagonal().array() < 0).any()) {
     out_.faults |= kEstimatorCovarianceInvalid;
   }
+  // The covariance check (xi_R in world axes: its x and y are roll and pitch).
+  const double rp2 = params_.max_roll_pitch_std_rad * params_.max_roll_pitch_std_rad;
+  const double v2 = params_.max_velocity_std_m_s * params_.max_velocity_std_m_s;
+  if (P_(kRot, kRot) > rp2 || P_(kRot + 1, kRot + 1) > rp2 ||
+      (out_.covariance_diagonal.segment<3>(kVel).array() > v2).any()) {
+    out_.faults |= kEstimatorUncertain;
+  } else {
+    out_.faults &= ~kEstimatorUncertain;
+  }
 }
 
 const EstimatorOutput& StateEstimator::Tick(const EstimatorInput& in) noexcept {
-  out_.faults &= ~(kEstimatorInputRejected | kEstimatorInnovationGated);
-  if (!Accept(in)) {
+  out_.faults &= ~(kEstimatorInputRejected | kEstimatorInnovationGated | kEstimatorSensorFault);
+  CheckSensors(in);
+  if (out_.bad_sensors != 0) out_.faults |= kEstimatorSensorFault;
+  // Without the IMU there is nothing to propagate with, without the
+  // encoders no state to give: the sample goes; a bad force/torque sensor
+  // only takes its foot out (UpdateContacts).
+  constexpr std::uint32_t kWholeSample = 1u << index(Sensor::kGyro) |
+                                         1u << index(Sensor::kAccelerometer) |
+                                         1u << index(Sensor::kEncoders);
+  const bool dt_valid = DtValid(in);
+  if (!dt_valid || (out_.bad_sensors & kWholeSample) != 0) {
     ++out_.rejected_inputs;
-    if (std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s) {
+    if (dt_valid) {
       pending_dt_ += in.dt_s;
+      rejected_s_ += in.dt_s;
+    }
+    // (With a margin for the rounding of the sum of the intervals.)
+    if (initialized_ && rejected_s_ > params_.max_rejected_s + 1e-9) {
+      out_.faults |= kEstimatorInputLost;
     }
     out_.faults |= kEstimatorInputRejected;
     out_.healthy = false;
     return out_;
   }
+  rejected_s_ = 0;
   const double dt = in.dt_s + pending_dt_;
   pending_dt_ = 0;
   UpdateContacts(in, dt);
@@ -413,7 +537,14 @@ const EstimatorOutput& StateEstimator::Tick(const EstimatorInput& in) noexcept {
   previous_accel_I_ = in.accel_I;
   Kinematics();
 
-  no_contact_s_ = (contact_[0] || contact_[1]) ? 0 : no_contact_s_ + dt;
+  bool inconsistent = false;
+  for (int g : gated_in_row_) inconsistent = inconsistent || g >= params_.max_consecutive_gated;
+  if (inconsistent) {
+    out_.faults |= kEstimatorInconsistent;
+  } else {
+    out_.faults &= ~kEstimatorInconsistent;
+  }
+  no_contact_s_ = (usable_contact_[0] || usable_contact_[1]) ? 0 : no_contact_s_ + dt;
   if (no_contact_s_ > params_.max_no_contact_s) {
     out_.faults |= kEstimatorNoContact;
   } else {

@@ -73,10 +73,31 @@ void ReadLimits(const yaml::Map& m, EstimatorParams* p) {
   Number(m, "max_no_contact_s", Range::Closed(0, 1e3), &p->max_no_contact_s);
 }
 
+void ReadChecks(const yaml::Map& m, EstimatorParams* p) {
+  const Range positive = Range::Above(0);
+  if (m.Has("frozen_samples")) {
+    p->frozen_samples =
+        static_cast<int>(m.Required("frozen_samples").Integer(Range::Closed(0, 1e6)));
+  }
+  Number(m, "gyro_full_scale_rad_s", positive, &p->gyro_full_scale_rad_s);
+  Number(m, "accelerometer_full_scale_m_s2", positive, &p->accelerometer_full_scale_m_s2);
+  Number(m, "force_full_scale_n", positive, &p->force_full_scale_n);
+  Number(m, "torque_full_scale_nm", positive, &p->torque_full_scale_nm);
+  Number(m, "encoder_full_scale_rad", positive, &p->encoder_full_scale_rad);
+  Number(m, "joint_rate_full_scale_rad_s", positive, &p->joint_rate_full_scale_rad_s);
+  Number(m, "max_rejected_s", Range::Closed(0, 1e3), &p->max_rejected_s);
+  Number(m, "max_roll_pitch_std_rad", positive, &p->max_roll_pitch_std_rad);
+  Number(m, "max_velocity_std_m_s", positive, &p->max_velocity_std_m_s);
+  if (m.Has("max_consecutive_gated")) {
+    p->max_consecutive_gated =
+        static_cast<int>(m.Required("max_consecutive_gated").Integer(Range::Closed(1, 1e6)));
+  }
+}
+
 EstimatorParams Read(const yaml::Value& root) {
   EstimatorParams p;
   if (root.null()) return p;
-  const yaml::Map top = root.Mapping({"imu", "noise", "initial", "contact", "limits"});
+  const yaml::Map top = root.Mapping({"imu", "noise", "initial", "contact", "limits", "checks"});
   if (const yaml::Value v = top.Optional("imu"); v.present()) {
     ReadImu(v.Mapping({"link", "xyz_m", "rpy_rad"}), &p);
   }
@@ -100,6 +121,14 @@ EstimatorParams Read(const yaml::Value& root) {
     ReadLimits(v.Mapping({"max_dt_s", "max_gyro_rad_s", "max_specific_force_m_s2", "nis_gate",
                           "max_no_contact_s"}),
                &p);
+  }
+  if (const yaml::Value v = top.Optional("checks"); v.present()) {
+    ReadChecks(
+        v.Mapping({"frozen_samples", "gyro_full_scale_rad_s", "accelerometer_full_scale_m_s2",
+                   "force_full_scale_n", "torque_full_scale_nm", "encoder_full_scale_rad",
+                   "joint_rate_full_scale_rad_s", "max_rejected_s", "max_roll_pitch_std_rad",
+                   "max_velocity_std_m_s", "max_consecutive_gated"}),
+        &p);
   }
   return p;
 }

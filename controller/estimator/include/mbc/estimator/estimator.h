@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -34,12 +36,36 @@ constexpr int kRot = 0, kVel = 3, kPos = 6, kFoot = 9, kGyroBias = 15, kAccelBia
 constexpr int FootBlock(Foot f) { return kFoot + 3 * index(f); }
 }  // namespace est
 
+/// The sensors the estimator checks (EstimatorOutput::sensor_faults).
+enum class Sensor : int {
+  kGyro = 0,
+  kAccelerometer = 1,
+  kEncoders = 2,  ///< joint angles and rates
+  kForceTorqueLeft = 3,
+  kForceTorqueRight = 4,
+};
+inline constexpr int kNumSensors = 5;
+inline constexpr int index(Sensor s) { return static_cast<int>(s); }
+inline constexpr Sensor ForceTorqueSensor(Foot f) {
+  return f == Foot::kLeft ? Sensor::kForceTorqueLeft : Sensor::kForceTorqueRight;
+}
+/// "gyro", "accelerometer", "encoders", "ft_left", "ft_right".
+const char* SensorName(Sensor s);
+
+/// How many samples of one sensor were refused, by why.
+struct SensorFaultCounts {
+  std::int64_t invalid = 0;    ///< NaN, infinite, or beyond the accepted range
+  std::int64_t saturated = 0;  ///< an axis at or over its full scale
+  std::int64_t frozen = 0;     ///< bit-identical for frozen_samples samples in a row
+};
+
 /// One sample of every sensor the estimator reads (what MBC_SENSORS carries).
 struct EstimatorInput {
   double dt_s = 0;  ///< time since the previous sample given to Tick, accepted or not [s]
   Eigen::Vector3d gyro_I = Eigen::Vector3d::Zero();   ///< angular velocity, IMU axes [rad/s]
   Eigen::Vector3d accel_I = Eigen::Vector3d::Zero();  ///< specific force a - g, IMU axes [m/s^2]
   JointVector joint_position = JointVector::Zero();   ///< encoder angles, model order [rad]
+  JointVector joint_velocity = JointVector::Zero();  ///< joint rates, model order (checked) [rad/s]
   /// Per foot (index(Foot)): the wrench the foot exerts on the leg at the
   /// ankle, torque about the ankle-frame origin then force, ankle-frame
   /// axes [N m, N]. Its force z is the foot's normal load.
@@ -58,7 +84,27 @@ enum EstimatorFault : std::uint32_t {
   /// Started without a Reset, and the roll and pitch not yet known to
   /// start_settled_roll_pitch_std_rad (the covariance says so).
   kEstimatorSettling = 1u << 5,
+  /// A sensor's reading was refused this tick (EstimatorOutput::bad_sensors
+  /// says which): the IMU's or the encoders' reject the sample, a foot's
+  /// force/torque sensor takes that foot out of the kinematic update.
+  kEstimatorSensorFault = 1u << 6,
+  /// Samples rejected in a row for longer than max_rejected_s: the IMU was
+  /// not integrated over that gap, so the estimate stays unusable until the
+  /// next Reset.
+  kEstimatorInputLost = 1u << 7,
+  /// Covariance check: the roll or pitch, or the base velocity, is less
+  /// certain than max_roll_pitch_std_rad, max_velocity_std_m_s.
+  kEstimatorUncertain = 1u << 8,
+  /// Innovation check: a foot's kinematic update gated max_consecutive_gated
+  /// times in a row (the kinematics and the IMU disagree for good).
+  kEstimatorInconsistent = 1u << 9,
 };
+
+/// The names of the bits set in `faults` (EstimatorFault), lowest first:
+/// not_initialized, input_rejected, innovation_gated, no_contact,
+/// covariance_invalid, settling, sensor_fault, input_lost, uncertain,
+/// inconsistent. Not for the control tick.
+std::vector<std::string> EstimatorFaultNames(std::uint32_t faults);
 
 /// What one tick gives the controller, in the layouts of q and v (DESIGN.md).
 struct EstimatorOutput {
@@ -85,6 +131,8 @@ struct EstimatorOutput {
   std::int64_t ticks = 0;                           ///< accepted ticks
   std::int64_t rejected_inputs = 0;                 ///< rejected ticks, in total
   std::int64_t gated_updates = 0;  ///< kinematic updates refused by the gate, in total
+  std::uint32_t bad_sensors = 0;   ///< bit index(Sensor) for each sensor refused this tick
+  std::array<SensorFaultCounts, kNumSensors> sensor_faults{};  ///< by index(Sensor), in total
 };
 
 /// The estimator: constructed once from the model and the parameters, then
@@ -129,7 +177,12 @@ class StateEstimator {
   const Eigen::Isometry3d& X_BI() const { return X_BI_; }
 
  private:
-  bool Accept(const EstimatorInput& in) const;
+  bool DtValid(const EstimatorInput& in) const;
+  void CheckSensors(const EstimatorInput& in);
+  /// The verdict on one reading of n values: 0 good, 1 invalid (not finite,
+  /// or the norm over max_norm), 2 saturated (checked before the norm), 3
+  /// frozen; updates the sensor's frozen history.
+  int Judge(Sensor s, const double* x, int n, double max_norm, const double* full_scale);
   void UpdateContacts(const EstimatorInput& in, double dt);
   bool StartQuiet(const EstimatorInput& in, double dt);
   void Propagate(const Eigen::Vector3d& w_I, const Eigen::Vector3d& a_I, double dt);
@@ -156,6 +209,14 @@ class StateEstimator {
   Eigen::Vector3d previous_accel_I_ = Eigen::Vector3d::Zero();
   double pending_dt_ = 0;  ///< dt of rejected samples, added to the next accepted one
   std::array<bool, kNumFeet> contact_{false, false};
+  /// Per foot: in contact and its force/torque sensor's reading accepted.
+  std::array<bool, kNumFeet> usable_contact_{false, false};
+  std::array<int, kNumFeet> gated_in_row_{0, 0};
+  double rejected_s_ = 0;  ///< how long samples have been rejected in a row [s]
+  // The frozen check: each sensor's last reading (up to 6 values; the
+  // encoders have none) and how many times in a row it repeated.
+  std::array<Vector6d, kNumSensors> last_reading_{};
+  std::array<int, kNumSensors> repeats_{};
   std::array<bool, kNumFeet> foot_in_filter_{false, false};  ///< d_f tracks a contact
   std::array<double, kNumFeet> dwell_s_{0, 0};
   double no_contact_s_ = 0;

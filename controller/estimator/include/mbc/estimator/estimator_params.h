@@ -66,6 +66,30 @@ struct EstimatorParams {
   double max_specific_force_m_s2 = 160.0;  ///< larger readings are rejected [m/s^2]
   double nis_gate = 30.66;                 ///< chi-square(3) at 1 - 1e-6: larger is not applied [-]
   double max_no_contact_s = 0.5;           ///< unhealthy after this long without contact [s]
+
+  // Sensor checks (docs/estimation.md, Failure modes). A reading at or over
+  // its full scale on any axis is saturated; a gyro, accelerometer or
+  // force/torque reading bit-identical to the one before for frozen_samples
+  // samples in a row is frozen (a reading of all zeros excepted: an ideal
+  // unloaded force/torque sensor reads exactly that). Quantised encoders
+  // repeat legitimately and get no frozen check.
+  int frozen_samples = 10;                       ///< 0: no frozen check [-]
+  double gyro_full_scale_rad_s = 34.9;           ///< per axis (2000 deg/s) [rad/s]
+  double accelerometer_full_scale_m_s2 = 156.9;  ///< per axis (16 g) [m/s^2]
+  double force_full_scale_n = 2800.0;            ///< per axis [N]
+  double torque_full_scale_nm = 120.0;           ///< per axis [N m]
+  double encoder_full_scale_rad = 3.14159;       ///< the end of a single-turn encoder's range [rad]
+  double joint_rate_full_scale_rad_s = 50.0;     ///< [rad/s]
+  /// Rejected samples in a row for longer than this: kEstimatorInputLost
+  /// until the next Reset [s].
+  double max_rejected_s = 0.02;
+  /// Covariance check: kEstimatorUncertain while the roll or pitch standard
+  /// deviation, or one of the base velocity's, is above these.
+  double max_roll_pitch_std_rad = 0.1;  ///< [rad]
+  double max_velocity_std_m_s = 0.5;    ///< [m/s]
+  /// Innovation check: kEstimatorInconsistent while a foot's kinematic
+  /// update has been gated this many times in a row [-].
+  int max_consecutive_gated = 10;
 };
 
 /// config/estimator.yaml of the source tree.
