@@ -86,7 +86,7 @@ ControllerService::ControllerService(const RobotModel& model, const BalanceParam
                  64);
   if (options.state_source == StateSource::kEstimated) {
     estimator_ = std::make_unique<StateEstimator>(model, options.estimator);
-    lcm_->subscribe(bus::kSensorsChannel, &ControllerService::HandleSensors, this);
+    lcm_->subscribe(options.sensors_channel, &ControllerService::HandleSensors, this);
   } else {
     lcm_->subscribe(options.state_channel, &ControllerService::HandleState, this);
   }
@@ -166,7 +166,10 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
     in.gyro_I(i) = m.gyro[i];
     in.accel_I(i) = m.accelerometer[i];
   }
-  for (int j = 0; j < kNumJoints; ++j) in.joint_position(j) = m.joint_position[j];
+  for (int j = 0; j < kNumJoints; ++j) {
+    in.joint_position(j) = m.joint_position[j];
+    in.joint_velocity(j) = m.joint_velocity[j];
+  }
   for (Foot f : kFeet) {
     for (int i = 0; i < 6; ++i) in.ankle_wrench[index(f)](i) = m.ankle_wrench[index(f)][i];
   }
@@ -179,6 +182,13 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
   }
   counters_.estimator_rejected_inputs.store(out.rejected_inputs, std::memory_order_relaxed);
   counters_.estimator_gated_updates.store(out.gated_updates, std::memory_order_relaxed);
+  for (int i = 0; i < kNumSensors; ++i) {
+    const SensorFaultCounts& c = out.sensor_faults[i];
+    counters_.estimator_sensor_faults[i][0].store(c.invalid, std::memory_order_relaxed);
+    counters_.estimator_sensor_faults[i][1].store(c.saturated, std::memory_order_relaxed);
+    counters_.estimator_sensor_faults[i][2].store(c.frozen, std::memory_order_relaxed);
+  }
+  counters_.estimator_faults_seen.fetch_or(out.faults, std::memory_order_relaxed);
 
   lcmt_robot_state& s = estimated_state_;
   s.utime = m.utime;
@@ -213,9 +223,13 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
 
   // A rejected sample keeps the previous estimate and a gated update leaves
   // the base alone: both still give a state to control on. Not started, still
-  // settling, no contact for too long or a broken covariance do not.
+  // settling, no contact for too long, a broken covariance, samples lost for
+  // too long, a too uncertain tilt or velocity, or kinematics that keep
+  // disagreeing with the IMU do not.
   constexpr std::uint32_t kUnusable = kEstimatorNotInitialized | kEstimatorSettling |
-                                      kEstimatorNoContact | kEstimatorCovarianceInvalid;
+                                      kEstimatorNoContact | kEstimatorCovarianceInvalid |
+                                      kEstimatorInputLost | kEstimatorUncertain |
+                                      kEstimatorInconsistent;
   return (out.faults & kUnusable) == 0;
 }
 
@@ -610,6 +624,15 @@ std::string ControllerService::SummaryJson() const {
         {"rejected_inputs", counters_.estimator_rejected_inputs.load()},
         {"gated_updates", counters_.estimator_gated_updates.load()},
     };
+    nlohmann::ordered_json sensors = nlohmann::ordered_json::object();
+    for (int i = 0; i < kNumSensors; ++i) {
+      const auto& c = counters_.estimator_sensor_faults[i];
+      sensors[SensorName(static_cast<Sensor>(i))] = {
+          {"invalid", c[0].load()}, {"saturated", c[1].load()}, {"frozen", c[2].load()}};
+    }
+    with["estimator"]["sensor_faults"] = sensors;
+    with["estimator"]["faults_seen"] = counters_.estimator_faults_seen.load();
+    with["estimator"]["faults_seen_names"] = EstimatorFaultNames(counters_.estimator_faults_seen);
     return with.dump();
   }
   return j.dump();

@@ -75,6 +75,10 @@ int Main(int argc, char** argv) {
   app.add_option("--state-channel", opt.state_channel,
                  "Channel to take states from (MBC_STATE_FAULTED behind `mbc faults`)")
       ->capture_default_str();
+  app.add_option("--sensors-channel", opt.sensors_channel,
+                 "With --state estimated: channel to take sensor samples from "
+                 "(MBC_SENSORS_FAULTED behind `mbc faults` with sensor faults)")
+      ->capture_default_str();
   bool no_stale_guard = false;
   app.add_flag("--no-stale-guard", no_stale_guard,
                "Wall clock, for tests of the guard: never enter the damping safe mode; tick the "

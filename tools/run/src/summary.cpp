@@ -444,8 +444,12 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   if (have_estimate) {
     out["estimation"] = GradeEstimation(estimation);
     if (facts.controller_summary.contains("estimator")) {
-      out["estimation"]["estimate_unusable"] =
-          facts.controller_summary["estimator"].value("estimate_unusable", 0);
+      const nlohmann::json& e = facts.controller_summary["estimator"];
+      out["estimation"]["estimate_unusable"] = e.value("estimate_unusable", 0);
+      if (e.contains("sensor_faults")) out["estimation"]["sensor_faults"] = e["sensor_faults"];
+      if (e.contains("faults_seen_names")) {
+        out["estimation"]["faults_seen"] = e["faults_seen_names"];
+      }
     }
   }
   if (!facts.controller_restarts.empty()) {

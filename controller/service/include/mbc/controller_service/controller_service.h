@@ -52,6 +52,9 @@ struct ControllerServiceOptions {
   bool quiet = false;           ///< no progress lines on stderr
   /// Where the states come from (MBC_STATE_FAULTED behind `mbc faults`).
   std::string state_channel = "MBC_STATE";
+  /// Where the sensor samples come from with kEstimated (MBC_SENSORS_FAULTED
+  /// behind `mbc faults` with sensor faults).
+  std::string sensors_channel = "MBC_SENSORS";
   /// Wall clock: no fresh state for longer than the stale period enters the
   /// damping safe mode, and leaving it restarts Eq. (17)'s integrator from
   /// the measured state. Off (tests only): every tick runs the balance
@@ -86,6 +89,11 @@ struct ControllerServiceCounters {
   std::atomic<std::int64_t> estimate_unusable{0};
   std::atomic<std::int64_t> estimator_rejected_inputs{0};  ///< the estimator's own counter
   std::atomic<std::int64_t> estimator_gated_updates{0};    ///< the estimator's own counter
+  /// The estimator's refused readings per sensor (index(Sensor)): invalid,
+  /// saturated, frozen (SensorFaultCounts).
+  std::array<std::array<std::atomic<std::int64_t>, 3>, kNumSensors> estimator_sensor_faults{};
+  /// EstimatorFault bits seen at least once during the run.
+  std::atomic<std::uint32_t> estimator_faults_seen{0};
 };
 
 /// mbc-controller: subscribes MBC_STATE, runs the balance tick, publishes
