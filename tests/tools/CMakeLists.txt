@@ -78,6 +78,7 @@ mbc_test(ground_envelope_test SOURCES ground_envelope_test.cpp LIBS nlohmann_jso
 target_compile_definitions(ground_envelope_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(ground_envelope_test mbc mbc-sim mbc-controller)
 mbc_test(fault_spec_test SOURCES fault_spec_test.cpp LIBS mbc_faults)
+mbc_test(sensor_faults_test SOURCES sensor_faults_test.cpp LIBS mbc_faults mbc_bus)
 mbc_test(fault_relay_test SOURCES fault_relay_test.cpp LIBS mbc_faults mbc_bus mbc_controller_service)
 mbc_test(reliability_test SOURCES reliability_test.cpp LIBS mbc_bus mbc_controller_service mbc_record nlohmann_json::nlohmann_json mbc_test_support mbc_process SERIAL
   TIMING_TESTS "Reliability.ForwardPush*:Reliability.StateBlackout*:Reliability.Killed*:Reliability.ARestart*:Reliability.Corrupted*")

@@ -83,6 +83,7 @@ TEST(FaultSpec, BadItemsNameTheItemAndTheValue) {
   EXPECT_THAT(ErrorOf("state.blackout=2.0+0"), HasSubstr("LENGTH > 0"));
   EXPECT_EQ(ErrorOf("seed=-1"), "seed: -1: expected an unsigned integer");
   EXPECT_THAT(ErrorOf("plate.drop=0.1"), HasSubstr("plate.drop: unknown item"));
+  EXPECT_THAT(ErrorOf("plate.drop=0.1"), HasSubstr("sensors.SENSOR.FAULT"));
   EXPECT_THAT(ErrorOf("state=0.1"), HasSubstr("state: expected state.FAULT"));
   EXPECT_THAT(ErrorOf("state.drop"), HasSubstr("state.drop: expected ITEM=VALUE"));
   EXPECT_THAT(ErrorOf("state.drop=0.1,,seed=2"), HasSubstr("two commas in a row"));
@@ -114,7 +115,8 @@ TEST(FaultSpec, YamlFile) {
   std::ofstream(bad) << "seed: 9\ncommand:\n  drop: 2\n";
   EXPECT_EQ(ErrorOf(bad), bad + ":3: command.drop: 2: expected a probability in [0, 1]");
   std::ofstream(bad) << "sead: 9\n";
-  EXPECT_EQ(ErrorOf(bad), bad + ":1: sead: 9: unknown key (expected one of: seed, state, command)");
+  EXPECT_EQ(ErrorOf(bad),
+            bad + ":1: sead: 9: unknown key (expected one of: seed, state, command, sensors)");
   std::ofstream(bad) << "state: [1, 2\n";
   EXPECT_THAT(ErrorOf(bad), HasSubstr("invalid YAML"));
   EXPECT_EQ(ErrorOf(bad).rfind(bad + ":", 0), 0u);
@@ -133,6 +135,86 @@ TEST(FaultSpec, YamlFile) {
   std::ofstream(bad) << "state: {drop: 0.1, drop: 0.2}\n";
   EXPECT_EQ(ErrorOf(bad), bad + ":1: state.drop: 0.2: repeated key (first on line 1)");
   EXPECT_EQ(ErrorOf(dir + "missing.yaml"), dir + "missing.yaml: cannot open fault file");
+  std::filesystem::remove(path);
+  std::filesystem::remove(bad);
+}
+
+TEST(FaultSpec, SensorFaultsInTheListForm) {
+  const FaultSpec s = ParseFaultSpec(
+      "sensors.gyro.freeze=2.0+0.5,sensors.accel.saturate=2.0+500ms,"
+      "sensors.ft_left.nan=1+0.2,sensors.ft_left.nan=3+10ms,sensors.encoders.saturate=1+0.1@2.5,"
+      "sensors.ft_right.freeze=0.5+0.25");
+  ASSERT_EQ(s.of(SensorId::kGyro).freeze.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.of(SensorId::kGyro).freeze[0].start_s, 2.0);
+  EXPECT_DOUBLE_EQ(s.of(SensorId::kGyro).freeze[0].duration_s, 0.5);
+  ASSERT_EQ(s.of(SensorId::kAccel).saturate.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.of(SensorId::kAccel).saturate[0].window.duration_s, 0.5);
+  EXPECT_EQ(s.of(SensorId::kAccel).saturate[0].level, 0.0);  // the full scale
+  ASSERT_EQ(s.of(SensorId::kFtLeft).nan.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.of(SensorId::kFtLeft).nan[1].duration_s, 0.01);
+  EXPECT_DOUBLE_EQ(s.of(SensorId::kEncoders).saturate[0].level, 2.5);
+  EXPECT_EQ(s.of(SensorId::kFtRight).freeze.size(), 1u);
+  EXPECT_TRUE(s.any_sensor());
+  EXPECT_TRUE(s.any());
+  // They change readings and lose no message: allowed in lockstep.
+  EXPECT_FALSE(s.loses());
+  EXPECT_FALSE(ParseFaultSpec("state.delay=1ms").any_sensor());
+  const std::string text = FormatFaultSpec(s);
+  EXPECT_EQ(text,
+            "seed=1,sensors.gyro.freeze=2+0.5,sensors.accel.saturate=2+0.5,"
+            "sensors.encoders.saturate=1+0.1@2.5,sensors.ft_left.nan=1+0.2,"
+            "sensors.ft_left.nan=3+0.01,sensors.ft_right.freeze=0.5+0.25");
+  EXPECT_EQ(FormatFaultSpec(ParseFaultSpec(text)), text);
+}
+
+TEST(FaultSpec, BadSensorItemsNameTheItemAndTheValue) {
+  EXPECT_EQ(ErrorOf("sensors.gyro=2+1"), "sensors.gyro: expected sensors.SENSOR.FAULT");
+  EXPECT_EQ(ErrorOf("sensors.sonar.nan=2+1"),
+            "sensors.sonar.nan: unknown sensor 'sonar' (one of gyro, accel, encoders, ft_left, "
+            "ft_right)");
+  EXPECT_EQ(ErrorOf("sensors.gyro.melt=2+1"),
+            "sensors.gyro.melt: unknown sensor fault 'melt' (one of freeze, saturate, nan)");
+  EXPECT_EQ(ErrorOf("sensors.gyro.freeze=2"),
+            "sensors.gyro.freeze: 2: expected START+LENGTH of simulation time with LENGTH > 0 "
+            "(e.g. 2.0+50ms)");
+  EXPECT_THAT(ErrorOf("sensors.accel.nan=2+0"), HasSubstr("sensors.accel.nan: 2+0: "));
+  EXPECT_THAT(ErrorOf("sensors.accel.nan=-1+1"), HasSubstr("expected START+LENGTH"));
+  EXPECT_EQ(ErrorOf("sensors.accel.saturate=2+1@0"),
+            "sensors.accel.saturate: 2+1@0: expected START+LENGTH@LEVEL with LEVEL > 0 in the "
+            "sensor's unit (e.g. 2.0+0.5@10)");
+  EXPECT_THAT(ErrorOf("sensors.accel.saturate=2+1@5ms"), HasSubstr("LEVEL > 0"));
+  EXPECT_THAT(ErrorOf("sensors.accel.saturate=2+1@nan"), HasSubstr("LEVEL > 0"));
+  EXPECT_THAT(ErrorOf("sensors.accel.saturate=2@1"),
+              HasSubstr("sensors.accel.saturate: 2@1: expected START+LENGTH"));
+}
+
+TEST(FaultSpec, SensorFaultsInAYamlFile) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "sensor_faults_test.yaml";
+  std::ofstream(path) << "seed: 2\n"
+                         "sensors:\n"
+                         "  gyro: {freeze: [2.0+0.5, 4+10ms]}\n"
+                         "  ft_right:\n"
+                         "    saturate: 1+0.2@500\n"
+                         "    nan: 3+0.1\n";
+  const FaultSpec s = ParseFaultSpec(path);
+  EXPECT_EQ(s.of(SensorId::kGyro).freeze.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.of(SensorId::kFtRight).saturate[0].level, 500.0);
+  EXPECT_EQ(s.of(SensorId::kFtRight).nan.size(), 1u);
+  EXPECT_FALSE(s.of(Link::kState).any());
+  const std::string bad = dir + "sensor_faults_bad.yaml";
+  std::ofstream(bad) << "sensors:\n  gyro: {freeze: 2.0}\n";
+  EXPECT_EQ(ErrorOf(bad), bad +
+                              ":2: sensors.gyro.freeze: 2.0: expected START+LENGTH of simulation "
+                              "time with LENGTH > 0 (e.g. 2.0+50ms)");
+  std::ofstream(bad) << "sensors:\n  sonar: {nan: 1+1}\n";
+  EXPECT_EQ(ErrorOf(bad), bad +
+                              ":2: sensors.sonar: {nan: 1+1}: unknown key (expected one of: gyro, "
+                              "accel, encoders, ft_left, ft_right)");
+  std::ofstream(bad) << "sensors:\n  accel:\n    saturate:\n      - 1+1\n      - 2+1@-3\n";
+  EXPECT_THAT(ErrorOf(bad), HasSubstr(":5: sensors.accel.saturate[1]: 2+1@-3: expected START"));
+  std::ofstream(bad) << "sensors:\n  accel: {melt: 1+1}\n";
+  EXPECT_THAT(ErrorOf(bad), HasSubstr(":2: sensors.accel.melt: 1+1: unknown key"));
   std::filesystem::remove(path);
   std::filesystem::remove(bad);
 }

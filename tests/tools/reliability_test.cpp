@@ -453,6 +453,57 @@ TEST_F(Reliability, DuplicatesAndDelayInLockstepChangeNothing) {
   }
 }
 
+TEST_F(Reliability, FrozenGyroIsCaughtByTheEstimatorAndItsSafeModeIsCounted) {
+  // Lockstep: a sensor fault changes readings by their time stamp and loses
+  // nothing. The gyro repeats its reading of 1.499 s from 1.5 s for 0.2 s;
+  // the estimator (config/estimator.yaml: frozen_samples 10, max_rejected_s
+  // 0.02) refuses it from its tenth identical reading and, 21 samples of
+  // rejections later, calls the estimate lost: the controller damps.
+  const RunResult r = MbcRun(scenario_, Out("gyro_freeze"),
+                             {"--state", "estimated", "--faults", "sensors.gyro.freeze=1.5+0.2"});
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const nlohmann::json& f = r.summary["faults"]["sensors"];
+  EXPECT_EQ(f["gyro"]["frozen"].get<int>(), 200);
+  EXPECT_EQ(f["accel"]["frozen"].get<int>(), 0);
+  const nlohmann::json& e = r.summary["estimation"];
+  EXPECT_EQ(e["sensor_faults"]["gyro"]["frozen"].get<int>(), 200 - 8);
+  EXPECT_EQ(e["sensor_faults"]["gyro"]["invalid"].get<int>(), 0);
+  EXPECT_EQ(e["sensor_faults"]["accelerometer"]["frozen"].get<int>(), 0);
+  const std::vector<std::string> seen = e["faults_seen"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(seen.begin(), seen.end(), "input_lost"), seen.end()) << e.dump();
+  // Unusable from the 21st rejection, 1.5 + 0.008 + 0.020 s, to the end (3 s).
+  EXPECT_GE(e["estimate_unusable"].get<int>(), 1000);
+  EXPECT_GE(r.summary["safe_mode_entries"].get<int>(), 1);
+  const Logged log = ReadLog(r.dir);
+  std::int64_t first_damping = -1;
+  for (const Command& c : log.commands) {
+    if (c.mode == lcmt_joint_command::MODE_DAMPING && c.seq > 1000) {
+      first_damping = c.seq;
+      break;
+    }
+  }
+  EXPECT_EQ(first_damping, 1500 + 8 + 20) << "the first damping command's seq";
+}
+
+TEST_F(Reliability, SensorFaultsWithoutTheEstimatorChangeNothingAndNaNIsRefusedPerSensor) {
+  // With the true state the controller does not read the sensors: the run is
+  // the clean one; with the estimate a NaN ankle sensor takes its foot out
+  // of the update, counted, and the other foot carries the estimate.
+  const RunResult clean = MbcRun(scenario_, Out("clean"), {});
+  const RunResult ignored =
+      MbcRun(scenario_, Out("ignored"), {"--faults", "sensors.ft_left.nan=1.2+0.1"});
+  ASSERT_TRUE(ignored.summary.is_object()) << ignored.output;
+  EXPECT_EQ(ignored.summary["command_stream_hash"], clean.summary["command_stream_hash"]);
+  EXPECT_EQ(ignored.summary["faults"]["sensors"]["ft_left"]["nan"].get<int>(), 100);
+  const RunResult r = MbcRun(scenario_, Out("ft_nan"),
+                             {"--state", "estimated", "--faults", "sensors.ft_left.nan=1.2+0.1"});
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const nlohmann::json& e = r.summary["estimation"];
+  EXPECT_EQ(e["sensor_faults"]["ft_left"]["invalid"].get<int>(), 100);
+  EXPECT_EQ(e["sensor_faults"]["ft_right"]["invalid"].get<int>(), 0);
+  EXPECT_TRUE(r.summary["survived"].get<bool>());
+}
+
 TEST_F(Reliability, LossInLockstepIsAUsageError) {
   const RunResult r = MbcRun(scenario_, Out("lockstep_loss"), {"--faults", "command.drop=0.1"});
   EXPECT_EQ(r.status, 2);
@@ -462,6 +513,13 @@ TEST_F(Reliability, LossInLockstepIsAUsageError) {
   EXPECT_NE(bad.output.find("mbc run: --faults: command.drop: 2: expected a probability in [0, 1]"),
             std::string::npos)
       << bad.output;
+  const RunResult sensor =
+      MbcRun(scenario_, Out("bad_sensor"), {"--faults", "sensors.gyro.freeze=1.5"});
+  EXPECT_EQ(sensor.status, 2);
+  EXPECT_NE(
+      sensor.output.find("mbc run: --faults: sensors.gyro.freeze: 1.5: expected START+LENGTH"),
+      std::string::npos)
+      << sensor.output;
 }
 
 }  // namespace

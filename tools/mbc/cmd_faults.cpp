@@ -18,12 +18,17 @@ Command AddFaultsCommand(CLI::App* parent) {
       "faults",
       "Relay MBC_STATE to MBC_STATE_FAULTED and MBC_COMMAND to MBC_COMMAND_FAULTED, dropping, "
       "delaying, duplicating, reordering, corrupting and blacking out messages as SPEC says "
-      "(seeded); `mbc run --faults SPEC` starts it between the simulator and the controller");
-  app->add_option("spec", opt->spec,
-                  "Faults, e.g. state.drop=0.1,command.jitter=0-5ms,state.blackout=2.0+0.05,seed=7 "
-                  "(LINK.drop|duplicate|reorder|corrupt=P, LINK.delay=D, LINK.jitter=MIN-MAX, "
-                  "LINK.blackout=START+LENGTH of simulation time; LINK is state or command), or a "
-                  "YAML file with the same items")
+      "(seeded), and with sensor faults MBC_SENSORS to MBC_SENSORS_FAULTED, freezing, "
+      "saturating or NaN-ing a sensor in a window; `mbc run --faults SPEC` starts it between "
+      "the simulator and the controller");
+  app->add_option(
+         "spec", opt->spec,
+         "Faults, e.g. state.drop=0.1,command.jitter=0-5ms,state.blackout=2.0+0.05,seed=7 "
+         "(LINK.drop|duplicate|reorder|corrupt=P, LINK.delay=D, LINK.jitter=MIN-MAX, "
+         "LINK.blackout=START+LENGTH of simulation time; LINK is state or command; "
+         "sensors.SENSOR.freeze|nan=START+LENGTH, sensors.SENSOR.saturate=START+LENGTH[@LEVEL]; "
+         "SENSOR is gyro, accel, encoders, ft_left or ft_right), or a YAML file with the "
+         "same items")
       ->required();
   app->add_option("--state-in", opt->injector.in_channel[0], "Channel the states come on")
       ->capture_default_str();
@@ -33,6 +38,12 @@ Command AddFaultsCommand(CLI::App* parent) {
       ->capture_default_str();
   app->add_option("--command-out", opt->injector.out_channel[1],
                   "Channel to hand the commands on to")
+      ->capture_default_str();
+  app->add_option("--sensors-in", opt->injector.sensors_in_channel,
+                  "Channel the sensor samples come on (with sensor faults)")
+      ->capture_default_str();
+  app->add_option("--sensors-out", opt->injector.sensors_out_channel,
+                  "Channel to hand the sensor samples on to (with sensor faults)")
       ->capture_default_str();
   app->add_option("--duration", opt->injector.duration_s,
                   "Stop after this long; 0 = until Ctrl-C [s]")
@@ -56,6 +67,11 @@ Command AddFaultsCommand(CLI::App* parent) {
                                    " is both read and written (it would relay its own output)");
                 }
               }
+            }
+            if (opt->injector.spec.any_sensor() &&
+                opt->injector.sensors_in_channel == opt->injector.sensors_out_channel) {
+              throw UsageError("mbc faults: channel " + opt->injector.sensors_in_channel +
+                               " is both read and written (it would relay its own output)");
             }
             opt->injector.lcm_url = AttachBus(opt->bus, "mbc faults");
             CatchInterrupts();

@@ -32,6 +32,18 @@ struct Intake {
   }
 };
 
+/// The LCM handler of the sensor samples: changed and handed on at once.
+struct SensorIntake {
+  SensorFaulter* faulter = nullptr;
+  lcm::LCM* lcm = nullptr;
+  const std::string* out_channel = nullptr;
+  std::vector<std::uint8_t> bytes;
+  void Handle(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    faulter->Apply(static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size, &bytes);
+    lcm->publish(*out_channel, bytes.data(), static_cast<unsigned>(bytes.size()));
+  }
+};
+
 void Announce(lcm::LCM* lcm, std::int8_t level, std::int32_t code, const std::string& text) {
   lcmt_text_status ev;
   ev.utime = 0;
@@ -66,10 +78,12 @@ InjectorOptions DefaultInjectorOptions() {
   InjectorOptions o;
   o.in_channel = {bus::kStateChannel, bus::kCommandChannel};
   o.out_channel = {bus::kFaultedStateChannel, bus::kFaultedCommandChannel};
+  o.sensors_in_channel = bus::kSensorsChannel;
+  o.sensors_out_channel = bus::kFaultedSensorsChannel;
   return o;
 }
 
-nlohmann::json CountersJson(const FaultRelay& relay) {
+nlohmann::json CountersJson(const FaultRelay& relay, const SensorFaulter* sensors) {
   nlohmann::json j = {{"spec", FormatFaultSpec(relay.spec())}, {"seed", relay.spec().seed}};
   for (Link l : kLinks) {
     const LinkCounters& c = relay.counters(l);
@@ -77,6 +91,17 @@ nlohmann::json CountersJson(const FaultRelay& relay) {
                       {"dropped", c.dropped},     {"blacked_out", c.blacked_out},
                       {"corrupted", c.corrupted}, {"duplicated", c.duplicated},
                       {"reordered", c.reordered}, {"max_latency_s", c.max_latency_s}};
+  }
+  if (sensors != nullptr) {
+    const SensorCounters& c = sensors->counters();
+    nlohmann::json s = {
+        {"received", c.received}, {"changed", c.changed}, {"passed_unsealed", c.passed_unsealed}};
+    for (SensorId id : kSensorIds) {
+      const int k = index(id);
+      s[SensorIdName(id)] = {
+          {"frozen", c.frozen[k]}, {"saturated", c.saturated[k]}, {"nan", c.nan[k]}};
+    }
+    j["sensors"] = s;
   }
   return j;
 }
@@ -94,6 +119,14 @@ int RunFaultInjector(const InjectorOptions& opt, const std::atomic<bool>* stop) 
     // Unbounded: the loop below handles promptly, and a stall must not drop
     // messages the spec did not ask to drop.
     lcm.subscribe(opt.in_channel[index(l)], &Intake::Handle, &intake[index(l)])
+        ->setQueueCapacity(0);
+  }
+  std::unique_ptr<SensorFaulter> faulter;
+  SensorIntake sensor_intake;
+  if (opt.spec.any_sensor()) {
+    faulter = std::make_unique<SensorFaulter>(opt.spec);
+    sensor_intake = SensorIntake{faulter.get(), &lcm, &opt.sensors_out_channel, {}};
+    lcm.subscribe(opt.sensors_in_channel, &SensorIntake::Handle, &sensor_intake)
         ->setQueueCapacity(0);
   }
   const std::string spec = FormatFaultSpec(opt.spec);
@@ -121,12 +154,16 @@ int RunFaultInjector(const InjectorOptions& opt, const std::atomic<bool>* stop) 
     if (r > 0 && (pfd.revents & POLLIN) != 0) lcm.handle();
     if (r < 0 && errno != EINTR) break;
   }
-  const std::string line = CountersLine(relay);
+  std::string line = CountersLine(relay);
+  if (faulter) {
+    line += "; sensors: " + std::to_string(faulter->counters().received) + " in, " +
+            std::to_string(faulter->counters().changed) + " changed";
+  }
   Announce(&lcm, lcmt_text_status::LEVEL_INFO, kFaultsEventStopped, "stopped: " + line);
   if (!opt.quiet) std::fprintf(stderr, "mbc faults: %s\n", line.c_str());
   if (!opt.summary_path.empty()) {
     std::ofstream out(opt.summary_path);
-    out << CountersJson(relay).dump() << "\n";
+    out << CountersJson(relay, faulter.get()).dump() << "\n";
     if (!out) std::fprintf(stderr, "mbc faults: cannot write %s\n", opt.summary_path.c_str());
   }
   return 0;

@@ -18,6 +18,10 @@ constexpr const char* kFaultNames = "drop, duplicate, reorder, corrupt, delay, j
 const std::vector<std::string> kFaults = {"drop",  "duplicate", "reorder", "corrupt",
                                           "delay", "jitter",    "blackout"};
 
+constexpr const char* kSensorFaultNames = "freeze, saturate, nan";
+const std::vector<std::string> kSensorFaults = {"freeze", "saturate", "nan"};
+const std::vector<std::string> kSensorNames = {"gyro", "accel", "encoders", "ft_left", "ft_right"};
+
 /// A number with an optional unit suffix (s, ms, us); *unit is the suffix's
 /// factor, 0 when there is none.
 bool NumberWithUnit(const std::string& text, double* value, double* unit) {
@@ -60,6 +64,14 @@ bool DurationPair(const std::string& text, char sep, bool share_unit, double* a,
 }
 
 // Each setter reads one item's value; it returns "" or why the value is bad.
+
+std::string SetWindow(const std::string& value, TimeWindow* w) {
+  if (!DurationPair(value, '+', false, &w->start_s, &w->duration_s) || !(w->start_s >= 0) ||
+      !(w->duration_s > 0)) {
+    return "expected START+LENGTH of simulation time with LENGTH > 0 (e.g. 2.0+50ms)";
+  }
+  return "";
+}
 
 std::string SetProbability(const std::string& value, double* p) {
   double x = 0, unit = 0;
@@ -110,17 +122,62 @@ std::string SetFault(const std::string& fault, const std::string& value, LinkFau
     return "";
   }
   TimeWindow w;
-  if (!DurationPair(value, '+', false, &w.start_s, &w.duration_s) || !(w.start_s >= 0) ||
-      !(w.duration_s > 0)) {
-    return "expected START+LENGTH of simulation time with LENGTH > 0 (e.g. 2.0+50ms)";
-  }
+  const std::string why = SetWindow(value, &w);
+  if (!why.empty()) return why;
   f->blackouts.push_back(w);
   return "";
+}
+
+/// `fault` is one of kSensorFaults.
+std::string SetSensorFault(const std::string& fault, const std::string& value, SensorFaults* f) {
+  TimeWindow w;
+  if (fault == "saturate") {
+    SaturateWindow sw;
+    const std::size_t at = value.find('@');
+    std::string why = SetWindow(value.substr(0, at), &sw.window);
+    if (!why.empty()) return why + ", then optionally @LEVEL";
+    if (at != std::string::npos) {
+      double unit = 0;
+      if (!NumberWithUnit(value.substr(at + 1), &sw.level, &unit) || unit != 0 || !(sw.level > 0)) {
+        return "expected START+LENGTH@LEVEL with LEVEL > 0 in the sensor's unit (e.g. 2.0+0.5@10)";
+      }
+    }
+    f->saturate.push_back(sw);
+    return "";
+  }
+  const std::string why = SetWindow(value, &w);
+  if (!why.empty()) return why;
+  (fault == "freeze" ? f->freeze : f->nan).push_back(w);
+  return "";
+}
+
+int SensorIndex(const std::string& name) {
+  const auto it = std::find(kSensorNames.begin(), kSensorNames.end(), name);
+  return it == kSensorNames.end() ? -1 : static_cast<int>(it - kSensorNames.begin());
 }
 
 [[noreturn]] void ListFail(const std::string& key, const std::string& value,
                            const std::string& problem) {
   throw FaultSpecError(key + (value.empty() ? "" : ": " + value) + ": " + problem);
+}
+
+// sensors.SENSOR.FAULT=VALUE.
+void SetSensorItem(const std::string& key, const std::string& value, FaultSpec* spec) {
+  const std::size_t dot1 = key.find('.');
+  const std::size_t dot2 = key.find('.', dot1 + 1);
+  if (dot2 == std::string::npos) ListFail(key, "", "expected sensors.SENSOR.FAULT");
+  const std::string sensor = key.substr(dot1 + 1, dot2 - dot1 - 1);
+  const int s = SensorIndex(sensor);
+  if (s < 0) {
+    ListFail(key, "",
+             "unknown sensor '" + sensor + "' (one of gyro, accel, encoders, ft_left, ft_right)");
+  }
+  const std::string fault = key.substr(dot2 + 1);
+  if (std::find(kSensorFaults.begin(), kSensorFaults.end(), fault) == kSensorFaults.end()) {
+    ListFail(key, "", "unknown sensor fault '" + fault + "' (one of " + kSensorFaultNames + ")");
+  }
+  const std::string why = SetSensorFault(fault, value, &spec->sensor[s]);
+  if (!why.empty()) ListFail(key, value, why);
 }
 
 // One KEY=VALUE item of the list form.
@@ -132,8 +189,13 @@ void SetItem(const std::string& key, const std::string& value, FaultSpec* spec) 
   }
   const std::size_t dot = key.find('.');
   const std::string link_name = key.substr(0, dot);
+  if (link_name == "sensors") {
+    SetSensorItem(key, value, spec);
+    return;
+  }
   if (link_name != "state" && link_name != "command") {
-    ListFail(key, "", "unknown item (expected seed, state.FAULT or command.FAULT)");
+    ListFail(key, "",
+             "unknown item (expected seed, state.FAULT, command.FAULT or sensors.SENSOR.FAULT)");
   }
   if (dot == std::string::npos) ListFail(key, "", std::string("expected ") + link_name + ".FAULT");
   const Link link = link_name == "state" ? Link::kState : Link::kCommand;
@@ -169,7 +231,7 @@ FaultSpec ParseList(const std::string& text) {
 
 // The YAML form: the same items as a mapping of seed, state and command.
 FaultSpec ReadYaml(const yaml::Value& root) {
-  const yaml::Map m = root.Mapping({"seed", "state", "command"});
+  const yaml::Map m = root.Mapping({"seed", "state", "command", "sensors"});
   FaultSpec spec;
   if (const yaml::Value seed = m.Optional("seed"); seed.present()) {
     const std::string why = SetSeed(seed.Scalar(), &spec.seed);
@@ -191,6 +253,24 @@ FaultSpec ReadYaml(const yaml::Value& root) {
       }
     }
   }
+  if (const yaml::Value sensors = m.Optional("sensors"); sensors.present()) {
+    const yaml::Map by_sensor = sensors.Mapping(kSensorNames);
+    for (std::size_t s = 0; s < kSensorNames.size(); ++s) {
+      const yaml::Value sensor = by_sensor.Optional(kSensorNames[s]);
+      if (!sensor.present()) continue;
+      const yaml::Map faults = sensor.Mapping(kSensorFaults);
+      for (const std::string& fault : kSensorFaults) {
+        const yaml::Value v = faults.Optional(fault);
+        if (!v.present()) continue;
+        const std::vector<yaml::Value> values =
+            v.is_list() ? v.List() : std::vector<yaml::Value>{v};
+        for (const yaml::Value& one : values) {
+          const std::string why = SetSensorFault(fault, one.Scalar(), &spec.sensor[s]);
+          if (!why.empty()) one.Fail(why);
+        }
+      }
+    }
+  }
   return spec;
 }
 
@@ -204,6 +284,30 @@ std::string Number(double x) {
 }  // namespace
 
 const char* LinkName(Link l) { return l == Link::kState ? "state" : "command"; }
+
+const char* SensorIdName(SensorId s) { return kSensorNames[index(s)].c_str(); }
+
+double DefaultFullScale(SensorId s, int i) {
+  switch (s) {
+    case SensorId::kGyro:
+      return 34.9;
+    case SensorId::kAccel:
+      return 156.9;
+    case SensorId::kEncoders:
+      return i < 12 ? 3.14159 : 50.0;
+    case SensorId::kFtLeft:
+    case SensorId::kFtRight:
+      return i < 3 ? 120.0 : 2800.0;
+  }
+  return 0;
+}
+
+bool FaultSpec::any_sensor() const {
+  for (const SensorFaults& f : sensor) {
+    if (f.any()) return true;
+  }
+  return false;
+}
 
 bool LinkFaults::any() const {
   return drop > 0 || duplicate > 0 || reorder > 0 || corrupt > 0 || delay_s > 0 ||
@@ -241,6 +345,20 @@ std::string FormatFaultSpec(const FaultSpec& spec) {
     }
     for (const TimeWindow& w : f.blackouts) {
       out += p + "blackout=" + Number(w.start_s) + "+" + Number(w.duration_s);
+    }
+  }
+  for (SensorId s : kSensorIds) {
+    const SensorFaults& f = spec.of(s);
+    const std::string p = std::string(",sensors.") + SensorIdName(s) + ".";
+    for (const TimeWindow& w : f.freeze) {
+      out += p + "freeze=" + Number(w.start_s) + "+" + Number(w.duration_s);
+    }
+    for (const SaturateWindow& w : f.saturate) {
+      out += p + "saturate=" + Number(w.window.start_s) + "+" + Number(w.window.duration_s);
+      if (w.level > 0) out += "@" + Number(w.level);
+    }
+    for (const TimeWindow& w : f.nan) {
+      out += p + "nan=" + Number(w.start_s) + "+" + Number(w.duration_s);
     }
   }
   return out;

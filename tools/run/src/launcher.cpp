@@ -471,6 +471,10 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
   if (!plan.faults.argv.empty()) {
     plan.controller.argv.insert(plan.controller.argv.end(),
                                 {"--state-channel", bus::kFaultedStateChannel});
+    if (faults::ParseFaultSpec(faults_spec).any_sensor()) {
+      plan.controller.argv.insert(plan.controller.argv.end(),
+                                  {"--sensors-channel", bus::kFaultedSensorsChannel});
+    }
     plan.sim.argv.insert(plan.sim.argv.end(), {"--command-channel", bus::kFaultedCommandChannel});
   }
   if (plan.realtime) PlanScheduling(opt, &plan);

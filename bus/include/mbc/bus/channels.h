@@ -17,6 +17,9 @@ inline constexpr const char* kControllerEventsChannel = "MBC_CONTROLLER_EVENTS";
 /// controller then listens to the first, the simulator to the second.
 inline constexpr const char* kFaultedStateChannel = "MBC_STATE_FAULTED";
 inline constexpr const char* kFaultedCommandChannel = "MBC_COMMAND_FAULTED";
+/// The sensor samples after the injector's sensor faults (only with sensor
+/// faults in the spec; the controller then reads them with --state estimated).
+inline constexpr const char* kFaultedSensorsChannel = "MBC_SENSORS_FAULTED";
 inline constexpr const char* kFaultsEventsChannel = "MBC_FAULTS_EVENTS";
 /// LCM's own: its UDP multicast provider sends one message here (not an
 /// LCM type) when a process starts receiving, to test the loopback.

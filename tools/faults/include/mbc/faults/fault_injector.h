@@ -9,6 +9,7 @@
 
 #include "mbc/faults/fault_relay.h"
 #include "mbc/faults/fault_spec.h"
+#include "mbc/faults/sensor_faults.h"
 
 namespace mbc::faults {
 
@@ -26,16 +27,22 @@ struct InjectorOptions {
   /// --command-channel).
   std::array<std::string, kNumLinks> in_channel;
   std::array<std::string, kNumLinks> out_channel;
+  /// With sensor faults in the spec: the samples are relayed from the first
+  /// to the second, changed as the spec says and at once (no link faults).
+  std::string sensors_in_channel, sensors_out_channel;
   double duration_s = 0;     ///< stop after this long; 0 = until stopped [s]
   std::string summary_path;  ///< counters as JSON at exit; empty = none
   bool quiet = false;
 };
 
-/// Default channels: MBC_STATE -> MBC_STATE_FAULTED, MBC_COMMAND -> MBC_COMMAND_FAULTED.
+/// Default channels: MBC_STATE -> MBC_STATE_FAULTED, MBC_COMMAND ->
+/// MBC_COMMAND_FAULTED, MBC_SENSORS -> MBC_SENSORS_FAULTED.
 InjectorOptions DefaultInjectorOptions();
 
-/// The counters of a relay as JSON: {"spec", "seed", "state": {...}, "command": {...}}.
-nlohmann::json CountersJson(const FaultRelay& relay);
+/// The counters of a relay as JSON: {"spec", "seed", "state": {...},
+/// "command": {...}}, and with a sensor faulter "sensors": {"received",
+/// "changed", "passed_unsealed", SENSOR: {"frozen", "saturated", "nan"}...}.
+nlohmann::json CountersJson(const FaultRelay& relay, const SensorFaulter* sensors = nullptr);
 
 /// Relays the two links through a FaultRelay on one thread (poll on the LCM
 /// socket, deliveries at their due time on CLOCK_MONOTONIC) until *stop or
