@@ -17,7 +17,7 @@ mbc_test(controller_service_test SOURCES controller_service_test.cpp LIBS mbc_co
 target_compile_definitions(controller_service_test PRIVATE MBC_CONTROLLER="$<TARGET_FILE:mbc-controller>")
 add_dependencies(controller_service_test mbc-controller)
 mbc_test(controller_service_inline_test SOURCES controller_service_inline_test.cpp
-  LIBS mbc_controller_service mbc_estimator mbc_bus)
+  LIBS mbc_controller_service mbc_estimator mbc_bus nlohmann_json::nlohmann_json)
 mbc_test(state_check_test SOURCES state_check_test.cpp LIBS mbc_controller_service mbc_test_support)
 mbc_test(schema_check_test SOURCES schema_check_test.cpp LIBS mbc_controller_service)
 mbc_test(leg_kinematics_test SOURCES leg_kinematics_test.cpp LIBS mbc_estimator mbc_test_support)

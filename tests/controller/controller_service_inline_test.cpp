@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
 
 #include "controller_peer.h"
 #include "mbc/bus/channels.h"
@@ -232,6 +234,8 @@ lcmt_sensors StandingSensors(std::int64_t seq, bool loaded) {
 TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheEstimator) {
   options_.state_source = StateSource::kEstimated;
   options_.estimator = LoadEstimatorParams(DefaultEstimatorParamsPath());
+  // These synthetic samples repeat bit for bit, as no real sensor's do.
+  options_.estimator.frozen_samples = 0;
   ControllerService service(model_, params_, options_, &peer_.lcm);
   std::vector<lcmt_estimate> estimates;
   struct EstimateSink {
@@ -335,6 +339,47 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
   EXPECT_NEAR(estimates.back().base_v[0], 0.0, 1e-6);
   EXPECT_EQ(service.counters().safe_mode_entries.load(), 0);
   EXPECT_EQ(service.counters().states_rejected.load(), 0);
+}
+
+TEST_F(ControllerServiceInlineTest, AnImuOutLongerThanTheLimitEntersTheSafeModeAndIsCounted) {
+  options_.state_source = StateSource::kEstimated;
+  options_.estimator = LoadEstimatorParams(DefaultEstimatorParamsPath());
+  options_.estimator.frozen_samples = 0;  // the samples repeat bit for bit
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  service.Start();
+  peer_.Drain();
+  auto send = [&](lcmt_sensors m) {
+    std::uint8_t buf[1024];
+    const int n = bus::EncodeSealed(&m, buf, static_cast<int>(sizeof(buf)));
+    ASSERT_GT(n, 0);
+    peer_.lcm.publish(bus::kSensorsChannel, buf, static_cast<unsigned>(n));
+    peer_.Drain();
+  };
+  constexpr int kNan = 500, kBack = 530, kEnd = 580;
+  for (int k = 0; k < kNan; ++k) send(StandingSensors(k, true));
+  ASSERT_EQ(peer_.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
+  const std::int64_t unusable = service.counters().estimate_unusable.load();
+  ASSERT_EQ(service.counters().safe_mode_entries.load(), 0);
+  // The gyro reads NaN for 30 samples, then again. Rejected samples keep
+  // the previous estimate; from the 21st (over max_rejected_s, 20 ms) the
+  // estimate is lost: damping, to the end, though the gyro is back.
+  for (int k = kNan; k < kEnd; ++k) {
+    lcmt_sensors m = StandingSensors(k, true);
+    if (k < kBack) m.gyro[1] = std::numeric_limits<double>::quiet_NaN();
+    send(m);
+    ASSERT_EQ(peer_.commands.size(), static_cast<std::size_t>(k + 1));
+    EXPECT_EQ(peer_.commands.back().mode,
+              k < kNan + 20 ? lcmt_joint_command::MODE_BALANCE : lcmt_joint_command::MODE_DAMPING)
+        << k;
+  }
+  EXPECT_EQ(service.counters().safe_mode_entries.load(), 1);
+  EXPECT_EQ(service.counters().estimate_unusable.load() - unusable, kEnd - kNan - 20);
+  const nlohmann::json j = nlohmann::json::parse(service.SummaryJson());
+  EXPECT_EQ(j["estimator"]["sensor_faults"]["gyro"]["invalid"], kBack - kNan);
+  EXPECT_EQ(j["estimator"]["sensor_faults"]["accelerometer"]["invalid"], 0);
+  EXPECT_EQ(j["estimator"]["rejected_inputs"], kBack - kNan + 1);  // and the first sample's dt 0
+  const auto names = j["estimator"]["faults_seen_names"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(names.begin(), names.end(), "input_lost"), names.end());
 }
 
 TEST_F(ControllerServiceInlineTest, WallClockNeedsTheIoThread) {

@@ -23,7 +23,9 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/controller_service/events.h"
+#include "mbc/estimator/estimator.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_text_status.hpp"
 #include "run_fixture.h"
@@ -474,15 +476,33 @@ TEST_F(Reliability, FrozenGyroIsCaughtByTheEstimatorAndItsSafeModeIsCounted) {
   // Unusable from the 21st rejection, 1.5 + 0.008 + 0.020 s, to the end (3 s).
   EXPECT_GE(e["estimate_unusable"].get<int>(), 1000);
   EXPECT_GE(r.summary["safe_mode_entries"].get<int>(), 1);
-  const Logged log = ReadLog(r.dir);
-  std::int64_t first_damping = -1;
-  for (const Command& c : log.commands) {
-    if (c.mode == lcmt_joint_command::MODE_DAMPING && c.seq > 1000) {
-      first_damping = c.seq;
-      break;
+  // When, from the estimates in the log (seq = ms of simulation time): the
+  // gyro refused from sample 1508, the tenth identical reading; the input
+  // lost at 1528; every command from there on damps.
+  lcm::LogFile file((r.dir / "log.lcm").string(), "r");
+  ASSERT_TRUE(file.good());
+  std::int64_t refused = -1, lost = -1;
+  for (const lcm::LogEvent* ev = file.readNextEvent(); ev != nullptr; ev = file.readNextEvent()) {
+    lcmt_estimate est;
+    if (ev->channel != bus::kEstimateChannel ||
+        !bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &est)) {
+      continue;
     }
+    if (refused < 0 && est.seq >= 1500 && (est.faults & kEstimatorSensorFault) != 0) {
+      refused = est.seq;
+    }
+    if (lost < 0 && (est.faults & kEstimatorInputLost) != 0) lost = est.seq;
   }
-  EXPECT_EQ(first_damping, 1500 + 8 + 20) << "the first damping command's seq";
+  EXPECT_EQ(refused, 1500 + 8);
+  EXPECT_EQ(lost, 1500 + 8 + 20);
+  int damping = 0, after_lost = 0;
+  for (const Command& c : ReadLog(r.dir).commands) {
+    if (c.seq < lost || c.seq >= lost + 100) continue;
+    ++after_lost;
+    damping += c.mode == lcmt_joint_command::MODE_DAMPING;
+  }
+  EXPECT_EQ(after_lost, 100);
+  EXPECT_EQ(damping, 100);
 }
 
 TEST_F(Reliability, SensorFaultsWithoutTheEstimatorChangeNothingAndNaNIsRefusedPerSensor) {

@@ -76,9 +76,9 @@ TEST(SensorFaulter, FreezeRepeatsTheLastReadingBeforeTheWindowOnlyForThatSensor)
 }
 
 TEST(SensorFaulter, SaturateSetsEveryValueToTheFullScaleWithItsSign) {
-  SensorFaulter f(ParseFaultSpec(
-      "sensors.accel.saturate=0.002+0.002,sensors.encoders.saturate=0.002+0.001,"
-      "sensors.ft_left.saturate=0.003+0.001@500"));
+  SensorFaulter f(
+      ParseFaultSpec("sensors.accel.saturate=0.002+0.002,sensors.encoders.saturate=0.002+0.001,"
+                     "sensors.ft_left.saturate=0.003+0.001@500"));
   const std::vector<lcmt_sensors> out = Through(&f, 0.006);
   for (int k : {2, 3}) {
     EXPECT_EQ(out[k].accelerometer[0], -156.9) << k;  // the reading was negative
