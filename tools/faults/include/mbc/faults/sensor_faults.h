@@ -12,8 +12,8 @@ namespace mbc::faults {
 
 /// What the sensor faults did to the samples of MBC_SENSORS.
 struct SensorCounters {
-  std::int64_t received = 0;  ///< samples offered
-  std::int64_t changed = 0;   ///< samples with at least one sensor changed (re-sealed)
+  std::int64_t received = 0;         ///< samples offered
+  std::int64_t changed = 0;          ///< samples with at least one sensor changed (re-sealed)
   std::int64_t passed_unsealed = 0;  ///< not decodable or their seal broken: handed on as they came
   /// Per sensor (index(SensorId)): samples frozen, saturated, made NaN.
   std::array<std::int64_t, kNumSensorIds> frozen{}, saturated{}, nan{};
