@@ -225,8 +225,7 @@ void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
   for (Foot f : kFeet) {
     const int i = index(f);
     // A refused reading holds the foot's contact state; the foot is left
-    // out of the update until its sensor reads again.
-    usable_contact_[i] = false;
+    // out of the update (usable_contact_, below) until its sensor reads again.
     if ((out_.bad_sensors & (1u << index(ForceTorqueSensor(f)))) != 0) {
       dwell_s_[i] = 0;
       continue;
