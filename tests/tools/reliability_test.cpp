@@ -23,7 +23,9 @@
 #include "mbc/bus/channels.h"
 #include "mbc/bus/inbox.h"
 #include "mbc/controller_service/events.h"
+#include "mbc/estimator/estimator.h"
 #include "mbc/lcmt_controller_status.hpp"
+#include "mbc/lcmt_estimate.hpp"
 #include "mbc/lcmt_joint_command.hpp"
 #include "mbc/lcmt_text_status.hpp"
 #include "run_fixture.h"
@@ -453,6 +455,75 @@ TEST_F(Reliability, DuplicatesAndDelayInLockstepChangeNothing) {
   }
 }
 
+TEST_F(Reliability, FrozenGyroIsCaughtByTheEstimatorAndItsSafeModeIsCounted) {
+  // Lockstep: a sensor fault changes readings by their time stamp and loses
+  // nothing. The gyro repeats its reading of 1.499 s from 1.5 s for 0.2 s;
+  // the estimator (config/estimator.yaml: frozen_samples 10, max_rejected_s
+  // 0.02) refuses it from its tenth identical reading and, 21 samples of
+  // rejections later, calls the estimate lost: the controller damps.
+  const RunResult r = MbcRun(scenario_, Out("gyro_freeze"),
+                             {"--state", "estimated", "--faults", "sensors.gyro.freeze=1.5+0.2"});
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const nlohmann::json& f = r.summary["faults"]["sensors"];
+  EXPECT_EQ(f["gyro"]["frozen"].get<int>(), 200);
+  EXPECT_EQ(f["accel"]["frozen"].get<int>(), 0);
+  const nlohmann::json& e = r.summary["estimation"];
+  EXPECT_EQ(e["sensor_faults"]["gyro"]["frozen"].get<int>(), 200 - 8);
+  EXPECT_EQ(e["sensor_faults"]["gyro"]["invalid"].get<int>(), 0);
+  EXPECT_EQ(e["sensor_faults"]["accelerometer"]["frozen"].get<int>(), 0);
+  const std::vector<std::string> seen = e["faults_seen"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(seen.begin(), seen.end(), "input_lost"), seen.end()) << e.dump();
+  // Unusable from the 21st rejection, 1.5 + 0.008 + 0.020 s, to the end (3 s).
+  EXPECT_GE(e["estimate_unusable"].get<int>(), 1000);
+  EXPECT_GE(r.summary["safe_mode_entries"].get<int>(), 1);
+  // When, from the estimates in the log (seq = ms of simulation time): the
+  // gyro refused from sample 1508, the tenth identical reading; the input
+  // lost at 1528; every command from there on damps.
+  lcm::LogFile file((r.dir / "log.lcm").string(), "r");
+  ASSERT_TRUE(file.good());
+  std::int64_t refused = -1, lost = -1;
+  for (const lcm::LogEvent* ev = file.readNextEvent(); ev != nullptr; ev = file.readNextEvent()) {
+    lcmt_estimate est;
+    if (ev->channel != bus::kEstimateChannel ||
+        !bus::DecodeExact(ev->data, static_cast<std::size_t>(ev->datalen), &est)) {
+      continue;
+    }
+    if (refused < 0 && est.seq >= 1500 && (est.faults & kEstimatorSensorFault) != 0) {
+      refused = est.seq;
+    }
+    if (lost < 0 && (est.faults & kEstimatorInputLost) != 0) lost = est.seq;
+  }
+  EXPECT_EQ(refused, 1500 + 8);
+  EXPECT_EQ(lost, 1500 + 8 + 20);
+  int damping = 0, after_lost = 0;
+  for (const Command& c : ReadLog(r.dir).commands) {
+    if (c.seq < lost || c.seq >= lost + 100) continue;
+    ++after_lost;
+    damping += c.mode == lcmt_joint_command::MODE_DAMPING;
+  }
+  EXPECT_EQ(after_lost, 100);
+  EXPECT_EQ(damping, 100);
+}
+
+TEST_F(Reliability, SensorFaultsWithoutTheEstimatorChangeNothingAndNaNIsRefusedPerSensor) {
+  // With the true state the controller does not read the sensors: the run is
+  // the clean one; with the estimate a NaN ankle sensor takes its foot out
+  // of the update, counted, and the other foot carries the estimate.
+  const RunResult clean = MbcRun(scenario_, Out("clean"), {});
+  const RunResult ignored =
+      MbcRun(scenario_, Out("ignored"), {"--faults", "sensors.ft_left.nan=1.2+0.1"});
+  ASSERT_TRUE(ignored.summary.is_object()) << ignored.output;
+  EXPECT_EQ(ignored.summary["command_stream_hash"], clean.summary["command_stream_hash"]);
+  EXPECT_EQ(ignored.summary["faults"]["sensors"]["ft_left"]["nan"].get<int>(), 100);
+  const RunResult r = MbcRun(scenario_, Out("ft_nan"),
+                             {"--state", "estimated", "--faults", "sensors.ft_left.nan=1.2+0.1"});
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const nlohmann::json& e = r.summary["estimation"];
+  EXPECT_EQ(e["sensor_faults"]["ft_left"]["invalid"].get<int>(), 100);
+  EXPECT_EQ(e["sensor_faults"]["ft_right"]["invalid"].get<int>(), 0);
+  EXPECT_TRUE(r.summary["survived"].get<bool>());
+}
+
 TEST_F(Reliability, LossInLockstepIsAUsageError) {
   const RunResult r = MbcRun(scenario_, Out("lockstep_loss"), {"--faults", "command.drop=0.1"});
   EXPECT_EQ(r.status, 2);
@@ -462,6 +533,13 @@ TEST_F(Reliability, LossInLockstepIsAUsageError) {
   EXPECT_NE(bad.output.find("mbc run: --faults: command.drop: 2: expected a probability in [0, 1]"),
             std::string::npos)
       << bad.output;
+  const RunResult sensor =
+      MbcRun(scenario_, Out("bad_sensor"), {"--faults", "sensors.gyro.freeze=1.5"});
+  EXPECT_EQ(sensor.status, 2);
+  EXPECT_NE(
+      sensor.output.find("mbc run: --faults: sensors.gyro.freeze: 1.5: expected START+LENGTH"),
+      std::string::npos)
+      << sensor.output;
 }
 
 }  // namespace
