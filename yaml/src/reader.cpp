@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace mbc::yaml {
@@ -170,22 +171,11 @@ Map Value::Mapping(std::initializer_list<const char*> keys) const {
 }
 
 Map Value::Mapping(const std::vector<std::string>& keys) const {
-  if (!present_ || !node_.IsMap()) Fail("must be a mapping");
   Map map(*this);
   map.allowed_ = keys;
   std::string expected;
   for (const std::string& k : keys) expected += (expected.empty() ? "" : ", ") + k;
-  for (const auto& kv : node_) {
-    const int key_line = LineOf(kv.first, line_);
-    if (!kv.first.IsScalar()) {
-      // A list or a mapping as a key ("? [a]: 1") has no name to check.
-      Value(file_, Join(path_, "(key)"), kv.first, key_line, true)
-          .Fail("a key must be a plain name");
-    }
-    const std::string key = kv.first.Scalar();
-    // An empty value (`key:`) is marked where the next token is: name the key's line.
-    const int value_line = kv.second.IsNull() ? key_line : LineOf(kv.second, key_line);
-    Value value(file_, Join(path_, key), kv.second, value_line, true);
+  ForEachEntry([&](const std::string& key, Value value, int key_line) {
     if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
       value.line_ = key_line;
       value.Fail("unknown key (expected one of: " + expected + ")");
@@ -197,8 +187,38 @@ Map Value::Mapping(const std::vector<std::string>& keys) const {
       }
     }
     map.entries_.emplace_back(key, std::move(value));
-  }
+  });
   return map;
+}
+
+std::vector<std::pair<std::string, Value>> Value::Entries() const {
+  std::vector<std::pair<std::string, Value>> entries;
+  ForEachEntry([&](const std::string& key, Value value, int key_line) {
+    for (const auto& seen : entries) {
+      if (seen.first == key) {
+        value.line_ = key_line;
+        value.Fail("repeated key (first on line " + std::to_string(seen.second.line_) + ")");
+      }
+    }
+    entries.emplace_back(key, std::move(value));
+  });
+  return entries;
+}
+
+void Value::ForEachEntry(const std::function<void(const std::string&, Value, int)>& visit) const {
+  if (!present_ || !node_.IsMap()) Fail("must be a mapping");
+  for (const auto& kv : node_) {
+    const int key_line = LineOf(kv.first, line_);
+    if (!kv.first.IsScalar()) {
+      // A list or a mapping as a key ("? [a]: 1") has no name to check.
+      Value(file_, Join(path_, "(key)"), kv.first, key_line, true)
+          .Fail("a key must be a plain name");
+    }
+    const std::string key = kv.first.Scalar();
+    // An empty value (`key:`) is marked where the next token is: name the key's line.
+    const int value_line = kv.second.IsNull() ? key_line : LineOf(kv.second, key_line);
+    visit(key, Value(file_, Join(path_, key), kv.second, value_line, true), key_line);
+  }
 }
 
 Value Map::Optional(const std::string& key) const {

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
@@ -110,12 +111,19 @@ class Value {
   Map Mapping(std::initializer_list<const char*> keys) const;
   /// As Mapping, with the keys given at run time.
   Map Mapping(const std::vector<std::string>& keys) const;
+  /// A mapping whose keys are names the file chooses (joint names, package
+  /// names): its (key, value) pairs in file order, each value with the path
+  /// "PATH.KEY". Throws for a value that is not a mapping, and for a repeated
+  /// or non-scalar key.
+  std::vector<std::pair<std::string, Value>> Entries() const;
 
  private:
   friend class Map;
   friend class Document;
   Value(std::string file, std::string path, const YAML::Node& node, int line, bool present);
   std::string RequireScalar(const std::string& reason) const;
+  /// Calls visit(key, value, key's line) for each entry of a mapping.
+  void ForEachEntry(const std::function<void(const std::string&, Value, int)>& visit) const;
   void Numbers(std::size_t n, const Range& range, double* out) const;
   template <class E>
   static std::string ChoiceList(const std::vector<std::pair<std::string, E>>& names) {
