@@ -56,8 +56,11 @@ fi
 # system packages (numpy, matplotlib) visible. Pinned; the check is one
 # interpreter start when all are present.
 #   lcm: the Python reader of LCM logs (docs/tools.md, "Logs in Python")
+#   example-robot-data: public humanoid URDFs (TALOS, Unitree G1) that
+#     config/robots/talos.yaml and g1.yaml use (docs/model.md); its data only,
+#     without its build-time dependencies (--no-deps)
 venv=${MBC_VENV:-/var/cache/mbc/venv}
-pypi=(lcm==1.5.3)
+pypi=(lcm==1.5.3 example-robot-data==6.0.0)
 if ! "$venv/bin/python3" - "${pypi[@]}" 2>/dev/null <<'PY'
 import sys
 from importlib.metadata import version
@@ -67,5 +70,5 @@ then
   echo "install-deps: PyPI packages ${pypi[*]} into $venv"
   mkdir -p "$(dirname "$venv")"
   /usr/bin/python3 -m venv --system-site-packages "$venv"
-  "$venv/bin/python3" -m pip install -q --disable-pip-version-check "${pypi[@]}"
+  "$venv/bin/python3" -m pip install -q --disable-pip-version-check --no-deps "${pypi[@]}"
 fi
