@@ -11,11 +11,9 @@ add_library(mbc_controller
   src/robot_model.cpp
   src/se3.cpp)
 target_include_directories(mbc_controller PUBLIC include)
-target_include_directories(mbc_controller SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
 target_link_libraries(mbc_controller
-  PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres mbc_yaml urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
-target_compile_definitions(mbc_controller PRIVATE TIXML_USE_STL)
+  PUBLIC Eigen3::Eigen mbc_models
+  PRIVATE Ceres::ceres mbc_yaml urdfdom::urdfdom_model mbc_paths)
 mbc_warnings(mbc_controller)
 
 # The LCM service around the core: mbc_controller_service and mbc-controller.

@@ -10,7 +10,7 @@
 # crashed, leaked or drew a sanitizer report.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-all_targets=(state command scenario push_script urdf tick sensors estimator)
+all_targets=(state command scenario push_script urdf robot_file tick sensors estimator)
 
 usage() {
   echo "usage: scripts/fuzz.sh TARGET|all [--time S] [--runs N] [--jobs J]" >&2

@@ -2,7 +2,7 @@
 
 add_library(mbc_scenario src/scenario.cpp)
 target_include_directories(mbc_scenario PUBLIC include)
-target_link_libraries(mbc_scenario PRIVATE mbc_yaml)
+target_link_libraries(mbc_scenario PRIVATE mbc_yaml mbc_paths)
 mbc_warnings(mbc_scenario)
 
 # The sensors' configuration (config/sensors.yaml) and noise model (no Simbody).
@@ -14,11 +14,9 @@ mbc_warnings(mbc_sensors)
 add_library(mbc_sim_core src/world.cpp src/simulator.cpp)
 target_include_directories(mbc_sim_core PUBLIC include)
 target_include_directories(mbc_sim_core SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
-target_include_directories(mbc_sim_core SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})
-target_compile_definitions(mbc_sim_core PRIVATE TIXML_USE_STL)
 target_link_libraries(mbc_sim_core
   PUBLIC mbc_scenario mbc_sensors SimTKsimbody SimTKmath SimTKcommon
-  PRIVATE Eigen3::Eigen urdfdom::urdfdom_model ${TINYXML_LIBRARY} mbc_paths)
+  PRIVATE Eigen3::Eigen mbc_models urdfdom::urdfdom_model mbc_paths)
 mbc_warnings(mbc_sim_core)
 # GCC 12 at -O3 reports false -Warray-bounds inside Simbody's Vec/Mat templates.
 target_compile_options(mbc_sim_core PUBLIC -Wno-array-bounds)

@@ -1,5 +1,6 @@
 add_subdirectory(support)
 add_subdirectory(yaml)
+add_subdirectory(models)
 add_subdirectory(bus)
 add_subdirectory(lcmtypes)
 add_subdirectory(controller)

@@ -16,7 +16,7 @@ add_executable(mbc mbc/main.cpp mbc/cmd_push.cpp mbc/cmd_envelope.cpp mbc/cmd_gr
   mbc/cmd_replay.cpp mbc/cmd_monitor.cpp mbc/cmd_spy.cpp mbc/cmd_plot.cpp mbc/cmd_faults.cpp)
 target_link_libraries(mbc PRIVATE mbc_inspect mbc_run mbc_controller CLI11::CLI11 mbc_paths
   mbc_record mbc_export mbc_replay mbc_monitor_ui mbc_spy mbc_plot mbc_scenario mbc_push mbc_bus mbc_envelope mbc_faults
-  mbc_process)
+  mbc_process mbc_models mbc_yaml)
 target_compile_definitions(mbc PRIVATE
   MBC_SIM_EXE="$<TARGET_FILE:mbc-sim>"
   MBC_CONTROLLER_EXE="$<TARGET_FILE:mbc-controller>")

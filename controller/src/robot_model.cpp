@@ -1,238 +1,15 @@
 #include "mbc/controller/robot_model.h"
 
-#include <cerrno>
-#include <cmath>
-#include <cstring>
-#include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
+#include <optional>
 
-#include <console_bridge/console.h>
-#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include <Eigen/Eigenvalues>
-
 namespace mbc {
-namespace {
 
-/// Collects urdfdom's error messages instead of letting them go to stderr.
-class CapturingOutputHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty())
-      first_error = text;
-  }
-  std::string first_error;
-};
-
-/// Line numbers of <link> and <joint> elements, and the file order of joints.
-struct XmlIndex {
-  std::map<std::string, int> link_line;
-  std::map<std::string, int> joint_line;
-  std::vector<std::string> joint_order;
-};
-
-class Loader {
- public:
-  explicit Loader(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& what, int line = 0) const {
-    std::ostringstream os;
-    os << path_;
-    if (line > 0) os << ":" << line;
-    os << ": " << what;
-    throw ModelError(os.str());
-  }
-  int LinkLine(const std::string& n) const { return Lookup(index_.link_line, n); }
-  int JointLine(const std::string& n) const { return Lookup(index_.joint_line, n); }
-
-  std::string ReadFile() const {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) Fail(std::string("cannot open URDF: ") + std::strerror(errno));
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
-  void IndexXml(const std::string& xml) {
-    TiXmlDocument doc;
-    doc.Parse(xml.c_str());
-    if (doc.Error()) {
-      Fail(std::string("XML error: ") + doc.ErrorDesc(), doc.ErrorRow());
-    }
-    const TiXmlElement* robot = doc.FirstChildElement("robot");
-    if (robot == nullptr) Fail("no <robot> element");
-    for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
-      const char* n = e->Attribute("name");
-      if (n == nullptr) continue;
-      if (std::strcmp(e->Value(), "link") == 0) index_.link_line[n] = e->Row();
-      if (std::strcmp(e->Value(), "joint") == 0) {
-        index_.joint_line[n] = e->Row();
-        index_.joint_order.push_back(n);
-        NoteTreeEdge(n, *e);
-      }
-    }
-    CheckTree();
-  }
-
-  urdf::ModelInterfaceSharedPtr Parse(const std::string& xml) const {
-    CapturingOutputHandler handler;
-    console_bridge::useOutputHandler(&handler);
-    urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
-    console_bridge::restorePreviousOutputHandler();
-    if (!urdf) {
-      Fail("urdfdom rejected the model: " +
-           (handler.first_error.empty() ? std::string("(no message)") : handler.first_error));
-    }
-    return urdf;
-  }
-
-  const std::string& path() const { return path_; }
-  const XmlIndex& index() const { return index_; }
-
- private:
-  struct Edge {
-    std::string parent, joint;
-    int line = 0;
-  };
-
-  // One joint's <parent link> -> <child link>. A link that is the child of
-  // two joints is refused here, before urdfdom sees it: urdfdom links such a
-  // graph into a cycle of shared pointers, which it leaks when it then
-  // rejects the model (found by fuzz_urdf).
-  void NoteTreeEdge(const char* joint, const TiXmlElement& e) {
-    const TiXmlElement* parent = e.FirstChildElement("parent");
-    const TiXmlElement* child = e.FirstChildElement("child");
-    const char* p = parent ? parent->Attribute("link") : nullptr;
-    const char* c = child ? child->Attribute("link") : nullptr;
-    if (p == nullptr || c == nullptr) return;  // urdfdom names what is missing
-    auto [it, fresh] = parent_of_.emplace(c, Edge{p, joint, e.Row()});
-    if (!fresh) {
-      Fail(std::string("joint '") + joint + "': link '" + c + "' is already the child of joint '" +
-               it->second.joint + "' (line " + std::to_string(it->second.line) +
-               "): a kinematic tree has one parent per link",
-           e.Row());
-    }
-  }
-
-  // Refuses a loop of joints (each link with one parent, but a link its own
-  // ancestor), which urdfdom would leak in the same way.
-  void CheckTree() const {
-    for (const auto& start : parent_of_) {
-      std::string at = start.first;
-      for (std::size_t steps = 0;; ++steps) {
-        auto up = parent_of_.find(at);
-        if (up == parent_of_.end()) break;
-        if (steps > parent_of_.size()) {  // more steps than joints: `at` is on the loop
-          Fail("joint '" + up->second.joint + "': link '" + at +
-                   "' is its own ancestor (the joints form a loop)",
-               up->second.line);
-        }
-        at = up->second.parent;
-      }
-    }
-  }
-
-  std::map<std::string, Edge> parent_of_;  // child link -> its joint
-  static int Lookup(const std::map<std::string, int>& m, const std::string& n) {
-    auto it = m.find(n);
-    return it == m.end() ? 0 : it->second;
-  }
-  std::string path_;
-  XmlIndex index_;
-};
-
-Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-  return X;
-}
-
-struct LinkInertia {
-  double mass = 0;
-  Eigen::Vector3d p_LLcm = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d I_LLcm = Eigen::Matrix3d::Zero();
-};
-
-/// Checks one link's <inertial>: finite positive mass, symmetric positive
-/// definite inertia whose principal moments satisfy the triangle inequality.
-LinkInertia CheckedInertia(const Loader& ld, const urdf::Link& link) {
-  LinkInertia out;
-  if (!link.inertial) return out;
-  const urdf::Inertial& in = *link.inertial;
-  const int line = ld.LinkLine(link.name);
-  const std::string where = "link '" + link.name + "': <inertial> ";
-  if (!std::isfinite(in.mass) || in.mass <= 0) {
-    std::ostringstream os;
-    os << where << "mass " << in.mass << " must be positive";
-    ld.Fail(os.str(), line);
-  }
-  Eigen::Matrix3d I_C;
-  I_C << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  if (!I_C.allFinite()) ld.Fail(where + "inertia has a non-finite entry", line);
-  const Eigen::Isometry3d X_LC = ToIsometry(in.origin);
-  out.mass = in.mass;
-  out.p_LLcm = X_LC.translation();
-  out.I_LLcm = X_LC.linear() * I_C * X_LC.linear().transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I_C);
-  const Eigen::Vector3d& m = eig.eigenvalues();
-  if (m.minCoeff() <= 0) {
-    std::ostringstream os;
-    os << where << "inertia is not positive definite (principal moments " << m.transpose() << ")";
-    ld.Fail(os.str(), line);
-  }
-  const double tol = 1e-12 * m.sum();
-  if (m(0) + m(1) < m(2) - tol || m(1) + m(2) < m(0) - tol || m(0) + m(2) < m(1) - tol) {
-    std::ostringstream os;
-    os << where << "principal moments " << m.transpose() << " violate the triangle inequality";
-    ld.Fail(os.str(), line);
-  }
-  return out;
-}
-
-void CheckJoint(const Loader& ld, const urdf::Joint& j) {
-  const int line = ld.JointLine(j.name);
-  const std::string where = "joint '" + j.name + "': ";
-  if (j.type == urdf::Joint::FIXED) return;
-  if (j.type != urdf::Joint::REVOLUTE) {
-    static const std::map<int, const char*> kNames = {{urdf::Joint::CONTINUOUS, "continuous"},
-                                                      {urdf::Joint::PRISMATIC, "prismatic"},
-                                                      {urdf::Joint::FLOATING, "floating"},
-                                                      {urdf::Joint::PLANAR, "planar"},
-                                                      {urdf::Joint::UNKNOWN, "unknown"}};
-    auto it = kNames.find(j.type);
-    ld.Fail(where + "type '" + (it == kNames.end() ? "?" : it->second) +
-                "' is not supported (only revolute and fixed)",
-            line);
-  }
-  if (!j.limits) ld.Fail(where + "missing <limit>", line);
-  const urdf::JointLimits& l = *j.limits;
-  std::ostringstream os;
-  if (!std::isfinite(l.lower) || !std::isfinite(l.upper) || !(l.lower < l.upper)) {
-    os << where << "<limit> lower=" << l.lower << " upper=" << l.upper
-       << ": needs finite lower < upper";
-    ld.Fail(os.str(), line);
-  }
-  if (!std::isfinite(l.effort) || l.effort <= 0) {
-    os << where << "<limit> effort=" << l.effort << ": needs a positive effort limit";
-    ld.Fail(os.str(), line);
-  }
-  if (!std::isfinite(l.velocity) || l.velocity <= 0) {
-    os << where << "<limit> velocity=" << l.velocity << ": needs a positive velocity limit";
-    ld.Fail(os.str(), line);
-  }
-  const Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
-  if (!axis.allFinite() || axis.norm() < 1e-9) ld.Fail(where + "<axis> must be non-zero", line);
-}
-
-}  // namespace
-
-std::string RobotModel::DefaultUrdfPath() { return std::string(MBC_MODELS_DIR) + "/biped.urdf"; }
+using models::LinkInertia;
+using models::ToIsometry;
 
 int RobotModel::FindBody(const std::string& link_name) const {
   for (int i = 0; i < num_bodies(); ++i) {
@@ -248,32 +25,41 @@ int RobotModel::FindFrame(const std::string& link_name) const {
   return -1;
 }
 
-RobotModel RobotModel::Load(const std::string& urdf_path) {
-  return Parse(Loader(urdf_path).ReadFile(), urdf_path);
+RobotModel RobotModel::Load(const models::RobotFile& robot) {
+  return Build(models::RobotDescription::Load(robot));
 }
 
-RobotModel RobotModel::Parse(const std::string& xml, const std::string& urdf_path) {
-  Loader ld(urdf_path);
-  ld.IndexXml(xml);
-  const urdf::ModelInterfaceSharedPtr urdf = ld.Parse(xml);
+RobotModel RobotModel::LoadFile(const std::string& robot_file) {
+  return Load(models::LoadRobotFile(robot_file));
+}
 
+RobotModel RobotModel::Default() { return LoadFile(models::DefaultRobotFilePath()); }
+
+RobotModel RobotModel::Parse(const std::string& urdf_xml, const std::string& urdf_label,
+                             const models::RobotFile& robot) {
+  return Build(models::RobotDescription::Parse(urdf_xml, urdf_label, robot));
+}
+
+RobotModel RobotModel::Build(const models::RobotDescription& ld) {
+  const urdf::ModelInterface* const urdf = &ld.urdf();
   RobotModel model;
-  model.urdf_path_ = urdf_path;
+  model.urdf_path_ = ld.urdf_path();
   model.robot_name_ = urdf->getName();
+  model.name_ = ld.robot().name;
+  model.robot_file_ = ld.robot().path;
+  model.locked_ = ld.locked();
+  model.push_body_ = ld.robot().push_body;
+  model.imu_ = ld.robot().imu;
 
-  // Joints: check every one, and number the revolute ones in file order.
+  // Joints in model order (the description checked them).
   std::map<std::string, int> joint_index;
-  for (const std::string& jn : ld.index().joint_order) {
+  if (static_cast<int>(ld.joints().size()) != kNumJoints) {
+    ld.Fail("the robot file drives " + std::to_string(ld.joints().size()) +
+            " joints; the controller drives exactly " + std::to_string(kNumJoints));
+  }
+  for (int k = 0; k < kNumJoints; ++k) {
+    const std::string& jn = ld.joints()[k];
     const urdf::JointConstSharedPtr j = urdf->getJoint(jn);
-    if (!j) continue;
-    CheckJoint(ld, *j);
-    if (j->type != urdf::Joint::REVOLUTE) continue;
-    const int k = static_cast<int>(joint_index.size());
-    if (k >= kNumJoints) {
-      ld.Fail("joint '" + jn + "': more than " + std::to_string(kNumJoints) +
-                  " revolute joints (the controller drives exactly 12 leg joints)",
-              ld.JointLine(jn));
-    }
     joint_index[jn] = k;
     ModelJoint& mj = model.joints_[k];
     mj.name = jn;
@@ -284,27 +70,17 @@ RobotModel RobotModel::Parse(const std::string& xml, const std::string& urdf_pat
     if (j->dynamics) {
       mj.damping = j->dynamics->damping;
       mj.friction = j->dynamics->friction;
-      if (!std::isfinite(mj.damping) || mj.damping < 0 || !std::isfinite(mj.friction) ||
-          mj.friction < 0) {
-        ld.Fail("joint '" + jn + "': <dynamics> damping and friction must be finite and >= 0",
-                ld.JointLine(jn));
-      }
     }
-  }
-  if (static_cast<int>(joint_index.size()) != kNumJoints) {
-    ld.Fail("found " + std::to_string(joint_index.size()) + " revolute joints, need " +
-            std::to_string(kNumJoints));
   }
 
   // Bodies in depth-first order from the root; fixed-joint children are
   // welded into their parent's body as frames.
   const urdf::LinkConstSharedPtr root = urdf->getRoot();
-  if (!root) ld.Fail("no root link");
   std::vector<LinkInertia> lumped_parts;
   std::function<void(const urdf::Link&, int, const Eigen::Isometry3d&)> visit =
       [&](const urdf::Link& link, int body, const Eigen::Isometry3d& X_BL) {
         model.frames_.push_back({link.name, body, X_BL});
-        const LinkInertia li = CheckedInertia(ld, link);
+        const LinkInertia li = ld.Inertia(link);
         if (li.mass > 0) {
           ModelBody& b = model.bodies_[body];
           const Eigen::Vector3d p_BLcm = X_BL * li.p_LLcm;
@@ -323,8 +99,14 @@ RobotModel RobotModel::Parse(const std::string& xml, const std::string& urdf_pat
           const urdf::LinkConstSharedPtr child = urdf->getLink(j->child_link_name);
           if (!child) ld.Fail("joint '" + j->name + "': unknown child link", ld.JointLine(j->name));
           const Eigen::Isometry3d X_LJ = ToIsometry(j->parent_to_joint_origin_transform);
-          if (j->type == urdf::Joint::FIXED) {
-            visit(*child, body, X_BL * X_LJ);
+          if (const std::optional<double> angle = ld.WeldAngle(*j)) {
+            if (j->type == urdf::Joint::FIXED) {
+              visit(*child, body, X_BL * X_LJ);
+            } else {  // a locked joint: welded at its angle
+              const Eigen::Vector3d axis =
+                  Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z).normalized();
+              visit(*child, body, X_BL * X_LJ * Eigen::AngleAxisd(*angle, axis));
+            }
           } else {
             ModelBody nb;
             nb.name = child->name;
@@ -359,47 +141,30 @@ RobotModel RobotModel::Parse(const std::string& xml, const std::string& urdf_pat
     b.inertia_diagonal = b.I_BBcm == Eigen::Matrix3d(b.I_BBcm.diagonal().asDiagonal());
   }
 
-  // Feet, by the naming convention of docs/model.md.
-  const char* kAnkle[2] = {"l_foot", "r_foot"};
-  const char* kSole[2] = {"l_sole", "r_sole"};
+  // Feet from the robot file: the ankle frame is the sole's link frame.
   for (Foot f : kFeet) {
+    const models::SoleSpec& sole = ld.robot().legs[index(f)].sole;
     ModelFoot& mf = model.feet_[index(f)];
-    mf.ankle_frame = kAnkle[index(f)];
-    mf.sole_frame = kSole[index(f)];
-    const int ia = model.FindFrame(mf.ankle_frame);
-    const int is = model.FindFrame(mf.sole_frame);
-    if (ia < 0) ld.Fail(std::string("missing ankle frame link '") + mf.ankle_frame + "'");
-    if (is < 0) ld.Fail(std::string("missing sole frame link '") + mf.sole_frame + "'");
-    const ModelFrame& A = model.frames_[ia];
-    const ModelFrame& S = model.frames_[is];
-    if (A.body != S.body) {
-      ld.Fail(
-          "link '" + S.name + "': sole frame must be welded to its ankle frame '" + A.name + "'",
-          ld.LinkLine(S.name));
+    mf.ankle_frame = sole.link;
+    const ModelFrame& A = model.frames_[model.FindFrame(sole.link)];
+    if (!sole.X_LS.linear().isIdentity(1e-9)) {
+      ld.robot().Fail(sole.where_link, sole.link,
+                      "the sole's axes must be parallel to its link's (the ankle frame's): rpy 0");
     }
     mf.body = A.body;
     mf.X_BA = A.X_BF;
-    mf.X_BS = S.X_BF;
-    mf.X_AS = A.X_BF.inverse() * S.X_BF;
-    if (!mf.X_AS.linear().isIdentity(1e-9)) {
-      ld.Fail("link '" + S.name + "': sole frame axes must be parallel to the ankle frame's",
-              ld.LinkLine(S.name));
-    }
-    const urdf::LinkConstSharedPtr sole = urdf->getLink(S.name);
-    const urdf::Box* box = nullptr;
-    if (sole->collision && sole->collision->geometry &&
-        sole->collision->geometry->type == urdf::Geometry::BOX) {
-      box = static_cast<const urdf::Box*>(sole->collision->geometry.get());
-    }
-    if (box == nullptr) {
-      ld.Fail("link '" + S.name + "': sole link needs a <collision> <box> giving the sole size",
-              ld.LinkLine(S.name));
-    }
-    mf.sole_length = box->dim.x;
-    mf.sole_width = box->dim.y;
-    if (!(mf.sole_length > 0) || !(mf.sole_width > 0)) {
-      ld.Fail("link '" + S.name + "': sole box must have positive length and width",
-              ld.LinkLine(S.name));
+    mf.X_AS = sole.X_LS;
+    mf.X_BS = A.X_BF * sole.X_LS;
+    mf.sole_length = sole.length;
+    mf.sole_width = sole.width;
+    // The sole frame's name: a URDF link at the sole frame, if there is one.
+    mf.sole_frame = sole.link + "+sole";
+    for (const ModelFrame& F : model.frames_) {
+      if (F.body == mf.body && F.X_BF.isApprox(mf.X_BS, 1e-12) &&
+          (F.X_BF.translation() - mf.X_BS.translation()).norm() < 1e-12) {
+        mf.sole_frame = F.name;
+        break;
+      }
     }
   }
   return model;

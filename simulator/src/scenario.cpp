@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 
 #include "mbc/yaml/reader.h"
 
@@ -136,11 +137,28 @@ ControllerSpec ReadController(const yaml::Value& value) {
   return c;
 }
 
-Scenario ReadScenario(const yaml::Value& root) {
+// `robot`: absolute, else in the source tree (config/robots/...), else
+// relative to the scenario's folder.
+std::string RobotFileOf(const yaml::Value& v, const std::string& file) {
+  const std::string p = v.String();
+  std::string resolved = p;
+  if (p.front() != '/') {
+    const std::string in_tree = std::string(MBC_SOURCE_DIR) + "/" + p;
+    const std::size_t slash = file.find_last_of('/');
+    resolved = std::ifstream(in_tree).good()
+                   ? in_tree
+                   : (slash == std::string::npos ? p : file.substr(0, slash + 1) + p);
+  }
+  if (!std::ifstream(resolved).good()) v.Fail("no such robot file: " + resolved);
+  return resolved;
+}
+
+Scenario ReadScenario(const yaml::Value& root, const std::string& file) {
   const yaml::Map m = root.Mapping({"name", "duration_s", "clock", "stance", "control_period_s",
-                                    "plates", "initial", "pushes", "controller"});
+                                    "plates", "initial", "pushes", "controller", "robot"});
   Scenario s;
   s.name = m.Required("name").String();
+  if (m.Has("robot")) s.robot = RobotFileOf(m.Required("robot"), file);
   s.duration_s = m.Required("duration_s").Number(Range::Above(0));
   if (m.Has("clock")) {
     s.clock = m.Required("clock").Choice<ClockMode>(
@@ -178,7 +196,7 @@ const char* const kPushBodyCom = "com";
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_label) {
   try {
     return yaml::Guard(file_label, [&] {
-      return ReadScenario(yaml::Document::Parse(yaml_text, file_label).root());
+      return ReadScenario(yaml::Document::Parse(yaml_text, file_label).root(), file_label);
     });
   } catch (const yaml::Error& e) {
     throw ScenarioError(e.what());
@@ -188,8 +206,9 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& file_lab
 Scenario LoadScenario(const std::string& path) {
   Scenario s;
   try {
-    s = yaml::Guard(
-        path, [&] { return ReadScenario(yaml::Document::Load(path, "scenario file").root()); });
+    s = yaml::Guard(path, [&] {
+      return ReadScenario(yaml::Document::Load(path, "scenario file").root(), path);
+    });
   } catch (const yaml::Error& e) {
     throw ScenarioError(e.what());
   }

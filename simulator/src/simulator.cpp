@@ -1,6 +1,5 @@
 #include "mbc/simulator/simulator.h"
 
-#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Dense>
@@ -12,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mbc/models/robot_description.h"
+#include "mbc/models/robot_file.h"
 #include "mbc/simulator/world.h"
 
 namespace mbc {
@@ -148,6 +149,7 @@ SimConfig ConfigFromScenario(const Scenario& scenario) {
   config.stance = scenario.stance;
   config.plates = scenario.plates;
   config.initial = scenario.initial;
+  config.robot_file = scenario.robot;
   return config;
 }
 
@@ -161,6 +163,8 @@ struct Simulator::Impl {
   std::array<double, kNumJoints> effort{};
   std::array<int, 2> sole_link{{-1, -1}};
   std::array<Transform, 2> X_BS;  // sole frame in its body frame
+  std::array<Vec3, 2> sole_half;  // half the sole rectangle's length and width (z 0)
+  std::string push_body;          // the robot file's: pushes that name no body
   std::array<int, 2> sole_body{{-1, -1}};
   int imu_body = 0;
   Transform X_BI;             // IMU frame in its body's frame
@@ -186,7 +190,7 @@ struct Simulator::Impl {
   std::array<Vec3, 2> sole_p_P0;  // sole origin in its plate frame at start
   double next_viz_time = 0.0;
 
-  void LoadUrdf(const std::string& path);
+  void LoadRobot(const models::RobotDescription& description);
   void PlaceImu(const std::string& urdf_path);
   void SolveInitialPosture(State* state) const;
   void MoveWithSupports(State* state) const;
@@ -217,42 +221,20 @@ struct Simulator::Impl {
   bool PlaceAtRobotCom(Push* p) const;
 };
 
-void Simulator::Impl::LoadUrdf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open URDF");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string xml = text.str();
+void Simulator::Impl::LoadRobot(const models::RobotDescription& d) {
+  const urdf::ModelInterface& model = d.urdf();
+  const std::string& path = d.urdf_path();
+  link_names = d.links();
+  const std::string root = model.getRoot()->name;
 
-  TiXmlDocument doc;
-  doc.Parse(xml.c_str());
-  if (doc.Error()) throw std::runtime_error(path + ": XML error: " + doc.ErrorDesc());
-  const TiXmlElement* robot = doc.FirstChildElement("robot");
-  if (robot == nullptr) throw std::runtime_error(path + ": no <robot> element");
-  std::vector<std::string> joint_order;
-  for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
-    const char* n = e->Attribute("name");
-    if (n == nullptr) continue;
-    if (std::strcmp(e->Value(), "link") == 0) link_names.push_back(n);
-    if (std::strcmp(e->Value(), "joint") == 0) joint_order.push_back(n);
-  }
-
-  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) throw std::runtime_error(path + ": urdfdom could not parse the URDF");
-  const std::string root = model->getRoot()->name;
-
-  // Bodies: the root, then the child of each movable joint in file order.
+  // Bodies: the root, then the child of each joint that moves, in model order.
   std::map<std::string, int> body_of_link;
   BodyInfo base;
   base.name = root;
   bodies.push_back(base);
   body_of_link[root] = 0;
-  for (const std::string& jn : joint_order) {
-    const urdf::JointConstSharedPtr j = model->getJoint(jn);
-    if (j->type == urdf::Joint::FIXED) continue;
-    if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS) {
-      throw std::runtime_error(path + ": joint " + jn.c_str() + ": only revolute and fixed joints");
-    }
+  for (const std::string& jn : d.joints()) {
+    const urdf::JointConstSharedPtr j = model.getJoint(jn);
     BodyInfo b;
     b.name = j->child_link_name;
     b.X_PJ = ToTransform(j->parent_to_joint_origin_transform);
@@ -264,21 +246,28 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     bodies.push_back(b);
   }
   if (static_cast<int>(joint_names.size()) != kNumJoints) {
-    throw std::runtime_error(path + ": expected 12 movable joints");
+    throw std::runtime_error(path + ": the robot file drives " +
+                             std::to_string(joint_names.size()) + " joints, the simulator " +
+                             std::to_string(kNumJoints));
   }
   for (int i = 0; i < kNumJoints; ++i) effort[i] = bodies[i + 1].effort;
 
-  // Every link: its body and its pose in that body, walking up fixed joints.
+  // Every link: its body and its pose in that body, walking up the welded
+  // joints (fixed, or locked at their angle by the robot file).
   for (const std::string& ln : link_names) {
     LinkInfo li;
     li.name = ln;
     Transform X_BL;
     std::string cur = ln;
     while (body_of_link.count(cur) == 0) {
-      const urdf::LinkConstSharedPtr l = model->getLink(cur);
+      const urdf::LinkConstSharedPtr l = model.getLink(cur);
       const urdf::JointSharedPtr pj = l->parent_joint;
-      if (!pj) throw std::runtime_error(path + ": link " + cur.c_str() + " has no parent joint");
-      X_BL = ToTransform(pj->parent_to_joint_origin_transform) * X_BL;
+      Transform X_PC = ToTransform(pj->parent_to_joint_origin_transform);
+      if (pj->type != urdf::Joint::FIXED) {
+        const Vec3 axis = Vec3(pj->axis.x, pj->axis.y, pj->axis.z).normalize();
+        X_PC = X_PC * Transform(Rotation(*d.WeldAngle(*pj), SimTK::UnitVec3(axis)));
+      }
+      X_BL = X_PC * X_BL;
       cur = pj->parent_link_name;
     }
     li.body = body_of_link[cur];
@@ -287,7 +276,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   }
   // Parents of the movable bodies, joint frames expressed in the parent body.
   for (std::size_t b = 1; b < bodies.size(); ++b) {
-    const urdf::JointConstSharedPtr j = model->getJoint(joint_names[b - 1]);
+    const urdf::JointConstSharedPtr j = model.getJoint(joint_names[b - 1]);
     int pl = -1;
     for (std::size_t i = 0; i < links.size(); ++i) {
       if (links[i].name == j->parent_link_name) pl = static_cast<int>(i);
@@ -300,7 +289,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   }
   // Lumped mass properties.
   for (const LinkInfo& li : links) {
-    const urdf::LinkConstSharedPtr l = model->getLink(li.name);
+    const urdf::LinkConstSharedPtr l = model.getLink(li.name);
     if (!l->inertial) continue;
     const urdf::Inertial& in_l = *l->inertial;
     const Transform X_BI = li.X_BL * ToTransform(in_l.origin);
@@ -321,27 +310,50 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     if (!(b.mass > 0.0)) throw std::runtime_error(path + ": body " + b.name + " has no mass");
     body_names.push_back(b.name);
   }
-  const char* sole_names[2] = {"l_sole", "r_sole"};
+  push_body = d.robot().push_body;
+  // Soles: the robot file's rectangles, in their links' frames.
   for (int f = 0; f < 2; ++f) {
+    const models::SoleSpec& sole = d.robot().legs[f].sole;
     for (std::size_t i = 0; i < links.size(); ++i) {
-      if (links[i].name == sole_names[f]) sole_link[f] = static_cast<int>(i);
+      if (links[i].name == sole.link) sole_link[f] = static_cast<int>(i);
     }
-    if (sole_link[f] < 0) throw std::runtime_error(path + ": no link " + sole_names[f]);
     sole_body[f] = links[sole_link[f]].body;
-    X_BS[f] = links[sole_link[f]].X_BL;
+    const Eigen::Quaterniond q(sole.X_LS.linear());
+    const Eigen::Vector3d& p = sole.X_LS.translation();
+    X_BS[f] =
+        links[sole_link[f]].X_BL *
+        Transform(Rotation(SimTK::Quaternion(q.w(), q.x(), q.y(), q.z())), Vec3(p[0], p[1], p[2]));
+    sole_half[f] = Vec3(0.5 * sole.length, 0.5 * sole.width, 0.0);
   }
 
-  // Contact points: the sole rectangle's corners; the corners of every other
-  // collision shape (boxes; cylinders as 8 points on their end circles).
+  // Contact points: each sole rectangle's corners (at its link, in URDF
+  // order); the corners of every collision shape off the feet (boxes;
+  // cylinders as 8 points on their end circles). Meshes and spheres are not
+  // contact geometry; shapes on a foot are drawn, the sole stands for them.
   std::vector<ContactPoint> points;
   std::vector<std::vector<std::pair<Transform, SimTK::DecorativeGeometry>>> decorations(
       bodies.size());
   for (std::size_t i = 0; i < links.size(); ++i) {
-    const urdf::LinkConstSharedPtr l = model->getLink(links[i].name);
+    const urdf::LinkConstSharedPtr l = model.getLink(links[i].name);
     const int foot = (static_cast<int>(i) == sole_link[0])   ? 0
                      : (static_cast<int>(i) == sole_link[1]) ? 1
                                                              : -1;
+    if (foot >= 0) {
+      for (int sx = -1; sx <= 1; sx += 2) {
+        for (int sy = -1; sy <= 1; sy += 2) {
+          ContactPoint p;
+          p.body = SimTK::MobilizedBodyIndex(links[i].body);  // fixed up in Build()
+          p.station = X_BS[foot] * Vec3(sx * sole_half[foot][0], sy * sole_half[foot][1], 0.0);
+          p.own_plane = foot + 1;
+          p.link = static_cast<int>(i);
+          p.foot = foot;
+          points.push_back(p);
+        }
+      }
+    }
+    const bool on_foot = links[i].body == sole_body[0] || links[i].body == sole_body[1];
     for (const urdf::CollisionSharedPtr& col : l->collision_array) {
+      if (!col->geometry) continue;
       const Transform X_BG = links[i].X_BL * ToTransform(col->origin);
       std::vector<Vec3> corners_G;
       if (col->geometry->type == urdf::Geometry::BOX) {
@@ -349,7 +361,7 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
         const Vec3 h(0.5 * box->dim.x, 0.5 * box->dim.y, 0.5 * box->dim.z);
         decorations[links[i].body].push_back({X_BG, SimTK::DecorativeBrick(h)});
         shapes.push_back({links[i].body, X_BG, true, h});
-        for (int sz = -1; sz <= (foot >= 0 ? -1 : 1); sz += 2) {  // a sole: bottom face only
+        for (int sz = -1; sz <= 1; sz += 2) {
           for (int sx = -1; sx <= 1; sx += 2)
             for (int sy = -1; sy <= 1; sy += 2)
               corners_G.push_back(Vec3(sx * h[0], sy * h[1], sz * h[2]));
@@ -369,17 +381,15 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
           corners_G.push_back(Vec3(0, r, sz * hl));
           corners_G.push_back(Vec3(0, -r, sz * hl));
         }
-      } else {
-        throw std::runtime_error(path + ": link " + links[i].name +
-                                 ": only box and cylinder collision shapes");
       }
+      if (on_foot) continue;
       for (const Vec3& c : corners_G) {
         ContactPoint p;
         p.body = SimTK::MobilizedBodyIndex(links[i].body);  // fixed up in Build()
         p.station = X_BG * c;
-        p.own_plane = foot >= 0 ? foot + 1 : -1;
+        p.own_plane = -1;
         p.link = static_cast<int>(i);
-        p.foot = foot;
+        p.foot = -1;
         points.push_back(p);
       }
     }
@@ -393,9 +403,9 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
     const BodyInfo& bi = bodies[b];
     const Vec3 com = bi.first_moment / bi.mass;
     SimTK::Body::Rigid body(SimTK::MassProperties(bi.mass, com, SimTK::Inertia(bi.inertia_origin)));
-    for (auto& d : decorations[b]) {
-      body.addDecoration(d.first,
-                         d.second.setColor(b == 0 ? Vec3(0.8, 0.7, 0.5) : Vec3(0.6, 0.6, 0.6)));
+    for (auto& deco : decorations[b]) {
+      body.addDecoration(deco.first,
+                         deco.second.setColor(b == 0 ? Vec3(0.8, 0.7, 0.5) : Vec3(0.6, 0.6, 0.6)));
     }
     if (b == 0) {
       mobods.push_back(MobilizedBody::Free(matter.updGround(), Transform(), body, Transform()));
@@ -417,8 +427,8 @@ void Simulator::Impl::LoadUrdf(const std::string& path) {
   planes.push_back(ground);
   {
     // Nominal sole positions from the zero configuration.
-    Transform X_W_body[32];
-    for (std::size_t b = 0; b < bodies.size() && b < 32; ++b) {
+    std::vector<Transform> X_W_body(bodies.size());
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
       const BodyInfo& bi = bodies[b];
       X_W_body[b] = (b == 0) ? Transform() : X_W_body[bi.parent] * bi.X_PJ;
     }
@@ -561,15 +571,28 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
     }
   }
   support /= nloaded;
-  // Bodies moved by the leg joints, found by name: l_/r_ hip_pitch, knee, ankle_pitch.
-  auto joint_body = [&](int f, const char* joint) {
-    const std::string name = std::string(f == 0 ? "l_" : "r_") + joint;
-    for (int i = 0; i < kNumJoints; ++i) {
-      if (joint_names[i] == name) return i + 1;
+  // Bodies moved by the leg joints (model order: six per leg, hip to ankle):
+  // the knee is the fourth; the hip and ankle pitch joints are those of the
+  // hip's three and the ankle's two whose axes, in the zero pose, are nearest
+  // the trunk's y axis (pitch_sign: +1 when along +y).
+  std::vector<Rotation> R_0B(bodies.size());  // body axes in the base's, zero pose
+  for (std::size_t b = 1; b < bodies.size(); ++b)
+    R_0B[b] = R_0B[bodies[b].parent] * bodies[b].X_PJ.R();
+  auto pitch_joint = [&](int f, int first, int count, double* sign) {
+    int best = -1;
+    double best_dot = 0.0;
+    for (int k = first; k < first + count; ++k) {
+      const int b = 1 + 6 * f + k;
+      const double dot = (R_0B[b] * bodies[b].axis_J)[1];
+      if (best < 0 || std::abs(dot) > std::abs(best_dot)) {
+        best = b;
+        best_dot = dot;
+      }
     }
-    throw std::runtime_error("initial posture: the model has no joint " + name);
+    *sign = best_dot < 0 ? -1.0 : 1.0;
+    return best;
   };
-  const int knees[2] = {joint_body(0, "knee"), joint_body(1, "knee")};
+  const int knees[2] = {1 + 3, 1 + 6 + 3};
   std::array<double, 2> knee_weight{
       {loaded[0] ? 1.0 / nloaded : 0.0, loaded[1] ? 1.0 / nloaded : 0.0}};
   if (nloaded == 2) {
@@ -616,9 +639,12 @@ void Simulator::Impl::SolveInitialPosture(State* state) const {
 
   // Initial guess: legs bent, trunk above the support.
   for (int f = 0; f < 2; ++f) {
-    mobods[joint_body(f, "hip_pitch")].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);
+    double hip_sign = 1.0, ankle_sign = 1.0;
+    const int hip = pitch_joint(f, 0, 3, &hip_sign);
+    const int ankle = pitch_joint(f, 4, 2, &ankle_sign);
+    mobods[hip].setOneQ(*state, 0, hip_sign * (-0.5 * config.initial_knee_rad));
     mobods[knees[f]].setOneQ(*state, 0, config.initial_knee_rad);
-    mobods[joint_body(f, "ankle_pitch")].setOneQ(*state, 0, -0.5 * config.initial_knee_rad);
+    mobods[ankle].setOneQ(*state, 0, ankle_sign * (-0.5 * config.initial_knee_rad));
   }
   mobods[0].setQToFitTransform(*state, Transform(Vec3(0, 0, support[2] + 0.9)));
 
@@ -729,10 +755,16 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   Impl& m = *impl_;
   m.config = config;
   if (!(config.control_period_s > 0.0)) throw std::runtime_error("control period must be > 0");
-  const std::string path =
-      config.urdf_path.empty() ? std::string(MBC_MODELS_DIR) + "/biped.urdf" : config.urdf_path;
-  m.LoadUrdf(path);
-  m.PlaceImu(path);
+  const models::RobotDescription robot = models::RobotDescription::Load(models::LoadRobotFile(
+      config.robot_file.empty() ? models::DefaultRobotFilePath() : config.robot_file));
+  m.LoadRobot(robot);
+  if (const std::optional<models::ImuSpec>& imu = robot.robot().imu) {
+    m.config.sensors.imu_link = imu->link;
+    m.config.sensors.imu_xyz = imu->xyz;
+    m.config.sensors.imu_rpy = imu->rpy;
+  }
+  m.PlaceImu(robot.urdf_path());
+  if (robot.robot().knee_rad) m.config.initial_knee_rad = *robot.robot().knee_rad;
   if (config.visualize) {
     try {
       m.viz = std::make_unique<SimTK::Visualizer>(m.system);
@@ -952,12 +984,14 @@ bool Simulator::SchedulePushOnLink(const LinkPush& push, std::string* why) {
     p.duration_s = push.duration_s;
     return SchedulePush(p, why);
   }
+  // No body named: the robot file's push_body.
+  const std::string& name = push.link.empty() ? m.push_body : push.link;
   const LinkInfo* link = nullptr;
   for (const LinkInfo& l : m.links) {
-    if (l.name == push.link) link = &l;
+    if (l.name == name) link = &l;
   }
   if (link == nullptr) {
-    if (why != nullptr) *why = "unknown body '" + push.link + "' (not a URDF link)";
+    if (why != nullptr) *why = "unknown body '" + name + "' (not a URDF link)";
     return false;
   }
   Push p;

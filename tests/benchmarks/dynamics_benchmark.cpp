@@ -14,7 +14,7 @@ namespace mbc {
 namespace {
 
 const RobotModel& Model() {
-  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel model = RobotModel::Default();
   return model;
 }
 

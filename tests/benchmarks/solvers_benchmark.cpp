@@ -214,8 +214,7 @@ void BM_CopFit(benchmark::State& state) {
   const int num_feet = static_cast<int>(state.range(0));
   const int setting = static_cast<int>(state.range(1));
   const auto pool = CopPool(num_feet);
-  const CopFitParams params =
-      CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath()));
+  const CopFitParams params = CopFitParams::FromModel(RobotModel::Default());
   CopFit fit(params);
   // Exact optimum of every problem, for the distance of each Ceres setting from it.
   std::vector<double> optimum(kPool);

@@ -69,8 +69,7 @@ lcmt_robot_state Standing(std::int64_t seq) {
 class ControllerServiceInlineTest : public ::testing::Test {
  protected:
   ControllerServiceInlineTest()
-      : model_(RobotModel::Load(RobotModel::DefaultUrdfPath())),
-        params_(LoadBalanceParams(DefaultBalanceParamsPath())) {
+      : model_(RobotModel::Default()), params_(LoadBalanceParams(DefaultBalanceParamsPath())) {
     options_.clock = ControllerClock::kSim;
     options_.io_thread = false;
     options_.run_id = kRunId;

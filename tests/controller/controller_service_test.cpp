@@ -91,7 +91,7 @@ bool Exchange(Peer* peer, const lcmt_robot_state& s) {
 }
 
 void ExpectFiniteWithinLimits(const lcmt_joint_command& c) {
-  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel model = RobotModel::Default();
   for (int i = 0; i < kNumJoints; ++i) {
     EXPECT_TRUE(std::isfinite(c.tau[i]));
     EXPECT_LE(std::abs(c.tau[i]), model.joint(i).effort_limit);

@@ -23,9 +23,7 @@ using Eta = CopFit::Eta;
 
 // The biped's feet (models/biped.urdf): sole centre 0.08 m below and 0.02 m
 // ahead of the ankle, sole 0.22 x 0.12 m.
-CopFitParams BipedParams() {
-  return CopFitParams::FromModel(RobotModel::Load(RobotModel::DefaultUrdfPath()));
-}
+CopFitParams BipedParams() { return CopFitParams::FromModel(RobotModel::Default()); }
 
 // Hand formula for the moment about the ankle of the ground pressure of one
 // foot: the force f acts at the CoP point C = sole centre + (d_x, d_y, 0) in

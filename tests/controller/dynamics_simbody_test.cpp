@@ -23,7 +23,7 @@ constexpr int kNumStates = 100;
 constexpr double kTol = 1e-9;
 
 const RobotModel& Model() {
-  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel model = RobotModel::Default();
   return model;
 }
 
@@ -35,7 +35,7 @@ std::vector<std::string> JointOrder() {
 
 class DynamicsSimbodyTest : public ::testing::Test {
  protected:
-  DynamicsSimbodyTest() : ws_(Model()), sb_(RobotModel::DefaultUrdfPath(), JointOrder(), true) {}
+  DynamicsSimbodyTest() : ws_(Model()), sb_(Model().urdf_path(), JointOrder(), true) {}
 
   /// Random state into both codes.
   void NextState() {
@@ -186,7 +186,7 @@ TEST(DynamicsSimbodyFreeFlightTest, MomentumIsConservedAlongSimbodyTrajectory) {
   // No gravity, no contact, zero joint torques: Simbody integrates the
   // motion, our code evaluates h along it. h must stay constant and the CoM
   // must move in a straight line at constant speed.
-  SimbodyReference sb(RobotModel::DefaultUrdfPath(), JointOrder(), /*with_gravity=*/false);
+  SimbodyReference sb(Model().urdf_path(), JointOrder(), /*with_gravity=*/false);
   DynamicsWorkspace ws(Model());
   std::mt19937 rng(7);
   for (int trial = 0; trial < 3; ++trial) {

@@ -22,7 +22,7 @@ using testing::RandomState;
 constexpr int kNumStates = 100;
 
 const RobotModel& Model() {
-  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel model = RobotModel::Default();
   return model;
 }
 

@@ -99,7 +99,7 @@ TEST(EstimatorParamsTest, UnreadableFileIsAnError) {
 }
 
 TEST(EstimatorParamsTest, ImuLinkMustExistAndBeWeldedToTheBase) {
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   EstimatorParams p;
   p.imu_link = "head";  // welded to the torso by a fixed joint
   EXPECT_NO_THROW(StateEstimator(model, p));

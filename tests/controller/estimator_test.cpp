@@ -23,7 +23,7 @@ constexpr double kDt = 0.001;
 constexpr double kLoad = 250;  // normal force on a loaded foot [N]
 
 const RobotModel& Model() {
-  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel model = RobotModel::Default();
   return model;
 }
 

@@ -12,7 +12,7 @@ namespace mbc {
 namespace {
 
 const RobotModel& Model() {
-  static const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel model = RobotModel::Default();
   return model;
 }
 
@@ -82,7 +82,7 @@ TEST(RobotModelTest, SoleFramesPresentAndParallelToAnkle) {
 // ---- malformed URDFs: each gives an error naming the file and the element.
 
 std::string ReadDefault() {
-  std::ifstream in(RobotModel::DefaultUrdfPath());
+  std::ifstream in(RobotModel::Default().urdf_path());
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
@@ -92,10 +92,13 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string LoadError(const std::string& path) {
+// The biped's robot file with its URDF replaced.
+std::string LoadError(const std::string& urdf_path) {
+  models::RobotFile robot = models::LoadRobotFile(models::DefaultRobotFilePath());
+  robot.urdf_path = urdf_path;
   try {
-    RobotModel::Load(path);
-  } catch (const ModelError& e) {
+    RobotModel::Load(robot);
+  } catch (const std::exception& e) {
     return e.what();
   }
   return "(no error)";
@@ -126,7 +129,7 @@ TEST(RobotModelLoadErrors, NonPositiveDefiniteInertia) {
               "<mass value=\"4\"/>\n      <inertia ixx=\"-0.0517333\"");
   const std::string err = LoadError(WriteTemp("bad_inertia.urdf", text));
   EXPECT_TRUE(std::regex_search(
-      err, std::regex("bad_inertia\\.urdf:[0-9]+: link 'l_thigh'.*not positive definite")))
+      err, std::regex("bad_inertia\\.urdf:[0-9]+: link 'l_thigh'.*not positive semi-definite")))
       << err;
 }
 
@@ -138,11 +141,25 @@ TEST(RobotModelLoadErrors, TriangleInequality) {
 }
 
 TEST(RobotModelLoadErrors, UnexpectedJointType) {
-  const std::string text = Replace(ReadDefault(), "<joint name=\"l_knee\" type=\"revolute\">",
-                                   "<joint name=\"l_knee\" type=\"prismatic\">");
+  const std::string text =
+      Replace(ReadDefault(), "<joint name=\"neck\" type=\"fixed\">",
+              "<joint name=\"neck\" type=\"prismatic\"><axis xyz=\"0 0 1\"/>"
+              "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
   const std::string err = LoadError(WriteTemp("bad_type.urdf", text));
   EXPECT_TRUE(std::regex_search(
-      err, std::regex("bad_type\\.urdf:[0-9]+: joint 'l_knee': type 'prismatic' is not supported")))
+      err, std::regex("bad_type\\.urdf:[0-9]+: joint 'neck': type 'prismatic' is not supported")))
+      << err;
+}
+
+// A leg joint of the robot file that the URDF makes prismatic: the robot
+// file's line is named.
+TEST(RobotModelLoadErrors, LegJointNotRevolute) {
+  const std::string text = Replace(ReadDefault(), "<joint name=\"l_knee\" type=\"revolute\">",
+                                   "<joint name=\"l_knee\" type=\"prismatic\">");
+  const std::string err = LoadError(WriteTemp("bad_leg_type.urdf", text));
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("biped\\.yaml:[0-9]+: legs\\.left\\.joints\\[3\\]: l_knee: a leg joint "
+                      "must be revolute \\(it is prismatic\\)")))
       << err;
 }
 
@@ -163,11 +180,14 @@ TEST(RobotModelLoadErrors, ZeroEffortLimit) {
       << err;
 }
 
-TEST(RobotModelLoadErrors, MissingSoleFrame) {
+TEST(RobotModelLoadErrors, MissingSoleLink) {
   const std::string text =
-      std::regex_replace(ReadDefault(), std::regex("\"r_sole\""), "\"r_sole_plate\"");
+      std::regex_replace(ReadDefault(), std::regex("\"r_foot\""), "\"r_foot_plate\"");
   const std::string err = LoadError(WriteTemp("bad_sole.urdf", text));
-  EXPECT_NE(err.find("bad_sole.urdf: missing sole frame link 'r_sole'"), std::string::npos) << err;
+  EXPECT_TRUE(std::regex_search(
+      err, std::regex("biped\\.yaml:[0-9]+: legs\\.right\\.sole\\.link: r_foot: not a link of "
+                      ".*bad_sole\\.urdf")))
+      << err;
 }
 
 TEST(RobotModelLoadErrors, MassMissingOnMovingBody) {

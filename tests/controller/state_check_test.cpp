@@ -15,7 +15,7 @@ namespace mbc {
 namespace {
 
 const RobotModel& Model() {
-  static const RobotModel m = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  static const RobotModel m = RobotModel::Default();
   return m;
 }
 

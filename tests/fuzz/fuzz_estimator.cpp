@@ -20,7 +20,7 @@ constexpr std::size_t kRecord = sizeof(double) * kDoubles;
 constexpr int kMaxTicks = 16;
 
 const mbc::RobotModel& Model() {
-  static const mbc::RobotModel model = mbc::RobotModel::Load(mbc::RobotModel::DefaultUrdfPath());
+  static const mbc::RobotModel model = mbc::RobotModel::Default();
   return model;
 }
 

@@ -17,7 +17,7 @@
 namespace {
 
 const mbc::RobotModel& Model() {
-  static const mbc::RobotModel model = mbc::RobotModel::Load(mbc::RobotModel::DefaultUrdfPath());
+  static const mbc::RobotModel model = mbc::RobotModel::Default();
   return model;
 }
 

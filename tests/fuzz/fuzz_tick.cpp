@@ -19,7 +19,7 @@ constexpr std::size_t kRecord =
 constexpr int kMaxTicks = 4;
 
 const mbc::RobotModel& Model() {
-  static const mbc::RobotModel model = mbc::RobotModel::Load(mbc::RobotModel::DefaultUrdfPath());
+  static const mbc::RobotModel model = mbc::RobotModel::Default();
   return model;
 }
 

@@ -14,7 +14,7 @@ mbc_test(mbc_sim_lcm_test SOURCES mbc_sim_lcm_test.cpp LIBS nlohmann_json::nlohm
   TIMING_TESTS "MbcSimProcess.Realtime*:MbcSimProcess.WithoutTheHoldLimit*")
 add_dependencies(mbc_sim_lcm_test mbc-sim lcm_responder)
 mbc_test(simulator_alloc_test SOURCES simulator_alloc_test.cpp LIBS mbc_sim_core mbc_test_support)
-mbc_test(cross_model_test SOURCES cross_model_test.cpp LIBS mbc_sim_core mbc_controller)
+mbc_test(cross_model_test SOURCES cross_model_test.cpp LIBS mbc_sim_core mbc_controller mbc_paths)
 mbc_test(estimator_sim_test SOURCES estimator_sim_test.cpp LIBS mbc_sim_core mbc_estimator)
 mbc_test(sim_service_test SOURCES sim_service_test.cpp LIBS mbc_sim_service nlohmann_json::nlohmann_json)
 mbc_test(sensors_test SOURCES sensors_test.cpp LIBS mbc_sensors mbc_test_support)

@@ -44,12 +44,23 @@ Kinematics Forward(const RobotModel& model, const std::array<double, 19>& q,
   return k;
 }
 
-TEST(CrossModel, SimbodyMatchesEigenKinematicsAndMomentum) {
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
-  sim::Simulator simulator(sim::SimConfig{});
+// The robot files of config/robots/ and the total mass of each URDF's links
+// (summed by hand from the files: welded or not, every link's mass counts).
+struct Robot {
+  const char* file;
+  double mass;
+};
+class CrossModel : public ::testing::TestWithParam<Robot> {};
+
+TEST_P(CrossModel, SimbodyMatchesEigenKinematicsAndMomentum) {
+  const std::string file = std::string(MBC_CONFIG_DIR) + "/robots/" + GetParam().file;
+  const RobotModel model = RobotModel::LoadFile(file);
+  sim::SimConfig config;
+  config.robot_file = file;
+  sim::Simulator simulator(config);
   ASSERT_EQ(model.num_bodies(), static_cast<int>(simulator.body_names().size()));
   for (int i = 0; i < kNumJoints; ++i) EXPECT_EQ(model.joint(i).name, simulator.joint_names()[i]);
-  EXPECT_NEAR(model.mass(), 52.0, 1e-12);
+  EXPECT_NEAR(model.mass(), GetParam().mass, 1e-9);
 
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -109,6 +120,16 @@ TEST(CrossModel, SimbodyMatchesEigenKinematicsAndMomentum) {
     EXPECT_NEAR(t.com_velocity[i], l[i] / model.mass(), 1e-12) << "com velocity " << i;
   }
 }
+
+// talos_reduced.urdf: 90.272192 kg over its links; g1_29dof_rev_1_0.urdf: 33.34114202 kg.
+INSTANTIATE_TEST_SUITE_P(Robots, CrossModel,
+                         ::testing::Values(Robot{"biped.yaml", 52.0},
+                                           Robot{"talos.yaml", 90.272192},
+                                           Robot{"g1.yaml", 33.34114202}),
+                         [](const ::testing::TestParamInfo<Robot>& robot) {
+                           const std::string f = robot.param.file;
+                           return f.substr(0, f.find('.'));
+                         });
 
 }  // namespace
 }  // namespace mbc

@@ -40,7 +40,7 @@ Errors StandAndEstimate(const std::string& preset, double seconds) {
   if (!preset.empty()) noise = sim::LoadSensorConfig(sim::DefaultSensorConfigPath(), preset).noise;
   sim::SensorModel sensors(noise, 11, simulator.control_period());
 
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   EstimatorParams p = LoadEstimatorParams(DefaultEstimatorParamsPath());
   p.imu_xyz_m = Eigen::Vector3d(0.05, -0.03, 0.2);
   p.imu_rpy_rad = Eigen::Vector3d(0.3, -0.2, 0.5);

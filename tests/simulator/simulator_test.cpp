@@ -688,10 +688,17 @@ TEST(Simulator, BadInputIsRejected) {
   EXPECT_EQ(std::memcmp(sa.q.data(), sb.q.data(), sizeof(double) * kNq), 0);
 }
 
-TEST(Simulator, ImpossiblePostureFailsAtStartUp) {
+TEST(Simulator, AMissingRobotFileFailsAtStartUp) {
   SimConfig c;
-  c.urdf_path = "/nonexistent.urdf";
-  EXPECT_THROW(Simulator{c}, std::runtime_error);
+  c.robot_file = "/nonexistent/robot.yaml";
+  try {
+    Simulator{c};
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.yaml: cannot open robot file"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

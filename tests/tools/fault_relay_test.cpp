@@ -227,7 +227,7 @@ TEST(FaultRelay, BlackoutByMessageTime) {
 
 TEST(FaultRelay, EveryCorruptedStateOrCommandIsRejectedByItsReceiver) {
   FaultRelay relay(Spec("state.corrupt=1,command.corrupt=1,seed=2"));
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   int states_rejected = 0, commands_rejected = 0, undecodable = 0, plausible = 0;
   const int n = 5000;
   Delivery d;

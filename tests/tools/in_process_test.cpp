@@ -155,6 +155,31 @@ TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
   }
 }
 
+// Another robot, by `--robot`: both processes (which get it on their
+// command lines) and the in-process run build it from its robot file and
+// agree bit for bit; TALOS (90 kg) and G1 (33 kg) from example-robot-data
+// both ride the forward push (120 N for 0.1 s at the CoM) on the simulator's
+// truth, with their arms and upper bodies locked.
+TEST(InProcessTest, PublicRobotsRideTheForwardPushAsTheirProcessesDo) {
+  const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+  for (const char* robot : {"talos", "g1"}) {
+    SCOPED_TRACE(robot);
+    const std::string file = std::string(MBC_CONFIG_DIR) + "/robots/" + robot + ".yaml";
+    const std::string dir = ::testing::TempDir() + "mbc_in_process_" + robot;
+    const mbc::testing::CommandResult lcm_run = RunMbc(scenario, dir + "_lcm", "--robot " + file);
+    const mbc::testing::CommandResult mem_run =
+        RunMbc(scenario, dir + "_memq", "--in-process --robot " + file);
+    const nlohmann::json lcm = Summary(dir + "_lcm");
+    const nlohmann::json mem = Summary(dir + "_memq");
+    ASSERT_TRUE(lcm.is_object()) << lcm_run.output;
+    ASSERT_TRUE(mem.is_object()) << mem_run.output;
+    EXPECT_EQ(mem["command_stream_hash"], lcm["command_stream_hash"]);
+    EXPECT_TRUE(mem["survived"].get<bool>()) << mem_run.output;
+    EXPECT_EQ(mem["pushes"].size(), 1u);
+    EXPECT_LT(mem["max_foot_slip_m"].get<double>(), 0.01);
+  }
+}
+
 TEST(InProcessTest, WhatNeedsTheProcessesIsRefused) {
   const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
   const std::string out = ::testing::TempDir() + "mbc_in_process_refused";

@@ -54,9 +54,38 @@ TEST(InspectModelTest, MatchesContractAndUrdf) {
 TEST(InspectModelTest, BadUrdfIsAUsageErrorWithMessage) {
   const std::string path = ::testing::TempDir() + "broken.urdf";
   std::ofstream(path) << "<robot name=\"x\"><link name=\"a\"></robot>";
-  const Output o = mbc::testing::RunMbc("inspect model --urdf " + path);
+  // The biped's robot file with this URDF.
+  std::ifstream in(std::string(MBC_CONFIG_DIR) + "/robots/biped.yaml");
+  std::string robot((std::istreambuf_iterator<char>(in)), {});
+  robot.replace(robot.find("../../models/biped.urdf"), 23, path);
+  const std::string robot_path = ::testing::TempDir() + "broken.yaml";
+  std::ofstream(robot_path) << robot;
+  const Output o = mbc::testing::RunMbc("inspect model --robot " + robot_path);
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.output.find(path + ":1: XML error"), std::string::npos) << o.output;
+}
+
+TEST(InspectModelTest, BadRobotFileIsAUsageErrorWithItsLine) {
+  const std::string robot_path = ::testing::TempDir() + "bad_robot.yaml";
+  std::ofstream(robot_path) << "name: x\nurdf: " << MBC_MODELS_DIR << "/biped.urdf\nlegs: 3\n";
+  const Output o = mbc::testing::RunMbc("inspect model --robot " + robot_path);
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.output.find(robot_path + ":3: legs: 3: must be a mapping"), std::string::npos)
+      << o.output;
+}
+
+// Another robot: TALOS from example-robot-data, its locked joints listed.
+TEST(InspectModelTest, TalosListsItsLockedJoints) {
+  const Output o = mbc::testing::RunMbc(std::string("inspect model --robot ") + MBC_CONFIG_DIR +
+                                        "/robots/talos.yaml");
+  ASSERT_EQ(o.status, 0) << o.output;
+  const nlohmann::json j = nlohmann::json::parse(o.output);
+  EXPECT_EQ(j.at("name"), "talos");
+  EXPECT_EQ(j.at("joint_names")[0], "leg_left_1_joint");
+  EXPECT_EQ(j.at("locked").size(), 20u);
+  EXPECT_EQ(j.at("locked").at("arm_left_4_joint").get<double>(), -0.6);
+  EXPECT_EQ(j.at("locked").at("torso_1_joint").get<double>(), 0.0);
+  EXPECT_EQ(j.at("feet").at("left").at("ankle_frame"), "leg_left_6_link");
 }
 
 TEST(CliTest, HelpEverywhere) {

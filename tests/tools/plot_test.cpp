@@ -87,7 +87,7 @@ TEST(Plot, RunWithPlotWritesEveryFigure) {
 TEST(Plot, ResolveLogAndMissingLog) {
   EXPECT_EQ(ResolveLog("/tmp"), "/tmp/log.lcm");
   EXPECT_EQ(ResolveLog("/tmp/x.lcm"), "/tmp/x.lcm");
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   EXPECT_THROW(ExportSoleFrames(model, "/nonexistent.lcm", "/tmp/never.csv"), std::runtime_error);
 }
 

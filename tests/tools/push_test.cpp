@@ -44,7 +44,7 @@ TEST(PushScriptTest, ParsesScenarioStyleEntries) {
   EXPECT_EQ(pushes[0].force_n[0], 100.0);
   EXPECT_EQ(pushes[1].start_s, -1.0) << "no start: on receipt";
   EXPECT_EQ(pushes[1].point_m[2], 0.3);
-  EXPECT_EQ(pushes[1].body, "torso");
+  EXPECT_EQ(pushes[1].body, "") << "no body: the robot file's push_body";
 }
 
 TEST(PushScriptTest, ErrorsNameLineKeyAndValue) {

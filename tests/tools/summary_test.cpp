@@ -55,7 +55,7 @@ class Summary : public ::testing::Test {
     return c;
   }
   nlohmann::json Summarize() {
-    const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+    const RobotModel model = RobotModel::Default();
     return SummarizeLog(model, path_, facts_);
   }
 

@@ -35,7 +35,7 @@ mbc::testing::ShortRun* ThroughController::run_ = nullptr;
 TEST_F(ThroughController, LibraryReproducesTheRunBitForBit) {
   ASSERT_EQ(run_->status, 0) << run_->output;
   ASSERT_TRUE(run_->complete) << "mbc run's log misses messages:\n" << run_->gaps;
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   const BalanceParams params = LoadBalanceParams(DefaultBalanceParamsPath());
   const ControllerReplayResult r = ReplayThroughController(model, params, {0.8, 0.8}, run_->log);
   EXPECT_TRUE(r.identical());
@@ -82,7 +82,7 @@ TEST_F(ThroughController, ChangedGainDiverges) {
   const std::string changed = (run_->dir / "changed.yaml").string();
   std::ofstream(changed) << std::regex_replace(yaml, gamma12, "gamma12: [40, 30, 3.5]");
 
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   const ControllerReplayResult r =
       ReplayThroughController(model, LoadBalanceParams(changed), {0.8, 0.8}, run_->log);
   ASSERT_TRUE(r.diverged);
@@ -118,7 +118,7 @@ TEST_F(ThroughController, HoleInTheStatesIsInconclusive) {
       out.Raw(ev->channel, ev->timestamp, ev->data, static_cast<std::size_t>(ev->datalen));
     }
   }
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   const ControllerReplayResult r = ReplayThroughController(
       model, LoadBalanceParams(DefaultBalanceParamsPath()), {0.8, 0.8}, holed);
   EXPECT_TRUE(r.incomplete);
@@ -145,7 +145,7 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
   std::ofstream(dir / "scenario.yaml") << mbc::testing::ShortScenarioYaml(4.0, "lockstep");
   const std::string log = (dir / "run" / "log.lcm").string();
   ControllerReplayResult r;
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   // The same scenario, never stopped: its command-stream hash.
   std::string unstalled_hash;
   {
@@ -210,7 +210,7 @@ TEST(ThroughControllerSafeMode, ResumeAfterAStalledSimulator) {
 }
 
 TEST(ThroughControllerLog, MissingLogThrows) {
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = RobotModel::Default();
   EXPECT_THROW(ReplayThroughController(model, BalanceParams{}, {0.8, 0.8}, "/nonexistent.lcm"),
                std::runtime_error);
 }

@@ -13,6 +13,7 @@
 
 #include "mbc/controller/dynamics.h"
 #include "mbc/controller/robot_model.h"
+#include "mbc/models/robot_file.h"
 #include "mbc/plot/plot.h"
 
 namespace mbc::cli {
@@ -38,8 +39,13 @@ EnvelopeCommand::EnvelopeCommand(CLI::App* app) {
   cmd_->add_option("--push-start", opt_.push_start_s, "Push start [s]")
       ->check(CLI::Range(0.1, 100.0))
       ->capture_default_str();
-  cmd_->add_option("--body", opt_.body, "Link pushed (at its CoM), or com (the robot's CoM)")
-      ->capture_default_str();
+  cmd_->add_option("--robot", opt_.robot,
+                   "Robot file (docs/model.md; default: the scenario's `robot`, else "
+                   "config/robots/biped.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd_->add_option("--body", opt_.body,
+                   "Link pushed (at its CoM), or com (the robot's CoM) (default: the robot file's "
+                   "push_body; torso on the biped)");
   cmd_->add_option("--max-impulse", opt_.max_impulse_ns, "Upper end of the search [N s]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -174,7 +180,8 @@ int EnvelopeCommand::PrintJobs() const {
     add("--directions", std::to_string(opt_.directions));
     add("--push-duration", number(opt_.push_duration_s));
     add("--push-start", number(opt_.push_start_s));
-    add("--body", opt_.body);
+    if (!opt_.robot.empty()) add("--robot", std::filesystem::absolute(opt_.robot).string());
+    if (!opt_.body.empty()) add("--body", opt_.body);
     add("--max-impulse", number(opt_.max_impulse_ns));
     add("--tolerance", number(opt_.tolerance_ns));
     add("--probes", probes_);
@@ -213,7 +220,13 @@ int EnvelopeCommand::Execute() {
   Scenario base;
   try {
     base = LoadScenario(opt_.scenario_path);
-  } catch (const ScenarioError& e) {
+    if (!opt_.robot.empty()) base.robot = std::filesystem::absolute(opt_.robot).string();
+    if (opt_.body.empty()) {
+      opt_.body =
+          models::LoadRobotFile(base.robot.empty() ? models::DefaultRobotFilePath() : base.robot)
+              .push_body;
+    }
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "mbc envelope: %s\n", e.what());
     return 2;
   }
@@ -228,7 +241,8 @@ int EnvelopeCommand::Execute() {
   }
   // The support rectangle around the CoM, from the model's soles in its zero
   // posture, and the CoM height the first trial's controller saw.
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model =
+      base.robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(base.robot);
   DynamicsWorkspace dyn(model);
   ConfigVector q = ConfigVector::Zero();
   q(3) = 1;

@@ -9,6 +9,7 @@
 
 #include "mbc/controller/robot_model.h"
 #include "mbc/plot/plot.h"
+#include "mbc/simulator/scenario.h"
 
 namespace mbc::cli {
 
@@ -149,7 +150,8 @@ int GroundEnvelopeCommand::Execute() {
   // d: from the sole's centre to its toe or heel (motion along x) or to its
   // side (along y), from the model; z: the CoM height the first trial's
   // controller saw, as `mbc envelope` takes it.
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const std::string robot = LoadScenario(opt_.scenario_path).robot;
+  const RobotModel model = robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot);
   const double d = opt_.family.axis == 0 ? model.foot(Foot::kLeft).sole_length / 2
                                          : model.foot(Foot::kLeft).sole_width / 2;
   double com_height = 0.9;

@@ -2,7 +2,10 @@
 // forces, tick time) from its log.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+
+#include <nlohmann/json.hpp>
 
 #include "cmd_common.h"
 #include "mbc/controller/robot_model.h"
@@ -17,7 +20,17 @@ int Plot(const std::string& run_dir_or_log, std::string out_dir) {
   const std::string log = plot::ResolveLog(run_dir_or_log);
   if (!fs::exists(log)) throw UsageError("mbc plot: no LCM log at " + log);
   if (out_dir.empty()) out_dir = (fs::path(log).parent_path() / "plots").string();
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  // The run's robot, as its summary names it (runs before robot files: the biped).
+  std::string robot_file;
+  std::ifstream summary(fs::path(log).parent_path() / "summary.json");
+  if (summary) {
+    const nlohmann::json s = nlohmann::json::parse(summary, nullptr, false);
+    if (s.is_object() && s.contains("robot_file") && s["robot_file"].is_string()) {
+      robot_file = s["robot_file"].get<std::string>();
+    }
+  }
+  const RobotModel model =
+      robot_file.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot_file);
   const int status = plot::PlotLog(model, log, out_dir);
   if (status != 0)
     std::fprintf(stderr, "mbc plot: the plotting script failed (status %d)\n", status);

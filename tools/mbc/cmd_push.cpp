@@ -47,7 +47,9 @@ PushCommand::PushCommand(CLI::App* app) {
   cmd_->add_option("--script", script_,
                    "YAML push script (pushes: [{start_s, duration_s, force_n, body, point_m}])")
       ->check(CLI::ExistingFile);
-  cmd_->add_option("--body", one_.body, "Link to push, or com (the robot's centre of mass)")
+  cmd_->add_option("--body", one_.body,
+                   "Link to push, or com (the robot's centre of mass); default: the robot file's "
+                   "push_body (torso on the biped)")
       ->capture_default_str();
   cmd_->add_option("--force", force_, "Force in world axes [N], e.g. 120,0,0")
       ->delimiter(',')
@@ -126,8 +128,9 @@ int PushCommand::Execute() {
     msg.duration = p.duration_s;
     lcm.publish(bus::kPushChannel, &msg);
     std::printf("sent push %lld: %s, force (%g, %g, %g) N for %g s, %s\n",
-                static_cast<long long>(msg.push_id), p.body.c_str(), p.force_n[0], p.force_n[1],
-                p.force_n[2], p.duration_s,
+                static_cast<long long>(msg.push_id),
+                p.body.empty() ? "the robot's push_body" : p.body.c_str(), p.force_n[0],
+                p.force_n[1], p.force_n[2], p.duration_s,
                 p.start_s < 0 ? "now" : ("at t = " + std::to_string(p.start_s) + " s").c_str());
   }
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s_);

@@ -38,6 +38,7 @@ struct ReplayCli {
   bool through_controller = false;
   std::string params;
   std::string scenario;
+  std::string robot;
   std::vector<double> friction;
   std::string strategy;
 };
@@ -58,6 +59,7 @@ int ThroughController(const ReplayCli& o) {
   std::string params_path = DefaultBalanceParamsPath();
   std::string strategy = o.strategy;
   std::vector<double> friction_opt = o.friction;
+  std::string robot = o.robot;
   if (!o.scenario.empty()) {
     run::ControllerConfig config;
     try {
@@ -66,6 +68,7 @@ int ThroughController(const ReplayCli& o) {
       throw UsageError(std::string("mbc replay: ") + e.what());
     }
     params_path = config.params_path;
+    if (robot.empty()) robot = config.robot_path;
     if (strategy.empty()) strategy = config.strategy;
     if (friction_opt.empty()) friction_opt = {config.friction[0], config.friction[1]};
   }
@@ -74,7 +77,7 @@ int ThroughController(const ReplayCli& o) {
   if (!strategy.empty()) params.strategy = StrategyOption(strategy);
   std::array<double, kNumFeet> friction{params.default_friction, params.default_friction};
   if (friction_opt.size() == 2) friction = {friction_opt[0], friction_opt[1]};
-  const RobotModel model = RobotModel::Load(RobotModel::DefaultUrdfPath());
+  const RobotModel model = robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot);
   const replay::ControllerReplayResult r =
       replay::ReplayThroughController(model, params, friction, o.log);
   if (r.diverged) {
@@ -250,6 +253,10 @@ Command AddReplayCommand(CLI::App* parent) {
   app->add_option("--scenario", o->scenario,
                   "With --through-controller: the run's scenario, for the params, strategy and "
                   "friction mbc run gave the controller")
+      ->check(CLI::ExistingFile);
+  app->add_option("--robot", o->robot,
+                  "Robot file for --through-controller (docs/model.md; default: the scenario's "
+                  "`robot`, else config/robots/biped.yaml)")
       ->check(CLI::ExistingFile);
   app->add_option("--params", o->params,
                   "Controller parameters for --through-controller (YAML; default: the scenario's, "

@@ -16,6 +16,7 @@
 #include "mbc/controller/robot_model.h"
 #include "mbc/inspect/inspect.h"
 #include "mbc/run/launcher.h"
+#include "mbc/yaml/reader.h"
 
 namespace {
 
@@ -23,23 +24,23 @@ constexpr int kUsageError = 2;
 std::atomic<bool> g_interrupt{false};
 void OnInterrupt(int) { g_interrupt = true; }
 
-int InspectModel(const std::string& urdf) {
-  const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+int InspectModel(const std::string& robot) {
+  const mbc::RobotModel model = mbc::RobotModel::LoadFile(robot);
   std::cout << mbc::inspect::ModelReport(model).dump(2) << "\n";
   return 0;
 }
 
-int InspectTick(const std::string& urdf, const std::string& state_file,
+int InspectTick(const std::string& robot, const std::string& state_file,
                 const std::string& params_file) {
-  const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+  const mbc::RobotModel model = mbc::RobotModel::LoadFile(robot);
   const mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
   const mbc::inspect::InspectState state = mbc::inspect::LoadInspectState(state_file);
   std::cout << mbc::inspect::TickReport(model, params, state).dump(2) << "\n";
   return 0;
 }
 
-int InspectDynamics(const std::string& urdf, const std::string& state_file) {
-  const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+int InspectDynamics(const std::string& robot, const std::string& state_file) {
+  const mbc::RobotModel model = mbc::RobotModel::LoadFile(robot);
   const mbc::inspect::InspectState state = mbc::inspect::LoadInspectState(state_file);
   std::cout << mbc::inspect::DynamicsReport(model, state).dump(2) << "\n";
   return 0;
@@ -48,7 +49,7 @@ int InspectDynamics(const std::string& urdf, const std::string& state_file) {
 /// The whole command line; main() only adds the last line of defence.
 int Main(int argc, char** argv) {
   CLI::App app{
-      "mbc: momentum-based balance control for a 52 kg biped (Lee & Goswami).\n"
+      "mbc: momentum-based balance control for humanoids with two 6-DoF legs (Lee & Goswami).\n"
       "Run `mbc SUBCOMMAND --help` for each subcommand."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("mbc 0.1.0"));
@@ -57,10 +58,12 @@ int Main(int argc, char** argv) {
       "inspect",
       "Evaluate the model, its dynamics and one controller tick as JSON (DESIGN.md contract)");
   inspect->require_subcommand(1);
-  std::string urdf = mbc::RobotModel::DefaultUrdfPath();
+  std::string robot = mbc::models::DefaultRobotFilePath();
   CLI::App* inspect_model = inspect->add_subcommand(
-      "model", "Print mass, nq, nv, joint names in model order and the feet's frames as JSON");
-  inspect_model->add_option("--urdf", urdf, "URDF file")
+      "model",
+      "Print mass, nq, nv, joint names in model order, the feet's frames and the locked "
+      "joints as JSON");
+  inspect_model->add_option("--robot", robot, "Robot file (docs/model.md)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
   std::string state_file;
@@ -71,7 +74,7 @@ int Main(int argc, char** argv) {
   inspect_dynamics->add_option("--state", state_file, "State file (JSON, DESIGN.md contract)")
       ->required()
       ->check(CLI::ExistingFile);
-  inspect_dynamics->add_option("--urdf", urdf, "URDF file")
+  inspect_dynamics->add_option("--robot", robot, "Robot file (docs/model.md)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
 
@@ -84,7 +87,7 @@ int Main(int argc, char** argv) {
   inspect_tick->add_option("--params", params_file, "Controller parameters (YAML)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
-  inspect_tick->add_option("--urdf", urdf, "URDF file")
+  inspect_tick->add_option("--robot", robot, "Robot file (docs/model.md)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
 
@@ -145,6 +148,10 @@ int Main(int argc, char** argv) {
                   "What the controller controls on, overriding the scenario's controller.state: "
                   "true (MBC_STATE) or estimated (MBC_SENSORS through the state estimator)")
       ->check(CLI::IsMember({"true", "estimated"}));
+  run->add_option("--robot", run_opt.robot,
+                  "Robot file (docs/model.md), overriding the scenario's `robot` (default: "
+                  "config/robots/biped.yaml)")
+      ->check(CLI::ExistingFile);
   run->add_flag("--print-commands", run_opt.print_commands_only,
                 "Print the command line of each process (to start them by hand) and exit");
 
@@ -191,9 +198,9 @@ int Main(int argc, char** argv) {
     for (const mbc::cli::Command& c : commands) {
       if (c.app->parsed()) return c.run();
     }
-    if (inspect_model->parsed()) return InspectModel(urdf);
-    if (inspect_dynamics->parsed()) return InspectDynamics(urdf, state_file);
-    if (inspect_tick->parsed()) return InspectTick(urdf, state_file, params_file);
+    if (inspect_model->parsed()) return InspectModel(robot);
+    if (inspect_dynamics->parsed()) return InspectDynamics(robot, state_file);
+    if (inspect_tick->parsed()) return InspectTick(robot, state_file, params_file);
   } catch (const mbc::cli::UsageError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kUsageError;
@@ -204,6 +211,9 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "mbc: %s\n", e.what());
     return kUsageError;
   } catch (const mbc::ModelError& e) {
+    std::fprintf(stderr, "mbc: %s\n", e.what());
+    return kUsageError;
+  } catch (const mbc::yaml::Error& e) {
     std::fprintf(stderr, "mbc: %s\n", e.what());
     return kUsageError;
   } catch (const std::exception& e) {

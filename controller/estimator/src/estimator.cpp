@@ -71,21 +71,28 @@ Matrix3d RotationFromRpy(const Vector3d& rpy) {
 
 StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params)
     : model_(model), params_(params), gravity_(model.gravity()) {
-  const int frame = model.FindFrame(params.imu_link);
+  // The robot file's IMU, when it names one, replaces the parameters'.
+  if (const std::optional<models::ImuSpec>& imu = model.imu()) {
+    params_.imu_link = imu->link;
+    params_.imu_xyz_m = Vector3d(imu->xyz[0], imu->xyz[1], imu->xyz[2]);
+    params_.imu_rpy_rad = Vector3d(imu->rpy[0], imu->rpy[1], imu->rpy[2]);
+  }
+  const std::string& imu_link = params_.imu_link;
+  const int frame = model.FindFrame(imu_link);
   if (frame < 0) {
-    throw EstimatorParamsError("estimator: imu.link: " + params.imu_link + ": no such link in " +
+    throw EstimatorParamsError("estimator: imu.link: " + imu_link + ": no such link in " +
                                model.urdf_path());
   }
   if (model.frames()[frame].body != 0) {
-    throw EstimatorParamsError("estimator: imu.link: " + params.imu_link +
+    throw EstimatorParamsError("estimator: imu.link: " + imu_link +
                                ": not welded to the floating base " + model.body(0).name);
   }
   if (!(params.contact_off_n < params.contact_on_n)) {
     throw EstimatorParamsError("estimator: contact.off_threshold_n must be below on_threshold_n");
   }
   Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();
-  X_LI.linear() = RotationFromRpy(params.imu_rpy_rad);
-  X_LI.translation() = params.imu_xyz_m;
+  X_LI.linear() = RotationFromRpy(params_.imu_rpy_rad);
+  X_LI.translation() = params_.imu_xyz_m;
   X_BI_ = model.frames()[frame].X_BF * X_LI;
   out_.faults = kEstimatorNotInitialized;
 }

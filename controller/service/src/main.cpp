@@ -24,7 +24,7 @@ int Main(int argc, char** argv) {
       "Subscribes MBC_STATE (or MBC_SENSORS with --state estimated), publishes MBC_COMMAND, "
       "MBC_CONTROLLER_STATUS and MBC_CONTROLLER_EVENTS (and MBC_ESTIMATE)."};
   std::string url = mbc::bus::DefaultLcmUrl();
-  std::string urdf = mbc::RobotModel::DefaultUrdfPath();
+  std::string robot = mbc::models::DefaultRobotFilePath();
   std::string params_file = mbc::DefaultBalanceParamsPath();
   std::string clock = "sim";
   std::string mode = "balance";
@@ -41,10 +41,14 @@ int Main(int argc, char** argv) {
                  "Wall clock: tick rate without a fresh state (stale guard, safe mode) [Hz]")
       ->check(CLI::Range(1.0, 20000.0))
       ->capture_default_str();
-  app.add_option("--params", params_file, "Controller parameters (YAML)")
+  CLI::Option* params_option =
+      app.add_option("--params", params_file,
+                     "Controller parameters (YAML); default: the robot file's `params`, else this")
+          ->check(CLI::ExistingFile)
+          ->capture_default_str();
+  app.add_option("--robot", robot, "Robot file (docs/model.md)")
       ->check(CLI::ExistingFile)
       ->capture_default_str();
-  app.add_option("--urdf", urdf, "Robot model")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--friction", friction,
                  "Friction coefficient under the left and right foot, e.g. 0.8,0.6 "
                  "(default: default_friction of the parameters)")
@@ -96,7 +100,11 @@ int Main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const mbc::RobotModel model = mbc::RobotModel::Load(urdf);
+    const mbc::models::RobotFile robot_file = mbc::models::LoadRobotFile(robot);
+    const mbc::RobotModel model = mbc::RobotModel::Load(robot_file);
+    if (params_option->count() == 0 && !robot_file.params_path.empty()) {
+      params_file = robot_file.params_path;
+    }
     mbc::BalanceParams params = mbc::LoadBalanceParams(params_file);
     std::string error;
     if (!mbc::ApplyModeAndStrategy(mode, strategy, &params, &opt, &error)) {

@@ -12,6 +12,10 @@ namespace sim {
 
 void AddSimOptions(CLI::App* app, SimOptions* opt) {
   app->add_option("scenario", opt->scenario, "scenario YAML file")->required();
+  app->add_option("--robot", opt->robot,
+                  "robot file (docs/model.md); overrides the scenario's `robot` (default: "
+                  "config/robots/biped.yaml)")
+      ->check(CLI::ExistingFile);
   app->add_option("--clock", opt->clock, "override the scenario clock")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app->add_option("--lcm-url", opt->lcm_url,
@@ -80,6 +84,7 @@ bool ApplySimOptions(const SimOptions& opt, SimConfig* config, std::string* erro
   }
   config->accuracy = opt.accuracy;
   config->visualize = opt.visualize;
+  if (!opt.robot.empty()) config->robot_file = opt.robot;
   try {
     config->sensors = LoadSensorConfig(
         opt.sensors.empty() ? DefaultSensorConfigPath() : opt.sensors, opt.sensor_preset);

@@ -189,8 +189,9 @@ void SimService::HandlePushes() {
     } else if (sim_.SchedulePushOnLink(push, &why)) {
       ++pushes_accepted_;
       Status(lcmt_text_status::LEVEL_INFO, kCodePushAccepted,
-             id + " accepted: body " + p.body + " at t=" + std::to_string(push.start_s) +
-                 " s for " + std::to_string(push.duration_s) + " s");
+             id + " accepted: body " + (p.body[0] != '\0' ? std::string(p.body) : "(push_body)") +
+                 " at t=" + std::to_string(push.start_s) + " s for " +
+                 std::to_string(push.duration_s) + " s");
       continue;
     }
     ++pushes_rejected_;

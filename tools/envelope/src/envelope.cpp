@@ -34,6 +34,7 @@ std::string ScenarioYaml(const Scenario& base) {
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << base.name;
   out << YAML::Key << "duration_s" << YAML::Value << base.duration_s;
+  if (!base.robot.empty()) out << YAML::Key << "robot" << YAML::Value << base.robot;
   out << YAML::Key << "clock" << YAML::Value << "lockstep";
   out << YAML::Key << "stance" << YAML::Value << ToString(base.stance);
   out << YAML::Key << "initial" << YAML::Value << ToString(base.initial);
@@ -147,6 +148,8 @@ void ForEachParallel(int count, int jobs, const std::function<bool(int)>& work) 
 std::vector<DirectionResult> ComputeEnvelope(
     const EnvelopeOptions& opt, const std::function<void(const std::string&)>& progress) {
   Scenario base = LoadScenario(opt.scenario_path);
+  if (!opt.robot.empty()) base.robot = fs::absolute(opt.robot).string();
+  if (opt.body.empty()) throw std::runtime_error("no push body given");
   if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
     throw std::runtime_error("shard " + std::to_string(opt.shard_index) + "/" +
                              std::to_string(opt.shard_count) + ": need 0 <= K < N");

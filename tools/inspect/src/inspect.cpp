@@ -125,8 +125,13 @@ nlohmann::json ModelReport(const RobotModel& model) {
                      {"sole_frame", foot.sole_frame},
                      {"sole_size", {foot.sole_length, foot.sole_width}}};
   }
+  nlohmann::json locked = nlohmann::json::object();
+  for (const auto& [joint, angle] : model.locked()) locked[joint] = angle;
   return {{"urdf", model.urdf_path()},
           {"robot", model.robot_name()},
+          {"name", model.name()},
+          {"robot_file", model.robot_file()},
+          {"locked", locked},
           {"mass", model.mass()},
           {"nq", kNq},
           {"nv", kNv},

@@ -46,7 +46,6 @@ std::string CheckPush(const PushSpec& p) {
   }
   if (!std::isfinite(p.duration_s) || p.duration_s <= 0) return "duration must be positive";
   if (!std::isfinite(p.start_s)) return "start time is not finite";
-  if (p.body.empty()) return "no body";
   if (p.body == kPushBodyCom && (p.point_m[0] != 0 || p.point_m[1] != 0 || p.point_m[2] != 0)) {
     return std::string("a point with body ") + kPushBodyCom + " (the push acts at the robot's CoM)";
   }

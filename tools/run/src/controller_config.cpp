@@ -21,6 +21,7 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
   c.strategy = sc.controller.strategy;
   c.mode = sc.controller.mode;
   c.state = sc.controller.state;
+  c.robot_path = sc.robot;
   c.friction = {sc.plates[0].friction, sc.plates[1].friction};
   return c;
 }
@@ -47,6 +48,7 @@ std::vector<std::string> ControllerArgs(const ControllerConfig& c) {
       c.strategy, "--friction",  ExactDouble(c.friction[0]) + "," + ExactDouble(c.friction[1])};
   if (c.mode != ControllerMode::kBalance) args.insert(args.end(), {"--mode", ToString(c.mode)});
   if (c.state != "true") args.insert(args.end(), {"--state", c.state});
+  if (!c.robot_path.empty()) args.insert(args.end(), {"--robot", c.robot_path});
   return args;
 }
 

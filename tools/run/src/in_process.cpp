@@ -129,7 +129,7 @@ RunOutcome RunInProcess(const RunPlan& plan, const LaunchOptions& opt,
   BalanceParams params;
   std::unique_ptr<sim::Simulator> simulator;
   try {
-    model = std::make_unique<RobotModel>(RobotModel::Load(plan.urdf_path));
+    model = std::make_unique<RobotModel>(RobotModel::LoadFile(plan.robot_file));
     params = LoadBalanceParams(cc.params_path);
     std::string error;
     if (!ParseStateSource(cc.state, &copt.state_source)) {

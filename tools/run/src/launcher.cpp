@@ -27,11 +27,13 @@
 #include "mbc/faults/fault_spec.h"
 #include "mbc/lcmt_sim_truth.hpp"
 #include "mbc/lcmt_text_status.hpp"
+#include "mbc/models/robot_file.h"
 #include "mbc/process/spawn.h"
 #include "mbc/run/in_process.h"
 #include "mbc/run/private_bus.h"
 #include "mbc/run/snapshots.h"
 #include "mbc/run/summary.h"
+#include "mbc/yaml/reader.h"
 
 namespace mbc::run {
 namespace {
@@ -364,7 +366,7 @@ int ReportRun(const RunPlan& plan, const RunOutcome& s) {
   if (!plan.faults.argv.empty()) facts.faults_summary = ReadSummary(plan.faults_summary_path);
   nlohmann::json summary;
   try {
-    const RobotModel model = RobotModel::Load(plan.urdf_path);
+    const RobotModel model = RobotModel::LoadFile(plan.robot_file);
     summary = SummarizeLog(model, plan.log_path, facts);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbc run: %s\n", e.what());
@@ -402,16 +404,25 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
   plan.scenario_path = opt.scenario_path;
   try {
     plan.scenario = LoadScenario(opt.scenario_path);
+    if (!opt.robot.empty()) plan.scenario.robot = fs::absolute(opt.robot).string();
     if (!opt.state.empty()) plan.scenario.controller.state = opt.state;
+    plan.robot_file =
+        plan.scenario.robot.empty() ? models::DefaultRobotFilePath() : plan.scenario.robot;
+    // The robot file's `params` stand in for a scenario that names none.
+    const models::RobotFile robot = models::LoadRobotFile(plan.robot_file);
+    if (plan.scenario.controller.params == ControllerSpec{}.params && !robot.params_path.empty()) {
+      plan.scenario.controller.params = robot.params_path;
+    }
     plan.controller_config = ControllerConfigOf(plan.scenario, opt.scenario_path);
     LoadBalanceParams(plan.controller_config.params_path);  // checked here, read by the controller
   } catch (const ScenarioError& e) {
     throw PlanError(e.what());
   } catch (const ParamsError& e) {
     throw PlanError(e.what());
+  } catch (const yaml::Error& e) {
+    throw PlanError(e.what());
   }
   const Scenario& sc = plan.scenario;
-  plan.urdf_path = RobotModel::DefaultUrdfPath();
   plan.realtime = opt.realtime || sc.clock == ClockMode::kRealtime;
   const std::string faults_spec = PlanFaults(opt.faults, plan.realtime);
 
@@ -468,6 +479,7 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
                    "--lcm-url", plan.url,
                    "--run-id",  id,
                    "--summary", plan.sim_summary_path};
+  if (!opt.robot.empty()) plan.sim.argv.insert(plan.sim.argv.end(), {"--robot", sc.robot});
   if (!plan.faults.argv.empty()) {
     plan.controller.argv.insert(plan.controller.argv.end(),
                                 {"--state-channel", bus::kFaultedStateChannel});

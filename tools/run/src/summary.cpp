@@ -384,6 +384,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   for (const auto& [name, n] : per_channel) channels[name] = n;
   nlohmann::json out = {
       {"scenario", facts.scenario},
+      {"robot", model.name()},
+      {"robot_file", model.robot_file()},
       {"survived", fall_reason.empty()},
       {"fall_reason", fall_reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(fall_reason)},
       {"sim_time_s", sim_time},

@@ -1,12 +1,16 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "mbc/models/robot_description.h"
+#include "mbc/models/robot_file.h"
 
 namespace mbc {
 
@@ -20,13 +24,6 @@ enum class Foot : int { kLeft = 0, kRight = 1 };
 inline constexpr std::array<Foot, kNumFeet> kFeet = {Foot::kLeft, Foot::kRight};
 inline constexpr int index(Foot f) { return static_cast<int>(f); }
 inline constexpr const char* name(Foot f) { return f == Foot::kLeft ? "left" : "right"; }
-
-/// Any problem found while loading a URDF. what() names the file, the line
-/// where known, the element and the value.
-class ModelError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// One rigid body of the kinematic tree: a URDF link that moves on its own,
 /// with every link welded to it by a fixed joint lumped in.
@@ -47,7 +44,7 @@ struct ModelBody {
   bool inertia_diagonal = false;     ///< I_BBcm's off-diagonal entries are exactly zero
 };
 
-/// A revolute joint in model order (the URDF's order of revolute joints).
+/// A revolute joint in model order (the robot file's: left leg hip to ankle, right leg).
 /// The joint frame is the child body's frame; q = 0 is the URDF's zero pose.
 struct ModelJoint {
   std::string name;
@@ -66,12 +63,13 @@ struct ModelFrame {
   Eigen::Isometry3d X_BF = Eigen::Isometry3d::Identity();
 };
 
-/// A foot: its ankle frame (origin at the ankle, axes parallel to the sole's)
-/// and its sole frame (centre of the sole rectangle, z along the outward
-/// normal of the sole into the foot, x forward).
+/// A foot: its ankle frame (the frame of the robot file's sole link, axes
+/// parallel to the sole's) and its sole frame (centre of the sole rectangle,
+/// z along the outward normal of the sole into the foot, x forward).
 struct ModelFoot {
-  std::string ankle_frame;                                 ///< URDF link name of the ankle frame
-  std::string sole_frame;                                  ///< URDF link name of the sole frame
+  std::string ankle_frame;  ///< URDF link name of the ankle frame (the sole's link)
+  /// The URDF link at the sole frame where there is one, else "LINK+sole".
+  std::string sole_frame;
   int body = -1;                                           ///< body the foot belongs to
   Eigen::Isometry3d X_BA = Eigen::Isometry3d::Identity();  ///< ankle frame in the body frame
   Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();  ///< sole frame in the body frame
@@ -80,20 +78,34 @@ struct ModelFoot {
   double sole_width = 0;                                   ///< extent along sole y [m]
 };
 
-/// The robot as the controller sees it: built once from a URDF, then constant
-/// (STYLE.md §2). Bodies are in topological order (parent index < child index),
-/// body 0 is the floating base.
+/// The robot as the controller sees it: built once from a robot file and its
+/// URDF, then constant (STYLE.md §2). Locked joints are welded. Bodies are in
+/// topological order (parent index < child index), body 0 is the floating base.
 class RobotModel {
  public:
-  /// Loads and checks a URDF. Throws ModelError naming the file and element.
-  static RobotModel Load(const std::string& urdf_path);
-  /// The same from URDF text; `file_label` names the source in messages.
-  static RobotModel Parse(const std::string& urdf_xml, const std::string& file_label);
-  /// models/biped.urdf of this source tree.
-  static std::string DefaultUrdfPath();
+  /// Loads and checks the robot file's URDF (models::RobotDescription).
+  /// Throws ModelError for the URDF, yaml::Error for the robot file.
+  static RobotModel Load(const models::RobotFile& robot);
+  /// Load(models::LoadRobotFile(robot_file)).
+  static RobotModel LoadFile(const std::string& robot_file);
+  /// The shipped biped, config/robots/biped.yaml.
+  static RobotModel Default();
+  /// The same from URDF text; `urdf_label` names the source in messages.
+  static RobotModel Parse(const std::string& urdf_xml, const std::string& urdf_label,
+                          const models::RobotFile& robot);
 
   const std::string& urdf_path() const { return urdf_path_; }
+  /// The URDF's robot name.
   const std::string& robot_name() const { return robot_name_; }
+  /// The robot file's `name`.
+  const std::string& name() const { return name_; }
+  const std::string& robot_file() const { return robot_file_; }
+  /// The welded movable joints and their angles [rad], URDF order.
+  const std::vector<std::pair<std::string, double>>& locked() const { return locked_; }
+  /// The robot file's `push_body`.
+  const std::string& push_body() const { return push_body_; }
+  /// The robot file's `imu`, when it gives one.
+  const std::optional<models::ImuSpec>& imu() const { return imu_; }
   int num_bodies() const { return static_cast<int>(bodies_.size()); }
   const std::vector<ModelBody>& bodies() const { return bodies_; }
   const ModelBody& body(int i) const { return bodies_[i]; }
@@ -110,9 +122,15 @@ class RobotModel {
 
  private:
   RobotModel() = default;
+  static RobotModel Build(const models::RobotDescription& description);
 
   std::string urdf_path_;
   std::string robot_name_;
+  std::string name_;
+  std::string robot_file_;
+  std::vector<std::pair<std::string, double>> locked_;
+  std::string push_body_;
+  std::optional<models::ImuSpec> imu_;
   std::vector<ModelBody> bodies_;
   std::array<ModelJoint, kNumJoints> joints_;
   std::vector<ModelFrame> frames_;

@@ -76,6 +76,9 @@ struct ControllerSpec {
 struct Scenario {
   std::string name;
   std::string file;  ///< path it was loaded from ("" when parsed from text)
+  /// `robot`: the robot file (docs/model.md), resolved; "" = the default,
+  /// config/robots/biped.yaml.
+  std::string robot;
   double duration_s = 0.0;
   ClockMode clock = ClockMode::kLockstep;
   Stance stance = Stance::kDouble;

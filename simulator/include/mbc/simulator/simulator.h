@@ -50,7 +50,7 @@ struct ContactParams {
 };
 
 struct SimConfig {
-  std::string urdf_path;  ///< "" = models/biped.urdf
+  std::string robot_file;  ///< robot file (docs/model.md); "" = config/robots/biped.yaml
   double control_period_s = 0.001;
   Stance stance = Stance::kDouble;
   std::array<PlateSpec, 2> plates;  ///< left, right

@@ -20,6 +20,7 @@ namespace sim {
 
 struct SimOptions {
   std::string scenario;
+  std::string robot;  ///< robot file; "" = the scenario's `robot` (or the default)
   std::string clock;
   std::string lcm_url;
   std::string command_channel = bus::kCommandChannel;

@@ -18,12 +18,13 @@ inline constexpr std::array<double, 4> kProbeFractions = {0.97, 0.94, 0.9, 0.8};
 
 struct EnvelopeOptions {
   std::string scenario_path;     ///< the base scenario (stance, plates, controller)
+  std::string robot;             ///< robot file; empty = the base scenario's `robot`
   std::string out_dir;           ///< runs and envelope.json go here
   std::string mbc_exe;           ///< the mbc executable that runs each trial
   int directions = 16;           ///< evenly spaced horizontal push directions
   double push_duration_s = 0.1;  ///< [s]
   double push_start_s = 1.0;     ///< [s]
-  std::string body = "torso";
+  std::string body;  ///< link pushed, or "com"; the caller sets it (the robot file's push_body)
   double max_impulse_ns = 60;  ///< upper end of the search [N s]
   double tolerance_ns = 0.5;   ///< bisection stops when the bracket is this narrow [N s]
   /// Fractions of the answer tried once the bracket has closed (SearchLargestSurvived).

@@ -15,7 +15,9 @@ class PushScriptError : public std::runtime_error {
 
 /// One push for the simulator to apply (lcmt_push_request).
 struct PushSpec {
-  std::string body = "torso";              ///< URDF link name, or "com" (the robot's CoM)
+  /// URDF link name, "com" (the robot's CoM), or "" (the simulator's robot
+  /// file's push_body: torso on the biped)
+  std::string body;
   std::array<double, 3> force_n{0, 0, 0};  ///< world axes [N]
   std::array<double, 3> point_m{0, 0, 0};  ///< body frame [m]
   double start_s = -1;                     ///< simulation time; negative = on receipt [s]
@@ -32,8 +34,8 @@ std::vector<PushSpec> LoadPushScript(const std::string& path);
 /// Parses push script text; `file_label` names the source in messages.
 std::vector<PushSpec> ParsePushScript(const std::string& yaml_text, const std::string& file_label);
 
-/// Checks one push (finite force and point, positive duration, a body name,
-/// no point with body "com").
+/// Checks one push (finite force and point, positive duration, no point with
+/// body "com"; no body is the robot file's push_body).
 /// Returns an empty string when it is fine, else the reason.
 std::string CheckPush(const PushSpec& p);
 

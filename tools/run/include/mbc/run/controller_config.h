@@ -16,6 +16,7 @@ struct ControllerConfig {
   ControllerMode mode = ControllerMode::kBalance;
   std::array<double, 2> friction{0.8, 0.8};  ///< friction under the left and right foot [-]
   std::string state = "true";                ///< the scenario's controller.state
+  std::string robot_path;  ///< the scenario's `robot`, resolved; "" = the default robot
 };
 
 /// A scenario's `controller.params` resolved: an absolute path as it is, else
@@ -27,7 +28,8 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
 
 /// mbc-controller's arguments for `c`: --params, --strategy, --friction L,R
 /// (each by ExactDouble, so that the controller reads back the very doubles
-/// of the scenario), --mode unless it is balance and --state unless it is true.
+/// of the scenario), --mode unless it is balance, --state unless it is true,
+/// --robot when the scenario names one.
 std::vector<std::string> ControllerArgs(const ControllerConfig& c);
 
 /// x as text that reads back as x by strtod and by strtold then rounded to

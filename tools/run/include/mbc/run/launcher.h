@@ -14,6 +14,7 @@ namespace mbc::run {
 
 struct LaunchOptions {
   std::string scenario_path;
+  std::string robot;                 ///< robot file; "" = the scenario's `robot` or the default
   std::string out_dir;               ///< where summary.json and log.lcm go
   std::string bus = "private";       ///< private (a new namespace) or host
   bool realtime = false;             ///< force the realtime clock
@@ -81,7 +82,7 @@ struct ProcessPlan {
 struct RunPlan {
   Scenario scenario;
   std::string scenario_path;
-  std::string urdf_path;               ///< the robot the summary is graded on
+  std::string robot_file;              ///< the robot (its file), also the summary's
   ControllerConfig controller_config;  ///< what mbc-controller is told (ControllerArgs)
   bool realtime = false;               ///< the realtime clock (scenario or --realtime)
   /// Realtime: what the loops run at ("SCHED_FIFO 80, ..." or why not); empty in lockstep.
