@@ -87,9 +87,9 @@ class XmlIndex {
     auto [it, fresh] = parent_of_.emplace(c, Edge{p, joint, e.Row()});
     if (!fresh) {
       FailAt(path_,
-             std::string("joint '") + joint + "': link '" + c + "' is already the child of joint '" +
-                 it->second.joint + "' (line " + std::to_string(it->second.line) +
-                 "): a kinematic tree has one parent per link",
+             std::string("joint '") + joint + "': link '" + c +
+                 "' is already the child of joint '" + it->second.joint + "' (line " +
+                 std::to_string(it->second.line) + "): a kinematic tree has one parent per link",
              e.Row());
     }
   }
@@ -126,13 +126,20 @@ int Lookup(const std::vector<std::pair<std::string, int>>& lines, const std::str
 
 const char* TypeName(int type) {
   switch (type) {
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    case urdf::Joint::FIXED: return "fixed";
-    default: return "unknown";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
   }
 }
 
@@ -293,9 +300,9 @@ RobotDescription RobotDescription::Parse(const std::string& xml, const std::stri
     const urdf::LinkConstSharedPtr sole = u.getLink(leg.sole.link);
     if (!sole) robot.Fail(leg.sole.where_link, leg.sole.link, "not a link of " + urdf_label);
     if (moving_ancestor(leg.sole.link) != moving_ancestor(previous_child)) {
-      robot.Fail(leg.sole.where_link, leg.sole.link,
-                 "the sole's link must be welded to the foot (the child of '" + leg.joints[5] +
-                     "')");
+      robot.Fail(
+          leg.sole.where_link, leg.sole.link,
+          "the sole's link must be welded to the foot (the child of '" + leg.joints[5] + "')");
     }
   }
   for (std::size_t i = 0; i < robot.driven.size(); ++i) {

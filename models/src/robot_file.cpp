@@ -36,7 +36,8 @@ std::string Folder(const std::string& path) {
 /// The robots folder of the installed example-robot-data package, "" if none.
 std::string InstalledRobotData() {
   const std::string pattern =
-      std::string(MBC_VENV) + "/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots";
+      std::string(MBC_VENV) +
+      "/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots";
   glob_t g{};
   std::string found;
   if (::glob(pattern.c_str(), GLOB_ONLYDIR, nullptr, &g) == 0 && g.gl_pathc > 0) {
@@ -162,9 +163,8 @@ namespace {
 
 RobotFile ReadRobotFile(const yaml::Document& doc, const std::string& path) {
   {
-    const yaml::Map m = doc.root().Mapping(
-        {"name", "urdf", "packages", "legs", "locked", "driven", "push_body", "knee_rad", "imu",
-         "params"});
+    const yaml::Map m = doc.root().Mapping({"name", "urdf", "packages", "legs", "locked", "driven",
+                                            "push_body", "knee_rad", "imu", "params"});
     RobotFile r;
     r.path = path;
     r.name = m.Required("name").String();
@@ -229,7 +229,8 @@ RobotFile ReadRobotFile(const yaml::Document& doc, const std::string& path) {
       ImuSpec spec;
       spec.link = Name(imu.Required("link"), &spec.where_link);
       if (imu.Has("xyz")) spec.xyz = imu.Required("xyz").Vector<3>(Range::Closed(-10, 10));
-      if (imu.Has("rpy")) spec.rpy = imu.Required("rpy").Vector<3>(Range::Closed(-2 * kPi, 2 * kPi));
+      if (imu.Has("rpy"))
+        spec.rpy = imu.Required("rpy").Vector<3>(Range::Closed(-2 * kPi, 2 * kPi));
       r.imu = spec;
     }
     if (m.Has("params")) {
@@ -248,9 +249,8 @@ RobotFile ParseRobotFile(const std::string& text, const std::string& path) {
 }
 
 RobotFile LoadRobotFile(const std::string& path) {
-  return yaml::Guard(path, [&] {
-    return ReadRobotFile(yaml::Document::Load(path, "robot file"), path);
-  });
+  return yaml::Guard(path,
+                     [&] { return ReadRobotFile(yaml::Document::Load(path, "robot file"), path); });
 }
 
 }  // namespace mbc::models

@@ -52,11 +52,10 @@ std::string Error(const std::string& text, const std::string& urdf_xml = "") {
   return "(no error)";
 }
 
-#define EXPECT_ERROR(text, pattern)                                                   \
-  do {                                                                                \
-    const std::string err_ = Error(text);                                             \
-    EXPECT_TRUE(std::regex_search(err_, std::regex(pattern))) << err_ << "\n  vs  " \
-                                                              << pattern;             \
+#define EXPECT_ERROR(text, pattern)                                                             \
+  do {                                                                                          \
+    const std::string err_ = Error(text);                                                       \
+    EXPECT_TRUE(std::regex_search(err_, std::regex(pattern))) << err_ << "\n  vs  " << pattern; \
   } while (0)
 
 TEST(RobotFile, TheShippedBiped) {
@@ -109,9 +108,10 @@ TEST(RobotFileErrors, AJointTwiceInALeg) {
 }
 
 TEST(RobotFileErrors, AJointInBothLegs) {
-  EXPECT_ERROR(Replace(BipedText(), "r_ankle_pitch, r_ankle_roll]", "r_ankle_pitch, l_ankle_roll]"),
-               "^test\\.yaml:12: legs\\.right\\.joints\\[5\\]: l_ankle_roll: is also joint 5 of the "
-               "left leg");
+  EXPECT_ERROR(
+      Replace(BipedText(), "r_ankle_pitch, r_ankle_roll]", "r_ankle_pitch, l_ankle_roll]"),
+      "^test\\.yaml:12: legs\\.right\\.joints\\[5\\]: l_ankle_roll: is also joint 5 of the "
+      "left leg");
 }
 
 TEST(RobotFileErrors, ASoleOfZeroSize) {
@@ -161,14 +161,16 @@ TEST(RobotFileErrors, AJointTheUrdfLacks) {
 }
 
 TEST(RobotFileErrors, ALegThatIsNotAChain) {
-  EXPECT_ERROR(Replace(BipedText(), "[r_hip_yaw, r_hip_roll, r_hip_pitch,",
-                       "[r_hip_yaw, r_hip_pitch, r_hip_roll,"),
-               "^test\\.yaml:12: legs\\.right\\.joints\\[1\\]: r_hip_pitch: not a chain: its parent "
-               "link 'r_hip_roll_link' is not carried by joint 'r_hip_yaw'");
+  EXPECT_ERROR(
+      Replace(BipedText(), "[r_hip_yaw, r_hip_roll, r_hip_pitch,",
+              "[r_hip_yaw, r_hip_pitch, r_hip_roll,"),
+      "^test\\.yaml:12: legs\\.right\\.joints\\[1\\]: r_hip_pitch: not a chain: its parent "
+      "link 'r_hip_roll_link' is not carried by joint 'r_hip_yaw'");
 }
 
 TEST(RobotFileErrors, ALegThatDoesNotStartAtTheTrunk) {
-  EXPECT_ERROR(Replace(BipedText(), "[l_hip_yaw, l_hip_roll, l_hip_pitch, l_knee, l_ankle_pitch, l_ankle_roll]",
+  EXPECT_ERROR(Replace(BipedText(),
+                       "[l_hip_yaw, l_hip_roll, l_hip_pitch, l_knee, l_ankle_pitch, l_ankle_roll]",
                        "[l_hip_roll, l_hip_pitch, l_knee, l_ankle_pitch, l_ankle_roll, l_hip_yaw]"),
                "^test\\.yaml:7: legs\\.left\\.joints\\[0\\]: l_hip_roll: the leg does not start at "
                "the trunk");
@@ -181,9 +183,10 @@ TEST(RobotFileErrors, ASoleOffTheFoot) {
 }
 
 TEST(RobotFileErrors, ATiltedSole) {
-  EXPECT_ERROR(Replace(BipedText(), "rpy: [0, 0, 0], size_m: [0.22, 0.12]}\n  right",
-                       "rpy: [0, 0.1, 0], size_m: [0.22, 0.12]}\n  right"),
-               "^test\\.yaml:10: legs\\.left\\.sole\\.link: l_foot: the sole's axes must be parallel");
+  EXPECT_ERROR(
+      Replace(BipedText(), "rpy: [0, 0, 0], size_m: [0.22, 0.12]}\n  right",
+              "rpy: [0, 0.1, 0], size_m: [0.22, 0.12]}\n  right"),
+      "^test\\.yaml:10: legs\\.left\\.sole\\.link: l_foot: the sole's axes must be parallel");
 }
 
 TEST(RobotFileErrors, AnUnknownPushBody) {
@@ -192,9 +195,10 @@ TEST(RobotFileErrors, AnUnknownPushBody) {
 }
 
 TEST(RobotFileErrors, ADrivenJointIsRefusedForNow) {
-  const std::string urdf = Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-                                   "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
-                                   "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
+  const std::string urdf =
+      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
+              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
+              "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
   const std::string err = Error(Replace(BipedText(), "locked: {}", "driven: [neck]"), urdf);
   EXPECT_TRUE(std::regex_search(
       err, std::regex("^test\\.yaml:14: driven\\[0\\]: neck: driven upper-body joints are not "
@@ -203,9 +207,10 @@ TEST(RobotFileErrors, ADrivenJointIsRefusedForNow) {
 }
 
 TEST(RobotFileErrors, ALockedAngleOutsideTheLimits) {
-  const std::string urdf = Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-                                   "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
-                                   "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
+  const std::string urdf =
+      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
+              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
+              "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
   const std::string err = Error(Replace(BipedText(), "locked: {}", "locked: {neck: 1.5}"), urdf);
   EXPECT_TRUE(std::regex_search(
       err, std::regex("^test\\.yaml:14: locked\\.neck: neck: 1\\.5 rad is outside the joint's URDF "
@@ -216,9 +221,10 @@ TEST(RobotFileErrors, ALockedAngleOutsideTheLimits) {
 // A movable joint the file does not name is locked at 0; when 0 is outside
 // its limits the URDF line is named, with what to do.
 TEST(RobotFileErrors, AnUnnamedJointWhoseZeroIsOutsideItsLimits) {
-  const std::string urdf = Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-                                   "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
-                                   "<limit lower=\"0.1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
+  const std::string urdf =
+      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
+              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
+              "<limit lower=\"0.1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
   const std::string err = Error(BipedText(), urdf);
   EXPECT_TRUE(std::regex_search(
       err, std::regex("^test\\.urdf:[0-9]+: joint 'neck': not in the robot file's legs, driven or "
@@ -241,7 +247,8 @@ TEST(RobotFile, ALockedJointIsTheJointFixedAtItsAngle) {
       "xyz=\"0 0 0.46\" rpy=\"0 0 0\"/>",
       "<joint name=\"neck\" type=\"fixed\"><parent link=\"torso\"/><child link=\"head\"/><origin "
       "xyz=\"0 0 0.46\" rpy=\"0 0.7 0\"/>");
-  const RobotFile locked = ParseRobotFile(Replace(BipedText(), "locked: {}", "locked: {neck: 0.7}"), label);
+  const RobotFile locked =
+      ParseRobotFile(Replace(BipedText(), "locked: {}", "locked: {neck: 0.7}"), label);
   const RobotFile plain = ParseRobotFile(BipedText(), label);
   const RobotModel a = RobotModel::Parse(revolute, "revolute.urdf", locked);
   const RobotModel b = RobotModel::Parse(fixed, "fixed.urdf", plain);

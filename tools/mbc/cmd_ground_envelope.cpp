@@ -35,6 +35,10 @@ GroundEnvelopeCommand::GroundEnvelopeCommand(CLI::App* app) {
                    ? std::string()
                    : std::string("must be ") + envelope::kGroundFamilyNames;
       });
+  cmd_->add_option("--robot", opt_.robot,
+                   "Robot file (docs/model.md; default: the scenario's `robot`, else "
+                   "config/robots/biped.yaml)")
+      ->check(CLI::ExistingFile);
   cmd_->add_option("--params", opt_.params, "Override the scenario's controller.params (YAML)")
       ->check(CLI::ExistingFile);
   cmd_->add_option("--incline-deg", opt_.incline_deg,
@@ -150,7 +154,8 @@ int GroundEnvelopeCommand::Execute() {
   // d: from the sole's centre to its toe or heel (motion along x) or to its
   // side (along y), from the model; z: the CoM height the first trial's
   // controller saw, as `mbc envelope` takes it.
-  const std::string robot = LoadScenario(opt_.scenario_path).robot;
+  const std::string robot =
+      !opt_.robot.empty() ? opt_.robot : LoadScenario(opt_.scenario_path).robot;
   const RobotModel model = robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot);
   const double d = opt_.family.axis == 0 ? model.foot(Foot::kLeft).sole_length / 2
                                          : model.foot(Foot::kLeft).sole_width / 2;

@@ -100,6 +100,7 @@ std::vector<PeriodResult> ComputeGroundEnvelope(
     const GroundOptions& opt, const std::function<void(const std::string&)>& progress) {
   Scenario base = LoadScenario(opt.scenario_path);
   if (!opt.params.empty()) base.controller.params = fs::absolute(opt.params).string();
+  if (!opt.robot.empty()) base.robot = fs::absolute(opt.robot).string();
   if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
     throw std::runtime_error("shard " + std::to_string(opt.shard_index) + "/" +
                              std::to_string(opt.shard_count) + ": need 0 <= K < N");

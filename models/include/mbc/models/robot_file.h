@@ -67,7 +67,7 @@ struct RobotFile {
   /// and config/estimator.yaml's placement (the simulator's sensor and the
   /// estimator's model of it).
   std::optional<ImuSpec> imu;
-  std::string params_path;         ///< `params`, resolved; "" when not given
+  std::string params_path;  ///< `params`, resolved; "" when not given
 
   /// The angle of a joint the file locks, or nullopt.
   std::optional<double> LockedAngle(const std::string& joint) const;

@@ -48,6 +48,7 @@ inline constexpr double kRiddenMaxComError_m = 0.15;
 struct GroundOptions {
   std::string scenario_path;  ///< the base scenario (stance, friction, controller)
   std::string params;         ///< controller.params of the trials; empty = the base scenario's
+  std::string robot;          ///< robot file of the trials; empty = the base scenario's `robot`
   std::string out_dir;
   std::string mbc_exe;
   GroundFamily family;
