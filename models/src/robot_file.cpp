@@ -162,84 +162,81 @@ void RobotFile::Fail(const Where& where, const std::string& value,
 namespace {
 
 RobotFile ReadRobotFile(const yaml::Document& doc, const std::string& path) {
-  {
-    const yaml::Map m = doc.root().Mapping({"name", "urdf", "packages", "legs", "locked", "driven",
-                                            "push_body", "knee_rad", "imu", "params"});
-    RobotFile r;
-    r.path = path;
-    r.name = m.Required("name").String();
+  const yaml::Map m = doc.root().Mapping({"name", "urdf", "packages", "legs", "locked", "driven",
+                                          "push_body", "knee_rad", "imu", "params"});
+  RobotFile r;
+  r.path = path;
+  r.name = m.Required("name").String();
 
-    const Value urdf = m.Required("urdf");
-    r.urdf_path = ResolvedPath(urdf, path);
-    if (!IsFile(r.urdf_path)) urdf.Fail("no such file: " + r.urdf_path);
+  const Value urdf = m.Required("urdf");
+  r.urdf_path = ResolvedPath(urdf, path);
+  if (!IsFile(r.urdf_path)) urdf.Fail("no such file: " + r.urdf_path);
 
-    if (m.Has("packages")) {
-      for (const auto& [package, folder] : m.Required("packages").Entries()) {
-        const std::string dir = ResolvedPath(folder, path);
-        if (!IsDirectory(dir)) folder.Fail("no such folder: " + dir);
-        r.packages.emplace_back(package, dir);
-      }
+  if (m.Has("packages")) {
+    for (const auto& [package, folder] : m.Required("packages").Entries()) {
+      const std::string dir = ResolvedPath(folder, path);
+      if (!IsDirectory(dir)) folder.Fail("no such folder: " + dir);
+      r.packages.emplace_back(package, dir);
     }
-
-    const yaml::Map legs = m.Required("legs").Mapping({"left", "right"});
-    r.legs[0] = ReadLeg(legs.Required("left"));
-    r.legs[1] = ReadLeg(legs.Required("right"));
-    for (int k = 0; k < kLegJoints; ++k) {
-      for (int i = 0; i < kLegJoints; ++i) {
-        if (r.legs[1].joints[k] == r.legs[0].joints[i]) {
-          r.Fail(r.legs[1].where[k], r.legs[1].joints[k],
-                 "is also joint " + std::to_string(i) + " of the left leg");
-        }
-      }
-    }
-    auto leg_joint = [&](const std::string& j) {
-      for (const LegSpec& leg : r.legs) {
-        if (std::find(leg.joints.begin(), leg.joints.end(), j) != leg.joints.end()) return true;
-      }
-      return false;
-    };
-
-    if (m.Has("locked")) {
-      for (const auto& [joint, angle] : m.Required("locked").Entries()) {
-        const Where where{angle.line(), angle.path()};
-        if (leg_joint(joint)) r.Fail(where, joint, "a leg joint cannot be locked");
-        r.locked.emplace_back(joint, angle.Number(Range::Closed(-2 * kPi, 2 * kPi)));
-        r.where_locked.push_back(where);
-      }
-    }
-    if (m.Has("driven")) {
-      const Value driven = m.Required("driven");
-      if (!driven.is_list()) driven.Fail("must be a list of joint names");
-      for (const Value& d : driven.List()) {
-        Where where;
-        const std::string joint = Name(d, &where);
-        if (leg_joint(joint)) d.Fail("is a leg joint (the legs are driven already)");
-        if (r.LockedAngle(joint)) d.Fail("is also locked: a joint is either locked or driven");
-        if (std::find(r.driven.begin(), r.driven.end(), joint) != r.driven.end()) {
-          d.Fail("is listed twice");
-        }
-        r.driven.push_back(joint);
-        r.where_driven.push_back(where);
-      }
-    }
-    r.push_body = Name(m.Required("push_body"), &r.where_push_body);
-    if (m.Has("knee_rad")) r.knee_rad = m.Required("knee_rad").Number(Range::AboveUpTo(0, 1.5));
-    if (m.Has("imu")) {
-      const yaml::Map imu = m.Required("imu").Mapping({"link", "xyz", "rpy"});
-      ImuSpec spec;
-      spec.link = Name(imu.Required("link"), &spec.where_link);
-      if (imu.Has("xyz")) spec.xyz = imu.Required("xyz").Vector<3>(Range::Closed(-10, 10));
-      if (imu.Has("rpy"))
-        spec.rpy = imu.Required("rpy").Vector<3>(Range::Closed(-2 * kPi, 2 * kPi));
-      r.imu = spec;
-    }
-    if (m.Has("params")) {
-      const Value params = m.Required("params");
-      r.params_path = ResolvedPath(params, path);
-      if (!IsFile(r.params_path)) params.Fail("no such file: " + r.params_path);
-    }
-    return r;
   }
+
+  const yaml::Map legs = m.Required("legs").Mapping({"left", "right"});
+  r.legs[0] = ReadLeg(legs.Required("left"));
+  r.legs[1] = ReadLeg(legs.Required("right"));
+  for (int k = 0; k < kLegJoints; ++k) {
+    for (int i = 0; i < kLegJoints; ++i) {
+      if (r.legs[1].joints[k] == r.legs[0].joints[i]) {
+        r.Fail(r.legs[1].where[k], r.legs[1].joints[k],
+               "is also joint " + std::to_string(i) + " of the left leg");
+      }
+    }
+  }
+  auto leg_joint = [&](const std::string& j) {
+    for (const LegSpec& leg : r.legs) {
+      if (std::find(leg.joints.begin(), leg.joints.end(), j) != leg.joints.end()) return true;
+    }
+    return false;
+  };
+
+  if (m.Has("locked")) {
+    for (const auto& [joint, angle] : m.Required("locked").Entries()) {
+      const Where where{angle.line(), angle.path()};
+      if (leg_joint(joint)) r.Fail(where, joint, "a leg joint cannot be locked");
+      r.locked.emplace_back(joint, angle.Number(Range::Closed(-2 * kPi, 2 * kPi)));
+      r.where_locked.push_back(where);
+    }
+  }
+  if (m.Has("driven")) {
+    const Value driven = m.Required("driven");
+    if (!driven.is_list()) driven.Fail("must be a list of joint names");
+    for (const Value& d : driven.List()) {
+      Where where;
+      const std::string joint = Name(d, &where);
+      if (leg_joint(joint)) d.Fail("is a leg joint (the legs are driven already)");
+      if (r.LockedAngle(joint)) d.Fail("is also locked: a joint is either locked or driven");
+      if (std::find(r.driven.begin(), r.driven.end(), joint) != r.driven.end()) {
+        d.Fail("is listed twice");
+      }
+      r.driven.push_back(joint);
+      r.where_driven.push_back(where);
+    }
+  }
+  r.push_body = Name(m.Required("push_body"), &r.where_push_body);
+  if (m.Has("knee_rad")) r.knee_rad = m.Required("knee_rad").Number(Range::AboveUpTo(0, 1.5));
+  if (m.Has("imu")) {
+    const yaml::Map imu = m.Required("imu").Mapping({"link", "xyz", "rpy"});
+    ImuSpec spec;
+    spec.link = Name(imu.Required("link"), &spec.where_link);
+    if (imu.Has("xyz")) spec.xyz = imu.Required("xyz").Vector<3>(Range::Closed(-10, 10));
+    if (imu.Has("rpy")) spec.rpy = imu.Required("rpy").Vector<3>(Range::Closed(-2 * kPi, 2 * kPi));
+    r.imu = spec;
+  }
+  if (m.Has("params")) {
+    const Value params = m.Required("params");
+    r.params_path = ResolvedPath(params, path);
+    if (!IsFile(r.params_path)) params.Fail("no such file: " + r.params_path);
+  }
+  return r;
 }
 
 }  // namespace
