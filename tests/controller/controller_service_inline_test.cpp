@@ -94,6 +94,15 @@ class ControllerServiceInlineTest : public ::testing::Test {
     ComputeBalanceTorques(model_, params_, ref->input, &ref->ws, &ref->tau);
   }
 
+  /// One sensor sample, sealed, to the service; then its answers.
+  void SendSensors(lcmt_sensors m) {
+    std::uint8_t buf[1024];
+    const int n = bus::EncodeSealed(&m, buf, static_cast<int>(sizeof(buf)));
+    ASSERT_GT(n, 0);
+    peer_.lcm.publish(bus::kSensorsChannel, buf, static_cast<unsigned>(n));
+    peer_.Drain();
+  }
+
   const RobotModel model_;
   const BalanceParams params_;
   ControllerServiceOptions options_;
@@ -246,13 +255,6 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
   peer_.lcm.subscribe(bus::kEstimateChannel, &EstimateSink::On, &sink);
   service.Start();
   peer_.Drain();
-  auto send = [&](lcmt_sensors m) {
-    std::uint8_t buf[1024];
-    const int n = bus::EncodeSealed(&m, buf, static_cast<int>(sizeof(buf)));
-    ASSERT_GT(n, 0);
-    peer_.lcm.publish(bus::kSensorsChannel, buf, static_cast<unsigned>(n));
-    peer_.Drain();
-  };
 
   // MBC_STATE is not read.
   peer_.Send(Standing(0));
@@ -262,7 +264,7 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
   // Unloaded feet: no start, each sample answered (its own seq) by the
   // posture hold, PD to the first sample's joint angles: here
   // -kd theta_dot, with the ankles' own damping. No safe mode.
-  for (int k = 0; k < 3; ++k) send(StandingSensors(k, false));
+  for (int k = 0; k < 3; ++k) SendSensors(StandingSensors(k, false));
   ASSERT_EQ(peer_.commands.size(), 3u);
   for (int k = 0; k < 3; ++k) {
     const lcmt_joint_command& c = peer_.commands[static_cast<std::size_t>(k)];
@@ -304,7 +306,7 @@ TEST_F(ControllerServiceInlineTest, EstimatedStateComesFromTheSensorsThroughTheE
       3 + static_cast<int>(std::ceil(options_.estimator.start_quiet_s / 0.001 - 1e-6));
   for (int k = 3; k < start + 400; ++k) {
     const lcmt_sensors m = StandingSensors(k, true);
-    send(m);
+    SendSensors(m);
     const EstimatorOutput& out = reference(m);
     ASSERT_EQ(peer_.commands.size(), static_cast<std::size_t>(k + 1));
     const lcmt_joint_command& c = peer_.commands.back();
@@ -347,15 +349,8 @@ TEST_F(ControllerServiceInlineTest, AnImuOutLongerThanTheLimitEntersTheSafeModeA
   ControllerService service(model_, params_, options_, &peer_.lcm);
   service.Start();
   peer_.Drain();
-  auto send = [&](lcmt_sensors m) {
-    std::uint8_t buf[1024];
-    const int n = bus::EncodeSealed(&m, buf, static_cast<int>(sizeof(buf)));
-    ASSERT_GT(n, 0);
-    peer_.lcm.publish(bus::kSensorsChannel, buf, static_cast<unsigned>(n));
-    peer_.Drain();
-  };
   constexpr int kNan = 500, kBack = 530, kEnd = 580;
-  for (int k = 0; k < kNan; ++k) send(StandingSensors(k, true));
+  for (int k = 0; k < kNan; ++k) SendSensors(StandingSensors(k, true));
   ASSERT_EQ(peer_.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
   const std::int64_t unusable = service.counters().estimate_unusable.load();
   ASSERT_EQ(service.counters().safe_mode_entries.load(), 0);
@@ -365,7 +360,7 @@ TEST_F(ControllerServiceInlineTest, AnImuOutLongerThanTheLimitEntersTheSafeModeA
   for (int k = kNan; k < kEnd; ++k) {
     lcmt_sensors m = StandingSensors(k, true);
     if (k < kBack) m.gyro[1] = std::numeric_limits<double>::quiet_NaN();
-    send(m);
+    SendSensors(m);
     ASSERT_EQ(peer_.commands.size(), static_cast<std::size_t>(k + 1));
     EXPECT_EQ(peer_.commands.back().mode,
               k < kNan + 20 ? lcmt_joint_command::MODE_BALANCE : lcmt_joint_command::MODE_DAMPING)

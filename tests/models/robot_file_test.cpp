@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -32,6 +33,16 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 std::string BipedText() { return Read(DefaultRobotFilePath()); }
 std::string BipedUrdf() { return Read(std::string(MBC_MODELS_DIR) + "/biped.urdf"); }
 
+/// The biped's URDF with its fixed `neck` made revolute about `axis`.
+std::string RevoluteNeck(const std::string& axis, double lower, double upper) {
+  std::ostringstream limit;
+  limit << "<limit lower=\"" << lower << "\" upper=\"" << upper
+        << "\" effort=\"10\" velocity=\"5\"/>";
+  return Replace(
+      BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
+      "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"" + axis + "\"/>" + limit.str());
+}
+
 /// A robot file's text as if it were config/robots/test.yaml (so that the
 /// shipped URDF resolves), loaded with its URDF as the controller does.
 std::string Error(const std::string& text, const std::string& urdf_xml = "") {
@@ -52,11 +63,13 @@ std::string Error(const std::string& text, const std::string& urdf_xml = "") {
   return "(no error)";
 }
 
-#define EXPECT_ERROR(text, pattern)                                                             \
+/// Error(text, urdf) matches `pattern`.
+#define EXPECT_ERROR_WITH_URDF(text, urdf, pattern)                                             \
   do {                                                                                          \
-    const std::string err_ = Error(text);                                                       \
+    const std::string err_ = Error(text, urdf);                                                 \
     EXPECT_TRUE(std::regex_search(err_, std::regex(pattern))) << err_ << "\n  vs  " << pattern; \
   } while (0)
+#define EXPECT_ERROR(text, pattern) EXPECT_ERROR_WITH_URDF(text, "", pattern)
 
 TEST(RobotFile, TheShippedBiped) {
   const RobotFile r = LoadRobotFile(DefaultRobotFilePath());
@@ -195,41 +208,28 @@ TEST(RobotFileErrors, AnUnknownPushBody) {
 }
 
 TEST(RobotFileErrors, ADrivenJointIsRefusedForNow) {
-  const std::string urdf =
-      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
-              "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
-  const std::string err = Error(Replace(BipedText(), "locked: {}", "driven: [neck]"), urdf);
-  EXPECT_TRUE(std::regex_search(
-      err, std::regex("^test\\.yaml:14: driven\\[0\\]: neck: driven upper-body joints are not "
-                      "supported yet")))
-      << err;
+  const std::string urdf = RevoluteNeck("0 0 1", -1, 1);
+  EXPECT_ERROR_WITH_URDF(Replace(BipedText(), "locked: {}", "driven: [neck]"), urdf,
+                         "^test\\.yaml:14: driven\\[0\\]: neck: driven upper-body joints are not "
+                         "supported yet");
 }
 
 TEST(RobotFileErrors, ALockedAngleOutsideTheLimits) {
-  const std::string urdf =
-      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
-              "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
-  const std::string err = Error(Replace(BipedText(), "locked: {}", "locked: {neck: 1.5}"), urdf);
-  EXPECT_TRUE(std::regex_search(
-      err, std::regex("^test\\.yaml:14: locked\\.neck: neck: 1\\.5 rad is outside the joint's URDF "
-                      "limits \\[-1, 1\\]")))
-      << err;
+  const std::string urdf = RevoluteNeck("0 0 1", -1, 1);
+  EXPECT_ERROR_WITH_URDF(
+      Replace(BipedText(), "locked: {}", "locked: {neck: 1.5}"), urdf,
+      "^test\\.yaml:14: locked\\.neck: neck: 1\\.5 rad is outside the joint's URDF "
+      "limits \\[-1, 1\\]");
 }
 
 // A movable joint the file does not name is locked at 0; when 0 is outside
 // its limits the URDF line is named, with what to do.
 TEST(RobotFileErrors, AnUnnamedJointWhoseZeroIsOutsideItsLimits) {
-  const std::string urdf =
-      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 0 1\"/>"
-              "<limit lower=\"0.1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
-  const std::string err = Error(BipedText(), urdf);
-  EXPECT_TRUE(std::regex_search(
-      err, std::regex("^test\\.urdf:[0-9]+: joint 'neck': not in the robot file's legs, driven or "
-                      "locked, so locked at 0 rad, outside its limits \\[0\\.1, 1\\]")))
-      << err;
+  const std::string urdf = RevoluteNeck("0 0 1", 0.1, 1);
+  EXPECT_ERROR_WITH_URDF(
+      BipedText(), urdf,
+      "^test\\.urdf:[0-9]+: joint 'neck': not in the robot file's legs, driven or "
+      "locked, so locked at 0 rad, outside its limits \\[0\\.1, 1\\]");
 }
 
 // ---- welding: a joint locked at an angle is the URDF with that joint fixed
@@ -237,10 +237,7 @@ TEST(RobotFileErrors, AnUnnamedJointWhoseZeroIsOutsideItsLimits) {
 
 TEST(RobotFile, ALockedJointIsTheJointFixedAtItsAngle) {
   const std::string label = std::string(MBC_CONFIG_DIR) + "/robots/test.yaml";
-  const std::string revolute =
-      Replace(BipedUrdf(), "<joint name=\"neck\" type=\"fixed\">",
-              "<joint name=\"neck\" type=\"revolute\"><axis xyz=\"0 1 0\"/>"
-              "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"5\"/>");
+  const std::string revolute = RevoluteNeck("0 1 0", -1, 1);
   const std::string fixed = Replace(
       BipedUrdf(),
       "<joint name=\"neck\" type=\"fixed\"><parent link=\"torso\"/><child link=\"head\"/><origin "
