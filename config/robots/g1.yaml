@@ -17,3 +17,4 @@ locked: {left_elbow_joint: 0.3, right_elbow_joint: 0.3}
 push_body: torso_link
 imu: {link: imu_in_pelvis}             # the URDF's pelvis IMU frame
 knee_rad: 0.4
+params: ../controller-g1.yaml            # a softer posture hold (see there)

@@ -180,6 +180,23 @@ TEST(InProcessTest, PublicRobotsRideTheForwardPushAsTheirProcessesDo) {
   }
 }
 
+// On the estimate too (realistic sensors): G1 with the softer posture hold
+// of its robot file's `params` (config/controller-g1.yaml), which mbc run
+// gives the controller since the scenario names the default parameters.
+TEST(InProcessTest, G1RidesTheForwardPushOnTheEstimateWithItsOwnParameters) {
+  const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+  const std::string dir = ::testing::TempDir() + "mbc_in_process_g1_estimated";
+  const mbc::testing::CommandResult run = RunMbc(
+      scenario, dir,
+      "--in-process --state estimated --robot " + std::string(MBC_CONFIG_DIR) + "/robots/g1.yaml");
+  const nlohmann::json s = Summary(dir);
+  ASSERT_TRUE(s.is_object()) << run.output;
+  EXPECT_TRUE(s["survived"].get<bool>()) << run.output;
+  EXPECT_GT(s["estimation"]["samples"].get<int>(), 5000);
+  EXPECT_EQ(s["estimation"]["sensor_faults"]["encoders"]["saturated"].get<int>(), 0);
+  EXPECT_LT(s["estimation"]["base_velocity_rmse_m_s"].get<double>(), 0.05);
+}
+
 TEST(InProcessTest, WhatNeedsTheProcessesIsRefused) {
   const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
   const std::string out = ::testing::TempDir() + "mbc_in_process_refused";
