@@ -112,6 +112,10 @@ LegSpec ReadLeg(const Value& v) {
 
 std::string DefaultRobotFilePath() { return std::string(MBC_CONFIG_DIR) + "/robots/biped.yaml"; }
 
+std::string RobotFileOrDefault(const std::string& path) {
+  return path.empty() ? DefaultRobotFilePath() : path;
+}
+
 std::string ExpandVariables(const std::string& text) {
   std::string out;
   for (std::size_t i = 0; i < text.size(); ++i) {

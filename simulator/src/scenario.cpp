@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
+#include <filesystem>
 
 #include "mbc/yaml/reader.h"
 
@@ -137,19 +137,10 @@ ControllerSpec ReadController(const yaml::Value& value) {
   return c;
 }
 
-// `robot`: absolute, else in the source tree (config/robots/...), else
-// relative to the scenario's folder.
+// `robot`, resolved (ScenarioRelativePath); the file must exist.
 std::string RobotFileOf(const yaml::Value& v, const std::string& file) {
-  const std::string p = v.String();
-  std::string resolved = p;
-  if (p.front() != '/') {
-    const std::string in_tree = std::string(MBC_SOURCE_DIR) + "/" + p;
-    const std::size_t slash = file.find_last_of('/');
-    resolved = std::ifstream(in_tree).good()
-                   ? in_tree
-                   : (slash == std::string::npos ? p : file.substr(0, slash + 1) + p);
-  }
-  if (!std::ifstream(resolved).good()) v.Fail("no such robot file: " + resolved);
+  const std::string resolved = ScenarioRelativePath(v.String(), file);
+  if (!std::filesystem::is_regular_file(resolved)) v.Fail("no such robot file: " + resolved);
   return resolved;
 }
 
@@ -192,6 +183,14 @@ Scenario ReadScenario(const yaml::Value& root, const std::string& file) {
 }  // namespace
 
 const char* const kPushBodyCom = "com";
+
+std::string ScenarioRelativePath(const std::string& path, const std::string& scenario_path) {
+  namespace fs = std::filesystem;
+  if (fs::path(path).is_absolute()) return path;
+  const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / path;
+  if (fs::exists(in_tree)) return in_tree.string();
+  return (fs::path(scenario_path).parent_path() / path).string();
+}
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_label) {
   try {

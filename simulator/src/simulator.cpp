@@ -755,8 +755,8 @@ Simulator::Simulator(const SimConfig& config) : impl_(new Impl) {
   Impl& m = *impl_;
   m.config = config;
   if (!(config.control_period_s > 0.0)) throw std::runtime_error("control period must be > 0");
-  const models::RobotDescription robot = models::RobotDescription::Load(models::LoadRobotFile(
-      config.robot_file.empty() ? models::DefaultRobotFilePath() : config.robot_file));
+  const models::RobotDescription robot = models::RobotDescription::Load(
+      models::LoadRobotFile(models::RobotFileOrDefault(config.robot_file)));
   m.LoadRobot(robot);
   if (const std::optional<models::ImuSpec>& imu = robot.robot().imu) {
     m.config.sensors.imu_link = imu->link;

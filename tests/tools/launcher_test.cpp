@@ -198,10 +198,10 @@ TEST_F(Plan, BadInputIsAPlanErrorThatSaysWhy) {
 }
 
 TEST(ControllerConfig, ParamsPathsResolveAbsoluteInTreeOrBesideTheScenario) {
-  EXPECT_EQ(ScenarioParamsPath("/abs/p.yaml", "/x/s.yaml"), "/abs/p.yaml");
-  EXPECT_EQ(ScenarioParamsPath("config/controller.yaml", "/x/s.yaml"),
+  EXPECT_EQ(ScenarioRelativePath("/abs/p.yaml", "/x/s.yaml"), "/abs/p.yaml");
+  EXPECT_EQ(ScenarioRelativePath("config/controller.yaml", "/x/s.yaml"),
             std::string(MBC_SOURCE_DIR) + "/config/controller.yaml");
-  EXPECT_EQ(ScenarioParamsPath("no-such-file.yaml", "/x/s.yaml"), "/x/no-such-file.yaml");
+  EXPECT_EQ(ScenarioRelativePath("no-such-file.yaml", "/x/s.yaml"), "/x/no-such-file.yaml");
 }
 
 TEST(ControllerConfig, ExactDoubleReadsBackAsTheSameDoubleThroughCli11) {

@@ -222,9 +222,7 @@ int EnvelopeCommand::Execute() {
     base = LoadScenario(opt_.scenario_path);
     if (!opt_.robot.empty()) base.robot = std::filesystem::absolute(opt_.robot).string();
     if (opt_.body.empty()) {
-      opt_.body =
-          models::LoadRobotFile(base.robot.empty() ? models::DefaultRobotFilePath() : base.robot)
-              .push_body;
+      opt_.body = models::LoadRobotFile(models::RobotFileOrDefault(base.robot)).push_body;
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbc envelope: %s\n", e.what());
@@ -241,8 +239,7 @@ int EnvelopeCommand::Execute() {
   }
   // The support rectangle around the CoM, from the model's soles in its zero
   // posture, and the CoM height the first trial's controller saw.
-  const RobotModel model =
-      base.robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(base.robot);
+  const RobotModel model = RobotModel::LoadFile(models::RobotFileOrDefault(base.robot));
   DynamicsWorkspace dyn(model);
   ConfigVector q = ConfigVector::Zero();
   q(3) = 1;

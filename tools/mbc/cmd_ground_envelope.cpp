@@ -156,7 +156,7 @@ int GroundEnvelopeCommand::Execute() {
   // controller saw, as `mbc envelope` takes it.
   const std::string robot =
       !opt_.robot.empty() ? opt_.robot : LoadScenario(opt_.scenario_path).robot;
-  const RobotModel model = robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot);
+  const RobotModel model = RobotModel::LoadFile(models::RobotFileOrDefault(robot));
   const double d = opt_.family.axis == 0 ? model.foot(Foot::kLeft).sole_length / 2
                                          : model.foot(Foot::kLeft).sole_width / 2;
   double com_height = 0.9;

@@ -29,8 +29,7 @@ int Plot(const std::string& run_dir_or_log, std::string out_dir) {
       robot_file = s["robot_file"].get<std::string>();
     }
   }
-  const RobotModel model =
-      robot_file.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot_file);
+  const RobotModel model = RobotModel::LoadFile(models::RobotFileOrDefault(robot_file));
   const int status = plot::PlotLog(model, log, out_dir);
   if (status != 0)
     std::fprintf(stderr, "mbc plot: the plotting script failed (status %d)\n", status);

@@ -77,7 +77,7 @@ int ThroughController(const ReplayCli& o) {
   if (!strategy.empty()) params.strategy = StrategyOption(strategy);
   std::array<double, kNumFeet> friction{params.default_friction, params.default_friction};
   if (friction_opt.size() == 2) friction = {friction_opt[0], friction_opt[1]};
-  const RobotModel model = robot.empty() ? RobotModel::Default() : RobotModel::LoadFile(robot);
+  const RobotModel model = RobotModel::LoadFile(models::RobotFileOrDefault(robot));
   const replay::ControllerReplayResult r =
       replay::ReplayThroughController(model, params, friction, o.log);
   if (r.diverged) {

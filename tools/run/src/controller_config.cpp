@@ -3,21 +3,12 @@
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 
 namespace mbc::run {
 
-std::string ScenarioParamsPath(const std::string& params, const std::string& scenario_path) {
-  namespace fs = std::filesystem;
-  if (fs::path(params).is_absolute()) return params;
-  const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / params;
-  if (fs::exists(in_tree)) return in_tree.string();
-  return (fs::path(scenario_path).parent_path() / params).string();
-}
-
 ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scenario_path) {
   ControllerConfig c;
-  c.params_path = ScenarioParamsPath(sc.controller.params, scenario_path);
+  c.params_path = ScenarioRelativePath(sc.controller.params, scenario_path);
   c.strategy = sc.controller.strategy;
   c.mode = sc.controller.mode;
   c.state = sc.controller.state;

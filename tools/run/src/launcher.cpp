@@ -406,8 +406,7 @@ RunPlan PlanRun(const LaunchOptions& opt, std::int64_t run_id, const std::string
     plan.scenario = LoadScenario(opt.scenario_path);
     if (!opt.robot.empty()) plan.scenario.robot = fs::absolute(opt.robot).string();
     if (!opt.state.empty()) plan.scenario.controller.state = opt.state;
-    plan.robot_file =
-        plan.scenario.robot.empty() ? models::DefaultRobotFilePath() : plan.scenario.robot;
+    plan.robot_file = models::RobotFileOrDefault(plan.scenario.robot);
     // The robot file's `params` stand in for a scenario that names none.
     const models::RobotFile robot = models::LoadRobotFile(plan.robot_file);
     if (plan.scenario.controller.params == ControllerSpec{}.params && !robot.params_path.empty()) {

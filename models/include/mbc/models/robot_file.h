@@ -83,6 +83,9 @@ RobotFile LoadRobotFile(const std::string& path);
 RobotFile ParseRobotFile(const std::string& text, const std::string& path);
 /// config/robots/biped.yaml of this source tree: the default robot.
 std::string DefaultRobotFilePath();
+/// `path`, or DefaultRobotFilePath() when it is empty (a scenario or an
+/// option that names no robot).
+std::string RobotFileOrDefault(const std::string& path);
 
 /// Expands ${VAR} from the environment. ROBOT_DATA, when not set, is the
 /// robots folder of the example-robot-data package that

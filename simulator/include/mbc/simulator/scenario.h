@@ -96,6 +96,11 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A path a scenario names (controller.params, robot): an absolute path as
+/// it is, else the file in the source tree when there is one, else beside
+/// the scenario.
+std::string ScenarioRelativePath(const std::string& path, const std::string& scenario_path);
+
 /// Parses scenario YAML text; `file_label` names the source in messages.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_label);
 /// Reads and parses a scenario file.

@@ -11,17 +11,13 @@ namespace mbc::run {
 /// What mbc-controller is told about a scenario (`mbc run` starts it so, and
 /// `mbc replay --through-controller --scenario` rebuilds the same controller).
 struct ControllerConfig {
-  std::string params_path;  ///< the parameters file, resolved (ScenarioParamsPath)
+  std::string params_path;  ///< the parameters file, resolved (ScenarioRelativePath)
   std::string strategy;     ///< the scenario's controller.strategy (a name or a number)
   ControllerMode mode = ControllerMode::kBalance;
   std::array<double, 2> friction{0.8, 0.8};  ///< friction under the left and right foot [-]
   std::string state = "true";                ///< the scenario's controller.state
   std::string robot_path;  ///< the scenario's `robot`, resolved; "" = the default robot
 };
-
-/// A scenario's `controller.params` resolved: an absolute path as it is, else
-/// the file in the source tree when there is one, else beside the scenario.
-std::string ScenarioParamsPath(const std::string& params, const std::string& scenario_path);
 
 /// The controller's configuration for scenario `sc`, read from `scenario_path`.
 ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scenario_path);
