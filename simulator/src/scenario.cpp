@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <system_error>
 
 #include "mbc/yaml/reader.h"
 
@@ -140,7 +141,8 @@ ControllerSpec ReadController(const yaml::Value& value) {
 // `robot`, resolved (ScenarioRelativePath); the file must exist.
 std::string RobotFileOf(const yaml::Value& v, const std::string& file) {
   const std::string resolved = ScenarioRelativePath(v.String(), file);
-  if (!std::filesystem::is_regular_file(resolved)) v.Fail("no such robot file: " + resolved);
+  std::error_code ec;  // a name too long for the file system is not a robot file either
+  if (!std::filesystem::is_regular_file(resolved, ec)) v.Fail("no such robot file: " + resolved);
   return resolved;
 }
 
@@ -188,7 +190,8 @@ std::string ScenarioRelativePath(const std::string& path, const std::string& sce
   namespace fs = std::filesystem;
   if (fs::path(path).is_absolute()) return path;
   const fs::path in_tree = fs::path(MBC_SOURCE_DIR) / path;
-  if (fs::exists(in_tree)) return in_tree.string();
+  std::error_code ec;
+  if (fs::exists(in_tree, ec)) return in_tree.string();
   return (fs::path(scenario_path).parent_path() / path).string();
 }
 
