@@ -271,19 +271,36 @@ TEST_F(Reliability, StateBlackoutEntersSafeModeAndResumesWithoutATorqueJump) {
   EXPECT_EQ(entries, 1);
   EXPECT_TRUE(HasEvent(log, "no fresh state for longer than the stale period: damping safe mode"));
   EXPECT_TRUE(HasEvent(log, "fresh state again: balancing"));
-  // Said on the status channel too: mode and fault flag.
-  int stale_statuses = 0;
-  for (const lcmt_controller_status& s : log.statuses) {
-    if ((s.fault_flags & lcmt_controller_status::FAULT_STALE_STATE) != 0) {
-      ++stale_statuses;
-      EXPECT_EQ(s.mode, lcmt_joint_command::MODE_DAMPING);
-    }
-  }
-  EXPECT_GT(stale_statuses, 20);
   const Resumption res = AroundBlackout(log, start, length);
   ASSERT_NE(res.last_before, nullptr);
   ASSERT_NE(res.first_after, nullptr);
   ASSERT_NE(res.first_damping, nullptr);
+  // Said on the status channel too: mode and fault flag, on every tick of
+  // the safe mode (stamped with the last state before the blackout). How
+  // many ticks the safe mode has is the machine's: the simulator catches up
+  // after a stall, which shortens the blackout in wall time, and a loaded
+  // machine spaces the ticks. The properties: every safe-mode tick sends
+  // damping and says so, and the ticks go on until the state is back.
+  int stale_statuses = 0;
+  for (const lcmt_controller_status& s : log.statuses) {
+    if ((s.fault_flags & lcmt_controller_status::FAULT_STALE_STATE) == 0) continue;
+    EXPECT_EQ(s.mode, lcmt_joint_command::MODE_DAMPING);
+    stale_statuses += std::abs(static_cast<double>(s.utime) * 1e-6 - start) < 0.0015;
+  }
+  const auto s0 = static_cast<std::int64_t>(std::llround(start / kPeriod));
+  const auto s1 = static_cast<std::int64_t>(std::llround((start + length) / kPeriod));
+  int damping_commands = 0;
+  double last_tick = res.first_damping->log_time_s, longest_gap = 0;
+  for (const Command& c : log.commands) {
+    if (c.mode != lcmt_joint_command::MODE_DAMPING || c.seq < s0 - 1 || c.seq >= s1) continue;
+    ++damping_commands;
+    longest_gap = std::max(longest_gap, c.log_time_s - last_tick);
+    last_tick = c.log_time_s;
+  }
+  longest_gap = std::max(longest_gap, res.first_after->log_time_s - last_tick);
+  EXPECT_GE(stale_statuses, 1);
+  EXPECT_NEAR(stale_statuses, damping_commands, 1);
+  EXPECT_LT(longest_gap, 0.010) << "the safe mode stopped ticking";
   // The damping safe mode begins one stale period (20 ms) after the last state.
   const double to_safe = res.first_damping->log_time_s - res.last_before->log_time_s;
   EXPECT_GE(to_safe, 0.019);
@@ -291,8 +308,11 @@ TEST_F(Reliability, StateBlackoutEntersSafeModeAndResumesWithoutATorqueJump) {
   // Eq. (17)'s integrator restarts from the measured state: no jump beyond
   // what 30 ms of joint damping only made necessary.
   EXPECT_LT(res.torque_jump, 40.0);
-  std::printf("50 ms state blackout: safe mode after %.1f ms, torque jump at resumption %.1f N m\n",
-              to_safe * 1e3, res.torque_jump);
+  std::printf(
+      "50 ms state blackout: safe mode after %.1f ms, %d damping ticks in %.1f ms said stale, "
+      "torque jump at resumption %.1f N m\n",
+      to_safe * 1e3, stale_statuses,
+      (res.first_after->log_time_s - res.first_damping->log_time_s) * 1e3, res.torque_jump);
 
   // Without the stale guard the controller goes on integrating on the last
   // state while the robot sags, and resumes with a jump of several times that.
