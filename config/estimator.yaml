@@ -31,11 +31,12 @@ initial:                      # the start: its uncertainty (Reset and the quiet 
   max_specific_force_error_m_s2: 0.5  # quiet: the specific force's norm within this of g [m/s^2]
   max_gyro_rad_s: 0.2         # quiet: the angular rate's norm below this [rad/s]
   quiet_roll_pitch_std_rad: 0.05    # the quiet start's roll and pitch std (a swaying robot's mean specific force) [rad]
+  support_roll_pitch_std_rad: 0.005 # on moving supports: the start's roll and pitch std, from a sole flat on its support [rad]
   settled_roll_pitch_std_rad: 0.0087  # usable once the roll and pitch std are below this (0.5 deg; 0: at once) [rad]
 
 contact:                      # Schmitt trigger on each ankle's normal force
-  on_threshold_n: 60.0        # contact starts at a normal force >= this [N]
-  off_threshold_n: 30.0       # and ends at <= this; must be below on_threshold_n [N]
+  on_threshold_n: 20.0        # contact starts at a normal force >= this [N]
+  off_threshold_n: 10.0       # and ends at <= this; must be below on_threshold_n [N]
   min_dwell_s: 0.0            # a change needs its condition held this long [s]
 
 limits:

@@ -44,6 +44,12 @@ TEST(EstimatorParamsTest, ShippedFileStatesTheBuiltInDefaults) {
   EXPECT_EQ(p.initial_gyro_bias_std_rad_s, d.initial_gyro_bias_std_rad_s);
   EXPECT_EQ(p.initial_accelerometer_bias_std_m_s2, d.initial_accelerometer_bias_std_m_s2);
   EXPECT_EQ(p.initial_yaw_rad, d.initial_yaw_rad);
+  EXPECT_EQ(p.start_quiet_s, d.start_quiet_s);
+  EXPECT_EQ(p.start_max_specific_force_error_m_s2, d.start_max_specific_force_error_m_s2);
+  EXPECT_EQ(p.start_max_gyro_rad_s, d.start_max_gyro_rad_s);
+  EXPECT_EQ(p.start_roll_pitch_std_rad, d.start_roll_pitch_std_rad);
+  EXPECT_EQ(p.start_support_roll_pitch_std_rad, d.start_support_roll_pitch_std_rad);
+  EXPECT_EQ(p.start_settled_roll_pitch_std_rad, d.start_settled_roll_pitch_std_rad);
   EXPECT_EQ(p.contact_on_n, d.contact_on_n);
   EXPECT_EQ(p.contact_off_n, d.contact_off_n);
   EXPECT_EQ(p.contact_dwell_s, d.contact_dwell_s);
@@ -119,9 +125,9 @@ TEST(EstimatorParamsTest, ContactHysteresisMustBeOpen) {
   EXPECT_EQ(Error("contact:\n  on_threshold_n: 40\n  off_threshold_n: 40\n"),
             "est.yaml:3: contact.off_threshold_n: 40: off_threshold_n must be below "
             "on_threshold_n (the hysteresis)");
-  // Only the on threshold given, below the default off threshold (30 N).
-  EXPECT_THAT(Error("contact:\n  on_threshold_n: 25\n"),
-              StartsWith("est.yaml:2: contact.on_threshold_n: 25: off_threshold_n must be below"));
+  // Only the on threshold given, below the default off threshold (10 N).
+  EXPECT_THAT(Error("contact:\n  on_threshold_n: 8\n"),
+              StartsWith("est.yaml:2: contact.on_threshold_n: 8: off_threshold_n must be below"));
 }
 
 TEST(EstimatorParamsTest, UnreadableFileIsAnError) {

@@ -88,6 +88,23 @@ class Trajectory {
   const Eigen::Isometry3d& X_WA(Foot f) const { return X_WA_[index(f)]; }
   /// Moves where a foot stands from now on (a step).
   void SetFoot(Foot f, const Eigen::Isometry3d& X_WA) { X_WA_[index(f)] = X_WA; }
+  /// Puts the robot, feet and all, on a support translating by
+  /// amplitude sin(W t + phase) along `axis` (world): the feet stand still on
+  /// it, the sway is relative to it.
+  void SetSupport(const Vector3d& axis, double amplitude_m, double period_s, double phase_deg) {
+    support_axis_ = axis.normalized();
+    support_amplitude_ = amplitude_m;
+    support_w_ = 2 * M_PI / period_s;
+    support_phase_ = phase_deg * M_PI / 180;
+  }
+  /// The support's displacement and velocity at t.
+  Vector3d SupportP(double t) const {
+    return support_amplitude_ * std::sin(support_w_ * t + support_phase_) * support_axis_;
+  }
+  Vector3d SupportV(double t) const {
+    return support_amplitude_ * support_w_ * std::cos(support_w_ * t + support_phase_) *
+           support_axis_;
+  }
 
   Sample At(double t) {
     const Vector3d n = Vector3d(0.6, 0.8, 0.3).normalized();
@@ -108,6 +125,11 @@ class Trajectory {
       s.v_WB(k) = c(k) * Wp * std::cos(Wp * t + ph(k));
       a_WB(k) = -c(k) * Wp * Wp * std::sin(Wp * t + ph(k));
     }
+    // On a moving support: its displacement, velocity and acceleration added.
+    const double sx = support_w_ * t + support_phase_;
+    s.p_WB += support_amplitude_ * std::sin(sx) * support_axis_;
+    s.v_WB += support_amplitude_ * support_w_ * std::cos(sx) * support_axis_;
+    a_WB -= support_amplitude_ * support_w_ * support_w_ * std::sin(sx) * support_axis_;
     const Vector3d w_B = n * thd, wd_B = n * thdd;
     s.w_W = s.R_WB * w_B;
     const Vector3d r_B = X_BI_.translation();
@@ -118,7 +140,8 @@ class Trajectory {
     s.in.dt_s = kDt;
     s.in.gyro_I = X_BI_.linear().transpose() * w_B;
     s.in.accel_I = s.R_WI.transpose() * (a_WI - Model().gravity());
-    s.in.joint_position = SolveLegs(s.R_WB, s.p_WB);
+    s.in.time_s = t;
+    s.in.joint_position = SolveLegs(s.R_WB, s.p_WB, SupportP(t));
     for (Vector6d& w : s.in.ankle_wrench) w << 0, 0, 0, 0, 0, kLoad;
     return s;
   }
@@ -126,7 +149,7 @@ class Trajectory {
  private:
   /// Newton's method on each leg's six joints for the ankle poses of t = 0,
   /// warm-started from the last answer; the ankle Jacobian is the controller's.
-  JointVector SolveLegs(const Matrix3d& R_WB, const Vector3d& p_WB) {
+  JointVector SolveLegs(const Matrix3d& R_WB, const Vector3d& p_WB, const Vector3d& support) {
     ConfigVector q = q0_;
     const Eigen::Quaterniond quat(R_WB);
     q.head<3>() = p_WB;
@@ -141,7 +164,7 @@ class Trajectory {
         const FootKinematics& fk = ws.feet[index(f)];
         Vector6d e;
         e.head<3>() = LogSO3(X_WA_[index(f)].linear() * fk.X_WA.linear().transpose());
-        e.tail<3>() = X_WA_[index(f)].translation() - fk.X_WA.translation();
+        e.tail<3>() = X_WA_[index(f)].translation() + support - fk.X_WA.translation();
         err = std::max(err, e.norm());
         const int c = 6 + 6 * index(f);
         const Eigen::Matrix<double, 6, 6> J = fk.J.block<6, 6>(0, c);
@@ -156,6 +179,8 @@ class Trajectory {
 
   Eigen::Isometry3d X_BI_;
   double sway_;
+  Vector3d support_axis_ = Vector3d::UnitX();
+  double support_amplitude_ = 0, support_w_ = 1, support_phase_ = 0;
   ConfigVector q0_;
   std::array<Eigen::Isometry3d, kNumFeet> X_WA_;
   JointVector joints_;
@@ -202,6 +227,108 @@ TEST(StateEstimatorTest, IdealSensorsTrackASwayingBaseExactly) {
   }
   EXPECT_LT(est.gyro_bias().norm(), 1e-6);
   EXPECT_LT(est.accel_bias().norm(), 1e-4);
+}
+
+/// The moving-plates scenario's left plate: pitched 10 deg, 0.5 m along its
+/// own x axis, 5 s period, starting at rest at its turning point.
+const Vector3d kPlateAxis(std::cos(10 * M_PI / 180), 0, -std::sin(10 * M_PI / 180));
+SupportMotion PlateMotion(const Vector3d& normal) {
+  SupportMotion m;
+  for (Foot f : kFeet) {
+    m.described[index(f)] = true;
+    m.normal_W[index(f)] = normal;
+    m.terms[index(f)].push_back({kPlateAxis, 0.5, 5.0, 90.0});
+  }
+  return m;
+}
+
+TEST(StateEstimatorTest, OnAKnownMovingSupportTheFeetMoveWithItAndTheBaseIsTrackedExactly) {
+  const EstimatorParams p = Params();
+  Trajectory traj(p, 1.0);
+  traj.SetSupport(kPlateAxis, 0.5, 5.0, 90.0);
+  // The same samples to an estimator told the support's motion and to one
+  // that takes the ground for still.
+  StateEstimator told(Model(), p, PlateMotion(Vector3d::UnitZ()));
+  StateEstimator still(Model(), p);
+  Sample s = traj.At(0);
+  for (StateEstimator* est : {&told, &still}) {
+    est->Reset(s.p_WB, Eigen::Quaterniond(s.R_WB), s.v_WB, s.w_W);
+  }
+  double max_rot = 0, max_vel = 0, max_foot = 0, still_vel = 0;
+  for (int k = 0; k <= 2500; ++k) {  // half a period: 1 m of travel
+    s = traj.At(k * kDt);
+    const EstimatorOutput& out = told.Tick(s.in);
+    ASSERT_TRUE(out.healthy) << "tick " << k << " faults " << out.faults;
+    max_rot = std::max(max_rot, RotationError(BaseRotation(out), s.R_WB));
+    max_vel = std::max(max_vel, (out.base_v.head<3>() - s.v_WB).norm());
+    for (Foot f : kFeet) {
+      max_foot = std::max(max_foot,
+                          (told.p_WA(f) - traj.X_WA(f).translation() - traj.SupportP(s.t)).norm());
+    }
+    still_vel = std::max(still_vel, (still.Tick(s.in).base_v.head<3>() - s.v_WB).norm());
+  }
+  std::printf(
+      "riding a plate at up to %.2f m/s: max errors rotation %.3g rad, velocity %.3g m/s, "
+      "ankle points %.3g m; taken for still ground, velocity %.3g m/s\n",
+      0.5 * 2 * M_PI / 5.0, max_rot, max_vel, max_foot, still_vel);
+  EXPECT_LT(max_rot, 1e-6);
+  EXPECT_LT(max_vel, 1e-5);
+  EXPECT_LT(max_foot, 1e-6);
+  // The feet taken for still: the base is held back by them (the plate
+  // reaches 0.63 m/s at the end).
+  EXPECT_GT(still_vel, 0.3);
+}
+
+TEST(StateEstimatorTest, OnAMovingSupportTheStartTakesTheTiltFromASoleFlatOnIt) {
+  EstimatorParams p = Params();
+  p.start_settled_roll_pitch_std_rad = 0.0087;
+  Trajectory traj(p, 0.0);
+  traj.SetSupport(kPlateAxis, 0.5, 5.0, 90.0);
+  // The whole robot on a plate pitched 10 deg, at rest on it, at t = 0.4 s
+  // (the plate at 0.59 m/s, accelerating): the feet flat on it, so that the
+  // robot is tilted as the plate is. An accelerometer at rest on it reads
+  // the plate's acceleration less g, which is not what a robot at rest on
+  // still ground reads.
+  const Matrix3d R_P = Eigen::AngleAxisd(10 * M_PI / 180, Vector3d::UnitY()).toRotationMatrix();
+  const double t0 = 0.4;
+  Sample s = traj.At(t0);
+  const Vector3d a_S =
+      -0.5 * std::pow(2 * M_PI / 5.0, 2) * std::sin(2 * M_PI / 5.0 * t0 + M_PI / 2) * kPlateAxis;
+  // The robot is turned about z so that its IMU frame (mounted with yaw
+  // imu_rpy_rad.z) has yaw 0 = initial_yaw_rad on the plate.
+  const Matrix3d R_WI =
+      R_P * Eigen::AngleAxisd(-p.imu_rpy_rad.z(), Vector3d::UnitZ()).toRotationMatrix() * s.R_WI;
+  s.in.accel_I = R_WI.transpose() * (a_S - Model().gravity());
+  s.in.gyro_I.setZero();
+  StateEstimator est(Model(), p, PlateMotion(R_P.col(2)));
+  EstimatorInput no_contact = s.in;
+  for (Vector6d& w : no_contact.ankle_wrench) w.setZero();
+  EXPECT_FALSE(est.Tick(no_contact).healthy);
+  EXPECT_FALSE(est.initialized()) << "no foot on its support yet";
+  s.in.time_s = t0 + kDt;
+  est.Tick(s.in);
+  ASSERT_TRUE(est.initialized()) << "the first sample with a foot on its support starts it";
+  // The orientation exact: roll and pitch from the sole on the plate, yaw
+  // initial_yaw_rad on the plate.
+  EXPECT_LT(RotationError(est.R_WI(), R_WI), 1e-12);
+  // Moving with the plate, and usable at once: the sole on it gives the tilt
+  // to support_roll_pitch_std_rad, below the settling limit.
+  EXPECT_LT((est.v_WI() - traj.SupportV(t0 + kDt)).norm(), 1e-12);
+  EXPECT_TRUE(est.output().healthy) << est.output().faults;
+  EXPECT_NEAR(std::sqrt(est.covariance()(kRot, kRot)), p.start_support_roll_pitch_std_rad, 1e-9);
+  // Taken for still ground, the same sample is quiet (its specific force is
+  // within start_max_specific_force_error_m_s2 of g's size), and the plate's
+  // 0.69 m/s^2 is read as a tilt of about 4 deg.
+  StateEstimator still(Model(), p);
+  still.Tick(no_contact);
+  still.Tick(s.in);
+  ASSERT_TRUE(still.initialized());
+  const double still_tilt = std::acos(std::min(
+      1.0,
+      (still.R_WI().transpose() * Vector3d::UnitZ()).dot(R_WI.transpose() * Vector3d::UnitZ())));
+  std::printf("start on the moving plate taken for still ground: tilt off by %.2f deg\n",
+              still_tilt * 180 / M_PI);
+  EXPECT_GT(still_tilt, 0.06);
 }
 
 /// The mid-point of the sole centres of `feet` in the estimate's world.
@@ -912,6 +1039,56 @@ TEST(StateEstimatorTest, TickAllocatesNothing) {
   est.Tick(in);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_TRUE(est.output().healthy);
+}
+
+TEST(StateEstimatorTest, TickOnAMovingSupportAllocatesNothing) {
+  const EstimatorParams p = Params();
+  StateEstimator est(Model(), p, PlateMotion(Vector3d::UnitZ()));
+  EstimatorInput in = StandingInput();
+  mbc::testing::AllocationCounter counter;
+  est.Tick(in);  // the start on the support
+  in.time_s += kDt;
+  est.Tick(in);  // the feet carried by it
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(est.initialized());
+}
+
+TEST(StateEstimatorTest, SupportMotionTextIsReadExactlyAndBadTextSaysWhy) {
+  Foot foot{};
+  SupportTranslation term;
+  std::string error;
+  ASSERT_TRUE(ParseSupportTranslation("right:0.98480775301220802,0,-0.17364817766693033,0.5,5,90",
+                                      &foot, &term, &error))
+      << error;
+  EXPECT_EQ(foot, Foot::kRight);
+  EXPECT_EQ(term.axis_W, Vector3d(0.98480775301220802, 0, -0.17364817766693033));  // kept as given
+  EXPECT_EQ(term.amplitude_m, 0.5);
+  EXPECT_EQ(term.period_s, 5.0);
+  EXPECT_EQ(term.phase_deg, 90.0);
+  ASSERT_TRUE(ParseSupportTranslation("left:2,0,0,0.1,1,0", &foot, &term, &error));
+  EXPECT_EQ(foot, Foot::kLeft);
+  EXPECT_EQ(term.axis_W, Vector3d::UnitX());  // normalised
+  for (const char* bad :
+       {"middle:1,0,0,0.1,1,0", "1,0,0,0.1,1,0", "left:1,0,0,0.1,1", "left:1,0,0,0.1,1,0,7",
+        "left:0,0,0,0.1,1,0", "left:1,0,0,0.1,0,0", "left:1,0,0,nan,1,0", "left:1,0,x,0.1,1,0"}) {
+    error.clear();
+    EXPECT_FALSE(ParseSupportTranslation(bad, &foot, &term, &error)) << bad;
+    EXPECT_NE(error.find(bad), std::string::npos) << error;
+  }
+  Vector3d n;
+  ASSERT_TRUE(ParseSupportNormal("left:0,0,2", &foot, &n, &error));
+  EXPECT_EQ(n, Vector3d::UnitZ());
+  for (const char* bad : {"left:0,0,0", "left:0,1", "up:0,0,1", "left:0,0,1,"}) {
+    EXPECT_FALSE(ParseSupportNormal(bad, &foot, &n, &error)) << bad;
+  }
+  // A moving support without its normal, or a term that is no motion, is
+  // refused when the estimator is made.
+  SupportMotion m;
+  m.terms[0].push_back({Vector3d::UnitX(), 0.1, 1.0, 0.0});
+  EXPECT_THROW(StateEstimator(Model(), Params(), m), EstimatorParamsError);
+  m.described[0] = true;
+  m.terms[0][0].period_s = 0;
+  EXPECT_THROW(StateEstimator(Model(), Params(), m), EstimatorParamsError);
 }
 
 }  // namespace

@@ -20,12 +20,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json RunEstimated(const std::string& scenario, const std::string& out) {
+nlohmann::json RunEstimated(const std::string& scenario, const std::string& out,
+                            const std::string& how = "--in-process") {
   fs::remove_all(out);
   const mbc::testing::CommandResult r = mbc::testing::RunCommand(
-      std::string(MBC_CLI) + " run " + MBC_SOURCE_DIR + "/config/scenarios/" + scenario +
-      ".yaml --in-process --quiet --state estimated --sim-arg=--sensor-preset=realistic --out " +
-      out);
+      std::string(MBC_CLI) + " run " + MBC_SOURCE_DIR + "/config/scenarios/" + scenario + ".yaml " +
+      how + " --quiet --state estimated --sim-arg=--sensor-preset=realistic --out " + out);
   EXPECT_EQ(r.status, 0) << r.output;
   std::ifstream in(out + "/summary.json");
   if (!in.good()) {
@@ -80,6 +80,34 @@ TEST(EstimatedRun, LateralSingleSupportPushWithRealisticSensorsSurvivesOnTheEsti
   EXPECT_LT(e["roll_pitch_error_rms_deg"].get<double>(), 1.5);
   EXPECT_LT(e["roll_pitch_error_max_deg"].get<double>(), 3.0);
   EXPECT_EQ(e["false_contacts"].get<int>(), 0);
+}
+
+// The plates of moving-plates.yaml, pitched +-10 deg and translating 1 m
+// back and forth, told to the estimator as the friction is told to the
+// controller (docs/estimation.md, Moving supports): the estimate starts from
+// the soles on them and carries the feet with them. Through the processes
+// (mbc-controller --support-normal / --support-motion) as in one process.
+TEST(EstimatedRun, MovingPlatesRideOnTheEstimateAsTheirProcessesDo) {
+  const std::string dir = (fs::temp_directory_path() / "mbc_estimated_run_plates").string();
+  const nlohmann::json s = RunEstimated("moving-plates", dir);
+  ASSERT_TRUE(s.contains("estimation"));
+  const nlohmann::json& e = s["estimation"];
+  // Started at the landing, on the sole lying on its plate (measured: 5
+  // samples before it, the first with no interval).
+  EXPECT_LE(e["estimate_unusable"].get<int>(), 20);
+  EXPECT_GE(e["samples"].get<int>(), 9900);
+  // Measured 0.0044 m/s RMS, 0.093 at most (the landing); 0.28 deg RMS,
+  // 0.48 at most.
+  EXPECT_LT(e["base_velocity_rmse_m_s"].get<double>(), 0.02);
+  EXPECT_LT(e["base_velocity_max_error_m_s"].get<double>(), 0.15);
+  EXPECT_LT(e["roll_pitch_error_rms_deg"].get<double>(), 0.5);
+  EXPECT_LT(e["roll_pitch_error_max_deg"].get<double>(), 1.0);
+  EXPECT_EQ(e["false_contacts"].get<int>(), 0);
+  // The CoM within 15 cm of the controller's desired point, in the
+  // simulator's world (measured 9.0 cm, at the landing).
+  EXPECT_LT(s["max_com_error_m"].get<double>(), 0.15);
+  const nlohmann::json lcm = RunEstimated("moving-plates", dir + "_lcm", "");
+  EXPECT_EQ(lcm["command_stream_hash"], s["command_stream_hash"]);
 }
 
 }  // namespace

@@ -242,5 +242,40 @@ TEST(ControllerConfig, ArgsCarryModeOnlyWhenNotBalance) {
   EXPECT_EQ(ControllerArgs(c), zero);
 }
 
+// The estimator is told the plates that translate: every plate's normal and
+// each term's axis, turned into world by the plate's mean orientation, as
+// exact text; not a turning plate, and nothing on the true state.
+TEST(ControllerConfig, EstimatedRunsAreToldTheTranslatingPlates) {
+  const std::string dir = std::string(MBC_SOURCE_DIR) + "/config/scenarios/";
+  ControllerConfig c =
+      ControllerConfigOf(LoadScenario(dir + "moving-plates.yaml"), dir + "moving-plates.yaml");
+  ASSERT_EQ(c.support.size(), 2u);
+  const double s10 = std::sin(10 * M_PI / 180), c10 = std::cos(10 * M_PI / 180);
+  EXPECT_EQ(c.support[0].foot, 0);
+  EXPECT_NEAR(c.support[0].axis_W[0], c10, 1e-15);
+  EXPECT_NEAR(c.support[0].axis_W[2], -s10, 1e-15);  // pitched +10 deg about y: x dips
+  EXPECT_NEAR(c.support[1].axis_W[2], s10, 1e-15);
+  EXPECT_EQ(c.support[1].amplitude_m, 0.5);
+  EXPECT_EQ(c.support[1].period_s, 5.0);
+  EXPECT_EQ(c.support[1].phase_deg, 90.0);
+  EXPECT_NEAR(c.support_normal[0][0], s10, 1e-15);
+  EXPECT_NEAR(c.support_normal[1][0], -s10, 1e-15);
+  std::vector<std::string> args = ControllerArgs(c);
+  EXPECT_EQ(std::count(args.begin(), args.end(), "--support-motion"), 0) << "true state";
+  c.state = "estimated";
+  args = ControllerArgs(c);
+  EXPECT_EQ(std::count(args.begin(), args.end(), "--support-normal"), 2);
+  ASSERT_EQ(std::count(args.begin(), args.end(), "--support-motion"), 2);
+  const auto it = std::find(args.begin(), args.end(), "--support-motion");
+  EXPECT_EQ(*(it + 1), "left:" + ExactDouble(c.support[0].axis_W[0]) + ",0," +
+                           ExactDouble(c.support[0].axis_W[2]) + ",0.5,5,90");
+  ControllerConfig turning =
+      ControllerConfigOf(LoadScenario(dir + "rotating-plates.yaml"), dir + "rotating-plates.yaml");
+  turning.state = "estimated";
+  EXPECT_TRUE(turning.support.empty());
+  args = ControllerArgs(turning);
+  EXPECT_EQ(std::count(args.begin(), args.end(), "--support-normal"), 0);
+}
+
 }  // namespace
 }  // namespace mbc::run

@@ -1,6 +1,8 @@
 #include "mbc/estimator/estimator.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -69,8 +71,114 @@ Matrix3d RotationFromRpy(const Vector3d& rpy) {
 
 }  // namespace
 
-StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params)
-    : model_(model), params_(params), gravity_(model.gravity()) {
+void SupportMotion::Evaluate(Foot f, double t, Vector3d* p, Vector3d* v, Vector3d* a) const {
+  p->setZero();
+  v->setZero();
+  a->setZero();
+  for (const SupportTranslation& term : terms[index(f)]) {
+    const double w = 2.0 * M_PI / term.period_s;
+    const double x = w * t + term.phase_deg * (M_PI / 180.0);
+    const double s = std::sin(x), c = std::cos(x);
+    *p += term.amplitude_m * s * term.axis_W;
+    *v += term.amplitude_m * w * c * term.axis_W;
+    *a -= term.amplitude_m * w * w * s * term.axis_W;
+  }
+}
+
+bool ParseSupportTranslation(const std::string& text, Foot* foot, SupportTranslation* term,
+                             std::string* error) {
+  const std::size_t colon = text.find(':');
+  const std::string side = text.substr(0, colon);
+  if (colon == std::string::npos || (side != "left" && side != "right")) {
+    *error = "'" + text + "': must start with left: or right:";
+    return false;
+  }
+  double x[6];
+  const char* p = text.c_str() + colon + 1;
+  for (int i = 0; i < 6; ++i) {
+    char* end = nullptr;
+    errno = 0;
+    x[i] = std::strtod(p, &end);
+    const char want = i < 5 ? ',' : '\0';
+    if (end == p || errno != 0 || *end != want || !std::isfinite(x[i])) {
+      *error = "'" + text + "': needs six numbers AX,AY,AZ,AMPLITUDE_M,PERIOD_S,PHASE_DEG";
+      return false;
+    }
+    p = end + 1;
+  }
+  const Vector3d axis(x[0], x[1], x[2]);
+  if (!(axis.norm() > 1e-9)) {
+    *error = "'" + text + "': the axis is zero";
+    return false;
+  }
+  if (!(x[4] > 0)) {
+    *error = "'" + text + "': the period must be positive";
+    return false;
+  }
+  *foot = side == "left" ? Foot::kLeft : Foot::kRight;
+  // A unit axis as given is kept bit for bit (the launcher passes one).
+  term->axis_W = std::abs(axis.norm() - 1.0) <= 1e-12 ? axis : axis.normalized();
+  term->amplitude_m = x[3];
+  term->period_s = x[4];
+  term->phase_deg = x[5];
+  return true;
+}
+
+bool ParseSupportNormal(const std::string& text, Foot* foot, Vector3d* normal_W,
+                        std::string* error) {
+  const std::size_t colon = text.find(':');
+  const std::string side = text.substr(0, colon);
+  if (colon == std::string::npos || (side != "left" && side != "right")) {
+    *error = "'" + text + "': must start with left: or right:";
+    return false;
+  }
+  double x[3];
+  const char* p = text.c_str() + colon + 1;
+  for (int i = 0; i < 3; ++i) {
+    char* end = nullptr;
+    errno = 0;
+    x[i] = std::strtod(p, &end);
+    const char want = i < 2 ? ',' : '\0';
+    if (end == p || errno != 0 || *end != want || !std::isfinite(x[i])) {
+      *error = "'" + text + "': needs three numbers NX,NY,NZ";
+      return false;
+    }
+    p = end + 1;
+  }
+  const Vector3d n(x[0], x[1], x[2]);
+  if (!(n.norm() > 1e-9)) {
+    *error = "'" + text + "': the normal is zero";
+    return false;
+  }
+  *foot = side == "left" ? Foot::kLeft : Foot::kRight;
+  *normal_W = std::abs(n.norm() - 1.0) <= 1e-12 ? n : n.normalized();
+  return true;
+}
+
+StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params,
+                               const SupportMotion& support)
+    : model_(model), params_(params), support_(support), gravity_(model.gravity()) {
+  for (Foot f : kFeet) {
+    const Vector3d& n = support_.normal_W[index(f)];
+    if (support_.described[index(f)] && (!n.allFinite() || std::abs(n.norm() - 1.0) > 1e-9)) {
+      throw EstimatorParamsError("estimator: support motion: a normal must be a unit vector");
+    }
+    if (!support_.terms[index(f)].empty() && !support_.described[index(f)]) {
+      throw EstimatorParamsError(
+          "estimator: support motion: a moving support needs its normal (--support-normal)");
+    }
+  }
+  for (const std::vector<SupportTranslation>& terms : support_.terms) {
+    for (const SupportTranslation& term : terms) {
+      if (!(term.period_s > 0) || !std::isfinite(term.amplitude_m) ||
+          !std::isfinite(term.phase_deg) || !term.axis_W.allFinite() ||
+          std::abs(term.axis_W.norm() - 1.0) > 1e-9) {
+        throw EstimatorParamsError(
+            "estimator: support motion: a term needs a unit axis, a finite amplitude and phase "
+            "and a positive period");
+      }
+    }
+  }
   // The robot file's IMU, when it names one, replaces the parameters'.
   if (const std::optional<models::ImuSpec>& imu = model.imu()) {
     params_.imu_link = imu->link;
@@ -257,7 +365,83 @@ void StateEstimator::UpdateContacts(const EstimatorInput& in, double dt) {
   }
 }
 
+bool StateEstimator::SupportUnderContacts(double t, Vector3d* v, Vector3d* a) const {
+  v->setZero();
+  a->setZero();
+  if (support_.still()) return false;
+  int feet = 0;
+  for (Foot f : kFeet) {
+    if (!usable_contact_[index(f)]) continue;
+    Vector3d p_f, v_f, a_f;
+    support_.Evaluate(f, t, &p_f, &v_f, &a_f);
+    *v += v_f;
+    *a += a_f;
+    ++feet;
+  }
+  if (feet == 0) return false;
+  *v /= feet;
+  *a /= feet;
+  return true;
+}
+
+bool StateEstimator::StartOnSupport(const EstimatorInput& in) {
+  // On moving supports the IMU is not quiet (the support accelerates, and a
+  // robot only held in its posture rocks on it), so the tilt comes from the
+  // feet instead: at the touch-down a foot stands flat on its support, whose
+  // normal is known, so the sole's normal measured by the kinematics in IMU
+  // axes, u, is that normal in world, n_W: R_WI u = n_W. R_WI = Q R0, with
+  // R0 u = e_z at yaw initial_yaw_rad (as the quiet start's) and Q the
+  // shortest turn of e_z onto n_W: the yaw is initial_yaw_rad on the
+  // support (a ramp's slope, for a pitched plate, is under Q exactly).
+  Vector3d u = Vector3d::Zero(), n_W = Vector3d::Zero();
+  const Eigen::Isometry3d X_IB = X_BI_.inverse();
+  for (Foot f : kFeet) {
+    const int i = index(f);
+    if (!usable_contact_[i] || !support_.described[i]) continue;
+    const Matrix3d R_BS = legs_[i].X_BA.linear() * model_.foot(f).X_AS.linear();
+    u += X_IB.linear() * R_BS.col(2);
+    n_W += support_.normal_W[i];
+  }
+  if (!(u.norm() > 0.5)) return false;  // no described support in contact
+  u.normalize();
+  Vector3d v_S, a_S;
+  SupportUnderContacts(in.time_s, &v_S, &a_S);
+  const Matrix3d R_WI =
+      Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), n_W.normalized()).toRotationMatrix() *
+      TiltFromUp(u);
+  StartAt(R_WI, v_S, params_.start_support_roll_pitch_std_rad);
+  return true;
+}
+
+Matrix3d StateEstimator::TiltFromUp(const Vector3d& u) const {
+  // u: the world's z in IMU axes, R_WI^T e_z = (-sin(pitch), cos(pitch)
+  // sin(roll), cos(pitch) cos(roll)) for R_WI = Rz(yaw) Ry(pitch) Rx(roll).
+  const double roll = std::atan2(u.y(), u.z());
+  const double pitch = std::atan2(-u.x(), std::hypot(u.y(), u.z()));
+  return RotationFromRpy(Vector3d(roll, pitch, params_.initial_yaw_rad));
+}
+
+void StateEstimator::StartAt(const Matrix3d& R_WI, const Vector3d& v_WB, double roll_pitch_std) {
+  // The world origin at the mid-point of the sole centres in contact.
+  const Eigen::Isometry3d X_IB = X_BI_.inverse();
+  Vector3d mid_I = Vector3d::Zero();
+  int feet = 0;
+  for (Foot f : kFeet) {
+    if (!usable_contact_[index(f)]) continue;
+    mid_I += X_IB * (legs_[index(f)].X_BA * model_.foot(f).X_AS.translation());
+    ++feet;
+  }
+  mid_I /= feet;
+  const Matrix3d R_WB = R_WI * X_BI_.linear().transpose();
+  const Vector3d p_WI = -R_WI * mid_I;
+  Reset(p_WI - R_WB * X_BI_.translation(), Eigen::Quaterniond(R_WB), v_WB);
+  P_(kRot, kRot) = P_(kRot + 1, kRot + 1) = std::pow(roll_pitch_std, 2);
+  settled_ = !(params_.start_settled_roll_pitch_std_rad > 0) ||
+             roll_pitch_std <= params_.start_settled_roll_pitch_std_rad;
+}
+
 bool StateEstimator::StartQuiet(const EstimatorInput& in, double dt) {
+  if (!support_.still()) return StartOnSupport(in);
   // At rest on its support: a foot in contact, the specific force of
   // gravity's size and the rate small, for start_quiet_s on end. A landing or
   // a push is not quiet, so that its transient is not read as the tilt.
@@ -277,32 +461,14 @@ bool StateEstimator::StartQuiet(const EstimatorInput& in, double dt) {
   // (The sum of the intervals, with a margin for its rounding.)
   if (quiet_s_ + 1e-9 < params_.start_quiet_s) return false;
   // At rest the specific force is gravity's opposite: its direction in IMU
-  // axes is the world's z, R_WI^T e_z = (-sin(pitch), cos(pitch) sin(roll),
-  // cos(pitch) cos(roll)) for R_WI = Rz(yaw) Ry(pitch) Rx(roll); the mean
-  // over the quiet samples averages the accelerometer's noise.
-  const Vector3d u = (quiet_accel_sum_ / quiet_samples_).normalized();
-  const double roll = std::atan2(u.y(), u.z());
-  const double pitch = std::atan2(-u.x(), std::hypot(u.y(), u.z()));
-  const Matrix3d R_WI = RotationFromRpy(Vector3d(roll, pitch, params_.initial_yaw_rad));
-  // The world origin at the mid-point of the sole centres in contact.
-  const Eigen::Isometry3d X_IB = X_BI_.inverse();
-  Vector3d mid_I = Vector3d::Zero();
-  int feet = 0;
-  for (Foot f : kFeet) {
-    if (!usable_contact_[index(f)]) continue;
-    mid_I += X_IB * (legs_[index(f)].X_BA * model_.foot(f).X_AS.translation());
-    ++feet;
-  }
-  mid_I /= feet;
-  const Matrix3d R_WB = R_WI * X_BI_.linear().transpose();
-  const Vector3d p_WI = -R_WI * mid_I;
-  Reset(p_WI - R_WB * X_BI_.translation(), Eigen::Quaterniond(R_WB), Vector3d::Zero());
-  P_(kRot, kRot) = P_(kRot + 1, kRot + 1) = std::pow(params_.start_roll_pitch_std_rad, 2);
-  settled_ = !(params_.start_settled_roll_pitch_std_rad > 0);
+  // axes is the world's z; the mean over the quiet samples averages the
+  // accelerometer's noise.
+  StartAt(TiltFromUp((quiet_accel_sum_ / quiet_samples_).normalized()), Vector3d::Zero(),
+          params_.start_roll_pitch_std_rad);
   return true;
 }
 
-void StateEstimator::Propagate(const Vector3d& w_I, const Vector3d& a_I, double dt) {
+void StateEstimator::Propagate(const Vector3d& w_I, const Vector3d& a_I, double dt, double t) {
   // Covariance first, linearised at the prior state. The right-invariant
   // error of Hartley et al. (2020) with the biases appended obeys
   // d/dt xi = A xi + G w with (blocks R, v, p, d_l, d_r, b_g, b_a)
@@ -326,6 +492,19 @@ void StateEstimator::Propagate(const Vector3d& w_I, const Vector3d& a_I, double 
   }
   Phi.block<3, 3>(kVel, kAccelBias) = -R_ * dt;
   Phi.block<3, 3>(kPos, kAccelBias) = -0.5 * R_ * dt2;
+  // A foot on a moving support moves with it: d <- d + D, D the support's
+  // displacement over the step, a known input. The right-invariant error of
+  // d is then xi_d + (I - exp(xi_R)) D = xi_d + [D]x xi_R to first order.
+  std::array<Vector3d, kNumFeet> D{Vector3d::Zero(), Vector3d::Zero()};
+  if (!support_.still()) {
+    for (Foot f : kFeet) {
+      Vector3d p1, p0, v, a;
+      support_.Evaluate(f, t, &p1, &v, &a);
+      support_.Evaluate(f, t - dt, &p0, &v, &a);
+      D[index(f)] = p1 - p0;
+      Phi.block<3, 3>(FootBlock(f), kRot) = Skew(D[index(f)]);
+    }
+  }
 
   // G Q G^T: gyro noise enters as -Ad_X (e_gyro), isotropic, so its part is
   // sigma_g^2 S S^T with S = [I; [v]x; [p]x; [d_l]x; [d_r]x]; the
@@ -366,6 +545,9 @@ void StateEstimator::Propagate(const Vector3d& w_I, const Vector3d& a_I, double 
   v_ += R_ * (g.G1 * a_I) * dt + gravity_ * dt;
   const Matrix3d R_next = R_ * g.G0;
   R_ = Eigen::Quaterniond(R_next).normalized().toRotationMatrix();
+  if (!support_.still()) {
+    for (Foot f : kFeet) d_[index(f)] += D[index(f)];
+  }
 }
 
 void StateEstimator::AddFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N_W) {
@@ -537,7 +719,7 @@ const EstimatorOutput& StateEstimator::Tick(const EstimatorInput& in) noexcept {
     // The rates and specific forces at both ends of the interval, averaged.
     const Vector3d w = 0.5 * (previous_gyro_I_ + in.gyro_I) - bg_;
     const Vector3d a = 0.5 * (previous_accel_I_ + in.accel_I) - ba_;
-    Propagate(w, a, dt);
+    Propagate(w, a, dt, in.time_s);
   }
   previous_gyro_I_ = in.gyro_I;
   previous_accel_I_ = in.accel_I;

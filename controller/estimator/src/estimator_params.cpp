@@ -50,6 +50,8 @@ void ReadInitial(const yaml::Map& m, EstimatorParams* p) {
   Number(m, "max_specific_force_error_m_s2", positive, &p->start_max_specific_force_error_m_s2);
   Number(m, "max_gyro_rad_s", positive, &p->start_max_gyro_rad_s);
   Number(m, "quiet_roll_pitch_std_rad", Range::AboveUpTo(0, 3.2), &p->start_roll_pitch_std_rad);
+  Number(m, "support_roll_pitch_std_rad", Range::AboveUpTo(0, 3.2),
+         &p->start_support_roll_pitch_std_rad);
   Number(m, "settled_roll_pitch_std_rad", Range::Closed(0, 3.2),
          &p->start_settled_roll_pitch_std_rad);
 }
@@ -108,11 +110,12 @@ EstimatorParams Read(const yaml::Value& root) {
               &p);
   }
   if (const yaml::Value v = top.Optional("initial"); v.present()) {
-    ReadInitial(v.Mapping({"roll_pitch_std_rad", "yaw_std_rad", "velocity_std_m_s",
-                           "position_std_m", "gyro_bias_std_rad_s", "accelerometer_bias_std_m_s2",
-                           "yaw_rad", "quiet_s", "max_specific_force_error_m_s2", "max_gyro_rad_s",
-                           "quiet_roll_pitch_std_rad", "settled_roll_pitch_std_rad"}),
-                &p);
+    ReadInitial(
+        v.Mapping({"roll_pitch_std_rad", "yaw_std_rad", "velocity_std_m_s", "position_std_m",
+                   "gyro_bias_std_rad_s", "accelerometer_bias_std_m_s2", "yaw_rad", "quiet_s",
+                   "max_specific_force_error_m_s2", "max_gyro_rad_s", "quiet_roll_pitch_std_rad",
+                   "support_roll_pitch_std_rad", "settled_roll_pitch_std_rad"}),
+        &p);
   }
   if (const yaml::Value v = top.Optional("contact"); v.present()) {
     ReadContact(v.Mapping({"on_threshold_n", "off_threshold_n", "min_dwell_s"}), &p);

@@ -85,7 +85,7 @@ ControllerService::ControllerService(const RobotModel& model, const BalanceParam
                            estimate_msg_.getEncodedSize()}) +
                  64);
   if (options.state_source == StateSource::kEstimated) {
-    estimator_ = std::make_unique<StateEstimator>(model, options.estimator);
+    estimator_ = std::make_unique<StateEstimator>(model, options.estimator, options.support_motion);
     lcm_->subscribe(options.sensors_channel, &ControllerService::HandleSensors, this);
   } else {
     lcm_->subscribe(options.state_channel, &ControllerService::HandleState, this);
@@ -162,6 +162,7 @@ bool ControllerService::Estimate(const lcmt_sensors& m) {
   // starts with the next.
   in.dt_s = last_sensor_utime_ >= 0 ? static_cast<double>(m.utime - last_sensor_utime_) * 1e-6 : 0;
   last_sensor_utime_ = m.utime;
+  in.time_s = static_cast<double>(m.utime) * 1e-6;
   for (int i = 0; i < 3; ++i) {
     in.gyro_I(i) = m.gyro[i];
     in.accel_I(i) = m.accelerometer[i];

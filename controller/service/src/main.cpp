@@ -98,6 +98,17 @@ int Main(int argc, char** argv) {
                  "State estimator parameters (YAML), with --state estimated")
       ->check(CLI::ExistingFile)
       ->capture_default_str();
+  std::vector<std::string> support_terms;
+  app.add_option("--support-motion", support_terms,
+                 "With --state estimated: a known translation of the ground under one foot, "
+                 "FOOT:AX,AY,AZ,AMPLITUDE_M,PERIOD_S,PHASE_DEG (displacement AMPLITUDE * "
+                 "sin(2 pi t / PERIOD + PHASE) along the world axis AX,AY,AZ); repeat for more "
+                 "terms or the other foot. `mbc run` passes the scenario's moving plates");
+  std::vector<std::string> support_normals;
+  app.add_option("--support-normal", support_normals,
+                 "With --state estimated: the surface normal of the ground under one foot, "
+                 "FOOT:NX,NY,NZ, world axes (needed for a foot with --support-motion; the "
+                 "estimate then starts from that sole lying flat on it)");
   std::string summary_file;
   app.add_option("--summary", summary_file,
                  "At exit, write counters, tick times and the command-stream hash here (JSON)");
@@ -118,6 +129,25 @@ int Main(int argc, char** argv) {
     mbc::ParseStateSource(state, &opt.state_source);
     if (opt.state_source == mbc::StateSource::kEstimated) {
       opt.estimator = mbc::LoadEstimatorParams(estimator_file);
+    }
+    for (const std::string& text : support_normals) {
+      mbc::Foot foot{};
+      Eigen::Vector3d normal;
+      if (!mbc::ParseSupportNormal(text, &foot, &normal, &error)) {
+        std::fprintf(stderr, "mbc-controller: --support-normal %s\n", error.c_str());
+        return 2;
+      }
+      opt.support_motion.described[mbc::index(foot)] = true;
+      opt.support_motion.normal_W[mbc::index(foot)] = normal;
+    }
+    for (const std::string& text : support_terms) {
+      mbc::Foot foot{};
+      mbc::SupportTranslation term;
+      if (!mbc::ParseSupportTranslation(text, &foot, &term, &error)) {
+        std::fprintf(stderr, "mbc-controller: --support-motion %s\n", error.c_str());
+        return 2;
+      }
+      opt.support_motion.terms[mbc::index(foot)].push_back(term);
     }
     opt.clock = clock == "sim" ? mbc::ControllerClock::kSim : mbc::ControllerClock::kWall;
     opt.stale_guard = !no_stale_guard;

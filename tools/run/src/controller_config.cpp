@@ -1,8 +1,11 @@
 #include "mbc/run/controller_config.h"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+
+#include <Eigen/Geometry>
 
 namespace mbc::run {
 
@@ -14,6 +17,25 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
   c.state = sc.controller.state;
   c.robot_path = sc.robot;
   c.friction = {sc.plates[0].friction, sc.plates[1].friction};
+  for (int foot = 0; foot < 2; ++foot) {
+    const PlateSpec& plate = sc.plates[foot];
+    // The plate's mean orientation Ry(pitch) Rx(roll) (URDF rpy order), as
+    // the simulator builds it, turns the term's plate-frame axis to world.
+    constexpr double kDeg = M_PI / 180.0;
+    const Eigen::Matrix3d R_WP =
+        (Eigen::AngleAxisd(plate.pitch_deg * kDeg, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(plate.roll_deg * kDeg, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+    c.support_normal[foot] = {R_WP(0, 2), R_WP(1, 2), R_WP(2, 2)};
+    if (!plate.moving() || plate.rotates()) continue;
+    for (const PlateMotion& m : plate.motion) {
+      if (!m.translates) continue;
+      const Eigen::Vector3d axis =
+          (R_WP * Eigen::Vector3d(m.axis[0], m.axis[1], m.axis[2])).normalized();
+      c.support.push_back(
+          {foot, {axis.x(), axis.y(), axis.z()}, m.amplitude_m, m.period_s, m.phase_deg});
+    }
+  }
   return c;
 }
 
@@ -40,6 +62,21 @@ std::vector<std::string> ControllerArgs(const ControllerConfig& c) {
   if (c.mode != ControllerMode::kBalance) args.insert(args.end(), {"--mode", ToString(c.mode)});
   if (c.state != "true") args.insert(args.end(), {"--state", c.state});
   if (!c.robot_path.empty()) args.insert(args.end(), {"--robot", c.robot_path});
+  if (c.state == "estimated" && !c.support.empty()) {
+    for (int foot = 0; foot < 2; ++foot) {
+      const std::array<double, 3>& n = c.support_normal[foot];
+      args.insert(args.end(), {"--support-normal", std::string(foot == 0 ? "left:" : "right:") +
+                                                       ExactDouble(n[0]) + "," + ExactDouble(n[1]) +
+                                                       "," + ExactDouble(n[2])});
+    }
+    for (const SupportTerm& t : c.support) {
+      args.insert(args.end(), {"--support-motion",
+                               std::string(t.foot == 0 ? "left:" : "right:") +
+                                   ExactDouble(t.axis_W[0]) + "," + ExactDouble(t.axis_W[1]) + "," +
+                                   ExactDouble(t.axis_W[2]) + "," + ExactDouble(t.amplitude_m) +
+                                   "," + ExactDouble(t.period_s) + "," + ExactDouble(t.phase_deg)});
+    }
+  }
   return args;
 }
 

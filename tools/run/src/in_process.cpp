@@ -136,7 +136,22 @@ RunOutcome RunInProcess(const RunPlan& plan, const LaunchOptions& opt,
       out.failure = "controller.state " + cc.state + ": must be true or estimated";
       return out;
     }
+    if (copt.state_source == StateSource::kEstimated && !cc.support.empty()) {
+      for (int foot = 0; foot < 2; ++foot) {
+        const std::array<double, 3>& n = cc.support_normal[foot];
+        copt.support_motion.described[foot] = true;
+        copt.support_motion.normal_W[foot] = Eigen::Vector3d(n[0], n[1], n[2]);
+      }
+    }
     if (copt.state_source == StateSource::kEstimated) {
+      for (const SupportTerm& t : cc.support) {
+        SupportTranslation term;
+        term.axis_W = Eigen::Vector3d(t.axis_W[0], t.axis_W[1], t.axis_W[2]);
+        term.amplitude_m = t.amplitude_m;
+        term.period_s = t.period_s;
+        term.phase_deg = t.phase_deg;
+        copt.support_motion.terms[t.foot].push_back(term);
+      }
       copt.estimator = LoadEstimatorParams(DefaultEstimatorParamsPath());
     }
     if (!ApplyModeAndStrategy(ToString(cc.mode), cc.strategy, &params, &copt, &error) ||

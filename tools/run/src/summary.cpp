@@ -49,6 +49,57 @@ struct EstimationSample {
 /// foot at most this much earlier [s].
 constexpr double kContactMatchWindow_s = 0.1;
 
+/// One graded state: the simulator's CoM and the point the controller
+/// wanted it at, horizontal [m].
+struct ComPair {
+  std::int64_t seq;
+  double t, truth_x, truth_y, desired_x, desired_y;
+};
+
+/// The CoM error (t, horizontal distance) of each pair. On the true state
+/// the desired point is in the simulator's world. On an estimate it is in
+/// the estimate's, whose origin and yaw are its start's (docs/estimation.md):
+/// the desired points are carried into the simulator's world by the yaw and
+/// the offset between the estimated and the true base at the first healthy
+/// estimate (from then on a drift of the estimate is the controller's error
+/// too, as it is on a robot), and the samples before it (the posture hold)
+/// are not graded. A run whose estimate never became healthy is graded
+/// unaligned.
+std::vector<std::pair<double, double>> AlignedComError(
+    const std::vector<ComPair>& pairs, const std::map<std::int64_t, EstimationSample>& estimation,
+    bool have_estimate) {
+  std::vector<std::pair<double, double>> out;
+  out.reserve(pairs.size());
+  std::int64_t from_seq = std::numeric_limits<std::int64_t>::min();
+  Eigen::Matrix2d R = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  bool aligned = false;
+  if (have_estimate) {
+    for (const auto& [seq, e] : estimation) {
+      if (!e.have_estimate || !e.have_state || !e.healthy) continue;
+      // The yaw of R_true R_est^T about the vertical, both worlds' z being up.
+      const Eigen::Matrix3d D =
+          (e.q_true.normalized() * e.q_est.normalized().conjugate()).toRotationMatrix();
+      const double yaw = std::atan2(D(1, 0) - D(0, 1), D(0, 0) + D(1, 1));
+      R << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
+      offset = e.p_true.head<2>() - R * e.p_est.head<2>();
+      from_seq = seq;
+      aligned = true;
+      break;
+    }
+  }
+  for (const ComPair& c : pairs) {
+    if (!aligned) {
+      out.emplace_back(c.t, std::hypot(c.truth_x - c.desired_x, c.truth_y - c.desired_y));
+      continue;
+    }
+    if (c.seq < from_seq) continue;
+    const Eigen::Vector2d d = R * Eigen::Vector2d(c.desired_x, c.desired_y) + offset;
+    out.emplace_back(c.t, std::hypot(c.truth_x - d.x(), c.truth_y - d.y()));
+  }
+  return out;
+}
+
 /// The summary's "estimation" object: the controller's published estimate
 /// (MBC_ESTIMATE) against the simulator's exact base state (MBC_STATE) and
 /// its contacts (MBC_SIM_TRUTH), seq by seq. Positions are compared as
@@ -169,6 +220,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   // The CoM error: the simulator's CoM (MBC_SIM_TRUTH) against the point the
   // controller wanted it at (its status's com_desired), for the same state.
   std::vector<std::pair<double, double>> com_error;  // (t, horizontal error)
+  // The pairs behind it, (seq, t, truth x, y, desired x, y): with an estimate
+  // the desired point is in the estimate's world, which is mapped into the
+  // simulator's after the log is read (AlignedComError).
+  std::vector<ComPair> com_pairs;
   bool have_initial_com = false;
   std::array<double, 3> initial_com{0, 0, 0};
   // Paired by seq whatever order the logger heard them in: a status may come
@@ -196,8 +251,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       initial_com = truth->p_WCom;
       have_initial_com = true;
     }
-    com_error.emplace_back(want.t,
-                           std::hypot(truth->p_WCom[0] - want.x, truth->p_WCom[1] - want.y));
+    com_pairs.push_back({want.seq, want.t, truth->p_WCom[0], truth->p_WCom[1], want.x, want.y});
   };
 
   for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
@@ -360,6 +414,7 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
     fall_reason = buf;
   }
 
+  com_error = AlignedComError(com_pairs, estimation, have_estimate);
   double max_err = 0, final_err = 0;
   for (const auto& [t, e] : com_error) max_err = std::max(max_err, e);
   if (!com_error.empty()) final_err = com_error.back().second;

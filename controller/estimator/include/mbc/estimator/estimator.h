@@ -59,9 +59,50 @@ struct SensorFaultCounts {
   std::int64_t frozen = 0;     ///< bit-identical for frozen_samples samples in a row
 };
 
+/// One term of a support's known translation: the support, and a foot that
+/// stands still on it, is displaced by amplitude_m * sin(2 pi t / period_s +
+/// phase_deg) along axis_W (a unit vector, world axes) at time t.
+struct SupportTranslation {
+  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();
+  double amplitude_m = 0;
+  double period_s = 1;
+  double phase_deg = 0;
+};
+
+/// What the robot is told about the ground under each foot, as it is told
+/// the friction (docs/estimation.md, Moving supports): a moving platform
+/// whose trajectory is commanded, a walkway, a vehicle's deck whose motion is
+/// measured apart from the robot. Per foot: whether its support is
+/// described, its surface normal (world axes), and the sum of its
+/// translation terms (none: it is still). Turning supports are not
+/// described.
+struct SupportMotion {
+  std::array<bool, kNumFeet> described{false, false};
+  std::array<Eigen::Vector3d, kNumFeet> normal_W{Eigen::Vector3d::UnitZ(),
+                                                 Eigen::Vector3d::UnitZ()};
+  std::array<std::vector<SupportTranslation>, kNumFeet> terms;
+
+  bool still() const { return terms[0].empty() && terms[1].empty(); }
+  /// Foot f's support at time t: displacement, velocity and acceleration,
+  /// world axes [m, m/s, m/s^2]. Allocates nothing.
+  void Evaluate(Foot f, double t, Eigen::Vector3d* p, Eigen::Vector3d* v, Eigen::Vector3d* a) const;
+};
+
+/// Reads one term as mbc-controller's --support-motion gives it,
+/// "FOOT:AX,AY,AZ,AMPLITUDE_M,PERIOD_S,PHASE_DEG" with FOOT left or right and
+/// (AX, AY, AZ) the world axis (normalised here). On error returns false and
+/// says why in *error.
+bool ParseSupportTranslation(const std::string& text, Foot* foot, SupportTranslation* term,
+                             std::string* error);
+/// Reads a support's normal as mbc-controller's --support-normal gives it,
+/// "FOOT:NX,NY,NZ" (world axes; normalised here).
+bool ParseSupportNormal(const std::string& text, Foot* foot, Eigen::Vector3d* normal_W,
+                        std::string* error);
+
 /// One sample of every sensor the estimator reads (what MBC_SENSORS carries).
 struct EstimatorInput {
-  double dt_s = 0;  ///< time since the previous sample given to Tick, accepted or not [s]
+  double dt_s = 0;    ///< time since the previous sample given to Tick, accepted or not [s]
+  double time_s = 0;  ///< the sample's time, the clock of SupportMotion [s]
   Eigen::Vector3d gyro_I = Eigen::Vector3d::Zero();   ///< angular velocity, IMU axes [rad/s]
   Eigen::Vector3d accel_I = Eigen::Vector3d::Zero();  ///< specific force a - g, IMU axes [m/s^2]
   JointVector joint_position = JointVector::Zero();   ///< encoder angles, model order [rad]
@@ -141,7 +182,10 @@ class StateEstimator {
  public:
   /// Throws EstimatorParamsError when the IMU link is unknown or not welded
   /// to the floating base, or a parameter is inconsistent.
-  StateEstimator(const RobotModel& model, const EstimatorParams& params);
+  /// `support`: the known motion of the ground under each foot (default:
+  /// still ground); each foot's contact point moves with its support.
+  StateEstimator(const RobotModel& model, const EstimatorParams& params,
+                 const SupportMotion& support = SupportMotion{});
 
   /// Starts from a known base state at the time of the next sample (world):
   /// position, orientation, velocity of the base origin, angular velocity.
@@ -155,8 +199,11 @@ class StateEstimator {
   /// dt_s, correct with each foot in contact. Without a Reset, the filter
   /// starts once a foot has been in contact and the IMU quiet for
   /// start_quiet_s (EstimatorParams): roll and pitch from the mean specific
-  /// force of those samples, yaw = initial_yaw_rad, the mid-point of the soles
-  /// in contact at the world origin, at rest. A rejected sample changes
+  /// force of those samples, yaw = initial_yaw_rad, the mid-point of the
+  /// soles in contact at the world origin, at rest. On moving supports
+  /// (SupportMotion) it starts at the first contact with a described support
+  /// instead, roll and pitch from that sole lying flat on it, moving with
+  /// it. A rejected sample changes
   /// nothing but the counters and faults. Returns output().
   const EstimatorOutput& Tick(const EstimatorInput& in) noexcept;
 
@@ -184,8 +231,19 @@ class StateEstimator {
   /// frozen; updates the sensor's frozen history.
   int Judge(Sensor s, const double* x, int n, double max_norm, const double* full_scale);
   void UpdateContacts(const EstimatorInput& in, double dt);
+  /// The start without a Reset: StartOnSupport on moving supports, else
+  /// the quiet start.
   bool StartQuiet(const EstimatorInput& in, double dt);
-  void Propagate(const Eigen::Vector3d& w_I, const Eigen::Vector3d& a_I, double dt);
+  bool StartOnSupport(const EstimatorInput& in);
+  /// R_WI from u, the world's z in IMU axes, and initial_yaw_rad.
+  Eigen::Matrix3d TiltFromUp(const Eigen::Vector3d& u) const;
+  /// Reset at R_WI, the sole mid-point of the contacts at the origin, the
+  /// base at v_WB, roll and pitch known to roll_pitch_std.
+  void StartAt(const Eigen::Matrix3d& R_WI, const Eigen::Vector3d& v_WB, double roll_pitch_std);
+  void Propagate(const Eigen::Vector3d& w_I, const Eigen::Vector3d& a_I, double dt, double t);
+  /// The support velocity and acceleration under the usable contacts at t,
+  /// averaged; false (both zero) when there is none or the ground is still.
+  bool SupportUnderContacts(double t, Eigen::Vector3d* v, Eigen::Vector3d* a) const;
   void AddFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
   void CorrectFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
   void Kinematics();
@@ -193,6 +251,7 @@ class StateEstimator {
 
   const RobotModel& model_;
   EstimatorParams params_;
+  SupportMotion support_;
   Eigen::Isometry3d X_BI_;
   Eigen::Vector3d gravity_;
 

@@ -51,13 +51,16 @@ struct EstimatorParams {
   /// The quiet start's roll and pitch standard deviation: the mean specific
   /// force of a robot that still sways a little is not quite gravity's.
   double start_roll_pitch_std_rad = 0.05;  ///< [rad]
+  /// The start on a moving support, from a sole flat on it: how well its
+  /// roll and pitch are then known [rad].
+  double start_support_roll_pitch_std_rad = 0.005;
   /// The estimate is usable (kEstimatorSettling cleared) once the roll and
   /// pitch standard deviations are both below this; 0: at once.
   double start_settled_roll_pitch_std_rad = 0.0087;  ///< [rad]
 
   // Contact from the ankle force's normal component (Schmitt trigger).
-  double contact_on_n = 60.0;    ///< contact starts at a normal force of at least this [N]
-  double contact_off_n = 30.0;   ///< and ends at or below this [N]
+  double contact_on_n = 20.0;    ///< contact starts at a normal force of at least this [N]
+  double contact_off_n = 10.0;   ///< and ends at or below this [N]
   double contact_dwell_s = 0.0;  ///< a change needs its condition held this long [s]
 
   // Input checks and health.

@@ -67,6 +67,9 @@ struct ControllerServiceOptions {
   StateSource state_source = StateSource::kTrue;
   /// kEstimated: the estimator's parameters (config/estimator.yaml).
   EstimatorParams estimator;
+  /// kEstimated: the known motion of the ground under each foot, as the
+  /// friction is known (mbc-controller --support-motion); default still.
+  SupportMotion support_motion;
 };
 
 /// What the service counted; readable from any thread.

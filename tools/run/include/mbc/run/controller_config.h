@@ -8,6 +8,17 @@
 
 namespace mbc::run {
 
+/// One term of a plate's known translation, as the estimator takes it
+/// (mbc-controller --support-motion, docs/estimation.md "Moving supports"):
+/// amplitude_m * sin(2 pi t / period_s + phase_deg) along axis_W, world axes.
+struct SupportTerm {
+  int foot = 0;  ///< 0 left, 1 right
+  std::array<double, 3> axis_W{1.0, 0.0, 0.0};
+  double amplitude_m = 0.0;
+  double period_s = 1.0;
+  double phase_deg = 0.0;
+};
+
 /// What mbc-controller is told about a scenario (`mbc run` starts it so, and
 /// `mbc replay --through-controller --scenario` rebuilds the same controller).
 struct ControllerConfig {
@@ -17,6 +28,12 @@ struct ControllerConfig {
   std::array<double, 2> friction{0.8, 0.8};  ///< friction under the left and right foot [-]
   std::string state = "true";                ///< the scenario's controller.state
   std::string robot_path;  ///< the scenario's `robot`, resolved; "" = the default robot
+  /// The translation terms of each plate that moves without turning (a
+  /// turning plate is not described to the estimator); used with `state`
+  /// estimated only.
+  std::vector<SupportTerm> support;
+  /// With `support`: each plate's surface normal, world axes.
+  std::array<std::array<double, 3>, 2> support_normal{};
 };
 
 /// The controller's configuration for scenario `sc`, read from `scenario_path`.
@@ -25,7 +42,9 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
 /// mbc-controller's arguments for `c`: --params, --strategy, --friction L,R
 /// (each by ExactDouble, so that the controller reads back the very doubles
 /// of the scenario), --mode unless it is balance, --state unless it is true,
-/// --robot when the scenario names one.
+/// --robot when the scenario names one, --support-motion for each support
+/// term and --support-normal for each plate when the state is estimated on
+/// moving plates.
 std::vector<std::string> ControllerArgs(const ControllerConfig& c);
 
 /// x as text that reads back as x by strtod and by strtold then rounded to
