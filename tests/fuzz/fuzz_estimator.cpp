@@ -1,6 +1,8 @@
 // Up to 16 state-estimator ticks (StateEstimator::Tick) on arbitrary sensor
 // samples. Input: one byte of options (bit 0: Reset to a standing base
-// first instead of the quiet start), then per tick dt, gyro (3),
+// first instead of the quiet start; bit 1: both feet on the translating,
+// pitched plates of moving-plates.yaml, the sample time the sum of the
+// accepted dts), then per tick dt, gyro (3),
 // accelerometer (3), the 12 joint angles and both ankle wrenches (12) as
 // doubles in the host's byte order. Contract: Tick returns (it is noexcept);
 // a sample with a NaN in dt, the IMU or the encoders is rejected and
@@ -41,11 +43,27 @@ const mbc::EstimatorParams& Params() {
   return params;
 }
 
+const mbc::SupportMotion& Plates() {
+  static const mbc::SupportMotion plates = [] {
+    mbc::SupportMotion m;
+    const double s = std::sin(10 * M_PI / 180), c = std::cos(10 * M_PI / 180);
+    for (mbc::Foot f : mbc::kFeet) {
+      const double sign = f == mbc::Foot::kLeft ? 1 : -1;
+      m.described[mbc::index(f)] = true;
+      m.normal_W[mbc::index(f)] = Eigen::Vector3d(sign * s, 0, c);
+      m.terms[mbc::index(f)].push_back({Eigen::Vector3d(c, 0, -sign * s), 0.5, 5.0, 90.0});
+    }
+    return m;
+  }();
+  return plates;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1 + kRecord) return 0;
-  mbc::StateEstimator est(Model(), Params());
+  mbc::StateEstimator est(Model(), Params(), (data[0] & 2) != 0 ? Plates() : mbc::SupportMotion{});
+  double time_s = 0;
   if (data[0] & 1) {
     est.Reset(Eigen::Vector3d(0, 0, 0.85), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
   }
@@ -55,6 +73,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::memcpy(x, p, kRecord);
     mbc::EstimatorInput in;
     in.dt_s = x[0];
+    if (std::isfinite(x[0]) && x[0] > 0) time_s += x[0];
+    in.time_s = time_s;
     in.gyro_I = Eigen::Vector3d(x[1], x[2], x[3]);
     in.accel_I = Eigen::Vector3d(x[4], x[5], x[6]);
     for (int j = 0; j < mbc::kNumJoints; ++j) in.joint_position(j) = x[7 + j];

@@ -127,6 +127,24 @@ TEST(RunScenariosTest, RockingAndHeavingPlatesSurvive) {
   EXPECT_GT(r.summary["min_cop_margin_m"].get<double>(), 0.0);
 }
 
+TEST(RunScenariosTest, ADeckTurningAndTranslatingAtOnceIsRidden) {
+  // The rotating-support target (docs/results.md, "Moving ground"): +-5 deg
+  // at 0.5 Hz, mu 0.8, with 0.3 m of translation (5 s period), pitching
+  // while surging and rolling while swaying. Measured: max CoM error 17.7 and
+  // 20.6 mm, slip 0.1 mm each.
+  for (const char* name : {"deck-pitch-surge", "deck-roll-sway"}) {
+    SCOPED_TRACE(name);
+    const std::string out = OutDir(name);
+    const RunResult r = RunMbc(Scenario(std::string("moving-ground/") + name), out, "--in-process");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(r.summary["survived"].get<bool>()) << r.output;
+    EXPECT_NEAR(r.summary["sim_time_s"].get<double>(), 12.0, 1e-6);
+    // The envelope's criteria for "ridden": 15 cm, 2 cm.
+    EXPECT_LT(r.summary["max_com_error_m"].get<double>(), 0.04);
+    EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.02);
+  }
+}
+
 TEST(RunScenariosTest, WithoutControlTheRobotFallsAndSaysWhy) {
   const std::string out = OutDir("nocontrol");
   const RunResult r = RunMbc(Scenario("no-control-falls"), out);

@@ -85,39 +85,59 @@ void SupportMotion::Evaluate(Foot f, double t, Vector3d* p, Vector3d* v, Vector3
   }
 }
 
-bool ParseSupportTranslation(const std::string& text, Foot* foot, SupportTranslation* term,
-                             std::string* error) {
+namespace {
+
+/// "FOOT:X1,...,Xn" with FOOT left or right and n finite numbers; on error
+/// says why (naming `what`, the numbers' names).
+bool ParseFootNumbers(const std::string& text, int n, const char* what, Foot* foot, double* x,
+                      std::string* error) {
   const std::size_t colon = text.find(':');
   const std::string side = text.substr(0, colon);
   if (colon == std::string::npos || (side != "left" && side != "right")) {
     *error = "'" + text + "': must start with left: or right:";
     return false;
   }
-  double x[6];
   const char* p = text.c_str() + colon + 1;
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < n; ++i) {
     char* end = nullptr;
     errno = 0;
     x[i] = std::strtod(p, &end);
-    const char want = i < 5 ? ',' : '\0';
+    const char want = i < n - 1 ? ',' : '\0';
     if (end == p || errno != 0 || *end != want || !std::isfinite(x[i])) {
-      *error = "'" + text + "': needs six numbers AX,AY,AZ,AMPLITUDE_M,PERIOD_S,PHASE_DEG";
+      *error = "'" + text + "': needs " + std::to_string(n) + " numbers " + what;
       return false;
     }
     p = end + 1;
   }
-  const Vector3d axis(x[0], x[1], x[2]);
-  if (!(axis.norm() > 1e-9)) {
-    *error = "'" + text + "': the axis is zero";
+  *foot = side == "left" ? Foot::kLeft : Foot::kRight;
+  return true;
+}
+
+/// A direction given as text: nonzero, and kept bit for bit when it is a
+/// unit vector already (the launcher passes one), else normalised.
+bool UnitDirection(const Vector3d& v, const std::string& text, const char* name, Vector3d* out,
+                   std::string* error) {
+  if (!(v.norm() > 1e-9)) {
+    *error = "'" + text + "': the " + name + " is zero";
+    return false;
+  }
+  *out = std::abs(v.norm() - 1.0) <= 1e-12 ? v : v.normalized();
+  return true;
+}
+
+}  // namespace
+
+bool ParseSupportTranslation(const std::string& text, Foot* foot, SupportTranslation* term,
+                             std::string* error) {
+  double x[6];
+  if (!ParseFootNumbers(text, 6, "AX,AY,AZ,AMPLITUDE_M,PERIOD_S,PHASE_DEG", foot, x, error) ||
+      !UnitDirection(Vector3d(x[0], x[1], x[2]), text, "axis", &term->axis_W, error)) {
     return false;
   }
   if (!(x[4] > 0)) {
     *error = "'" + text + "': the period must be positive";
     return false;
   }
-  *foot = side == "left" ? Foot::kLeft : Foot::kRight;
-  // A unit axis as given is kept bit for bit (the launcher passes one).
-  term->axis_W = std::abs(axis.norm() - 1.0) <= 1e-12 ? axis : axis.normalized();
   term->amplitude_m = x[3];
   term->period_s = x[4];
   term->phase_deg = x[5];
@@ -126,33 +146,9 @@ bool ParseSupportTranslation(const std::string& text, Foot* foot, SupportTransla
 
 bool ParseSupportNormal(const std::string& text, Foot* foot, Vector3d* normal_W,
                         std::string* error) {
-  const std::size_t colon = text.find(':');
-  const std::string side = text.substr(0, colon);
-  if (colon == std::string::npos || (side != "left" && side != "right")) {
-    *error = "'" + text + "': must start with left: or right:";
-    return false;
-  }
   double x[3];
-  const char* p = text.c_str() + colon + 1;
-  for (int i = 0; i < 3; ++i) {
-    char* end = nullptr;
-    errno = 0;
-    x[i] = std::strtod(p, &end);
-    const char want = i < 2 ? ',' : '\0';
-    if (end == p || errno != 0 || *end != want || !std::isfinite(x[i])) {
-      *error = "'" + text + "': needs three numbers NX,NY,NZ";
-      return false;
-    }
-    p = end + 1;
-  }
-  const Vector3d n(x[0], x[1], x[2]);
-  if (!(n.norm() > 1e-9)) {
-    *error = "'" + text + "': the normal is zero";
-    return false;
-  }
-  *foot = side == "left" ? Foot::kLeft : Foot::kRight;
-  *normal_W = std::abs(n.norm() - 1.0) <= 1e-12 ? n : n.normalized();
-  return true;
+  return ParseFootNumbers(text, 3, "NX,NY,NZ", foot, x, error) &&
+         UnitDirection(Vector3d(x[0], x[1], x[2]), text, "normal", normal_W, error);
 }
 
 StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params,
@@ -269,7 +265,10 @@ std::vector<std::string> EstimatorFaultNames(std::uint32_t faults) {
 }
 
 bool StateEstimator::DtValid(const EstimatorInput& in) const {
-  return std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s;
+  // (The time only matters on moving supports, but a sample without one is
+  // no sample.)
+  return std::isfinite(in.dt_s) && in.dt_s > 0 && in.dt_s <= params_.max_dt_s &&
+         std::isfinite(in.time_s);
 }
 
 int StateEstimator::Judge(Sensor s, const double* x, int n, double max_norm,
