@@ -185,7 +185,11 @@ def estimator_section(r, sections):
                  e.reps("BM_EstimatorTickDouble"), loads(sections, "state estimator")),
              "", "| tick | p50 | p99 | CPU time |", "|---|---|---|---|"]
     for label, name in [("double support (two kinematic updates)", "BM_EstimatorTickDouble"),
-                        ("single support (one)", "BM_EstimatorTickSingle")]:
+                        ("single support (one)", "BM_EstimatorTickSingle"),
+                        ("double support on a moving floor (the feet carried with it)",
+                         "BM_EstimatorTickDoubleOnAMovingFloor")]:
+        if e.median(name, 'p50_us') is None:
+            continue  # results written before the benchmark existed
         lines.append(f"| {label} | {us(e.median(name, 'p50_us'))} | {us(e.median(name, 'p99_us'))} | {ns_as_us(e.cpu_ns(name))} |")
     lines.append(f"| leg kinematics, both feet (part of the tick) | – | – | {ns_as_us(e.cpu_ns('BM_LegKinematicsBothFeet'))} |")
     return lines
