@@ -197,6 +197,65 @@ TEST(InProcessTest, G1RidesTheForwardPushOnTheEstimateWithItsOwnParameters) {
   EXPECT_LT(s["estimation"]["base_velocity_rmse_m_s"].get<double>(), 0.05);
 }
 
+// `--sim-arg=--stop-after-fall=0.2` (what `mbc envelope` gives its trials):
+// a push that fells the robot ends the run 0.2 s after the first touch of a
+// link other than the soles, in-process as with the processes, and what
+// happened up to the fall is what a run to the end shows.
+TEST(InProcessTest, AFallenRunStopsSoonAfterTheFallWhenAsked) {
+  const std::string dir = ::testing::TempDir() + "mbc_in_process_stop_after_fall";
+  fs::create_directories(dir);
+  const std::string scenario = dir + "/hard-push.yaml";
+  std::ofstream(scenario)
+      << "name: hard-push\nduration_s: 3.0\nclock: lockstep\nstance: double\n"
+         "control_period_s: 0.001\npushes:\n"
+         "  - {start_s: 0.5, duration_s: 0.1, force_n: [400, 0, 0], body: com}\n"
+         "controller: {params: "
+      << MBC_CONFIG_DIR << "/controller.yaml, strategy: linear_priority}\n";
+  const mbc::testing::CommandResult full = RunMbc(scenario, dir + "/full", "--in-process");
+  const mbc::testing::CommandResult lcm_run =
+      RunMbc(scenario, dir + "/lcm", "--sim-arg=--stop-after-fall=0.2");
+  const mbc::testing::CommandResult mem_run =
+      RunMbc(scenario, dir + "/memq", "--in-process --sim-arg=--stop-after-fall=0.2");
+  const nlohmann::json f = Summary(dir + "/full");
+  const nlohmann::json lcm = Summary(dir + "/lcm");
+  const nlohmann::json mem = Summary(dir + "/memq");
+  ASSERT_TRUE(f.is_object()) << full.output;
+  ASSERT_TRUE(lcm.is_object()) << lcm_run.output;
+  ASSERT_TRUE(mem.is_object()) << mem_run.output;
+  const nlohmann::json f_sim = nlohmann::json::parse(std::ifstream(dir + "/full/sim_summary.json"));
+  ASSERT_TRUE(f_sim["other_contact"].get<bool>()) << full.output;
+  const double fall_s = f_sim["other_contact_time_s"].get<double>();
+  EXPECT_EQ(f_sim["exit_reason"], "completed");
+  EXPECT_NEAR(f["sim_time_s"].get<double>(), 3.0, 0.002);
+  for (const auto* run : {&lcm_run, &mem_run}) {
+    const std::string out = dir + (run == &lcm_run ? "/lcm" : "/memq");
+    SCOPED_TRACE(out);
+    const nlohmann::json s = Summary(out);
+    const nlohmann::json sim = nlohmann::json::parse(std::ifstream(out + "/sim_summary.json"));
+    EXPECT_EQ(run->status, full.status) << run->output;
+    EXPECT_FALSE(s["survived"].get<bool>());
+    EXPECT_EQ(s["fall_reason"], f["fall_reason"]);
+    EXPECT_EQ(sim["exit_reason"], "fell");
+    EXPECT_EQ(sim["other_contact_time_s"].get<double>(), fall_s);
+    // The state after 0.2 s of falling is the last, and the run ends as
+    // one that ran to its end does: every state answered as there.
+    EXPECT_GE(s["sim_time_s"].get<double>(), fall_s + 0.2 - 1e-9);
+    EXPECT_LE(s["sim_time_s"].get<double>(), fall_s + 0.2 + 0.001 + 1e-9);
+    const auto unanswered = [](const nlohmann::json& j) {
+      return j["log"]["messages"][mbc::bus::kStateChannel].get<std::int64_t>() -
+             j["log"]["messages"][mbc::bus::kCommandChannel].get<std::int64_t>();
+    };
+    EXPECT_EQ(unanswered(s), unanswered(f));
+  }
+  EXPECT_EQ(mem["command_stream_hash"], lcm["command_stream_hash"]);
+  EXPECT_EQ(mem["sim_time_s"], lcm["sim_time_s"]);
+  // Up to the stop, the states are those of the run to the end.
+  const std::vector<LoggedState> a = States(dir + "/full/log.lcm");
+  const std::vector<LoggedState> b = States(dir + "/memq/log.lcm");
+  ASSERT_LT(b.size(), a.size());
+  EXPECT_TRUE(std::equal(b.begin(), b.end(), a.begin()));
+}
+
 TEST(InProcessTest, WhatNeedsTheProcessesIsRefused) {
   const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
   const std::string out = ::testing::TempDir() + "mbc_in_process_refused";

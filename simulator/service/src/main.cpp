@@ -97,6 +97,7 @@ int Main(int argc, char** argv) {
   service_opt.duration_s = opt.duration > 0.0 ? opt.duration : scenario.duration_s;
   service_opt.command_timeout_s = opt.command_timeout;
   service_opt.hold_time_s = opt.hold_time;
+  service_opt.stop_after_fall_s = opt.stop_after_fall;
   service_opt.command_channel = opt.command_channel;
   if (opt.realtime) service_opt.loop_priority = mbc::bus::kSimLoopPriority;
   mbc::sim::SimService service(scenario, service_opt, sim.get(), &lcm);

@@ -29,6 +29,11 @@ void AddSimOptions(CLI::App* app, SimOptions* opt) {
                   "stop when the controller is silent this long [s]")
       ->default_val(5.0)
       ->check(CLI::PositiveNumber);
+  app->add_option("--stop-after-fall", opt->stop_after_fall,
+                  "End the run this long after a link other than the soles first touches "
+                  "anything (the robot has fallen; the run has failed either way); default: run "
+                  "to the end [s]")
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--hold-time", opt->hold_time,
                   "realtime: longest a command is held (by the age of the state it answers) "
                   "before zero torque, i.e. joint damping only [s]")

@@ -269,9 +269,20 @@ bool SimService::Step() {
   return false;
 }
 
+bool SimService::FallenLongEnough() {
+  if (options_.stop_after_fall_s < 0 || !other_contact_seen_) return false;
+  if (sim_.time() < other_contact_time_s_ + options_.stop_after_fall_s - 1e-9) return false;
+  exit_reason_ = "fell";
+  Status(lcmt_text_status::LEVEL_INFO, kCodeFinished,
+         "a link other than the soles touched at t=" + std::to_string(other_contact_time_s_) +
+             " s: stopping (--stop-after-fall)");
+  return true;
+}
+
 bool SimService::PublishLockstepState(std::int64_t k) {
   Publish(k);
   if (sim_.time() >= options_.duration_s - 1e-9) return false;
+  if (FallenLongEnough()) return false;
   HandlePushes();
   return true;
 }
@@ -333,6 +344,7 @@ int SimService::RunRealtime(const std::atomic<bool>* stop) {
   for (std::int64_t k = 0; !*stop; ++k) {
     Publish(k);
     if (sim_.time() >= options_.duration_s - 1e-9) return 0;
+    if (FallenLongEnough()) return 0;
     HandlePushes();
     // Sleep to this period's deadline, then take the newest command.
     deadline_ns += period_ns;

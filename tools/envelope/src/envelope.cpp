@@ -120,7 +120,11 @@ int RunTrial(const std::string& mbc_exe, bool in_process, const std::string& dir
   spawn.stderr_to = process::Redirect::Stdout();
   int rc = -1;
   try {
-    std::vector<std::string> argv = {mbc_exe, "run", yaml, "--out", run, "--quiet"};
+    // A trial that fell has failed: it ends 0.2 s after the fall (a fallen
+    // robot can take the simulator a hundred times longer per second than a
+    // standing one, a light robot's links chattering on the ground).
+    std::vector<std::string> argv = {
+        mbc_exe, "run", yaml, "--out", run, "--quiet", "--sim-arg=--stop-after-fall=0.2"};
     if (in_process) argv.push_back("--in-process");
     rc = process::Run(argv, spawn);
   } catch (const process::SpawnError& e) {

@@ -24,14 +24,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 /// The options of mbc-sim an in-process run takes (the others need its process).
-constexpr const char* kInProcessSimOptions[] = {"--integrator", "--accuracy", "--sensors",
-                                                "--sensor-preset", "--sensor-seed"};
+constexpr const char* kInProcessSimOptions[] = {"--integrator",  "--accuracy",
+                                                "--sensors",     "--sensor-preset",
+                                                "--sensor-seed", "--stop-after-fall"};
 
 /// `args` (as --sim-arg passes them to mbc-sim) read by mbc-sim's own parser
-/// (sim_options.h) into *config; false, with *error, when mbc-sim would refuse
-/// them or one is not among kInProcessSimOptions.
+/// (sim_options.h) into *config and *service; false, with *error, when
+/// mbc-sim would refuse them or one is not among kInProcessSimOptions.
 bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
-                  std::string* error) {
+                  sim::SimServiceOptions* service, std::string* error) {
   sim::SimOptions opt;
   std::vector<std::string> given;
   if (!sim::ParseSimOptions(args, &opt, &given, error)) {
@@ -43,7 +44,7 @@ bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
         std::end(kInProcessSimOptions)) {
       *error = "--sim-arg " + name +
                ": an in-process run takes only the simulator's --integrator, --accuracy, "
-               "--sensors, --sensor-preset and --sensor-seed";
+               "--sensors, --sensor-preset, --sensor-seed and --stop-after-fall";
       return false;
     }
   }
@@ -51,6 +52,7 @@ bool ApplySimArgs(const std::vector<std::string>& args, sim::SimConfig* config,
     *error = "--sim-arg " + *error;
     return false;
   }
+  service->stop_after_fall_s = opt.stop_after_fall;
   return true;
 }
 
@@ -94,8 +96,9 @@ std::string InProcessRefusal(const LaunchOptions& opt, const RunPlan& plan) {
     return std::string(why) + "--controller-arg needs the controller's process";
   }
   sim::SimConfig config;
+  sim::SimServiceOptions service;
   std::string error;
-  if (!ApplySimArgs(opt.sim_args, &config, &error)) return why + error;
+  if (!ApplySimArgs(opt.sim_args, &config, &service, &error)) return why + error;
   return "";
 }
 
@@ -155,7 +158,7 @@ RunOutcome RunInProcess(const RunPlan& plan, const LaunchOptions& opt,
       copt.estimator = LoadEstimatorParams(DefaultEstimatorParamsPath());
     }
     if (!ApplyModeAndStrategy(ToString(cc.mode), cc.strategy, &params, &copt, &error) ||
-        !ApplySimArgs(opt.sim_args, &config, &error)) {
+        !ApplySimArgs(opt.sim_args, &config, &sopt, &error)) {
       out.failure = error;
       return out;
     }

@@ -28,6 +28,7 @@ struct SimOptions {
   double duration = -1.0;
   double command_timeout = 5.0;
   double hold_time = 0.02;
+  double stop_after_fall = -1.0;  ///< < 0: run to the end
   bool visualize = false;
   std::string summary;
   std::string integrator = "rk3";

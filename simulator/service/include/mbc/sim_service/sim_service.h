@@ -30,6 +30,9 @@ struct SimServiceOptions {
   double duration_s = 10.0;      ///< the run ends at this simulated time [s]
   double command_timeout_s = 5;  ///< stop when the controller is silent this long [s]
   double hold_time_s = 0.02;     ///< realtime: longest a command is held, by its state's age [s]
+  /// >= 0: the run ends this long after a link other than the soles first
+  /// touched (exit_reason "fell"); < 0: it runs to its duration [s].
+  double stop_after_fall_s = -1;
   /// Where the commands come from (MBC_COMMAND_FAULTED behind `mbc faults`).
   std::string command_channel = "MBC_COMMAND";
   /// When > 0 and Run()'s caller runs SCHED_FIFO: the caller's priority for
@@ -85,7 +88,8 @@ class SimService {
 
   /// Publishes state k, its truth and its sensor readings (seq k, utime of the simulated time)
   /// and schedules the pushes received since the last period. Returns false
-  /// when the duration is reached: state k is then the last and needs no answer.
+  /// when the duration is reached, or stop_after_fall_s after a fall: state
+  /// k is then the last and needs no answer.
   bool PublishLockstepState(std::int64_t k);
   /// Takes the newest command if the mailbox has a new one; when it answers
   /// state k, applies it and integrates one period. Never waits.
@@ -114,6 +118,9 @@ class SimService {
   bool Apply(const CommandMail& c);
   void SetZeroTorque();
   bool Step();
+  /// stop_after_fall_s has passed since the first contact of a link other
+  /// than the soles: says so (exit_reason "fell").
+  bool FallenLongEnough();
   /// Commands refused: by the mailbox (other runs' apart) and by the simulator.
   std::int64_t commands_rejected(const MailboxRejections& r) const;
 
