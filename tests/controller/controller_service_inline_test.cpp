@@ -196,6 +196,40 @@ TEST_F(ControllerServiceInlineTest, BadStatesAreDampedOtherRunsIgnoredAndAllCoun
   EXPECT_TRUE(said("state rejected"));
 }
 
+// A joint past its limit (a swing ankle on a robot whose simulator had no
+// stops) makes every state refused: the damping goes on on the last accepted
+// rates for kDampingRatesMaxAge_s of state time, then gives zero torque
+// rather than a constant torque on rates that no longer change.
+TEST_F(ControllerServiceInlineTest, DampingOnRatesTooOldIsZeroTorque) {
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  service.Start();
+  for (int k = 0; k < 5; ++k) peer_.Send(Standing(k));
+  const lcmt_robot_state last_good = Standing(4);
+  const auto max_age_ms = static_cast<int>(std::lround(kDampingRatesMaxAge_s * 1e3));
+  for (int k = 5; k < 5 + max_age_ms + 10; ++k) {
+    lcmt_robot_state bad = Standing(k);
+    bad.q[7 + 11] =
+        model_.joint(11).upper + StateLimits::kJointMargin_rad + 0.5;  // right ankle roll
+    peer_.Send(bad);
+    ASSERT_EQ(peer_.commands.size(), static_cast<std::size_t>(k + 1));
+    const lcmt_joint_command& c = peer_.commands.back();
+    EXPECT_EQ(c.mode, lcmt_joint_command::MODE_DAMPING);
+    const bool fresh_enough = k - 4 <= max_age_ms;  // 1 ms of state time per seq
+    for (int i = 0; i < kNumJoints; ++i) {
+      const double lim = model_.joint(i).effort_limit;
+      const double expected =
+          fresh_enough ? std::clamp(-params_.safe_damping * last_good.v[6 + i], -lim, lim) : 0.0;
+      EXPECT_EQ(c.tau[i], expected) << "seq " << k << " joint " << i;
+    }
+  }
+  EXPECT_NE(peer_.commands[5 + max_age_ms - 1].tau[11], 0.0);
+  EXPECT_EQ(service.counters().rejected_by[index(StateRejection::kInvalid)].load(),
+            max_age_ms + 10);
+  // An acceptable state is balanced again.
+  peer_.Send(Standing(5 + max_age_ms + 10));
+  EXPECT_EQ(peer_.commands.back().mode, lcmt_joint_command::MODE_BALANCE);
+}
+
 TEST_F(ControllerServiceInlineTest, CommandStreamHashIsTheHashOfTheCommandsSent) {
   ControllerService service(model_, params_, options_, &peer_.lcm);
   service.Start();

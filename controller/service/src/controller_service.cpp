@@ -287,11 +287,16 @@ void ControllerService::Control(const lcmt_robot_state& s, std::int64_t tick_sta
   PublishStatus(s, tick_us);
 }
 
-void ControllerService::SendDamping(const lcmt_robot_state& s) {
+double ControllerService::RatesAge(const lcmt_robot_state& s) const {
+  return have_state_ ? static_cast<double>(s.utime - last_state_.utime) * 1e-6 : 0.0;
+}
+
+void ControllerService::SendDamping(const lcmt_robot_state& s, double rates_age_s) {
   // The rates of the last accepted state: s may be the state that was just
   // refused (lockstep answers it), and its rates are not to be trusted.
+  const bool rates_usable = have_state_ && rates_age_s <= kDampingRatesMaxAge_s;
   for (int i = 0; i < kNumJoints; ++i) {
-    const double rate = have_state_ ? last_state_.v[6 + i] : 0.0;
+    const double rate = rates_usable ? last_state_.v[6 + i] : 0.0;
     tau_(i) = std::isfinite(rate) ? -params_.safe_damping * rate : 0.0;
     const double lim = model_.joint(i).effort_limit;
     tau_(i) = std::max(-lim, std::min(lim, tau_(i)));
@@ -490,7 +495,7 @@ void ControllerService::AnswerState(const StampedState& st) {
       Event(lcmt_text_status::LEVEL_WARNING, kEventSafeModeEnter,
             "no usable state estimate: damping safe mode");
     }
-    SendDamping(st.msg);
+    SendDamping(st.msg, RatesAge(st.msg));
     PublishStatus(st.msg, 0.0);
     return;
   }
@@ -500,7 +505,7 @@ void ControllerService::AnswerState(const StampedState& st) {
     // Lockstep waits for an answer to every state of this run: answer a
     // bad one with damping. A state of another run on the same bus is not
     // ours to answer (its own controller does).
-    if (run_id == 0 || st.msg.run_id == run_id) SendDamping(*s);
+    if (run_id == 0 || st.msg.run_id == run_id) SendDamping(*s, RatesAge(*s));
     return;
   }
   if (counters_.in_safe_mode) {
@@ -572,7 +577,7 @@ int ControllerService::RunWallClock(const std::atomic<bool>* stop) {
           Event(lcmt_text_status::LEVEL_WARNING, kEventSafeModeEnter,
                 "no fresh state for longer than the stale period: damping safe mode");
         }
-        SendDamping(last_state_);
+        SendDamping(last_state_, static_cast<double>(age) * 1e-9);
         PublishStatus(last_state_, 0.0);
       }
       if (age > timeout_ns) {

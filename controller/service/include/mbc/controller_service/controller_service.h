@@ -28,6 +28,12 @@ namespace mbc {
 
 enum class ControllerClock { kSim, kWall };
 
+/// The safe mode's joint damping uses the last accepted state's rates while
+/// they are at most this old (by the states' time stamps in lockstep, by the
+/// wall clock without states), zero torque after: a wall-clock safe mode
+/// begins one stale period (20 ms) after the last state and damps for 30 ms [s].
+constexpr double kDampingRatesMaxAge_s = 0.05;
+
 /// Where the base state and the contacts the controller uses come from.
 /// kTrue: MBC_STATE, the simulator's exact state. kEstimated: MBC_SENSORS
 /// through the state estimator (docs/estimation.md); nothing else from the
@@ -171,8 +177,14 @@ class ControllerService {
   void ReportRejections();
   /// Runs the tick on input_ and publishes the command and the status.
   void Control(const lcmt_robot_state& s, std::int64_t tick_start_ns);
-  /// Joint damping on the last accepted state's rates, answering s.
-  void SendDamping(const lcmt_robot_state& s);
+  /// Joint damping on the last accepted state's rates, answering s; zero
+  /// torque once those rates are more than kDampingRatesMaxAge_s old
+  /// (rates_age_s), since a damping torque on rates that no longer change is
+  /// a constant torque, which spins a joint with nothing against it (a
+  /// swing foot's ankle) without bound.
+  void SendDamping(const lcmt_robot_state& s, double rates_age_s);
+  /// The age of the last accepted state's rates when s arrives, by their time stamps [s].
+  double RatesAge(const lcmt_robot_state& s) const;
   /// kEstimated, before the estimate starts: joint PD to the posture of the
   /// first sample (safety.hold_*), on sample m's encoders, answering s.
   void SendHold(const lcmt_robot_state& s, const lcmt_sensors& m);
