@@ -32,6 +32,10 @@ static_assert(kSensorJoints == kNumJoints, "one encoder per joint");
 constexpr double kGravity = 9.81;
 constexpr double kContactFlagForce = 1.0;  // [N] normal force above which a foot "touches"
 constexpr double kTimeEps = 1e-12;
+// Joint stops: the stop's torque reaches the joint's effort limit this far
+// past the limit [rad]; the dissipation coefficient d of k x (1 + d q') [s/rad].
+constexpr double kStopTravel_rad = 0.05;
+constexpr double kStopDissipation_s_per_rad = 1.0;
 
 Transform ToTransform(const urdf::Pose& pose) {
   const SimTK::Quaternion quat(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
@@ -58,6 +62,7 @@ struct BodyInfo {
   Vec3 axis_J{0, 0, 1};
   double damping = 0.0;
   double effort = 0.0;
+  double lower = -SimTK::Infinity, upper = SimTK::Infinity;  // URDF <limit> [rad]
   double mass = 0.0;
   Vec3 first_moment{0};            // sum m c, body frame
   SimTK::Mat33 inertia_origin{0};  // about the body origin, body frame
@@ -241,6 +246,10 @@ void Simulator::Impl::LoadRobot(const models::RobotDescription& d) {
     b.axis_J = Vec3(j->axis.x, j->axis.y, j->axis.z).normalize();
     b.damping = j->dynamics ? j->dynamics->damping : 0.0;
     b.effort = j->limits ? j->limits->effort : 0.0;
+    if (j->limits && j->limits->lower < j->limits->upper) {
+      b.lower = j->limits->lower;
+      b.upper = j->limits->upper;
+    }
     body_of_link[b.name] = static_cast<int>(bodies.size());
     joint_names.push_back(jn);
     bodies.push_back(b);
@@ -454,6 +463,18 @@ void Simulator::Impl::LoadRobot(const models::RobotDescription& d) {
       if (bodies[i + 1].damping > 0.0) {
         SimTK::Force::MobilityLinearDamper(forces, mobods[i + 1], 0, bodies[i + 1].damping);
       }
+    }
+  }
+  if (config.joint_stops) {
+    // A compliant stop at each URDF position limit (Hunt-Crossley-like: no
+    // force inside the limits, k x (1 + d q') past one, never pulling): k
+    // holds the joint's own effort limit kStopTravel past it.
+    for (int i = 0; i < kNumJoints; ++i) {
+      const BodyInfo& b = bodies[i + 1];
+      if (!std::isfinite(b.lower) || b.effort <= 0.0) continue;
+      SimTK::Force::MobilityLinearStop(forces, mobods[i + 1], SimTK::MobilizerQIndex(0),
+                                       b.effort / kStopTravel_rad, kStopDissipation_s_per_rad,
+                                       b.lower, b.upper);
     }
   }
   actuation = new ActuationForce(matter);

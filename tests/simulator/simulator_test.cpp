@@ -56,6 +56,7 @@ TEST(Simulator, FreeFlightConservesEnergyAndMomentum) {
   c.gravity = false;
   c.contact = false;
   c.joint_damping = false;
+  c.joint_stops = false;  // a stop dissipates when struck (its Hunt-Crossley term)
   c.integrator = IntegratorKind::kRungeKuttaMerson;
   c.accuracy = 1e-9;
   Simulator sim(c);
@@ -80,6 +81,41 @@ TEST(Simulator, FreeFlightConservesEnergyAndMomentum) {
   RobotState s1;
   sim.GetRobotState(&s1);
   EXPECT_GT(std::abs(s1.q[10] - s.q[10]), 0.1);
+}
+
+// The URDF's position limits are stops: a knee pressed against its lower
+// limit (0) by half its effort limit (200 N m) comes to rest where the stop's
+// stiffness, the effort limit over 0.05 rad, balances it, 0.025 rad past the
+// limit; without the stops it swings on far past. In free flight, at rest:
+// the robot's momentum stays zero, so at relative rest it is at rest.
+TEST(Simulator, AJointStopsAtItsLimitWhereTheStopBalancesItsTorque) {
+  for (bool stops : {true, false}) {
+    SCOPED_TRACE(stops ? "stops" : "no stops");
+    SimConfig c;
+    c.gravity = false;
+    c.contact = false;
+    c.joint_stops = stops;
+    Simulator sim(c);
+    double tau[kNumJoints] = {};
+    tau[3] = -100.0;  // l_knee, towards its lower limit
+    ASSERT_TRUE(sim.SetJointTorques(tau, kNumJoints));
+    double q_min = 1e9;
+    while (sim.time() < 3.0 - 1e-9) {
+      ASSERT_TRUE(sim.Step());
+      RobotState s;
+      sim.GetRobotState(&s);
+      q_min = std::min(q_min, s.q[7 + 3]);
+    }
+    RobotState s;
+    sim.GetRobotState(&s);
+    if (stops) {
+      EXPECT_NEAR(s.q[7 + 3], -100.0 / (200.0 / 0.05), 1e-4);
+      EXPECT_NEAR(s.v[6 + 3], 0.0, 1e-3);
+      EXPECT_GT(q_min, -0.1);  // the stop's overshoot while it brakes the knee
+    } else {
+      EXPECT_LT(q_min, -0.5);
+    }
+  }
 }
 
 // A push on the floating robot changes its linear momentum by F dt, and its

@@ -58,6 +58,9 @@ struct SimConfig {
   bool gravity = true;
   bool contact = true;
   bool joint_damping = true;  ///< URDF <dynamics damping>
+  /// A compliant stop at each driven joint's URDF position limits
+  /// (docs/simulator.md, The multibody system).
+  bool joint_stops = true;
   IntegratorKind integrator = IntegratorKind::kRungeKutta3;
   double accuracy = 1e-3;
   double lifted_foot_clearance_m = 0.04;
