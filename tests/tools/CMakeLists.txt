@@ -11,6 +11,10 @@ mbc_test(in_process_test SOURCES in_process_test.cpp
   LIBS nlohmann_json::nlohmann_json mbc_test_support mbc_scenario mbc_bus mbc_lcmtypes SERIAL LONG)
 target_compile_definitions(in_process_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
 add_dependencies(in_process_test mbc mbc-sim mbc-controller)
+mbc_test(robot_scenarios_test SOURCES robot_scenarios_test.cpp
+  LIBS nlohmann_json::nlohmann_json mbc_test_support LONG)
+target_compile_definitions(robot_scenarios_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
+add_dependencies(robot_scenarios_test mbc)
 mbc_test(sensors_run_test SOURCES sensors_run_test.cpp
   LIBS nlohmann_json::nlohmann_json mbc_test_support mbc_bus mbc_lcmtypes Eigen3::Eigen SERIAL)
 target_compile_definitions(sensors_run_test PRIVATE MBC_CLI="$<TARGET_FILE:mbc>")
