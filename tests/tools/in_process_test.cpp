@@ -155,25 +155,29 @@ TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
   }
 }
 
-// Another robot, by `--robot`: both processes (which get it on their
-// command lines) and the in-process run build it from its robot file and
-// agree bit for bit; TALOS (90 kg) and G1 (33 kg) from example-robot-data
-// both ride the forward push (120 N for 0.1 s at the CoM) on the simulator's
-// truth, with their arms and upper bodies locked.
+// Another robot, by its scenario's `robot` key and by `--robot`: both
+// processes (which get it on their command lines) and the in-process run
+// build it from its robot file and agree bit for bit; TALOS (90 kg) and G1
+// (33 kg) from example-robot-data ride the forward push scaled to them (64 %
+// of their own capture bound, config/scenarios/robots/ROBOT/) on the
+// simulator's truth, with their arms and upper bodies locked. (The biped's
+// 120 N is 112 % of G1's bound: since the simulator has joint stops, G1's
+// knees reach their straight limit 0.14 s after it, and it falls.)
 TEST(InProcessTest, PublicRobotsRideTheForwardPushAsTheirProcessesDo) {
-  const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
   for (const char* robot : {"talos", "g1"}) {
     SCOPED_TRACE(robot);
+    const std::string scenario =
+        std::string(MBC_CONFIG_DIR) + "/scenarios/robots/" + robot + "/forward-push.yaml";
     const std::string file = std::string(MBC_CONFIG_DIR) + "/robots/" + robot + ".yaml";
     const std::string dir = ::testing::TempDir() + "mbc_in_process_" + robot;
     const mbc::testing::CommandResult lcm_run = RunMbc(scenario, dir + "_lcm", "--robot " + file);
-    const mbc::testing::CommandResult mem_run =
-        RunMbc(scenario, dir + "_memq", "--in-process --robot " + file);
+    const mbc::testing::CommandResult mem_run = RunMbc(scenario, dir + "_memq", "--in-process");
     const nlohmann::json lcm = Summary(dir + "_lcm");
     const nlohmann::json mem = Summary(dir + "_memq");
     ASSERT_TRUE(lcm.is_object()) << lcm_run.output;
     ASSERT_TRUE(mem.is_object()) << mem_run.output;
     EXPECT_EQ(mem["command_stream_hash"], lcm["command_stream_hash"]);
+    EXPECT_EQ(mem["robot"], robot);
     EXPECT_TRUE(mem["survived"].get<bool>()) << mem_run.output;
     EXPECT_EQ(mem["pushes"].size(), 1u);
     EXPECT_LT(mem["max_foot_slip_m"].get<double>(), 0.01);
@@ -184,11 +188,10 @@ TEST(InProcessTest, PublicRobotsRideTheForwardPushAsTheirProcessesDo) {
 // of its robot file's `params` (config/controller-g1.yaml), which mbc run
 // gives the controller since the scenario names the default parameters.
 TEST(InProcessTest, G1RidesTheForwardPushOnTheEstimateWithItsOwnParameters) {
-  const std::string scenario = std::string(MBC_CONFIG_DIR) + "/scenarios/forward-push.yaml";
+  const std::string scenario =
+      std::string(MBC_CONFIG_DIR) + "/scenarios/robots/g1/forward-push.yaml";
   const std::string dir = ::testing::TempDir() + "mbc_in_process_g1_estimated";
-  const mbc::testing::CommandResult run = RunMbc(
-      scenario, dir,
-      "--in-process --state estimated --robot " + std::string(MBC_CONFIG_DIR) + "/robots/g1.yaml");
+  const mbc::testing::CommandResult run = RunMbc(scenario, dir, "--in-process --state estimated");
   const nlohmann::json s = Summary(dir);
   ASSERT_TRUE(s.is_object()) << run.output;
   EXPECT_TRUE(s["survived"].get<bool>()) << run.output;
