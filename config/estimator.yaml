@@ -17,6 +17,7 @@ noise:
   foot_velocity_noise_density: 2.0e-3     # slip of a foot in contact [m/s/sqrt(Hz)]
   encoder_noise_rad: 3.0e-5               # joint angle, std, quantisation included [rad]
   kinematics_noise_m: 1.0e-4              # model error of the ankle position, std per axis [m]
+  sole_tilt_noise_rad: 1.0e-2             # a loaded sole's tilt on a support whose normal is known, std; 0: not measured [rad]
 
 initial:                      # the start: its uncertainty (Reset and the quiet start), and when it comes
   roll_pitch_std_rad: 0.02    # [rad]
@@ -45,6 +46,7 @@ limits:
   max_specific_force_m_s2: 160.0  # a larger specific force is rejected [m/s^2]
   nis_gate: 30.66             # chi-square(3) at 1 - 1e-6: a larger innovation is not applied,
                               # the foot taken to have slipped (one false alarm in 10^6 updates) [-]
+  sole_tilt_gate: 27.63       # chi-square(2) at 1 - 1e-6: a sole tilted more on its support is not read [-]
   max_no_contact_s: 0.5       # unhealthy after this long with no foot in contact [s]
 
 checks:                       # sensor faults and the filter's own health (docs/estimation.md, Failure modes)

@@ -331,6 +331,50 @@ TEST(StateEstimatorTest, OnAMovingSupportTheStartTakesTheTiltFromASoleFlatOnIt) 
   EXPECT_GT(still_tilt, 0.06);
 }
 
+/// The angle between the true and the estimated world z in IMU axes: the
+/// roll and pitch error, yaw aside [rad].
+double TiltError(const Matrix3d& R_WI_est, const Matrix3d& R_WI) {
+  const double c =
+      (R_WI_est.transpose() * Vector3d::UnitZ()).dot(R_WI.transpose() * Vector3d::UnitZ());
+  return std::acos(std::min(1.0, c));
+}
+
+// Standing still, an accelerometer bias b reads as a tilt of |b|/g: without
+// the soles' tilt the filter cannot tell the two apart. With still ground
+// described (its normal, e_z), a loaded sole flat on it measures the tilt,
+// and the bias becomes observable: the tilt error falls far below |b|/g
+// and the bias is estimated.
+TEST(StateEstimatorTest, ASoleFlatOnKnownGroundTellsTheTiltFromTheAccelerometerBias) {
+  const Vector3d bias_I(0.05, -0.04, 0.0);  // [m/s^2], 0.37 deg of tilt if read as one
+  SupportMotion still;
+  for (Foot f : kFeet) {
+    still.described[index(f)] = true;
+    still.normal_W[index(f)] = Vector3d::UnitZ();
+  }
+  for (double tilt_noise : {2e-3, 0.0}) {
+    SCOPED_TRACE(tilt_noise > 0 ? "sole tilt read" : "sole tilt not read");
+    EstimatorParams p = Params();
+    p.sole_tilt_noise_rad = tilt_noise;
+    Trajectory traj(p, 0.0);
+    StateEstimator est(Model(), p, still);
+    Sample s;
+    for (int k = 0; k <= 5000; ++k) {
+      s = traj.At(k * kDt);
+      s.in.accel_I += bias_I;
+      est.Tick(s.in);
+    }
+    ASSERT_TRUE(est.output().healthy) << est.output().faults;
+    const double tilt = TiltError(est.R_WI(), s.R_WI);
+    const double bias_tilt = std::hypot(bias_I.x(), bias_I.y()) / 9.81;
+    if (tilt_noise > 0) {
+      EXPECT_LT(tilt, 0.05 * bias_tilt);
+      EXPECT_LT((est.accel_bias() - bias_I).norm(), 0.005);
+    } else {
+      EXPECT_GT(tilt, 0.5 * bias_tilt);
+    }
+  }
+}
+
 /// The mid-point of the sole centres of `feet` in the estimate's world.
 Vector3d SoleMidpoint(const EstimatorOutput& out, const JointVector& q, std::vector<Foot> feet) {
   Vector3d mid = Vector3d::Zero();

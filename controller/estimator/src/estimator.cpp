@@ -599,6 +599,10 @@ void StateEstimator::CorrectFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N
   P_.noalias() -= K * HP;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
 
+  Apply(delta);
+}
+
+void StateEstimator::Apply(const EstimatorVector& delta) {
   // X <- exp(delta) X on SE_4(3); the biases add.
   SO3Integrals g;
   ComputeSO3Integrals(delta.segment<3>(kRot), &g);
@@ -610,6 +614,44 @@ void StateEstimator::CorrectFoot(Foot f, const Vector3d& p_IA, const Matrix3d& N
   }
   bg_ += delta.segment<3>(kGyroBias);
   ba_ += delta.segment<3>(kAccelBias);
+}
+
+bool StateEstimator::CorrectSoleTilt(Foot f, const Vector3d& u_I) {
+  // A loaded sole lies flat on its support, whose normal n is known: the
+  // sole's normal from the kinematics in IMU axes, u, is n in world, R u = n
+  // (the orientation part of the flat-foot contact of Hartley et al. 2020,
+  // with the contact frame's yaw left free). With the right-invariant error
+  // R = exp(xi_R) R^, n - R^ u = -[R^ u]x xi_R to first order; only the two
+  // components across n are observed (a turn about n leaves it), so r and H
+  // are taken in a basis T of the plane normal to n. This is what tells the
+  // tilt from the accelerometer's bias when the robot stands still.
+  const int i = index(f);
+  const Vector3d& n = support_.normal_W[i];
+  const Vector3d u_W = R_ * u_I;
+  const Vector3d t1 = n.unitOrthogonal();
+  Eigen::Matrix<double, 2, 3> T;
+  T.row(0) = t1.transpose();
+  T.row(1) = n.cross(t1).transpose();
+  const Eigen::Vector2d r = T * (n - u_W);
+  const Eigen::Matrix<double, 2, 3> H = -T * Skew(u_W);
+  const Eigen::Matrix<double, 2, kEstimatorDim> HP = H * P_.block<3, kEstimatorDim>(kRot, 0);
+  Eigen::Matrix2d S = HP.block<2, 3>(0, kRot) * H.transpose();
+  S.diagonal().array() += params_.sole_tilt_noise_rad * params_.sole_tilt_noise_rad;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::LLT<Eigen::Matrix2d> llt(S);
+  if (llt.info() != Eigen::Success) {
+    out_.faults |= kEstimatorCovarianceInvalid;
+    return false;
+  }
+  // A sole rocking on an edge, or a support turning, is not flat on it:
+  // chi-square(2) at 1 - 1e-6 (params_.sole_tilt_gate).
+  if (!(r.dot(llt.solve(r)) <= params_.sole_tilt_gate)) return false;
+  const Eigen::Matrix<double, kEstimatorDim, 2> K = llt.solve(HP).transpose();
+  const EstimatorVector delta = K * r;
+  P_.noalias() -= K * HP;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  Apply(delta);
+  return true;
 }
 
 void StateEstimator::Kinematics() {
@@ -635,8 +677,20 @@ void StateEstimator::Kinematics() {
     const Matrix3d N_W = R_WB * N_B * R_WB.transpose();
     if (!foot_in_filter_[i]) {
       AddFoot(f, p_IA, N_W);  // the measurement is spent on the new point
-    } else {
-      CorrectFoot(f, p_IA, N_W);
+      continue;
+    }
+    const std::int64_t gated = out_.gated_updates;
+    CorrectFoot(f, p_IA, N_W);
+    // The sole's tilt: in double support (a robot on one sole rocks it on
+    // its edges), on a described support that does not move (on a
+    // translating plate the foot's tilt on it follows the plate's
+    // acceleration; docs/estimation.md has both measured), and not when the
+    // foot just moved (a gated update re-anchored it).
+    if (usable_contact_[0] && usable_contact_[1] && support_.described[i] &&
+        support_.terms[i].empty() && params_.sole_tilt_noise_rad > 0 &&
+        out_.gated_updates == gated) {
+      const Matrix3d R_BS = leg.X_BA.linear() * model_.foot(f).X_AS.linear();
+      CorrectSoleTilt(f, R_IB * R_BS.col(2));
     }
   }
 }

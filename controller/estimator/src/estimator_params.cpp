@@ -35,6 +35,7 @@ void ReadNoise(const yaml::Map& m, EstimatorParams* p) {
   Number(m, "foot_velocity_noise_density", positive, &p->foot_velocity_noise_density);
   Number(m, "encoder_noise_rad", Range::Closed(0, 1), &p->encoder_noise_rad);
   Number(m, "kinematics_noise_m", Range::AboveUpTo(0, 1), &p->kinematics_noise_m);
+  Number(m, "sole_tilt_noise_rad", Range::Closed(0, 1), &p->sole_tilt_noise_rad);
 }
 
 void ReadInitial(const yaml::Map& m, EstimatorParams* p) {
@@ -72,6 +73,7 @@ void ReadLimits(const yaml::Map& m, EstimatorParams* p) {
   Number(m, "max_gyro_rad_s", Range::Above(0), &p->max_gyro_rad_s);
   Number(m, "max_specific_force_m_s2", Range::Above(0), &p->max_specific_force_m_s2);
   Number(m, "nis_gate", Range::Above(0), &p->nis_gate);
+  Number(m, "sole_tilt_gate", Range::Above(0), &p->sole_tilt_gate);
   Number(m, "max_no_contact_s", Range::Closed(0, 1e3), &p->max_no_contact_s);
 }
 
@@ -104,10 +106,11 @@ EstimatorParams Read(const yaml::Value& root) {
     ReadImu(v.Mapping({"link", "xyz_m", "rpy_rad"}), &p);
   }
   if (const yaml::Value v = top.Optional("noise"); v.present()) {
-    ReadNoise(v.Mapping({"gyro_noise_density", "accelerometer_noise_density",
-                         "gyro_bias_random_walk", "accelerometer_bias_random_walk",
-                         "foot_velocity_noise_density", "encoder_noise_rad", "kinematics_noise_m"}),
-              &p);
+    ReadNoise(
+        v.Mapping({"gyro_noise_density", "accelerometer_noise_density", "gyro_bias_random_walk",
+                   "accelerometer_bias_random_walk", "foot_velocity_noise_density",
+                   "encoder_noise_rad", "kinematics_noise_m", "sole_tilt_noise_rad"}),
+        &p);
   }
   if (const yaml::Value v = top.Optional("initial"); v.present()) {
     ReadInitial(
@@ -122,7 +125,7 @@ EstimatorParams Read(const yaml::Value& root) {
   }
   if (const yaml::Value v = top.Optional("limits"); v.present()) {
     ReadLimits(v.Mapping({"max_dt_s", "max_gyro_rad_s", "max_specific_force_m_s2", "nis_gate",
-                          "max_no_contact_s"}),
+                          "sole_tilt_gate", "max_no_contact_s"}),
                &p);
   }
   if (const yaml::Value v = top.Optional("checks"); v.present()) {

@@ -27,6 +27,7 @@ ControllerConfig ControllerConfigOf(const Scenario& sc, const std::string& scena
          Eigen::AngleAxisd(plate.roll_deg * kDeg, Eigen::Vector3d::UnitX()))
             .toRotationMatrix();
     c.support_normal[foot] = {R_WP(0, 2), R_WP(1, 2), R_WP(2, 2)};
+    c.support_described[foot] = !plate.rotates();
     if (!plate.moving() || plate.rotates()) continue;
     for (const PlateMotion& m : plate.motion) {
       if (!m.translates) continue;
@@ -62,8 +63,9 @@ std::vector<std::string> ControllerArgs(const ControllerConfig& c) {
   if (c.mode != ControllerMode::kBalance) args.insert(args.end(), {"--mode", ToString(c.mode)});
   if (c.state != "true") args.insert(args.end(), {"--state", c.state});
   if (!c.robot_path.empty()) args.insert(args.end(), {"--robot", c.robot_path});
-  if (c.state == "estimated" && !c.support.empty()) {
+  if (c.state == "estimated") {
     for (int foot = 0; foot < 2; ++foot) {
+      if (!c.support_described[foot]) continue;
       const std::array<double, 3>& n = c.support_normal[foot];
       args.insert(args.end(), {"--support-normal", std::string(foot == 0 ? "left:" : "right:") +
                                                        ExactDouble(n[0]) + "," + ExactDouble(n[1]) +

@@ -139,8 +139,9 @@ RunOutcome RunInProcess(const RunPlan& plan, const LaunchOptions& opt,
       out.failure = "controller.state " + cc.state + ": must be true or estimated";
       return out;
     }
-    if (copt.state_source == StateSource::kEstimated && !cc.support.empty()) {
+    if (copt.state_source == StateSource::kEstimated) {
       for (int foot = 0; foot < 2; ++foot) {
+        if (!cc.support_described[foot]) continue;
         const std::array<double, 3>& n = cc.support_normal[foot];
         copt.support_motion.described[foot] = true;
         copt.support_motion.normal_W[foot] = Eigen::Vector3d(n[0], n[1], n[2]);

@@ -246,6 +246,11 @@ class StateEstimator {
   bool SupportUnderContacts(double t, Eigen::Vector3d* v, Eigen::Vector3d* a) const;
   void AddFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
   void CorrectFoot(Foot f, const Eigen::Vector3d& p_IA, const Eigen::Matrix3d& N_W);
+  /// The tilt from a loaded sole flat on its described support (u_I: the
+  /// sole's normal in IMU axes); false when gated or not applied.
+  bool CorrectSoleTilt(Foot f, const Eigen::Vector3d& u_I);
+  /// X <- exp(delta) X, the biases added.
+  void Apply(const EstimatorVector& delta);
   void Kinematics();
   void WriteOutput(const Eigen::Vector3d& w_I);
 

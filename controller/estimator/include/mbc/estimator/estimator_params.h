@@ -33,6 +33,9 @@ struct EstimatorParams {
   // Measurement noise of the leg kinematics.
   double encoder_noise_rad = 3.0e-5;   ///< joint angle, std [rad]
   double kinematics_noise_m = 1.0e-4;  ///< model error of the foot position, std per axis [m]
+  /// A loaded sole's tilt on its described support, std; 0: the sole's
+  /// tilt is not measured [rad].
+  double sole_tilt_noise_rad = 1.0e-2;
 
   // Initial standard deviations.
   double initial_roll_pitch_std_rad = 0.02;
@@ -68,7 +71,9 @@ struct EstimatorParams {
   double max_gyro_rad_s = 35.0;            ///< larger readings are rejected [rad/s]
   double max_specific_force_m_s2 = 160.0;  ///< larger readings are rejected [m/s^2]
   double nis_gate = 30.66;                 ///< chi-square(3) at 1 - 1e-6: larger is not applied [-]
-  double max_no_contact_s = 0.5;           ///< unhealthy after this long without contact [s]
+  double sole_tilt_gate =
+      27.63;  ///< chi-square(2) at 1 - 1e-6: a larger sole tilt is not applied [-]
+  double max_no_contact_s = 0.5;  ///< unhealthy after this long without contact [s]
 
   // Sensor checks (docs/estimation.md, Failure modes). A reading at or over
   // its full scale on any axis is saturated; a gyro, accelerometer or

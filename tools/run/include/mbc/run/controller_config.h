@@ -32,8 +32,11 @@ struct ControllerConfig {
   /// turning plate is not described to the estimator); used with `state`
   /// estimated only.
   std::vector<SupportTerm> support;
-  /// With `support`: each plate's surface normal, world axes.
+  /// Each plate's surface normal, world axes, and whether it is described to
+  /// the estimator: a plate that does not turn (still, or translating), as
+  /// the friction is a fact of the scenario the controller is told.
   std::array<std::array<double, 3>, 2> support_normal{};
+  std::array<bool, 2> support_described{false, false};
 };
 
 /// The controller's configuration for scenario `sc`, read from `scenario_path`.
