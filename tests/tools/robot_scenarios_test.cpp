@@ -53,6 +53,16 @@ void ExpectRiddenLikeTheBiped(const ScaledRun& r) {
   EXPECT_LT(r.summary["final_com_error_m"].get<double>(), 0.01);
 }
 
+/// The moving plates ridden to their end, the feet within 3 cm of where
+/// they stood on them (the biped's criteria) and the CoM within max_com_error_m.
+void ExpectPlatesRidden(const ScaledRun& r, double max_com_error_m) {
+  ASSERT_TRUE(r.summary.is_object()) << r.command.output;
+  EXPECT_TRUE(r.summary["survived"].get<bool>()) << r.command.output;
+  EXPECT_NEAR(r.summary["sim_time_s"].get<double>(), 10.0, 1e-6);
+  EXPECT_LT(r.summary["max_com_error_m"].get<double>(), max_com_error_m);
+  EXPECT_LT(r.summary["max_foot_slip_m"].get<double>(), 0.03);
+}
+
 void ExpectFallsWithoutControl(const ScaledRun& r) {
   ASSERT_TRUE(r.summary.is_object()) << r.command.output;
   EXPECT_EQ(r.command.status, 1) << r.command.output;
@@ -68,12 +78,7 @@ TEST(RobotScenariosTest, TalosRidesThePapersExperimentsScaledToIt) {
   SCOPED_TRACE("talos");
   ExpectRiddenLikeTheBiped(RunScaled("talos", "forward-push"));
   ExpectRiddenLikeTheBiped(RunScaled("talos", "lateral-push-single-support"));
-  const ScaledRun moving = RunScaled("talos", "moving-plates");
-  ASSERT_TRUE(moving.summary.is_object()) << moving.command.output;
-  EXPECT_TRUE(moving.summary["survived"].get<bool>()) << moving.command.output;
-  EXPECT_NEAR(moving.summary["sim_time_s"].get<double>(), 10.0, 1e-6);
-  EXPECT_LT(moving.summary["max_com_error_m"].get<double>(), 0.05);
-  EXPECT_LT(moving.summary["max_foot_slip_m"].get<double>(), 0.03);
+  ExpectPlatesRidden(RunScaled("talos", "moving-plates"), 0.05);
   ExpectFallsWithoutControl(RunScaled("talos", "no-control-falls"));
 }
 
@@ -87,12 +92,7 @@ TEST(RobotScenariosTest, G1RidesThePapersExperimentsScaledToIt) {
   SCOPED_TRACE("g1");
   ExpectRiddenLikeTheBiped(RunScaled("g1", "forward-push"));
   ExpectRiddenLikeTheBiped(RunScaled("g1", "lateral-push-single-support"));
-  const ScaledRun moving = RunScaled("g1", "moving-plates");
-  ASSERT_TRUE(moving.summary.is_object()) << moving.command.output;
-  EXPECT_TRUE(moving.summary["survived"].get<bool>()) << moving.command.output;
-  EXPECT_NEAR(moving.summary["sim_time_s"].get<double>(), 10.0, 1e-6);
-  EXPECT_LT(moving.summary["max_com_error_m"].get<double>(), 0.15);
-  EXPECT_LT(moving.summary["max_foot_slip_m"].get<double>(), 0.03);
+  ExpectPlatesRidden(RunScaled("g1", "moving-plates"), 0.15);
   ExpectFallsWithoutControl(RunScaled("g1", "no-control-falls"));
 }
 
