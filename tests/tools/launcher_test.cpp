@@ -245,7 +245,7 @@ TEST(ControllerConfig, ArgsCarryModeOnlyWhenNotBalance) {
 // The estimator is told the plates that translate: every plate's normal and
 // each term's axis, turned into world by the plate's mean orientation, as
 // exact text; not a turning plate, and nothing on the true state.
-TEST(ControllerConfig, EstimatedRunsAreToldTheTranslatingPlates) {
+TEST(ControllerConfig, EstimatedRunsAreToldThePlatesThatDoNotTurn) {
   const std::string dir = std::string(MBC_SOURCE_DIR) + "/config/scenarios/";
   ControllerConfig c =
       ControllerConfigOf(LoadScenario(dir + "moving-plates.yaml"), dir + "moving-plates.yaml");
@@ -275,6 +275,16 @@ TEST(ControllerConfig, EstimatedRunsAreToldTheTranslatingPlates) {
   EXPECT_TRUE(turning.support.empty());
   args = ControllerArgs(turning);
   EXPECT_EQ(std::count(args.begin(), args.end(), "--support-normal"), 0);
+  // Still plates are described too (their normals, no motion), so that a
+  // sole's tilt on them can be read.
+  ControllerConfig still =
+      ControllerConfigOf(LoadScenario(dir + "forward-push.yaml"), dir + "forward-push.yaml");
+  still.state = "estimated";
+  EXPECT_TRUE(still.support.empty());
+  args = ControllerArgs(still);
+  ASSERT_EQ(std::count(args.begin(), args.end(), "--support-normal"), 2);
+  EXPECT_EQ(*(std::find(args.begin(), args.end(), "--support-normal") + 1), "left:0,0,1");
+  EXPECT_EQ(std::count(args.begin(), args.end(), "--support-motion"), 0);
 }
 
 }  // namespace
