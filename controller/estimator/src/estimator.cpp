@@ -151,6 +151,9 @@ bool ParseSupportNormal(const std::string& text, Foot* foot, Vector3d* normal_W,
          UnitDirection(Vector3d(x[0], x[1], x[2]), text, "normal", normal_W, error);
 }
 
+StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params)
+    : StateEstimator(model, params, SupportMotion()) {}
+
 StateEstimator::StateEstimator(const RobotModel& model, const EstimatorParams& params,
                                const SupportMotion& support)
     : model_(model), params_(params), support_(support), gravity_(model.gravity()) {

@@ -182,10 +182,14 @@ class StateEstimator {
  public:
   /// Throws EstimatorParamsError when the IMU link is unknown or not welded
   /// to the floating base, or a parameter is inconsistent.
-  /// `support`: the known motion of the ground under each foot (default:
-  /// still ground); each foot's contact point moves with its support.
+  /// `support`: the known motion of the ground under each foot; each foot's
+  /// contact point moves with its support. Without it the ground is still.
+  /// (Two constructors, not a default argument: clang 14 emits no
+  /// std::vector constructor for a default argument's temporary of this
+  /// type, and the sanitizer build fails to link.)
   StateEstimator(const RobotModel& model, const EstimatorParams& params,
-                 const SupportMotion& support = SupportMotion{});
+                 const SupportMotion& support);
+  StateEstimator(const RobotModel& model, const EstimatorParams& params);
 
   /// Starts from a known base state at the time of the next sample (world):
   /// position, orientation, velocity of the base origin, angular velocity.
