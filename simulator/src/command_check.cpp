@@ -1,6 +1,7 @@
 #include "mbc/simulator/command_check.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "mbc/bus/inbox.h"
@@ -12,8 +13,8 @@ namespace sim {
 
 const char* name(CommandRejection r) {
   static const char* const kNames[kNumCommandRejections] = {
-      "undecodable", "corrupted",  "other_run", "invalid_mode", "non_finite",
-      "over_limit",  "future_seq", "bad_time",  "out_of_order", "repeated"};
+      "undecodable", "corrupted", "other_run",    "invalid_mode", "non_finite", "over_limit",
+      "future_seq",  "bad_time",  "out_of_order", "repeated",     "copy"};
   const int i = static_cast<int>(r);
   return i >= 0 && i < kNumCommandRejections ? kNames[i] : "unknown";
 }
@@ -29,7 +30,8 @@ const char* describe(CommandRejection r) {
       "answers a state not yet published",
       "time stamp is not that of the state it answers",
       "older than the newest command taken (out of order)",
-      "a second answer to a state already answered"};
+      "a second answer to a state already answered",
+      "the command already taken, again (a duplicate, or the answer to a state sent again)"};
   const int i = static_cast<int>(r);
   return i >= 0 && i < kNumCommandRejections ? kText[i] : "unknown";
 }
@@ -71,9 +73,14 @@ bool CommandChecker::Check(const void* data, std::size_t size, lcmt_joint_comman
   if (p.seq != msg->seq || p.utime != msg->utime) return reject(CommandRejection::kBadTime);
   if (taken_seq_ >= 0) {
     if (msg->seq < taken_seq_) return reject(CommandRejection::kOutOfOrder);
-    if (msg->seq == taken_seq_) return reject(CommandRejection::kRepeated);
+    if (msg->seq == taken_seq_) {
+      const bool same = msg->utime == taken_.utime && msg->mode == taken_.mode &&
+                        std::memcmp(msg->tau, taken_.tau, sizeof(msg->tau)) == 0;
+      return reject(same ? CommandRejection::kCopy : CommandRejection::kRepeated);
+    }
   }
   taken_seq_ = msg->seq;
+  taken_ = *msg;
   return true;
 }
 

@@ -255,6 +255,74 @@ TEST_F(ControllerServiceInlineTest, CommandStreamHashIsTheHashOfTheCommandsSent)
   EXPECT_EQ(service.command_stream_hash(), h);
 }
 
+TEST_F(ControllerServiceInlineTest, ARepeatOfTheStateAnsweredLastGetsTheSameBytesAndNoTick) {
+  ControllerService service(model_, params_, options_, &peer_.lcm);
+  std::vector<std::vector<std::uint8_t>> raw;  // every command's bytes, as sent
+  struct RawSink {
+    std::vector<std::vector<std::uint8_t>>* out;
+    void On(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      const auto* b = static_cast<const std::uint8_t*>(rbuf->data);
+      out->emplace_back(b, b + rbuf->data_size);
+    }
+  } sink{&raw};
+  peer_.lcm.subscribe(bus::kCommandChannel, &RawSink::On, &sink);
+  service.Start();
+  Reference ref(model_, params_);
+  for (int k = 0; k < 5; ++k) {
+    peer_.Send(Standing(k));
+    Tick(&ref, Standing(k));
+  }
+  ASSERT_EQ(raw.size(), 5u);
+  const std::size_t statuses = peer_.statuses.size();
+
+  // The simulator's copy of state 4 (no answer reached it): the answer again,
+  // byte for byte, with no tick (no status) and nothing refused.
+  peer_.Send(Standing(4));
+  ASSERT_EQ(raw.size(), 6u);
+  EXPECT_EQ(raw[5], raw[4]);
+  EXPECT_EQ(peer_.statuses.size(), statuses);
+  const ControllerServiceCounters& n = service.counters();
+  EXPECT_EQ(n.states_repeated.load(), 1);
+  EXPECT_EQ(n.commands_repeated.load(), 1);
+  EXPECT_EQ(n.commands_sent.load(), 5);
+  EXPECT_EQ(n.states_rejected.load(), 0);
+
+  // The next state is balanced as if the copy had never come: the tick on
+  // states 0..5, and the hash that of the five commands and this one.
+  peer_.Send(Standing(5));
+  Tick(&ref, Standing(5));
+  ASSERT_EQ(peer_.commands.size(), 7u);
+  const lcmt_joint_command& c = peer_.commands.back();
+  EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_EQ(c.tau[i], ref.tau(i)) << i;
+  std::uint64_t h = 14695981039346656037ull;
+  auto mix = [&h](const void* p, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < size; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (std::size_t i : {0, 1, 2, 3, 4, 6}) {
+    mix(&peer_.commands[i].seq, sizeof(c.seq));
+    mix(&peer_.commands[i].mode, sizeof(c.mode));
+    mix(peer_.commands[i].tau, sizeof(c.tau));
+  }
+  EXPECT_EQ(service.command_stream_hash(), h);
+
+  // Only that state repeats: seq 5 with another time stamp is out of order
+  // (damped), and so is a copy of state 4 now.
+  lcmt_robot_state odd = Standing(5);
+  odd.utime += 1;
+  peer_.Send(odd);
+  peer_.Send(Standing(4));
+  ASSERT_EQ(peer_.commands.size(), 9u);
+  EXPECT_EQ(peer_.commands[7].mode, lcmt_joint_command::MODE_DAMPING);
+  EXPECT_EQ(peer_.commands[8].mode, lcmt_joint_command::MODE_DAMPING);
+  EXPECT_EQ(n.rejected_by[index(StateRejection::kOutOfOrder)].load(), 2);
+  EXPECT_EQ(n.states_repeated.load(), 1);
+}
+
 /// What the sensors of a robot standing level and still in the posture of
 /// Standing read: gravity's opposite on the accelerometer, no rate, the
 /// encoders, and (loaded) 300 N on each ankle.

@@ -49,7 +49,8 @@ void CheckCommandBytes(const std::uint8_t* data, std::size_t size) {
                    c.mode == mbc::lcmt_joint_command::MODE_HOLD);
     for (double t : c.tau) MBC_FUZZ_CHECK(std::isfinite(t) && std::abs(t) <= kEffortLimit);
     MBC_FUZZ_CHECK(c.seq >= 0 && c.seq <= kPublished && c.utime == 1000 * c.seq);
-    MBC_FUZZ_CHECK(!checker.Check(data, size, &c, &why) && why == CommandRejection::kRepeated);
+    // The same bytes again are a copy of the command taken.
+    MBC_FUZZ_CHECK(!checker.Check(data, size, &c, &why) && why == CommandRejection::kCopy);
   }
 }
 

@@ -115,8 +115,23 @@ TEST(CommandChecker, TheFirstAnswerToAStateIsTheOne) {
   CommandRejection why{};
   const auto five = Sealed(Command(7, 5));
   ASSERT_TRUE(checker.Check(five.data(), five.size(), &out, &why));
+  // The same command again is a copy; another answer to state 5 is repeated,
+  // and so is one with only another time stamp or mode.
   EXPECT_FALSE(checker.Check(five.data(), five.size(), &out, &why));
+  EXPECT_EQ(why, CommandRejection::kCopy);
+  lcmt_joint_command other = Command(7, 5);
+  other.tau[0] += 1e-9;
+  const auto another = Sealed(other);
+  EXPECT_FALSE(checker.Check(another.data(), another.size(), &out, &why));
   EXPECT_EQ(why, CommandRejection::kRepeated);
+  other = Command(7, 5);
+  other.mode = lcmt_joint_command::MODE_DAMPING;
+  const auto damping = Sealed(other);
+  EXPECT_FALSE(checker.Check(damping.data(), damping.size(), &out, &why));
+  EXPECT_EQ(why, CommandRejection::kRepeated);
+  // And the copy is still known as one after those.
+  EXPECT_FALSE(checker.Check(five.data(), five.size(), &out, &why));
+  EXPECT_EQ(why, CommandRejection::kCopy);
   const auto four = Sealed(Command(7, 4));
   EXPECT_FALSE(checker.Check(four.data(), four.size(), &out, &why));
   EXPECT_EQ(why, CommandRejection::kOutOfOrder);
@@ -142,6 +157,7 @@ TEST(CommandChecker, AnswersToStatesOutOfTheRingAreRefused) {
 TEST(CommandChecker, NamesAndDescriptions) {
   EXPECT_STREQ(name(CommandRejection::kUndecodable), "undecodable");
   EXPECT_STREQ(name(CommandRejection::kRepeated), "repeated");
+  EXPECT_STREQ(name(CommandRejection::kCopy), "copy");
   EXPECT_STREQ(describe(CommandRejection::kCorrupted),
                "crc32 does not match (corrupted on the way)");
   EXPECT_STREQ(name(static_cast<CommandRejection>(kNumCommandRejections)), "unknown");

@@ -10,8 +10,9 @@
 // message of another type on MBC_COMMAND), --delay-us N (answer N us late),
 // --bad KIND@SEQ (repeatable: also send a bad command with that state's
 // answer; KIND is nan, over_limit, mode, future, time, corrupt, unsealed,
-// old (the previous answer again, after this one), repeat (this answer
-// twice) or push_garbage (a state on MBC_PUSH)), --torque-at SEQ:JOINT:TAU (answer that state and
+// old (the previous answer again, after this one), repeat (another answer
+// to this state, after this one), copy (this answer twice) or push_garbage
+// (a state on MBC_PUSH)), --torque-at SEQ:JOINT:TAU (answer that state and
 // every later one with TAU on JOINT and zero elsewhere). Torques are clamped to the URDF's effort
 // limits; commands carry their crc32 (bus/seal.h). --ready-file PATH: create PATH once subscribed
 // (from then on no state is missed).
@@ -153,7 +154,12 @@ struct Responder {
     }
     if (Bad("push_garbage", k)) lcm->publish("MBC_PUSH", s);  // wrong type
     Send(&c);
-    if (Bad("repeat", k)) Send(&b);
+    if (Bad("repeat", k)) {  // another answer to the same state
+      b.tau[0] = c.tau[0] > 0 ? c.tau[0] - 1.0 : c.tau[0] + 1.0;
+      Send(&b);
+      b = c;
+    }
+    if (Bad("copy", k)) Send(&c);  // the same answer again
     if (Bad("old", k) && have_previous) Send(&previous);
     previous = c;
     have_previous = true;

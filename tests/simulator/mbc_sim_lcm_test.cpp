@@ -207,7 +207,7 @@ TEST_F(MbcSimProcess, EveryBadCommandIsRejectedWithItsReason) {
   ASSERT_EQ(RunWithResponder(kScenario + " --duration 0.05",
                              "--bad nan@3 --bad old@5 --bad repeat@6 --bad future@7 --bad time@8 "
                              "--bad corrupt@9 --bad unsealed@10 --bad over_limit@11 --bad mode@12 "
-                             "--garbage-at 13 --bad push_garbage@14"),
+                             "--garbage-at 13 --bad push_garbage@14 --bad copy@15"),
             0)
       << Stderr();
   const nlohmann::json s = Summary();
@@ -224,6 +224,8 @@ TEST_F(MbcSimProcess, EveryBadCommandIsRejectedWithItsReason) {
   EXPECT_EQ(by["invalid_mode"], 1);
   EXPECT_EQ(by["undecodable"], 1);
   EXPECT_EQ(by["other_run"], 0);
+  // A copy of the command taken is counted, but is no rejection.
+  EXPECT_EQ(by["copy"], 1);
   EXPECT_EQ(s["commands_rejected"], 10);
   EXPECT_EQ(s["commands_late"], 0);
   EXPECT_EQ(s["pushes_undecodable"], 1);

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <set>
 #include <string>
 #include <utility>
@@ -89,8 +90,13 @@ class Responder {
   }
 
   std::vector<lcmt_robot_state> states;
+  /// The bytes of each state as it came.
+  std::vector<std::vector<std::uint8_t>> state_bytes;
   std::vector<lcmt_sim_truth> truths;
   int unsealed = 0;
+  /// States whose first copy goes unanswered, as if it or its answer had
+  /// been lost on the way.
+  std::set<std::int64_t> lose_first;
 
  private:
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -98,7 +104,9 @@ class Responder {
     ASSERT_TRUE(bus::DecodeExact(rbuf->data, rbuf->data_size, &s));
     if (!bus::SealIntact(rbuf->data, rbuf->data_size)) ++unsealed;
     states.push_back(s);
-    if (!answer_) return;
+    const auto* b = static_cast<const std::uint8_t*>(rbuf->data);
+    state_bytes.emplace_back(b, b + rbuf->data_size);
+    if (!answer_ || lose_first.erase(s.seq) > 0) return;
     lcmt_joint_command c = Command(s.seq, s.utime);
     PdTorques(q_ref_, effort_, s.q + 7, s.v + 6, c.tau);
     Send(lcm_, c);
@@ -332,6 +340,7 @@ TEST_F(SimServiceTest, SummaryCarriesTheRunsFacts) {
                                       "pushes_overflowed",
                                       "commands_other_run",
                                       "commands_late",
+                                      "states_resent",
                                       "commands_on_time",
                                       "step_us",
                                       "hold_expired_steps",
@@ -448,6 +457,65 @@ TEST_F(SimServiceTest, RealtimeLoopStepsBelowItsReceiveThread) {
     EXPECT_EQ(loop, bus::kSimLoopPriority);
   }
   EXPECT_EQ(after, bus::kLoopPriority);  // given back when the loop ends
+}
+
+TEST_F(SimServiceTest, AnUnansweredStateIsPublishedAgainAsItWasAndTheRunIsUnchanged) {
+  options_.duration_s = 0.01;
+  // The same run twice, on a bus of its own each: once losing states 3 and 7
+  // (or their answers) the first time, once losing nothing.
+  struct Run {
+    lcm::LCM lcm{"memq://"};
+    std::unique_ptr<Simulator> sim;
+    std::unique_ptr<SimService> service;
+    std::unique_ptr<Responder> responder;
+    int rc = -1;
+    nlohmann::json summary;
+  };
+  auto run = [&](Run* r, std::set<std::int64_t> lose) {
+    r->sim = std::make_unique<Simulator>(config_);
+    r->service = std::make_unique<SimService>(scenario_, options_, r->sim.get(), &r->lcm);
+    r->responder =
+        std::make_unique<Responder>(&r->lcm, q_ref_, r->sim->effort_limits(), /*answer=*/true);
+    r->responder->lose_first = std::move(lose);
+    std::atomic<bool> stop{false};
+    r->service->Start();
+    r->rc = r->service->RunLockstep(&stop, [&r](std::int64_t ns) {
+      Drain(&r->lcm);
+      usleep(static_cast<useconds_t>(std::min<std::int64_t>(ns / 1000, 1000)));
+    });
+    Drain(&r->lcm);
+    r->service->Stop(false);
+    r->summary = nlohmann::json::parse(r->service->SummaryJson());
+  };
+  Run lossy, clean;
+  run(&lossy, {3, 7});
+  run(&clean, {});
+  ASSERT_EQ(lossy.rc, 0);
+  ASSERT_EQ(clean.rc, 0);
+  EXPECT_EQ(lossy.summary["exit_reason"], "completed");
+  EXPECT_EQ(lossy.summary["steps"], 10);
+  EXPECT_EQ(lossy.summary["states_resent"], 2);
+  EXPECT_EQ(clean.summary["states_resent"], 0);
+  EXPECT_EQ(lossy.summary["commands_rejected"], 0);
+  // Each copy came only after the resend interval (100 ms) of silence.
+  EXPECT_GE(lossy.summary["wall_time_s"].get<double>(), 0.2);
+
+  // States 0..10, and 3 and 7 twice: each copy the same bytes as its first,
+  // and every state the bytes of the run that lost nothing.
+  const std::vector<std::vector<std::uint8_t>>& got = lossy.responder->state_bytes;
+  const std::vector<std::vector<std::uint8_t>>& want = clean.responder->state_bytes;
+  ASSERT_EQ(want.size(), 11u);
+  ASSERT_EQ(got.size(), 13u);
+  std::vector<std::vector<std::uint8_t>> unique;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    if (i > 0 && got[i] == got[i - 1]) continue;  // the copy, right after its first
+    unique.push_back(got[i]);
+  }
+  EXPECT_EQ(unique, want);
+  EXPECT_EQ(got[3], got[4]);
+  EXPECT_EQ(got[8], got[9]);
+  EXPECT_EQ(lossy.responder->states[4].seq, 3);
+  EXPECT_EQ(lossy.responder->states[9].seq, 7);
 }
 
 TEST_F(SimServiceTest, RunStopsWhenNoCommandAnswers) {

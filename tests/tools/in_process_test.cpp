@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -59,6 +60,7 @@ std::vector<LoggedState> States(const std::string& log_path) {
     if (ev->channel != mbc::bus::kStateChannel) continue;
     mbc::lcmt_robot_state s;
     EXPECT_TRUE(mbc::bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &s));
+    if (!out.empty() && out.back().seq == s.seq) continue;  // the simulator's copy (a loss)
     out.push_back({s.seq,
                    std::vector<double>(s.q, s.q + 19),
                    std::vector<double>(s.v, s.v + 18),
@@ -71,6 +73,7 @@ std::vector<LoggedState> States(const std::string& log_path) {
 /// covers it) zeroed: what depends on the seed and the simulation only.
 std::vector<std::vector<std::uint8_t>> SensorBytes(const std::string& log_path) {
   std::vector<std::vector<std::uint8_t>> out;
+  std::int64_t last_seq = -1;
   lcm::LogFile log(log_path, "r");
   EXPECT_TRUE(log.good()) << log_path;
   if (!log.good()) return out;
@@ -78,6 +81,8 @@ std::vector<std::vector<std::uint8_t>> SensorBytes(const std::string& log_path) 
     if (ev->channel != mbc::bus::kSensorsChannel) continue;
     mbc::lcmt_sensors m;
     EXPECT_TRUE(mbc::bus::DecodeExact(ev->data, static_cast<size_t>(ev->datalen), &m));
+    if (m.seq == last_seq) continue;  // the simulator's copy (a loss)
+    last_seq = m.seq;
     m.run_id = 0;
     m.crc32 = 0;
     std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
@@ -134,11 +139,24 @@ TEST(InProcessTest, EveryShippedLockstepScenarioRunsAsItsProcessesDo) {
           "deadline_misses"}) {
       EXPECT_EQ(mem[key], lcm[key]) << key;
     }
-    // Its log is readable, complete and holds the very states of the process run.
+    // Its log is readable, complete and holds the very states of the process
+    // run: the same messages, but for the copies a loss on the process run's
+    // bus made (the simulator's states again, the controller's answers again).
+    EXPECT_EQ(mem["states_resent"], 0);
+    EXPECT_EQ(mem["states_repeated"], 0);
+    const std::int64_t resent = lcm["states_resent"].get<std::int64_t>();
+    const std::map<std::string, std::int64_t> copies = {
+        {mbc::bus::kStateChannel, resent},
+        {mbc::bus::kSensorsChannel, resent},
+        {mbc::bus::kCommandChannel, lcm["log"]["command_copies"].get<std::int64_t>()}};
     for (const char* channel :
          {mbc::bus::kStateChannel, mbc::bus::kCommandChannel, mbc::bus::kSimTruthChannel,
           mbc::bus::kSensorsChannel, mbc::bus::kControllerStatusChannel}) {
-      EXPECT_EQ(mem["log"]["messages"][channel], lcm["log"]["messages"][channel]) << channel;
+      const auto c = copies.find(channel);
+      EXPECT_EQ(
+          mem["log"]["messages"][channel].get<std::int64_t>(),
+          lcm["log"]["messages"][channel].get<std::int64_t>() - (c == copies.end() ? 0 : c->second))
+          << channel;
     }
     EXPECT_EQ(mem["log"]["state_seq_gaps"].get<int>(), 0);
     const std::vector<LoggedState> a = States(dir + "_lcm/log.lcm");
@@ -245,8 +263,7 @@ TEST(InProcessTest, AFallenRunStopsSoonAfterTheFallWhenAsked) {
     EXPECT_GE(s["sim_time_s"].get<double>(), fall_s + 0.2 - 1e-9);
     EXPECT_LE(s["sim_time_s"].get<double>(), fall_s + 0.2 + 0.001 + 1e-9);
     const auto unanswered = [](const nlohmann::json& j) {
-      return j["log"]["messages"][mbc::bus::kStateChannel].get<std::int64_t>() -
-             j["log"]["messages"][mbc::bus::kCommandChannel].get<std::int64_t>();
+      return j["log"]["states"].get<std::int64_t>() - j["log"]["commands"].get<std::int64_t>();
     };
     EXPECT_EQ(unanswered(s), unanswered(f));
   }

@@ -460,14 +460,15 @@ TEST_F(Reliability, DuplicatesAndDelayInLockstepChangeNothing) {
   ASSERT_EQ(clean.status, 0) << clean.output;
   ASSERT_EQ(dup.status, 0) << dup.output;
   EXPECT_GT(dup.summary["faults"]["state"]["duplicated"].get<int>(), 400);
-  // A duplicated state is refused when the controller sees both copies (the
-  // hand-over keeps only the newest) and answered with damping, which the
-  // simulator refuses as a second answer, as it does duplicated commands:
-  // the robot's motion is the same bit for bit.
-  const int refused = dup.summary["states_rejected_by"]["out_of_order"].get<int>();
-  EXPECT_GT(refused, 0);
-  EXPECT_LE(refused, dup.summary["faults"]["state"]["duplicated"].get<int>());
-  EXPECT_GE(dup.summary["commands_rejected_by"]["repeated"].get<int>(),
+  // A duplicated state, when the controller sees both copies (the hand-over
+  // keeps only the newest), is the state it answered last: answered again
+  // with the same bytes, which the simulator refuses as a second answer, as
+  // it does duplicated commands: the robot's motion is the same bit for bit.
+  const int repeated = dup.summary["states_repeated"].get<int>();
+  EXPECT_GT(repeated, 0);
+  EXPECT_LE(repeated, dup.summary["faults"]["state"]["duplicated"].get<int>());
+  EXPECT_EQ(dup.summary["command_stream_hash"], clean.summary["command_stream_hash"]);
+  EXPECT_GE(dup.summary["commands_rejected_by"]["copy"].get<int>(),
             dup.summary["faults"]["command"]["duplicated"].get<int>());
   for (const char* key :
        {"max_com_error_m", "final_com_error_m", "min_cop_margin_m", "max_foot_slip_m"}) {

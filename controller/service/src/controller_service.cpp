@@ -84,6 +84,7 @@ ControllerService::ControllerService(const RobotModel& model, const BalanceParam
   buffer_.resize(std::max({command_.getEncodedSize(), status_.getEncodedSize(),
                            estimate_msg_.getEncodedSize()}) +
                  64);
+  command_buffer_.resize(command_.getEncodedSize() + 64);
   if (options.state_source == StateSource::kEstimated) {
     estimator_ = std::make_unique<StateEstimator>(model, options.estimator, options.support_motion);
     lcm_->subscribe(options.sensors_channel, &ControllerService::HandleSensors, this);
@@ -344,8 +345,11 @@ void ControllerService::PublishCommand(const lcmt_robot_state& s, std::int8_t mo
     command_.tau[i] = t;
   }
   if (sanitized != 0) counters_.torques_sanitized.fetch_add(sanitized, std::memory_order_relaxed);
-  const int n = bus::EncodeSealed(&command_, buffer_.data(), static_cast<int>(buffer_.size()));
-  if (n > 0 && lcm_->publish(kCommandChannel, buffer_.data(), static_cast<unsigned>(n)) == 0) {
+  const int n = bus::EncodeSealed(&command_, command_buffer_.data(),
+                                  static_cast<int>(command_buffer_.size()));
+  command_bytes_ = n > 0 ? n : 0;
+  if (n > 0 &&
+      lcm_->publish(kCommandChannel, command_buffer_.data(), static_cast<unsigned>(n)) == 0) {
     counters_.commands_sent.fetch_add(1, std::memory_order_relaxed);
   }
   // FNV-1a over seq, mode and the torque bytes.
@@ -475,9 +479,27 @@ bool ControllerService::WaitForState(std::int64_t until_ns) {
   return true;
 }
 
+bool ControllerService::RepeatsTheLastAnswered(const lcmt_robot_state& s) const {
+  return command_bytes_ > 0 && s.run_id == command_.run_id && s.seq == command_.seq &&
+         s.utime == command_.utime;
+}
+
 void ControllerService::AnswerState(const StampedState& st) {
   const std::int64_t run_id = acceptor_.run_id();
   if (run_id == 0 || st.msg.run_id == run_id) last_arrival_ns_ = st.received_ns;
+  if (RepeatsTheLastAnswered(st.msg)) {
+    // The simulator publishes a state again when no answer came (lockstep
+    // over UDP: the state or its answer was lost). It is the state answered
+    // last: the same answer goes again, byte for byte, with no tick, no
+    // estimator sample and no mix into the command stream hash, so that a
+    // loss changes nothing in the run.
+    counters_.states_repeated.fetch_add(1, std::memory_order_relaxed);
+    if (lcm_->publish(kCommandChannel, command_buffer_.data(),
+                      static_cast<unsigned>(command_bytes_)) == 0) {
+      counters_.commands_repeated.fetch_add(1, std::memory_order_relaxed);
+    }
+    return;
+  }
   const lcmt_robot_state* s = StateOf(st);
   if (s == nullptr && holding_) {
     // kEstimated, the estimate not started yet: hold the posture, answering
@@ -612,6 +634,8 @@ std::string ControllerService::SummaryJson() const {
       {"states_rejected_by", by},
       {"decode_errors", counters_.decode_errors.load()},
       {"commands_sent", counters_.commands_sent.load()},
+      {"states_repeated", counters_.states_repeated.load()},
+      {"commands_repeated", counters_.commands_repeated.load()},
       {"deadline_misses", counters_.deadline_misses.load()},
       {"safe_mode_entries", counters_.safe_mode_entries.load()},
       {"torques_sanitized", counters_.torques_sanitized.load()},

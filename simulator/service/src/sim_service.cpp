@@ -34,6 +34,12 @@ enum StatusCode : std::int32_t {
 
 /// Lockstep waits in slices this long, so that *stop ends a wait promptly.
 constexpr std::int64_t kWaitSliceNs = 50000000;
+/// Lockstep: a state still unanswered after this long (or four times the
+/// slowest answer so far, if longer) is published again, byte for byte: UDP
+/// may lose the state or its answer, and the controller answers a repeat of
+/// the state it last answered with the same command again (docs/running.md,
+/// Lockstep).
+constexpr std::int64_t kResendAfterNs = 100000000;
 
 std::int64_t Nanoseconds(double seconds) { return std::llround(seconds * 1e9); }
 double Seconds(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
@@ -100,6 +106,7 @@ void SimService::Publish(std::int64_t seq) {
   for (int f = 0; f < 2; ++f) state_msg_.foot_contact[f] = state_.foot_contact[f];
   mailbox_.NotePublished(seq, state_msg_.utime);
   const int n = bus::EncodeSealed(&state_msg_, state_buffer_, sizeof(state_buffer_));
+  state_bytes_ = n > 0 ? n : 0;
   const auto slot = static_cast<std::size_t>(seq % kPublishedRing);
   published_seq_[slot] = seq;
   published_ns_[slot] = bus::MonotonicNs();
@@ -165,7 +172,19 @@ void SimService::PublishSensors(std::int64_t seq) {
     }
   }
   const int n = bus::EncodeSealed(&sensors_msg_, sensors_buffer_, sizeof(sensors_buffer_));
+  sensors_bytes_ = n > 0 ? n : 0;
   if (n > 0) lcm_.publish(bus::kSensorsChannel, sensors_buffer_, static_cast<unsigned>(n));
+}
+
+void SimService::Resend() {
+  // The bytes as first sent: the sensor noise is not drawn again.
+  if (state_bytes_ > 0) {
+    lcm_.publish(bus::kStateChannel, state_buffer_, static_cast<unsigned>(state_bytes_));
+  }
+  if (sensors_bytes_ > 0) {
+    lcm_.publish(bus::kSensorsChannel, sensors_buffer_, static_cast<unsigned>(sensors_bytes_));
+  }
+  ++states_resent_;
 }
 
 void SimService::HandlePushes() {
@@ -211,7 +230,8 @@ void SimService::ReportRejections() {
     const std::int64_t count = now.commands[static_cast<std::size_t>(i)];
     if (count == seen) continue;
     reported_.commands[static_cast<std::size_t>(i)] = count;
-    if (why == CommandRejection::kOtherRun) continue;  // not ours: counted only
+    // Not ours, or harmless: counted only.
+    if (why == CommandRejection::kOtherRun || why == CommandRejection::kCopy) continue;
     if (seen != 0 && count / 1000 == seen / 1000) continue;
     const std::int64_t seq = now.last_seq[static_cast<std::size_t>(i)];
     const std::string which =
@@ -310,12 +330,21 @@ int SimService::RunLockstep(const std::atomic<bool>* stop,
   const std::int64_t timeout_ns = Nanoseconds(options_.command_timeout_s);
   for (std::int64_t k = 0; !*stop; ++k) {
     if (!PublishLockstepState(k)) return 0;
-    const std::int64_t deadline_ns = bus::MonotonicNs() + timeout_ns;
+    const std::int64_t published_ns = bus::MonotonicNs();
+    const std::int64_t deadline_ns = published_ns + timeout_ns;
+    const std::int64_t slowest_ns = std::llround(command_latency_.max_us() * 1e3);
+    const std::int64_t resend_ns = std::max(kResendAfterNs, 4 * slowest_ns);
+    std::int64_t next_resend_ns = published_ns + resend_ns;
     LockstepStep step = TakeCommandAndStep(k);
     while (step == LockstepStep::kWaiting && !*stop) {
-      const std::int64_t left_ns = deadline_ns - bus::MonotonicNs();
+      const std::int64_t now_ns = bus::MonotonicNs();
+      const std::int64_t left_ns = deadline_ns - now_ns;
       if (left_ns <= 0) break;
-      wait(std::min(left_ns, kWaitSliceNs));
+      if (now_ns >= next_resend_ns) {
+        Resend();
+        next_resend_ns = now_ns + resend_ns;
+      }
+      wait(std::min({left_ns, next_resend_ns - now_ns, kWaitSliceNs}));
       step = TakeCommandAndStep(k);
     }
     if (*stop) return 0;
@@ -445,7 +474,8 @@ int SimService::Run(const std::atomic<bool>* stop) {
 std::int64_t SimService::commands_rejected(const MailboxRejections& r) const {
   std::int64_t n = commands_not_applied_;
   for (int i = 0; i < kNumCommandRejections; ++i) {
-    if (static_cast<CommandRejection>(i) != CommandRejection::kOtherRun) {
+    const auto why = static_cast<CommandRejection>(i);
+    if (why != CommandRejection::kOtherRun && why != CommandRejection::kCopy) {
       n += r.commands[static_cast<std::size_t>(i)];
     }
   }
@@ -479,6 +509,7 @@ std::string SimService::SummaryJson() const {
   j["pushes_overflowed"] = r.pushes_overflowed;
   j["commands_other_run"] = r.commands[static_cast<int>(CommandRejection::kOtherRun)];
   j["commands_late"] = commands_late_;
+  j["states_resent"] = states_resent_;
   j["commands_on_time"] = commands_on_time_;
   j["step_us"] = Percentiles(step_us_);
   j["hold_expired_steps"] = hold_expired_steps_;

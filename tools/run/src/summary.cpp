@@ -198,7 +198,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
   DynamicsWorkspace dyn(model);
   std::map<std::string, std::int64_t> per_channel;
   std::int64_t decode_errors = 0, commands = 0, states = 0, state_gaps = 0, other_runs = 0;
-  std::int64_t last_state_seq = -1;
+  std::int64_t last_state_seq = -1, last_command_seq = -1;
+  // Lockstep copies: a state the simulator published again for want of an
+  // answer, and the controller's answer to it again (docs/running.md).
+  std::int64_t state_copies = 0, command_copies = 0;
   // The controller's longest silence while the simulator ran: the largest
   // gap between consecutive commands up to the last state's log time (after
   // it the controller only waits to be stopped). The log's time stamps do not
@@ -266,6 +269,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         ++other_runs;
         continue;
       }
+      if (s.seq == last_state_seq) {
+        ++state_copies;
+        continue;
+      }
       ++states;
       last_state_us = ev->timestamp;
       max_command_gap_us = std::max(max_command_gap_us, pending_gap_us);
@@ -293,6 +300,11 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         ++other_runs;
         continue;
       }
+      if (c.seq == last_command_seq) {
+        ++command_copies;
+        continue;
+      }
+      last_command_seq = c.seq;
       ++commands;
       if (last_command_us >= 0) {
         const std::int64_t gap = ev->timestamp - last_command_us;
@@ -469,6 +481,10 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
       {"deadline_misses", facts.controller_summary.value("deadline_misses", deadline_misses)},
       {"command_stream_hash", facts.controller_summary.value("command_stream_hash", std::string())},
       {"commands_late", facts.sim_summary.value("commands_late", 0)},
+      // Lockstep over UDP: states the simulator published again for want of
+      // an answer, and those the controller answered again as it had.
+      {"states_resent", facts.sim_summary.value("states_resent", 0)},
+      {"states_repeated", facts.controller_summary.value("states_repeated", 0)},
       // State published to the command answering it arriving at the
       // simulator (its receive thread's wall clock), over the commands applied.
       {"command_latency_us",
@@ -494,6 +510,8 @@ nlohmann::json SummarizeLog(const RobotModel& model, const std::string& log_path
         {"commands", commands},
         {"states", states},
         {"state_seq_gaps", state_gaps},
+        {"state_copies", state_copies},
+        {"command_copies", command_copies},
         {"undecodable", decode_errors},
         {"other_runs", other_runs}}},
   };

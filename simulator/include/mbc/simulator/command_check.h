@@ -36,9 +36,13 @@ enum class CommandRejection : int {
   kFutureSeq,        ///< answers a state not yet published
   kBadTime,          ///< utime is not that of the state it answers (or that state is too old)
   kOutOfOrder,       ///< older than the newest command taken
-  kRepeated,         ///< a second answer to the state of the newest command taken
+  kRepeated,         ///< a second, different answer to the state of the newest command taken
+  /// The newest command taken again, the same in every field: a duplicate,
+  /// or the controller's answer to a state the simulator published again
+  /// (lockstep, docs/running.md). Harmless: counted, not a rejection.
+  kCopy,
 };
-constexpr int kNumCommandRejections = 10;
+constexpr int kNumCommandRejections = 11;
 /// Short name: "undecodable", "corrupted", "other_run", ...
 const char* name(CommandRejection r);
 /// One line for people: "crc32 does not match (corrupted on the way)", ...
@@ -80,6 +84,7 @@ class CommandChecker {
   std::int64_t published_seq_ = -1;
   std::array<Published, kPublishedRing> published_{};
   std::int64_t taken_seq_ = -1;  ///< the newest command taken; -1 before the first
+  lcmt_joint_command taken_{};   ///< that command (for kCopy)
 };
 
 /// A push request, copied out of the receive thread without allocating.

@@ -85,6 +85,12 @@ struct ControllerServiceCounters {
   std::array<std::atomic<std::int64_t>, kNumStateRejections> rejected_by{};  ///< by StateRejection
   std::atomic<std::int64_t> decode_errors{0};  ///< = rejected_by[kUndecodable]
   std::atomic<std::int64_t> commands_sent{0};
+  /// Sim clock: states that were the state answered last, published again
+  /// by a simulator that had no answer yet; each is answered with the same
+  /// command bytes again (commands_repeated), not ticked nor counted in
+  /// commands_sent.
+  std::atomic<std::int64_t> states_repeated{0};
+  std::atomic<std::int64_t> commands_repeated{0};
   std::atomic<std::int64_t> deadline_misses{0};
   std::atomic<std::int64_t> safe_mode_entries{0};
   /// Torques made finite or clamped to the URDF limit just before sending
@@ -165,6 +171,8 @@ class ControllerService {
   /// safe mode left, the control state kept); rejected, it is answered with
   /// damping when it is of this run. Allocation-free but for the events.
   void AnswerState(const StampedState& st);
+  /// s is the state (run, seq, time) the last command answered.
+  bool RepeatsTheLastAnswered(const lcmt_robot_state& s) const;
   int RunWallClock(const std::atomic<bool>* stop);
   /// Waits for the I/O thread's post of a new state until until_ns
   /// (MonotonicNs); true when one was posted.
@@ -209,6 +217,9 @@ class ControllerService {
   lcmt_joint_command command_{};
   lcmt_controller_status status_{};
   std::vector<std::uint8_t> buffer_;
+  /// The last command as published (PublishCommand), command_bytes_ long.
+  std::vector<std::uint8_t> command_buffer_;
+  int command_bytes_ = 0;
   StateAcceptor acceptor_;
   std::array<std::int64_t, kNumStateRejections> rejections_reported_{};
   const char* last_rejection_reason_[kNumStateRejections] = {};

@@ -111,6 +111,9 @@ class SimService {
   std::int64_t Utime() const;
   void Publish(std::int64_t seq);
   void PublishSensors(std::int64_t seq);
+  /// Lockstep: publishes the last state and sensor sample again, the same
+  /// bytes (an unanswered state: it or its answer may have been lost).
+  void Resend();
   void HandlePushes();
   /// Says on MBC_SIM_STATUS why commands and pushes were refused in the
   /// handler (the first of each kind and every 1000th).
@@ -137,12 +140,16 @@ class SimService {
   lcmt_robot_state state_msg_;
   lcmt_sim_truth truth_msg_;
   std::uint8_t state_buffer_[1024] = {};
+  int state_bytes_ = 0;  ///< of the last state in state_buffer_
   /// The noise of the simulator's sensors (SimConfig::sensors), one sample per state.
   SensorModel sensor_model_;
   SensorReadings ideal_sensors_;
   SensorReadings sensors_;
   lcmt_sensors sensors_msg_;
   std::uint8_t sensors_buffer_[512] = {};
+  int sensors_bytes_ = 0;  ///< of the last sample in sensors_buffer_
+  /// Lockstep: states published again because no answer came (Resend).
+  std::int64_t states_resent_ = 0;
   std::int64_t version_ = 0;  ///< the mailbox version of the newest command looked at
   MailboxRejections reported_;
 
