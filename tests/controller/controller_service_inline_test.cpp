@@ -321,6 +321,18 @@ TEST_F(ControllerServiceInlineTest, ARepeatOfTheStateAnsweredLastGetsTheSameByte
   EXPECT_EQ(peer_.commands[8].mode, lcmt_joint_command::MODE_DAMPING);
   EXPECT_EQ(n.rejected_by[index(StateRejection::kOutOfOrder)].load(), 2);
   EXPECT_EQ(n.states_repeated.load(), 1);
+
+  // A refused state is answered (damping) with its seq and time stamp; the
+  // good state of that seq is another state, and is balanced.
+  lcmt_robot_state bad = Standing(6);
+  bad.q[9] = std::nan("");
+  peer_.Send(bad);
+  peer_.Send(Standing(6));
+  ASSERT_EQ(peer_.commands.size(), 11u);
+  EXPECT_EQ(peer_.commands[9].mode, lcmt_joint_command::MODE_DAMPING);
+  EXPECT_EQ(peer_.commands[10].mode, lcmt_joint_command::MODE_BALANCE);
+  EXPECT_EQ(peer_.commands[10].seq, 6);
+  EXPECT_EQ(n.states_repeated.load(), 1);
 }
 
 /// What the sensors of a robot standing level and still in the posture of

@@ -348,6 +348,7 @@ void ControllerService::PublishCommand(const lcmt_robot_state& s, std::int8_t mo
   const int n = bus::EncodeSealed(&command_, command_buffer_.data(),
                                   static_cast<int>(command_buffer_.size()));
   command_bytes_ = n > 0 ? n : 0;
+  ++commands_published_;
   if (n > 0 &&
       lcm_->publish(kCommandChannel, command_buffer_.data(), static_cast<unsigned>(n)) == 0) {
     counters_.commands_sent.fetch_add(1, std::memory_order_relaxed);
@@ -479,15 +480,20 @@ bool ControllerService::WaitForState(std::int64_t until_ns) {
   return true;
 }
 
-bool ControllerService::RepeatsTheLastAnswered(const lcmt_robot_state& s) const {
-  return command_bytes_ > 0 && s.run_id == command_.run_id && s.seq == command_.seq &&
-         s.utime == command_.utime;
+ControllerService::StateKey ControllerService::KeyOf(const StampedState& st) const {
+  // The crc32 of the message the state came in (the state or the sample)
+  // tells the same state apart from another with its seq: a refused one,
+  // answered with damping.
+  const std::int32_t crc =
+      options_.state_source == StateSource::kTrue ? st.msg.crc32 : st.sensors.crc32;
+  return {st.msg.run_id, st.msg.seq, st.msg.utime, crc};
 }
 
 void ControllerService::AnswerState(const StampedState& st) {
   const std::int64_t run_id = acceptor_.run_id();
   if (run_id == 0 || st.msg.run_id == run_id) last_arrival_ns_ = st.received_ns;
-  if (RepeatsTheLastAnswered(st.msg)) {
+  const StateKey key = KeyOf(st);
+  if (command_bytes_ > 0 && have_answered_ && key == answered_) {
     // The simulator publishes a state again when no answer came (lockstep
     // over UDP: the state or its answer was lost). It is the state answered
     // last: the same answer goes again, byte for byte, with no tick, no
@@ -500,6 +506,17 @@ void ControllerService::AnswerState(const StampedState& st) {
     }
     return;
   }
+  // Whichever answer goes out below answers this state.
+  const std::int64_t published = commands_published_;
+  AnswerFresh(st);
+  if (commands_published_ != published) {
+    answered_ = key;
+    have_answered_ = true;
+  }
+}
+
+void ControllerService::AnswerFresh(const StampedState& st) {
+  const std::int64_t run_id = acceptor_.run_id();
   const lcmt_robot_state* s = StateOf(st);
   if (s == nullptr && holding_) {
     // kEstimated, the estimate not started yet: hold the posture, answering

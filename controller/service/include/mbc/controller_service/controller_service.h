@@ -170,9 +170,22 @@ class ControllerService {
   /// The sim clock's answer to one state: accepted, it is controlled (and a
   /// safe mode left, the control state kept); rejected, it is answered with
   /// damping when it is of this run. Allocation-free but for the events.
+  /// Sim clock: answers st, or, when it is the state answered last again
+  /// (KeyOf), publishes that answer's bytes again.
   void AnswerState(const StampedState& st);
-  /// s is the state (run, seq, time) the last command answered.
-  bool RepeatsTheLastAnswered(const lcmt_robot_state& s) const;
+  /// AnswerState for a state not answered yet.
+  void AnswerFresh(const StampedState& st);
+  /// What makes a state the same state again: run, seq, time stamp, crc32.
+  struct StateKey {
+    std::int64_t run_id = 0;
+    std::int64_t seq = -1;
+    std::int64_t utime = 0;
+    std::int32_t crc32 = 0;
+    bool operator==(const StateKey& o) const {
+      return run_id == o.run_id && seq == o.seq && utime == o.utime && crc32 == o.crc32;
+    }
+  };
+  StateKey KeyOf(const StampedState& st) const;
   int RunWallClock(const std::atomic<bool>* stop);
   /// Waits for the I/O thread's post of a new state until until_ns
   /// (MonotonicNs); true when one was posted.
@@ -220,6 +233,9 @@ class ControllerService {
   /// The last command as published (PublishCommand), command_bytes_ long.
   std::vector<std::uint8_t> command_buffer_;
   int command_bytes_ = 0;
+  std::int64_t commands_published_ = 0;  ///< PublishCommand calls
+  StateKey answered_;                    ///< the state the last command answered
+  bool have_answered_ = false;
   StateAcceptor acceptor_;
   std::array<std::int64_t, kNumStateRejections> rejections_reported_{};
   const char* last_rejection_reason_[kNumStateRejections] = {};
