@@ -35,7 +35,11 @@ TEST(LogGaps, CountsMissingSequenceNumbersPerChannel) {
       c.run_id = 7;
       c.seq = k;
       w.Write("MBC_COMMAND", 1000 * k + 100, c);
-      if (k == 60) w.Write("MBC_COMMAND", 1000 * k + 200, c);  // repeated
+      if (k == 60) w.Write("MBC_COMMAND", 1000 * k + 200, c);  // a copy
+      if (k == 70) {  // out of order: an older seq after this one
+        c.seq = 65;
+        w.Write("MBC_COMMAND", 1000 * k + 200, c);
+      }
     }
     const std::uint8_t garbage[5] = {1, 2, 3, 4, 5};
     w.Raw("MBC_STATE", 200000, garbage, sizeof(garbage));
@@ -48,7 +52,7 @@ TEST(LogGaps, CountsMissingSequenceNumbersPerChannel) {
     }
   }
   const LogGapReport r = CheckLogGaps(path);
-  EXPECT_EQ(r.events, 1 + 97 + 101 + 1 + 5);
+  EXPECT_EQ(r.events, 1 + 97 + 102 + 1 + 5);
   ASSERT_EQ(r.channels.size(), 2u);
   const ChannelSequence& st = r.channels.at("MBC_STATE");
   EXPECT_EQ(st.type, "mbc.lcmt_robot_state");
@@ -61,11 +65,13 @@ TEST(LogGaps, CountsMissingSequenceNumbersPerChannel) {
   EXPECT_EQ(st.decode_errors, 1);
   EXPECT_EQ(st.runs, 2);
   const ChannelSequence& cmd = r.channels.at("MBC_COMMAND");
-  EXPECT_EQ(cmd.count, 101);
+  EXPECT_EQ(cmd.count, 102);
   EXPECT_EQ(cmd.first_seq, 0);
   EXPECT_EQ(cmd.last_seq, 99);
   EXPECT_EQ(cmd.missing, 0);
   EXPECT_EQ(cmd.out_of_order, 1);
+  EXPECT_EQ(cmd.copies, 1);
+  EXPECT_EQ(st.copies, 0);
   EXPECT_FALSE(r.complete());
   EXPECT_NE(FormatGapReport(r).find("3 missing"), std::string::npos);
   std::filesystem::remove(path);
@@ -80,14 +86,17 @@ TEST(LogGaps, CompleteLogAndMissingFile) {
       lcmt_robot_state s{};
       s.seq = k;
       w.Write("MBC_STATE", 1000 * k, s);
+      // The simulator's copy of a state whose answer it did not get: no loss.
+      if (k == 500) w.Write("MBC_STATE", 1000 * k + 5, s);
       if (k % 10 != 0) w.Write("MBC_STATE_FAULTED", 1000 * k + 10, s);
     }
   }
   const LogGapReport r = CheckLogGaps(path);
   EXPECT_TRUE(r.complete());
+  EXPECT_EQ(r.channels.at("MBC_STATE").copies, 1);
   EXPECT_EQ(r.channels.at("MBC_STATE_FAULTED").missing, 100);
   EXPECT_NE(FormatGapReport(r).find("the fault injector's output: not counted"), std::string::npos);
-  EXPECT_EQ(r.channels.at("MBC_STATE").count, 1000);
+  EXPECT_EQ(r.channels.at("MBC_STATE").count, 1001);
   EXPECT_EQ(r.channels.at("MBC_STATE").first_seq, 5);
   EXPECT_EQ(r.channels.at("MBC_STATE").last_seq, 1004);
   std::filesystem::remove(path);

@@ -58,6 +58,8 @@ LogGapReport CheckLogGaps(const std::string& path) {
         c.missing += seq - c.last_seq - 1;
       }
       c.last_seq = seq;
+    } else if (seq == c.last_seq) {
+      ++c.copies;
     } else {
       ++c.out_of_order;
     }
@@ -73,11 +75,11 @@ std::string FormatGapReport(const LogGapReport& report) {
     std::snprintf(
         line, sizeof(line),
         "%-22s %8lld messages, seq %lld..%lld, %lld gaps, %lld missing, %lld out of order, "
-        "%lld undecodable%s%s\n",
+        "%lld copies, %lld undecodable%s%s\n",
         name.c_str(), static_cast<long long>(c.count), static_cast<long long>(c.first_seq),
         static_cast<long long>(c.last_seq), static_cast<long long>(c.gaps),
         static_cast<long long>(c.missing), static_cast<long long>(c.out_of_order),
-        static_cast<long long>(c.decode_errors),
+        static_cast<long long>(c.copies), static_cast<long long>(c.decode_errors),
         c.runs > 1 ? (" (" + std::to_string(c.runs) + " runs)").c_str() : "",
         IsFaultedChannel(name) ? " (the fault injector's output: not counted)" : "");
     out += line;

@@ -15,8 +15,12 @@ struct ChannelSequence {
   std::int64_t last_seq = -1;      ///< seq of the last message
   std::int64_t missing = 0;        ///< seq values skipped (sum over the gaps)
   std::int64_t gaps = 0;           ///< places where seq jumped by more than one
-  std::int64_t out_of_order = 0;   ///< messages whose seq did not increase
-  std::int64_t runs = 0;           ///< distinct run ids in a row (each starts its own count)
+  std::int64_t out_of_order = 0;   ///< messages whose seq went back
+  /// Messages with the seq of the one before them: in lockstep a state
+  /// mbc-sim published again for want of an answer, or the controller's
+  /// answer to it again (docs/running.md). Not a loss: complete() allows them.
+  std::int64_t copies = 0;
+  std::int64_t runs = 0;  ///< distinct run ids in a row (each starts its own count)
 };
 
 /// Per channel of the log whose messages carry a sequence number.
