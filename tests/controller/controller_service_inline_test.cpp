@@ -68,6 +68,27 @@ lcmt_robot_state Standing(std::int64_t seq) {
   return s;
 }
 
+/// FNV-1a over seq, mode and the torques of the commands `which`, in that
+/// order: the command-stream hash, computed here from what came out.
+std::uint64_t StreamHash(const std::vector<lcmt_joint_command>& commands,
+                         const std::vector<std::size_t>& which) {
+  std::uint64_t h = 14695981039346656037ull;
+  auto mix = [&h](const void* p, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < size; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (std::size_t i : which) {
+    const lcmt_joint_command& c = commands.at(i);
+    mix(&c.seq, sizeof(c.seq));
+    mix(&c.mode, sizeof(c.mode));
+    mix(c.tau, sizeof(c.tau));
+  }
+  return h;
+}
+
 class ControllerServiceInlineTest : public ::testing::Test {
  protected:
   ControllerServiceInlineTest()
@@ -238,21 +259,9 @@ TEST_F(ControllerServiceInlineTest, CommandStreamHashIsTheHashOfTheCommandsSent)
   bad.q[3] = 5.0;  // not a unit quaternion
   peer_.Send(bad);
   ASSERT_EQ(peer_.commands.size(), 11u);
-  // FNV-1a over seq, mode and the torques of each command, in order.
-  std::uint64_t h = 14695981039346656037ull;
-  auto mix = [&h](const void* p, std::size_t size) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < size; ++i) {
-      h ^= b[i];
-      h *= 1099511628211ull;
-    }
-  };
-  for (const lcmt_joint_command& c : peer_.commands) {
-    mix(&c.seq, sizeof(c.seq));
-    mix(&c.mode, sizeof(c.mode));
-    mix(c.tau, sizeof(c.tau));
-  }
-  EXPECT_EQ(service.command_stream_hash(), h);
+  std::vector<std::size_t> all(peer_.commands.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  EXPECT_EQ(service.command_stream_hash(), StreamHash(peer_.commands, all));
 }
 
 TEST_F(ControllerServiceInlineTest, ARepeatOfTheStateAnsweredLastGetsTheSameBytesAndNoTick) {
@@ -295,20 +304,7 @@ TEST_F(ControllerServiceInlineTest, ARepeatOfTheStateAnsweredLastGetsTheSameByte
   const lcmt_joint_command& c = peer_.commands.back();
   EXPECT_EQ(c.mode, lcmt_joint_command::MODE_BALANCE);
   for (int i = 0; i < kNumJoints; ++i) EXPECT_EQ(c.tau[i], ref.tau(i)) << i;
-  std::uint64_t h = 14695981039346656037ull;
-  auto mix = [&h](const void* p, std::size_t size) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < size; ++i) {
-      h ^= b[i];
-      h *= 1099511628211ull;
-    }
-  };
-  for (std::size_t i : {0, 1, 2, 3, 4, 6}) {
-    mix(&peer_.commands[i].seq, sizeof(c.seq));
-    mix(&peer_.commands[i].mode, sizeof(c.mode));
-    mix(peer_.commands[i].tau, sizeof(c.tau));
-  }
-  EXPECT_EQ(service.command_stream_hash(), h);
+  EXPECT_EQ(service.command_stream_hash(), StreamHash(peer_.commands, {0, 1, 2, 3, 4, 6}));
 
   // Only that state repeats: seq 5 with another time stamp is out of order
   // (damped), and so is a copy of state 4 now.
