@@ -36,7 +36,10 @@ const char* describe(CommandRejection r) {
   return i >= 0 && i < kNumCommandRejections ? kText[i] : "unknown";
 }
 
-CommandChecker::CommandChecker() { effort_.fill(std::numeric_limits<double>::infinity()); }
+CommandChecker::CommandChecker() {
+  effort_.fill(std::numeric_limits<double>::infinity());
+  taken_.seq = -1;
+}
 
 void CommandChecker::NotePublished(std::int64_t seq, std::int64_t utime) {
   published_seq_ = seq;
@@ -71,15 +74,14 @@ bool CommandChecker::Check(const void* data, std::size_t size, lcmt_joint_comman
   if (msg->seq > published_seq_ || msg->seq < 0) return reject(CommandRejection::kFutureSeq);
   const Published& p = published_[static_cast<std::size_t>(msg->seq % kPublishedRing)];
   if (p.seq != msg->seq || p.utime != msg->utime) return reject(CommandRejection::kBadTime);
-  if (taken_seq_ >= 0) {
-    if (msg->seq < taken_seq_) return reject(CommandRejection::kOutOfOrder);
-    if (msg->seq == taken_seq_) {
+  if (taken_.seq >= 0) {
+    if (msg->seq < taken_.seq) return reject(CommandRejection::kOutOfOrder);
+    if (msg->seq == taken_.seq) {
       const bool same = msg->utime == taken_.utime && msg->mode == taken_.mode &&
                         std::memcmp(msg->tau, taken_.tau, sizeof(msg->tau)) == 0;
       return reject(same ? CommandRejection::kCopy : CommandRejection::kRepeated);
     }
   }
-  taken_seq_ = msg->seq;
   taken_ = *msg;
   return true;
 }

@@ -493,7 +493,9 @@ void ControllerService::AnswerState(const StampedState& st) {
   const std::int64_t run_id = acceptor_.run_id();
   if (run_id == 0 || st.msg.run_id == run_id) last_arrival_ns_ = st.received_ns;
   const StateKey key = KeyOf(st);
-  if (command_bytes_ > 0 && have_answered_ && key == answered_) {
+  // A command published means its state's key is in answered_ (the sim
+  // clock publishes only here).
+  if (command_bytes_ > 0 && key == answered_) {
     // The simulator publishes a state again when no answer came (lockstep
     // over UDP: the state or its answer was lost). It is the state answered
     // last: the same answer goes again, byte for byte, with no tick, no
@@ -509,10 +511,7 @@ void ControllerService::AnswerState(const StampedState& st) {
   // Whichever answer goes out below answers this state.
   const std::int64_t published = commands_published_;
   AnswerFresh(st);
-  if (commands_published_ != published) {
-    answered_ = key;
-    have_answered_ = true;
-  }
+  if (commands_published_ != published) answered_ = key;
 }
 
 void ControllerService::AnswerFresh(const StampedState& st) {

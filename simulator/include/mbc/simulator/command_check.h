@@ -83,8 +83,8 @@ class CommandChecker {
   std::array<double, kCommandJoints> effort_{};
   std::int64_t published_seq_ = -1;
   std::array<Published, kPublishedRing> published_{};
-  std::int64_t taken_seq_ = -1;  ///< the newest command taken; -1 before the first
-  lcmt_joint_command taken_{};   ///< that command (for kCopy)
+  /// The newest command taken (its seq -1 before the first).
+  lcmt_joint_command taken_{};
 };
 
 /// A push request, copied out of the receive thread without allocating.

@@ -235,7 +235,6 @@ class ControllerService {
   int command_bytes_ = 0;
   std::int64_t commands_published_ = 0;  ///< PublishCommand calls
   StateKey answered_;                    ///< the state the last command answered
-  bool have_answered_ = false;
   StateAcceptor acceptor_;
   std::array<std::int64_t, kNumStateRejections> rejections_reported_{};
   const char* last_rejection_reason_[kNumStateRejections] = {};
