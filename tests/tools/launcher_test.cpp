@@ -269,17 +269,19 @@ TEST(ControllerConfig, EstimatedRunsAreToldThePlatesThatDoNotTurn) {
   const auto it = std::find(args.begin(), args.end(), "--support-motion");
   EXPECT_EQ(*(it + 1), "left:" + ExactDouble(c.support[0].axis_W[0]) + ",0," +
                            ExactDouble(c.support[0].axis_W[2]) + ",0.5,5,90");
-  ControllerConfig turning =
-      ControllerConfigOf(LoadScenario(dir + "rotating-plates.yaml"), dir + "rotating-plates.yaml");
-  turning.state = "estimated";
+  // A shipped scenario's controller, on the estimate.
+  const auto estimated = [&dir](const std::string& file) {
+    ControllerConfig e = ControllerConfigOf(LoadScenario(dir + file), dir + file);
+    e.state = "estimated";
+    return e;
+  };
+  const ControllerConfig turning = estimated("rotating-plates.yaml");
   EXPECT_TRUE(turning.support.empty());
   args = ControllerArgs(turning);
   EXPECT_EQ(std::count(args.begin(), args.end(), "--support-normal"), 0);
   // Still plates are described too (their normals, no motion), so that a
   // sole's tilt on them can be read.
-  ControllerConfig still =
-      ControllerConfigOf(LoadScenario(dir + "forward-push.yaml"), dir + "forward-push.yaml");
-  still.state = "estimated";
+  const ControllerConfig still = estimated("forward-push.yaml");
   EXPECT_TRUE(still.support.empty());
   args = ControllerArgs(still);
   ASSERT_EQ(std::count(args.begin(), args.end(), "--support-normal"), 2);
